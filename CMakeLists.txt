@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(dembond VERSION 0.1.0 LANGUAGES CXX)
+
+option(DEMBOND_TESTS "Build the test suite" ON)
+option(DEMBOND_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+set(DEMBOND_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+add_compile_options(-Wall -Wextra)
+if(DEMBOND_SANITIZE)
+  add_compile_options(-fsanitize=${DEMBOND_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${DEMBOND_SANITIZE})
+endif()
+
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+
+# The engine library: one folder per duty under src/ (see docs/design.md).
+file(GLOB_RECURSE DEMBOND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(dembond_lib STATIC ${DEMBOND_SOURCES})
+target_include_directories(dembond_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(dembond_lib PUBLIC fmt::fmt Threads::Threads
+                                  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_compile_definitions(dembond_lib PUBLIC DEMBOND_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_executable(dembond apps/dembond/main.cpp)
+target_link_libraries(dembond PRIVATE dembond_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_include_directories(dembond PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+
+if(DEMBOND_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DEMBOND_BENCH)
+  add_subdirectory(bench)
+endif()

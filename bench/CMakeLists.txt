@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+file(GLOB DEMBOND_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(DEMBOND_BENCH_SOURCES)
+  add_executable(dembond_microbench ${DEMBOND_BENCH_SOURCES})
+  target_link_libraries(dembond_microbench PRIVATE dembond_lib benchmark::benchmark benchmark::benchmark_main)
+  target_include_directories(dembond_microbench PRIVATE ${CMAKE_SOURCE_DIR}/src)
+endif()

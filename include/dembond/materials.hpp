@@ -1,0 +1,64 @@
+// Material and law parameters. Every field carries its unit; the scenario reader checks
+// the ranges given here and reports them in these terms.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+namespace dembond {
+
+/// Disks and the linear contact law between them (physics.md §1-§2). Plane strain,
+/// per unit thickness: stiffness in N/m per m of thickness = N/m^2, density in kg/m^3.
+struct DiskMaterial {
+    double density = 2650.0;        ///< kg/m^3, > 0
+    double kn = 1.0e9;              ///< contact normal stiffness, N/m^2, > 0
+    double ks = 0.5e9;              ///< contact shear stiffness, N/m^2, >= 0
+    double friction = 0.5;          ///< Coulomb coefficient mu, >= 0
+    double damping_ratio = 0.0;     ///< viscous normal damping of a contact, fraction of critical, in [0, 1)
+    double shear_damping_ratio = 0.0;  ///< viscous shear damping of a contact, fraction of critical, in [0, 1)
+    double wall_kn = 0.0;           ///< disk-wall normal stiffness, N/m^2 (0: same as kn)
+};
+
+enum class BondModel : std::uint8_t {
+    linear,  ///< constant springs kn, ks, kr with an optional tensile force cap (plumbing and peers)
+    trent,   ///< the Trent bond: fibre-integral stiffness (eq. 1), Griffith fracture (eq. 5), finite crack speed (eqs. 2-4)
+};
+
+/// How the bond stiffness falls with the crack half-length beta (physics.md §5).
+enum class DamageLaw : std::uint8_t {
+    linear,  ///< the paper's eq. 2: factor 1 - beta/alpha on kn, ks and kr
+    exact,   ///< the exact fibre-integral ratio K(alpha, beta, delta)/K(alpha, 0, delta) from eq. 1
+};
+
+/// Which stress the Griffith criterion compares with the strength (physics.md §4).
+enum class BondStressMeasure : std::uint8_t {
+    nominal,   ///< force over the whole cemented width 2 alpha R (physics.md's choice, the default)
+    ligament,  ///< force over the intact ligament 2 (alpha - beta) R (an option; see docs/bond-model.md)
+};
+
+enum class BreakMode : std::uint8_t { tension, shear, mixed };
+const char* to_string(BreakMode mode);
+
+/// Parameters shared by a family of bonds. Per-bond geometry (alpha, delta, initial crack)
+/// lives in the bond arrays of the World.
+struct BondMaterial {
+    BondModel model = BondModel::trent;
+    // Trent bond (physics.md §3-§5)
+    double E = 1.0e9;                ///< cement (constrained) modulus, Pa, > 0
+    double nu = 0.25;                ///< cement Poisson ratio, in [0, 0.5)
+    double T = 1.0;                  ///< surface energy, J/m^2, > 0
+    double crack_speed = 100.0;      ///< crack tip speed d, m/s, > 0
+    DamageLaw damage_law = DamageLaw::linear;
+    BondStressMeasure stress_measure = BondStressMeasure::nominal;
+    // linear bond
+    double kn = 1.0e9;               ///< N/m^2
+    double ks = 0.5e9;               ///< N/m^2
+    double kr = 0.0;                 ///< bending stiffness, N m/rad per m = N/rad
+    double tensile_strength = std::numeric_limits<double>::infinity();  ///< linear bond: max tensile force, N/m
+    // both
+    bool breakable = true;
+    double damping_ratio = 0.0;      ///< viscous damping of the bond's normal and shear springs, fraction of critical
+};
+
+}  // namespace dembond

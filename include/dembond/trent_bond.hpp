@@ -1,0 +1,95 @@
+// The Trent bond (paper §2, physics.md §3-§5): elastic stiffness from integrating cement
+// fibres between two disks (eq. 1 and its shear and bending analogues), the modified
+// Griffith criterion (eq. 5) and crack growth at a finite speed with exact compatibility
+// inside a time step (eqs. 2-4). Pure functions of parameters, geometry and state:
+// the engine's bond loop owns the iteration and the kinematics.
+#pragma once
+
+#include "dembond/materials.hpp"
+
+namespace dembond::trent {
+
+// ---- stiffness (eq. 1) -----------------------------------------------------------------
+
+/// K(alpha, beta, delta) = kn / E of eq. 1 in closed form, per unit thickness
+/// (dimensionless): the integral of cos w / (a - cos w) dw from asin(beta) to asin(alpha),
+/// a = 1 + delta. Requires 0 <= beta <= alpha <= 1, delta > 0.
+double tension_integral(double alpha, double beta, double delta);
+/// The same integral by adaptive Gauss-Kronrod quadrature (the test oracle).
+double tension_integral_quadrature(double alpha, double beta, double delta);
+/// B(alpha, beta, delta) = integral of sin^2 w cos w / (a - cos w) dw over the same limits:
+/// kr = E R^2 B (a relative rotation theta stretches the fibre at height y by y theta).
+double bending_integral(double alpha, double beta, double delta);
+double bending_integral_quadrature(double alpha, double beta, double delta);
+
+/// Intact (beta = 0) stiffness of a bond of pair radius R (m).
+struct Stiffness {
+    double kn = 0.0;  ///< N/m^2: E K(alpha, 0, delta)
+    double ks = 0.0;  ///< N/m^2: G K(alpha, 0, delta), G = E / (2 (1 + nu))  [choice: fibres in simple shear]
+    double kr = 0.0;  ///< N/rad: E R^2 B(alpha, 0, delta)
+};
+Stiffness intact_stiffness(const BondMaterial& m, double R, double alpha, double delta);
+
+/// Remaining fraction of the intact stiffness at crack half-length beta (both / R).
+/// Linear law (eq. 2): 1 - beta/alpha for every mode. Exact law: K(beta)/K(0) for normal
+/// and shear, B(beta)/B(0) for bending.
+struct DamageFactors {
+    double normal = 1.0;
+    double shear = 1.0;
+    double bending = 1.0;
+};
+DamageFactors damage_factors(DamageLaw law, double alpha, double beta, double delta);
+
+// ---- stress and strength (eq. 5) -------------------------------------------------------
+
+/// Nominal stresses of a bond carrying normal force fn (tension positive, N/m), shear force
+/// fs (N/m) and bending moment m (N m/m), per the material's stress measure.
+struct BondStress {
+    double normal = 0.0;  ///< sigma_n = fn / w + 3 |m| / (2 (w/2)^2 ... ) see trent_fracture.cpp; Pa
+    double shear = 0.0;   ///< sigma_s = fs / w; Pa
+};
+BondStress bond_stress(const BondMaterial& m, double R, double alpha, double beta,
+                       double fn, double fs, double moment);
+/// sigma_e: the square root of the criterion's left side, sigma_n+^2 + sigma_s^2 / (2 (1 + nu)), Pa.
+double effective_stress(const BondMaterial& m, const BondStress& s);
+/// S(c): the square root of the criterion's right side, pi T E / (2 (1 - nu^2) c), Pa;
+/// c = beta R is the crack half-length in m. Infinite for c = 0.
+double griffith_strength(const BondMaterial& m, double c);
+
+// ---- one time step of one bond (physics.md §5) -----------------------------------------
+
+struct Geometry {
+    double R = 0.0;      ///< pair radius, m
+    double alpha = 0.0;  ///< cement half-width / R
+    double delta = 0.0;  ///< half-gap / R
+};
+
+/// The total elastic displacements of the bond at the end of the step.
+struct Displacements {
+    double un = 0.0;       ///< opening (centre distance minus rest length), m; < 0 in compression
+    double us = 0.0;       ///< shear displacement, m
+    double theta_r = 0.0;  ///< relative rotation, rad
+};
+
+enum class Growth : unsigned char { none, full, arrested, broken };
+
+struct StepResult {
+    double beta = 0.0;        ///< crack half-length / R at the end of the step
+    double fn = 0.0;          ///< N/m, tension positive (compression uses the intact kn: the crack closes)
+    double fs = 0.0;          ///< N/m
+    double moment = 0.0;      ///< N m/m
+    double energy = 0.0;      ///< strain energy stored at the end of the step, J/m
+    double released = 0.0;    ///< strain energy released by the stiffness loss in this step, J/m
+    double surface = 0.0;     ///< nominal surface energy of the new crack, 4 T R (beta' - beta), J/m
+    Growth growth = Growth::none;
+    BreakMode mode = BreakMode::tension;  ///< which term of eq. 5 dominated (meaningful when broken)
+};
+
+/// Advances one bond by one step of length dt (s): the trial state with the old crack,
+/// then no growth, full growth d dt, or arrest inside the step where sigma_e = S (a
+/// bracketed root to round-off); a crack that reaches alpha breaks the bond (forces zero,
+/// all stored energy released). `breakable = false` skips fracture entirely.
+StepResult advance(const BondMaterial& m, const Geometry& g, const Stiffness& intact,
+                   double beta, const Displacements& u, double dt, bool breakable);
+
+}  // namespace dembond::trent
