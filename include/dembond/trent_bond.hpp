@@ -22,6 +22,16 @@ double tension_integral_quadrature(double alpha, double beta, double delta);
 double bending_integral(double alpha, double beta, double delta);
 double bending_integral_quadrature(double alpha, double beta, double delta);
 
+/// The paper's eq. 1 bracket, -w + a / sqrt(a^2 - 1) arccos((a cos w - 1) / (a - cos w)),
+/// a = 1 + delta, for 0 <= w <= pi/2: an antiderivative of tension_integrand. The difference
+/// of two values cancels badly when the limits are close; tension_integral uses an
+/// algebraically identical form that does not.
+double tension_antiderivative(double w, double delta);
+/// The fibre integrands of eq. 1 and of the bending mode: cos w / (a - cos w) and
+/// sin^2 w cos w / (a - cos w).
+double tension_integrand(double w, double delta);
+double bending_integrand(double w, double delta);
+
 /// Intact (beta = 0) stiffness of a bond of pair radius R (m).
 struct Stiffness {
     double kn = 0.0;  ///< N/m^2: E K(alpha, 0, delta)
@@ -45,7 +55,11 @@ DamageFactors damage_factors(DamageLaw law, double alpha, double beta, double de
 /// Nominal stresses of a bond carrying normal force fn (tension positive, N/m), shear force
 /// fs (N/m) and bending moment m (N m/m), per the material's stress measure.
 struct BondStress {
-    double normal = 0.0;  ///< sigma_n = fn / w + 3 |m| / (2 (w/2)^2 ... ) see trent_fracture.cpp; Pa
+    /// sigma_n = fn / (2 h) + 3 |m| / (2 h^2), Pa: the mean tension over the loaded width 2 h
+    /// plus the extra tension of the extreme fibre in bending (I = (2 h)^3 / 12 per unit
+    /// thickness). h = alpha R for the nominal measure, (alpha - beta) R for the ligament
+    /// measure; tension positive.
+    double normal = 0.0;
     double shear = 0.0;   ///< sigma_s = fs / w; Pa
 };
 BondStress bond_stress(const BondMaterial& m, double R, double alpha, double beta,
@@ -55,6 +69,9 @@ double effective_stress(const BondMaterial& m, const BondStress& s);
 /// S(c): the square root of the criterion's right side, pi T E / (2 (1 - nu^2) c), Pa;
 /// c = beta R is the crack half-length in m. Infinite for c = 0.
 double griffith_strength(const BondMaterial& m, double c);
+/// Which term of the criterion's left side dominates: tension when sigma_n+^2 is at least 90%
+/// of it, shear when sigma_s^2 / (2 (1 + nu)) is, mixed otherwise (tension for a zero stress).
+BreakMode dominant_mode(const BondMaterial& m, const BondStress& s);
 
 // ---- one time step of one bond (physics.md §5) -----------------------------------------
 

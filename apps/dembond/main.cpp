@@ -1,0 +1,211 @@
+// dembond: the command line, thin over the library.
+//   dembond run FILE.toml [--out DIR] [--set key.path=value ...] [--threads N]
+//   dembond check FILE.toml [--set ...]
+//   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "dembond/experiment.hpp"
+#include "dembond/generate.hpp"
+#include "dembond/run.hpp"
+#include "dembond/scenario.hpp"
+#include "dembond/simulation.hpp"
+
+namespace fs = std::filesystem;
+using namespace dembond;
+
+namespace {
+
+fs::path source_dir() {
+    if (const char* env = std::getenv("DEMBOND_SOURCE_DIR")) return env;
+    return DEMBOND_SOURCE_DIR;
+}
+
+bool stderr_is_terminal() { return isatty(STDERR_FILENO) != 0; }
+
+int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
+    try {
+        const Scenario s = load_scenario(file, sets);
+        World w = build_world(s);
+        Simulation sim(std::move(w));
+        const double stable = sim.stable_time_step(s.dt_safety);
+        if (s.dt > stable && !s.dt_force)
+            throw ScenarioError(file, 0, "time.dt",
+                                fmt::format("{:g} s is above the stable time step {:g} s; lower it or set time.force = true",
+                                            s.dt, stable));
+        fmt::print("{}: ok: {} disks, {} bonds, {} stages, stable time step {:g} s\n", file, sim.world().disks.size(),
+                   sim.world().bonds.size(), s.stages.size(), stable);
+        return 0;
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+}
+
+int cmd_run(const std::string& file, const std::string& out, const std::vector<std::string>& sets, int threads) {
+    Scenario s;
+    try {
+        s = load_scenario(file, sets);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+    const fs::path dir = out.empty() ? fs::path("out") / s.name : fs::path(out);
+    try {
+        check_output_dir(dir);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+    RunOptions o;
+    o.out_dir = dir;
+    o.threads = threads;
+    const bool tty = stderr_is_terminal();
+    if (tty) o.on_progress = [](const Progress& p) { fmt::print(stderr, "\r\033[K{}", format_progress(p)); };
+    install_interrupt_handler();
+    const RunResult r = run_scenario(s, o);
+    if (tty) fmt::print(stderr, "\r\033[K");
+    if (r.status == "failed") {
+        fmt::print(stderr, "error: {}\n", r.error);
+        return 1;
+    }
+    fmt::print("{}: {} in {:.2f} s, outputs in {}\n", s.name, r.status, r.wall_seconds, dir.string());
+    return r.status == "ok" ? 0 : 130;
+}
+
+int cmd_paper(const std::string& only, const std::string& out, int threads, int jobs) {
+    const fs::path src = source_dir();
+    std::vector<fs::path> files = paper_experiments(src);
+    if (!only.empty()) {
+        std::vector<fs::path> picked;
+        std::stringstream ss(only);
+        for (std::string name; std::getline(ss, name, ',');) {
+            const auto it = std::find_if(files.begin(), files.end(), [&](const fs::path& p) { return p.stem() == name; });
+            if (it == files.end()) {
+                fmt::print(stderr, "error: --only: no experiment \"{}\" in {}\n", name, (src / "experiments/paper").string());
+                return 2;
+            }
+            picked.push_back(*it);
+        }
+        files = picked;
+    }
+    if (files.empty()) {
+        fmt::print(stderr, "error: no experiments under {}\n", (src / "experiments/paper").string());
+        return 2;
+    }
+    const fs::path dir = out.empty() ? fs::path("out/paper") : fs::path(out);
+    try {
+        check_output_dir(dir);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+    install_interrupt_handler();
+    if (jobs <= 0) jobs = std::max(1u, std::thread::hardware_concurrency());
+    const bool tty = stderr_is_terminal();
+    std::mutex mutex;
+    std::vector<std::string> status(files.size(), "waiting");
+    std::vector<RunResult> results(files.size());
+    auto show = [&] {
+        if (!tty) return;
+        std::string line;
+        for (std::size_t k = 0; k < files.size(); ++k)
+            if (status[k] != "waiting" && status[k].rfind("done", 0) != 0)
+                line += fmt::format("{}: {}  ", files[k].stem().string(), status[k]);
+        std::size_t done = 0;
+        for (const auto& st : status) done += st.rfind("done", 0) == 0;
+        fmt::print(stderr, "\r\033[K[{}/{}] {}", done, files.size(), line.substr(0, 200));
+    };
+    std::atomic<std::size_t> next{0};
+    const auto t0 = std::chrono::steady_clock::now();
+    auto worker = [&] {
+        for (std::size_t k; (k = next++) < files.size();) {
+            RunOptions o;
+            o.out_dir = dir / files[k].stem();
+            o.threads = threads;
+            o.on_progress = [&, k](const Progress& p) {
+                std::lock_guard lock(mutex);
+                status[k] = fmt::format("{} {:.0f}%", p.stage, p.fraction >= 0 ? 100 * p.fraction : 0.0);
+                show();
+            };
+            {
+                std::lock_guard lock(mutex);
+                status[k] = "starting";
+                show();
+            }
+            results[k] = run_experiment(files[k], {}, o);
+            std::lock_guard lock(mutex);
+            status[k] = "done";
+            if (!tty)
+                fmt::print(stderr, "{}: {} ({:.1f} s){}\n", files[k].stem().string(), results[k].status,
+                           results[k].wall_seconds, results[k].error.empty() ? "" : ": " + results[k].error);
+            show();
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int k = 0; k < std::min<int>(jobs, static_cast<int>(files.size())); ++k) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+    if (tty) fmt::print(stderr, "\r\033[K");
+    int failed = 0;
+    for (std::size_t k = 0; k < files.size(); ++k) {
+        if (tty || results[k].status != "ok")
+            fmt::print("{:<20} {:<12} {:6.1f} s {}\n", files[k].stem().string(), results[k].status,
+                       results[k].wall_seconds, results[k].error);
+        failed += results[k].status != "ok";
+    }
+    // the report: figures, verdicts and index.html (report/make_report.py)
+    const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string cmd = fmt::format("{} '{}' '{}' --source-dir '{}'", python, (src / "report/make_report.py").string(),
+                                        dir.string(), src.string());
+    const int rc = fs::exists(src / "report/make_report.py") ? std::system(cmd.c_str()) : -1;
+    if (rc != 0) {
+        fmt::print(stderr, "error: the report could not be made ({})\n", rc == -1 ? "report/make_report.py missing" : cmd);
+        ++failed;
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    fmt::print("paper: {} experiments, {} failed, {:.1f} s; report: {}\n", files.size(), failed, wall,
+               (dir / "index.html").string());
+    if (stop_requested()) return 130;
+    return failed ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"dembond: 2D distinct elements with Trent bonds (cemented granular material)"};
+    app.require_subcommand(1);
+    std::string file, out, only;
+    std::vector<std::string> sets;
+    int threads = 1, jobs = 0;
+
+    auto* run = app.add_subcommand("run", "run a scenario file");
+    run->add_option("file", file, "scenario file (TOML)")->required();
+    run->add_option("--out", out, "output folder (default out/NAME)");
+    run->add_option("--set", sets, "override a scenario key: key.path=value (TOML value)");
+    run->add_option("--threads", threads, "force evaluation threads (results are identical for any count)")
+        ->check(CLI::Range(1, 256));
+
+    auto* check = app.add_subcommand("check", "validate a scenario file without running it");
+    check->add_option("file", file, "scenario file (TOML)")->required();
+    check->add_option("--set", sets, "override a scenario key: key.path=value");
+
+    auto* paper = app.add_subcommand("paper", "run the paper's experiments and write the report");
+    paper->add_option("--only", only, "comma-separated experiment names");
+    paper->add_option("--out", out, "output folder (default out/paper)");
+    paper->add_option("--threads", threads, "threads per experiment")->check(CLI::Range(1, 256));
+    paper->add_option("--jobs", jobs, "experiments run at once (default: the number of cores)")->check(CLI::Range(0, 256));
+
+    CLI11_PARSE(app, argc, argv);
+    if (*run) return cmd_run(file, out, sets, threads);
+    if (*check) return cmd_check(file, sets);
+    if (*paper) return cmd_paper(only, out, threads, jobs);
+    return 2;
+}

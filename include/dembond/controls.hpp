@@ -1,0 +1,66 @@
+// What a stage of a run prescribes: the loading of the periodic cell, walls, gravity,
+// damping and prescribed velocities (physics.md §1, §6). The engine reads these at named
+// points of the step (src/engine/step.cpp); src/loading/ implements them.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dembond/vec2.hpp"
+
+namespace dembond {
+
+/// Control of one component of the cell's velocity gradient.
+struct StrainControl {
+    enum class Mode { none, rate, stress } mode = Mode::none;
+    double rate = 0.0;     ///< prescribed strain rate, 1/s (Mode::rate)
+    double stress = 0.0;   ///< target stress component, Pa, tension positive (Mode::stress)
+};
+
+/// The cell's loading: per-component strain rates or stress servos, plus an isotropic
+/// servo on the mean stress that adds the same rate to both normal components.
+struct CellControl {
+    StrainControl xx, yy, xy;            ///< xy: symmetric shear rate (L_xy = L_yx = rate)
+    std::optional<double> pressure;      ///< target mean stress p = -(s11 + s22)/2, Pa (servo)
+    double servo_gain = 0.0;             ///< 1/(Pa s); 0: chosen from the assembly stiffness
+    double servo_relax_steps = 2000.0;   ///< automatic gain: the servo closes the gap in about this many steps
+    double max_rate = 0.0;               ///< cap on each servo rate, 1/s (0: no cap)
+    bool active() const {
+        return xx.mode != StrainControl::Mode::none || yy.mode != StrainControl::Mode::none ||
+               xy.mode != StrainControl::Mode::none || pressure.has_value();
+    }
+};
+
+struct WallControl {
+    int wall = 0;            ///< index into World::walls
+    Vec2 velocity;           ///< m/s
+    bool active = true;
+};
+
+struct PrescribedVelocity {
+    int group = 0;           ///< group bit index
+    Vec2 velocity;           ///< m/s
+    double omega = 0.0;      ///< rad/s
+};
+
+struct Controls {
+    Vec2 gravity;                        ///< m/s^2
+    double local_damping = 0.0;          ///< Cundall's alpha_loc in [0, 1)
+    std::optional<double> viscous_damping;  ///< overrides the contact and bond damping ratios when set
+    CellControl cell;
+    std::vector<WallControl> walls;
+    std::vector<PrescribedVelocity> prescribed;
+};
+
+/// When a stage ends: whichever comes first of a duration, a step count, or a measured
+/// quantity (a series.csv column) crossing a value.
+struct StageEnd {
+    std::optional<double> duration;          ///< s
+    std::optional<std::int64_t> steps;
+    std::string quantity;                    ///< column name, empty if none
+    enum class Crossing { above, below } crossing = Crossing::above;
+    double value = 0.0;
+};
+
+}  // namespace dembond

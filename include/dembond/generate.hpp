@@ -1,0 +1,46 @@
+// Building the initial World of a scenario: packing generation (random in a periodic cell,
+// gravity deposition, hexagonal lattice, CSV file), groups, walls and the bonding rule.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "dembond/scenario.hpp"
+#include "dembond/world.hpp"
+
+namespace dembond {
+
+/// A small, portable random generator (splitmix64): the same stream on every platform and
+/// standard library, so that a seed gives the same packing everywhere.
+class Random {
+public:
+    explicit Random(std::uint64_t seed) : state_(seed * 0x9E3779B97F4A7C15ull + 0x2545F4914F6CDD1Dull) {}
+    std::uint64_t next();
+    /// Uniform in [0, 1).
+    double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+    double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+    double draw(const Distribution& d) { return d.constant() ? d.min : uniform(d.min, d.max); }
+
+private:
+    std::uint64_t state_;
+};
+
+/// Random sequential addition of non-overlapping disks in a periodic cell whose area gives
+/// the target solid fraction. Throws std::runtime_error if it cannot place them.
+void generate_random(World& world, const PackingSpec& spec, double density, Random& rng);
+/// Rows of a hexagonal (triangular) lattice.
+void generate_hex(World& world, const PackingSpec& spec, double density);
+/// Disks read from a CSV file with columns x, y, r.
+void generate_from_file(World& world, const PackingSpec& spec, double density);
+/// Disks dropped in batches into a box of walls and settled under gravity (runs the engine).
+void generate_deposition(World& world, const PackingSpec& spec, const DiskMaterial& material, Random& rng);
+
+/// Bonds every pair whose surface gap is below gap_ratio times the pair radius, with
+/// alpha and the initial crack drawn per bond (physics.md §3; eq. 1 for the stiffness).
+/// Returns the number of bonds made.
+std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng);
+
+/// The whole initial World of a scenario: packing, material, groups, walls, bonds.
+World build_world(const Scenario& scenario);
+
+}  // namespace dembond

@@ -1,0 +1,46 @@
+// Measurements of the assembly (physics.md §7-§8): the average stress of eq. 6 with its
+// contact and bond parts, strains, energies, region velocities and clusters.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dembond/world.hpp"
+
+namespace dembond {
+
+/// An axis-aligned rectangle in which the mean disk velocity is measured.
+struct Region {
+    std::string name;
+    double xmin = 0.0, xmax = 0.0, ymin = 0.0, ymax = 0.0;
+    bool contains(Vec2 p) const { return p.x >= xmin && p.x < xmax && p.y >= ymin && p.y < ymax; }
+};
+
+/// The two parts of eq. 6, summed over pairs as l (x) F with l the branch vector from the
+/// first disk to the second and F the force on the first disk; divided by the volume this
+/// is the average stress, tension positive (the per-particle sum of eq. 6).
+struct StressSums {
+    Mat2 contact;
+    Mat2 bond;
+};
+
+/// Connected components of the intact-bond graph (physics.md §8).
+struct Clusters {
+    std::vector<std::int32_t> id;      ///< per disk: cluster number, or -1 if in no cluster of >= 2 disks
+    std::vector<std::int32_t> sizes;   ///< per cluster number
+    std::size_t count() const { return sizes.size(); }
+};
+Clusters find_clusters(const World& world);
+
+/// Area over which eq. 6 is averaged: the cell area if any axis is periodic, else the
+/// box between the active walls along each axis that has a pair of them, else the
+/// bounding box of the disks.
+double measurement_volume(const World& world);
+
+double kinetic_energy(const World& world);
+double bond_energy(const World& world);
+/// Mean velocity (with the mean field) of the disks whose centre lies in the region; 0 if none.
+Vec2 region_mean_velocity(const World& world, const Region& region);
+
+}  // namespace dembond

@@ -1,0 +1,71 @@
+// Writers of the run's files (docs/output-format.md). Each row or frame is written whole
+// and flushed, and collection files are replaced atomically, so that an interrupted run
+// leaves every file complete and readable.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dembond/measure.hpp"
+#include "dembond/world.hpp"
+
+namespace dembond {
+
+/// Writes `text` to `path` through a temporary file and a rename.
+void write_file_atomically(const std::filesystem::path& path, const std::string& text);
+
+class CsvWriter {
+public:
+    CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header);
+    ~CsvWriter();
+    CsvWriter(const CsvWriter&) = delete;
+    CsvWriter& operator=(const CsvWriter&) = delete;
+    /// One row of already formatted cells, flushed.
+    void row(const std::vector<std::string>& cells);
+
+private:
+    std::FILE* file_ = nullptr;
+    std::filesystem::path path_;
+};
+
+/// series.csv with the optional [output] columns selection ("new=old" renames).
+class SeriesWriter {
+public:
+    SeriesWriter(const std::filesystem::path& path, const std::vector<std::string>& numeric_names,
+                 const std::vector<std::string>& selection);
+    void row(std::int64_t step, double time, const std::string& stage, const std::vector<double>& values);
+
+private:
+    struct Source { int index; };  // -1 step, -2 time, -3 stage, >= 0 numeric column
+    std::vector<Source> sources_;
+    std::unique_ptr<CsvWriter> csv_;
+};
+
+std::string format_number(double v);
+
+/// Snapshots as VTK XML PolyData frames plus a ParaView .pvd collection.
+class SnapshotWriter {
+public:
+    explicit SnapshotWriter(const std::filesystem::path& run_dir);
+    void write(const World& world);
+    int frames() const { return static_cast<int>(times_.size()); }
+
+private:
+    std::filesystem::path dir_, pvd_;
+    std::vector<double> times_;
+    std::vector<std::string> files_;
+};
+
+/// breaks.csv: one row per broken bond, written as they happen.
+class BreaksWriter {
+public:
+    explicit BreaksWriter(const std::filesystem::path& path);
+    void write(const std::vector<BreakRecord>& breaks);
+
+private:
+    CsvWriter csv_;
+};
+
+}  // namespace dembond

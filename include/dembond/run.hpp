@@ -1,0 +1,51 @@
+// Running a scenario through its stages, writing the outputs of docs/output-format.md.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "dembond/scenario.hpp"
+
+namespace dembond {
+
+struct Progress {
+    std::string stage;
+    std::int64_t step = 0;
+    double time = 0.0;
+    double steps_per_second = 0.0;
+    double fraction = -1.0;  ///< of the stage, -1 when the end is a measured quantity
+    double seconds_left = -1.0;
+};
+
+struct RunOptions {
+    std::filesystem::path out_dir;
+    int threads = 1;
+    /// Called about five times a second while running.
+    std::function<void(const Progress&)> on_progress;
+};
+
+struct RunResult {
+    std::string status = "ok";  ///< ok, failed or interrupted
+    std::string error;
+    double wall_seconds = 0.0;
+};
+
+/// Checks that `dir` can be created and written, before anything runs.
+void check_output_dir(const std::filesystem::path& dir);
+
+/// Runs the scenario; writes series.csv, snapshots, breaks.csv and summary.json into
+/// options.out_dir. Errors in the scenario or the run are reported in the result (and in
+/// summary.json), never thrown, except a bad output folder (std::runtime_error).
+RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
+
+/// Ctrl-C: ask every running scenario to stop at the end of its current step.
+void request_stop();
+bool stop_requested();
+void install_interrupt_handler();
+
+/// A progress line for a terminal: stage, step, simulated time, rate, time left.
+std::string format_progress(const Progress& p);
+
+}  // namespace dembond

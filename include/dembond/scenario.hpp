@@ -1,0 +1,142 @@
+// Scenario files (TOML): what to simulate, read and validated into typed definitions.
+// The keys, their units and ranges are documented in docs/scenario.md; every error names
+// the file, line, key, what was expected and its unit (architecture rule 6).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dembond/controls.hpp"
+#include "dembond/materials.hpp"
+#include "dembond/measure.hpp"
+
+namespace dembond {
+
+/// A scenario error: "FILE:LINE: KEY: MESSAGE".
+class ScenarioError : public std::runtime_error {
+public:
+    ScenarioError(const std::string& file, int line, const std::string& key, const std::string& message);
+    const std::string& file() const { return file_; }
+    int line() const { return line_; }
+    const std::string& key() const { return key_; }
+
+private:
+    std::string file_;
+    int line_;
+    std::string key_;
+};
+
+/// A number drawn per disk or per bond: a constant, or uniform between min and max.
+struct Distribution {
+    double min = 0.0;
+    double max = 0.0;
+    bool constant() const { return min == max; }
+};
+
+struct PackingSpec {
+    enum class Kind { random, hex, file, deposition } kind = Kind::random;
+    // random and deposition
+    int count = 0;
+    Distribution radius{1e-3, 1e-3};   ///< m
+    double solid_fraction = 0.5;       ///< random: target area fraction of the periodic cell
+    double aspect = 1.0;               ///< random: cell width / height
+    // hex
+    int nx = 0, ny = 0;
+    double spacing = 0.0;              ///< m, centre distance of neighbours
+    // hex and random
+    bool periodic = true;
+    // file: CSV with columns x, y, r (m)
+    std::filesystem::path file;
+    // deposition: disks dropped into a box of this width, settled under gravity
+    double width = 0.0;                ///< m
+    double gravity = 9.81;             ///< m/s^2
+    int batch = 0;                     ///< disks per drop (0: one row's worth)
+    double settle_damping = 0.7;       ///< local damping while settling
+};
+
+struct BondingSpec {
+    bool enabled = false;
+    double gap_ratio = 0.5;            ///< bond pairs whose gap is below gap_ratio * R
+    double min_delta = 0.005;          ///< floor on the half-gap / R of touching pairs (eq. 1 needs delta > 0)
+    BondMaterial material;
+    Distribution alpha{0.5, 0.5};      ///< cement half-width / R
+    Distribution initial_crack{0.0, 0.0};  ///< initial beta as a fraction of alpha
+};
+
+struct GroupSpec {
+    std::string name;
+    Region box;                        ///< disks whose centre lies inside at set-up
+    bool has_box = false;              ///< any of xmin, xmax, ymin, ymax given
+    std::vector<int> disks;            ///< or explicit disk indices
+};
+
+struct WallSpec {
+    std::string name;
+    Vec2 point;
+    Vec2 normal;
+};
+
+/// A stage's controls, with walls and groups still by name.
+struct StageSpec {
+    std::string name;
+    Controls controls;
+    std::vector<std::string> wall_names;        ///< parallel to controls.walls
+    std::vector<std::string> prescribed_groups; ///< parallel to controls.prescribed
+    StageEnd end;
+    int line = 0;
+};
+
+struct OutputSpec {
+    std::int64_t series_every = 100;     ///< steps between series rows
+    std::int64_t snapshot_every = 0;     ///< steps between snapshots (0: first and last frame of each stage)
+    bool snapshots = true;
+    std::optional<std::pair<int, int>> probe;  ///< pair probe columns
+    std::vector<std::string> columns;    ///< pick/rename series columns ("new=old" or "name"); empty: all
+};
+
+/// How `dembond paper` treats the file: a plain run, a table of eq. 1, or a sweep of runs.
+struct ExperimentSpec {
+    enum class Kind { run, bond_stiffness, sweep } kind = Kind::run;
+    std::string title;
+    std::string figure;                  ///< the paper's figure numbers
+    // bond_stiffness
+    std::vector<double> alphas, deltas;
+    int points = 51;
+    // sweep: run the scenario once per value, with `set` = value applied like --set
+    std::string sweep_key;               ///< e.g. "stage.pull.prescribed.0.velocity" or a derived name
+    std::string sweep_column;            ///< name of the column that holds the value (stack mode)
+    std::vector<double> sweep_values;
+    std::vector<std::string> sweep_labels;
+    enum class Join { stack, columns } join = Join::stack;
+    std::vector<std::string> join_columns;  ///< columns mode: columns suffixed by the label
+    std::string join_key = "time";
+};
+
+struct Scenario {
+    std::filesystem::path path;
+    std::string name;
+    std::uint64_t seed = 1;
+    double dt = 0.0;                     ///< s; 0: the stable time step times dt_safety
+    double dt_safety = 0.2;
+    bool dt_force = false;               ///< allow a dt above the stable one
+    PackingSpec packing;
+    DiskMaterial material;
+    BondingSpec bonding;
+    std::vector<GroupSpec> groups;
+    std::vector<WallSpec> walls;
+    std::vector<Region> regions;
+    std::vector<StageSpec> stages;
+    OutputSpec output;
+    ExperimentSpec experiment;
+    std::vector<std::string> overrides;  ///< the --set lines applied
+};
+
+/// Reads and validates a scenario; `overrides` are "key.path=value" (TOML values) applied
+/// on top of the file before validation. Throws ScenarioError.
+Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+}  // namespace dembond

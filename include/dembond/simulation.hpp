@@ -1,0 +1,80 @@
+// The time step as a named pipeline (architecture rule 4), over one World.
+//
+//   integrate (leapfrog) -> deform cell, wrap, update neighbours -> clear forces
+//   -> contacts -> bonds (with crack growth and breakage) -> walls and body forces
+//   -> loading controls (cell servo) -> measurements
+//
+// See src/engine/simulation.cpp for the order inside one step and why.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "dembond/controls.hpp"
+#include "dembond/measure.hpp"
+#include "dembond/world.hpp"
+
+namespace dembond {
+
+class NeighborList;
+
+struct SimulationOptions {
+    double skin_fraction = 0.3;  ///< Verlet skin as a fraction of the smallest radius
+    int threads = 1;             ///< force evaluation threads; results are bit-identical for any count
+};
+
+class Simulation {
+public:
+    Simulation(World world, SimulationOptions options = {});
+    ~Simulation();
+    Simulation(Simulation&&) noexcept;
+    Simulation& operator=(Simulation&&) noexcept;
+
+    World& world() { return world_; }
+    const World& world() const { return world_; }
+
+    /// The controls of the current stage. Resets the servo's memory.
+    void set_controls(const Controls& controls);
+    const Controls& controls() const { return controls_; }
+
+    /// Largest stable time step: sqrt(m/k) over the stiffest spring of each disk, for
+    /// translation and rotation, contacts and bonds (physics.md §1), times `safety`.
+    double stable_time_step(double safety) const;
+
+    /// Advances the world by one step of world().dt.
+    void step();
+
+    /// The stress sums of eq. 6 from the last force evaluation.
+    const StressSums& stress_sums() const { return stress_; }
+    /// Average stress of eq. 6 (tension positive), total and parts, over measurement_volume.
+    Mat2 average_stress() const;
+    Mat2 average_contact_stress() const;
+    Mat2 average_bond_stress() const;
+    std::size_t touching_pairs() const { return touching_; }
+
+    /// Re-evaluates forces at the current state without advancing (after set-up or edits).
+    void refresh_forces();
+    std::int64_t neighbor_rebuilds() const;
+
+private:
+    void compute_forces();
+    void contact_forces();
+    void bond_forces();
+    void wall_forces();
+    void body_forces();
+    void integrate();
+    void control_cell();
+    void rebuild_if_needed();
+
+    World world_;
+    SimulationOptions options_;
+    Controls controls_;
+    std::unique_ptr<NeighborList> neighbors_;
+    StressSums stress_;
+    std::size_t touching_ = 0;
+    std::vector<std::uint8_t> prescribed_;     ///< per disk: index+1 of its prescribed-velocity control, 0 if free
+    std::vector<std::uint8_t> bond_broken_;    ///< scratch flags for this step's breaks
+};
+
+}  // namespace dembond

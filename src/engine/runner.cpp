@@ -1,0 +1,230 @@
+// The stage loop of a run and its outputs.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <csignal>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "dembond/generate.hpp"
+#include "dembond/output.hpp"
+#include "dembond/run.hpp"
+#include "dembond/series.hpp"
+#include "dembond/simulation.hpp"
+
+namespace dembond {
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_interrupt(int) { g_stop.store(true); }
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+}  // namespace
+
+void request_stop() { g_stop.store(true); }
+bool stop_requested() { return g_stop.load(); }
+void install_interrupt_handler() {
+    std::signal(SIGINT, on_interrupt);
+    std::signal(SIGTERM, on_interrupt);
+}
+
+std::string format_progress(const Progress& p) {
+    std::string left = p.seconds_left >= 0 ? fmt::format("{:.0f} s left", p.seconds_left) : std::string("? left");
+    std::string bar;
+    if (p.fraction >= 0) {
+        const int filled = static_cast<int>(std::round(20 * std::clamp(p.fraction, 0.0, 1.0)));
+        bar = "[" + std::string(filled, '#') + std::string(20 - filled, '.') + "] ";
+    }
+    return fmt::format("{}{} step {} t={:.4g} s {:.3g} steps/s {}", bar, p.stage, p.step, p.time, p.steps_per_second, left);
+}
+
+void check_output_dir(const std::filesystem::path& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw std::runtime_error(fmt::format("cannot create the output folder {}: {}", dir.string(), ec.message()));
+    const auto probe = dir / ".dembond-write-test";
+    {
+        std::ofstream out(probe);
+        if (!(out << "ok")) throw std::runtime_error(fmt::format("cannot write into the output folder {}", dir.string()));
+    }
+    std::filesystem::remove(probe, ec);
+}
+
+namespace {
+
+nlohmann::json scenario_parameters(const Scenario& s) {
+    nlohmann::json p;
+    p["seed"] = s.seed;
+    p["disks_requested"] = s.packing.count;
+    p["solid_fraction"] = s.packing.solid_fraction;
+    p["material"] = {{"density", s.material.density}, {"kn", s.material.kn}, {"ks", s.material.ks},
+                     {"friction", s.material.friction}, {"damping_ratio", s.material.damping_ratio}};
+    if (s.bonding.enabled) {
+        const BondMaterial& m = s.bonding.material;
+        p["bonding"] = {{"model", m.model == BondModel::trent ? "trent" : "linear"},
+                        {"gap_ratio", s.bonding.gap_ratio}, {"E", m.E}, {"nu", m.nu}, {"T", m.T},
+                        {"crack_speed", m.crack_speed}, {"breakable", m.breakable},
+                        {"damage_law", m.damage_law == DamageLaw::exact ? "exact" : "linear"},
+                        {"stress_measure", m.stress_measure == BondStressMeasure::ligament ? "ligament" : "nominal"},
+                        {"alpha", {s.bonding.alpha.min, s.bonding.alpha.max}},
+                        {"initial_crack", {s.bonding.initial_crack.min, s.bonding.initial_crack.max}}};
+    }
+    p["overrides"] = s.overrides;
+    return p;
+}
+
+class Run {
+public:
+    Run(const Scenario& s, const RunOptions& o) : s_(s), o_(o) {}
+
+    RunResult execute() {
+        const auto t0 = Clock::now();
+        RunResult result;
+        summary_["name"] = s_.name;
+        summary_["scenario"] = std::filesystem::absolute(s_.path).string();
+        summary_["parameters"] = scenario_parameters(s_);
+        summary_["status"] = "running";
+        write_summary();
+        try {
+            simulate();
+            result.status = interrupted_ ? "interrupted" : "ok";
+        } catch (const std::exception& e) {
+            result.status = "failed";
+            result.error = e.what();
+        }
+        result.wall_seconds = seconds_since(t0);
+        summary_["status"] = result.status;
+        summary_["error"] = result.error;
+        summary_["wall_seconds"] = result.wall_seconds;
+        summary_["stages"] = stages_;
+        write_summary();
+        return result;
+    }
+
+private:
+    void write_summary() { write_file_atomically(o_.out_dir / "summary.json", summary_.dump(2) + "\n"); }
+
+    void simulate() {
+        SimulationOptions so;
+        so.threads = o_.threads;
+        Simulation sim(build_world(s_), so);
+        World& w = sim.world();
+        const double stable = sim.stable_time_step(s_.dt_safety);
+        if (s_.dt > 0.0) {
+            if (s_.dt > stable && !s_.dt_force)
+                throw ScenarioError(s_.path.string(), 0, "time.dt",
+                                    fmt::format("{:g} s is above the stable time step {:g} s (safety {:g} times "
+                                                "sqrt(m/k) of the stiffest spring); lower it or set time.force = true",
+                                                s_.dt, stable, s_.dt_safety));
+            w.dt = s_.dt;
+        } else {
+            w.dt = stable;
+        }
+        summary_["dt"] = w.dt;
+        summary_["stable_dt"] = stable;
+        summary_["disks"] = w.disks.size();
+        summary_["bonds_initial"] = w.bonds.size();
+        summary_["regions"] = nlohmann::json::array();
+        for (const Region& r : s_.regions)
+            summary_["regions"].push_back({{"name", r.name}, {"xmin", r.xmin}, {"xmax", r.xmax}, {"ymin", r.ymin}, {"ymax", r.ymax}});
+        write_summary();
+
+        SeriesSampler sampler(w, s_.regions, s_.output.probe);
+        SeriesWriter series(o_.out_dir / "series.csv", sampler.names(), s_.output.columns);
+        BreaksWriter breaks(o_.out_dir / "breaks.csv");
+        std::unique_ptr<SnapshotWriter> snaps;
+        if (s_.output.snapshots) snaps = std::make_unique<SnapshotWriter>(o_.out_dir);
+        const auto run_start = Clock::now();
+        auto last_progress = Clock::now();
+        std::vector<double> last;
+
+        for (std::size_t si = 0; si < s_.stages.size() && !interrupted_; ++si) {
+            const StageSpec& st = s_.stages[si];
+            sim.set_controls(st.controls);
+            const double t_start = w.time;
+            const std::int64_t step_start = w.step;
+            const int qi = st.end.quantity.empty() ? -1 : sampler.index(st.end.quantity);
+            if (!st.end.quantity.empty() && qi < 0)
+                throw ScenarioError(s_.path.string(), st.line, fmt::format("stage.{}.until.quantity", st.name),
+                                    fmt::format("no measured quantity \"{}\" (see docs/output-format.md)", st.end.quantity));
+            if (si == 0) {
+                series.row(w.step, w.time, st.name, sampler.sample(sim));
+                if (snaps) snaps->write(w);
+            }
+            std::string reason;
+            const auto stage_wall = Clock::now();
+            // cheap enough to test a measured end every step on small samples
+            const std::int64_t check_every = w.disks.size() > 20000 ? 10 : 1;
+            while (true) {
+                const double elapsed = w.time - t_start;
+                const std::int64_t steps = w.step - step_start;
+                if (st.end.duration && elapsed >= *st.end.duration * (1.0 - 1e-12)) { reason = "duration"; break; }
+                if (st.end.steps && steps >= *st.end.steps) { reason = "steps"; break; }
+                if (qi >= 0 && steps > 0 && steps % check_every == 0) {
+                    const double q = sampler.sample(sim)[qi];
+                    if (st.end.crossing == StageEnd::Crossing::above ? q >= st.end.value : q <= st.end.value) {
+                        reason = st.end.quantity + (st.end.crossing == StageEnd::Crossing::above ? " above " : " below ") +
+                                 format_number(st.end.value);
+                        break;
+                    }
+                }
+                if (stop_requested()) { interrupted_ = true; reason = "interrupted"; break; }
+                sim.step();
+                if (!std::isfinite(w.disks.size() ? w.disks.position[0].x : 0.0))
+                    throw std::runtime_error(fmt::format("the run diverged at step {} (positions not finite): lower time.dt "
+                                                         "or time.safety", w.step));
+                if (!w.breaks.empty()) {
+                    breaks.write(w.breaks);
+                    w.breaks.clear();
+                }
+                if (w.step % s_.output.series_every == 0) series.row(w.step, w.time, st.name, sampler.sample(sim));
+                if (snaps && s_.output.snapshot_every > 0 && w.step % s_.output.snapshot_every == 0) snaps->write(w);
+                if (o_.on_progress && seconds_since(last_progress) > 0.2) {
+                    last_progress = Clock::now();
+                    Progress p;
+                    p.stage = st.name;
+                    p.step = w.step;
+                    p.time = w.time;
+                    const double wall = seconds_since(stage_wall);
+                    p.steps_per_second = (w.step - step_start) / std::max(wall, 1e-9);
+                    if (st.end.duration) p.fraction = (w.time - t_start) / *st.end.duration;
+                    if (st.end.steps) p.fraction = std::max(p.fraction, double(w.step - step_start) / *st.end.steps);
+                    if (p.fraction > 0) p.seconds_left = wall * (1.0 - p.fraction) / p.fraction;
+                    o_.on_progress(p);
+                }
+            }
+            if (w.step % s_.output.series_every != 0 || reason == "interrupted")
+                series.row(w.step, w.time, st.name, last = sampler.sample(sim));
+            if (snaps && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps->write(w);
+            stages_.push_back({{"name", st.name}, {"steps", w.step - step_start}, {"time", w.time - t_start},
+                               {"end_reason", reason}});
+            summary_["stages"] = stages_;
+            write_summary();
+        }
+        last = sampler.sample(sim);
+        nlohmann::json final;
+        for (std::size_t k = 0; k < sampler.names().size(); ++k)
+            final[sampler.names()[k]] = std::isfinite(last[k]) ? nlohmann::json(last[k]) : nlohmann::json(nullptr);
+        summary_["final"] = final;
+        summary_["steps"] = w.step;
+        summary_["simulated_time"] = w.time;
+        summary_["neighbor_rebuilds"] = sim.neighbor_rebuilds();
+        summary_["run_seconds"] = seconds_since(run_start);
+    }
+
+    const Scenario& s_;
+    const RunOptions& o_;
+    nlohmann::json summary_;
+    nlohmann::json stages_ = nlohmann::json::array();
+    bool interrupted_ = false;
+};
+
+}  // namespace
+
+RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
+    check_output_dir(options.out_dir);
+    return Run(scenario, options).execute();
+}
+
+}  // namespace dembond

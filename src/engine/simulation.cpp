@@ -1,0 +1,411 @@
+// The time step (architecture rule 4). One step, from t to t + dt:
+//
+//   1. integrate   v(t+dt/2) = v(t-dt/2) + dt F(t)/m (with damping), x(t+dt) = x(t) + dt (v + L x),
+//                  the same for rotation; prescribed disks and walls move at their velocity
+//   2. cell        h <- (I + L dt) h, positions wrapped, neighbour list updated
+//   3. forces      contacts, bonds (crack growth and breakage), walls, at x(t+dt), from the
+//                  displacement increments dt v(t+dt/2) of step 1 (Cundall's incremental form)
+//   4. controls    the cell's velocity gradient for the next step (servo on the new stress)
+//
+// so that after a step the positions, forces and stresses all belong to the same time.
+#include "dembond/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "bond/bond_law.hpp"
+#include "contact/linear_contact.hpp"
+#include "neighbors/neighbor_list.hpp"
+
+namespace dembond {
+
+Simulation::Simulation(World world, SimulationOptions options)
+    : world_(std::move(world)), options_(options) {
+    double rmin = 1e300;
+    for (double r : world_.disks.radius) rmin = std::min(rmin, r);
+    if (world_.disks.size() == 0) rmin = 1.0;
+    neighbors_ = std::make_unique<NeighborList>(options_.skin_fraction * rmin);
+    world_.wall_shear.assign(world_.walls.size() * world_.disks.size(), 0.0);
+    bond_broken_.assign(world_.bonds.size(), 0);
+    prescribed_.assign(world_.disks.size(), 0);
+    neighbors_->update(world_, true);
+    refresh_forces();
+}
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+std::int64_t Simulation::neighbor_rebuilds() const { return neighbors_->rebuilds(); }
+
+void Simulation::set_controls(const Controls& controls) {
+    controls_ = controls;
+    for (const auto& wc : controls_.walls) {
+        if (wc.wall < 0 || static_cast<std::size_t>(wc.wall) >= world_.walls.size())
+            throw std::invalid_argument("wall control refers to an unknown wall");
+        world_.walls[wc.wall].velocity = wc.velocity;
+        world_.walls[wc.wall].active = wc.active;
+    }
+    if (controls_.prescribed.size() > 250) throw std::invalid_argument("at most 250 prescribed-velocity controls");
+    std::fill(prescribed_.begin(), prescribed_.end(), 0);
+    for (std::size_t c = 0; c < controls_.prescribed.size(); ++c) {
+        const std::uint32_t bit = 1u << controls_.prescribed[c].group;
+        for (std::size_t k = 0; k < world_.disks.size(); ++k)
+            if (world_.disks.groups[k] & bit) prescribed_[k] = static_cast<std::uint8_t>(c + 1);
+    }
+    if (!controls_.cell.active()) world_.velocity_gradient = Mat2{};
+    control_cell();
+}
+
+double Simulation::stable_time_step(double safety) const {
+    const auto& d = world_.disks;
+    const auto& mat = world_.disk_material;
+    // Largest spring on each disk: the contact springs, and each bond's intact springs.
+    std::vector<double> kt(d.size(), std::max(mat.kn, mat.wall_kn));
+    std::vector<double> kr(d.size(), 0.0);
+    for (std::size_t k = 0; k < d.size(); ++k) kr[k] = mat.ks * d.radius[k] * d.radius[k];
+    const auto& b = world_.bonds;
+    for (std::size_t k = 0; k < b.size(); ++k)
+        for (std::int32_t p : {b.i[k], b.j[k]}) {
+            kt[p] = std::max({kt[p], b.kn0[k], b.ks0[k]});
+            kr[p] = std::max(kr[p], b.kr0[k] + b.ks0[k] * d.radius[p] * d.radius[p]);
+        }
+    double dt = 1e300;
+    for (std::size_t k = 0; k < d.size(); ++k) {
+        if (kt[k] > 0.0) dt = std::min(dt, std::sqrt(1.0 / (d.inv_mass[k] * kt[k])));
+        if (kr[k] > 0.0) dt = std::min(dt, std::sqrt(1.0 / (d.inv_inertia[k] * kr[k])));
+    }
+    return safety * dt;
+}
+
+void Simulation::refresh_forces() {
+    const double saved = world_.dt;
+    world_.dt = 0.0;  // no displacement increments: forces of the present configuration only
+    compute_forces();
+    world_.dt = saved;
+}
+
+void Simulation::step() {
+    if (!(world_.dt > 0.0)) throw std::logic_error("time step not set");
+    integrate();
+    rebuild_if_needed();
+    compute_forces();
+    control_cell();
+    world_.time += world_.dt;
+    ++world_.step;
+}
+
+void Simulation::rebuild_if_needed() {
+    neighbors_->update(world_);
+}
+
+// ---- 1. integration ----------------------------------------------------------------------
+
+void Simulation::integrate() {
+    auto& d = world_.disks;
+    const double dt = world_.dt;
+    const Mat2& L = world_.velocity_gradient;
+    const double alpha = controls_.local_damping;
+    const Vec2 g = controls_.gravity;
+    double damping = 0.0, boundary = 0.0;
+    for (std::size_t k = 0; k < d.size(); ++k) {
+        const double m = 1.0 / d.inv_mass[k];
+        Vec2 f = d.force[k] + g * m;
+        double mom = d.moment[k];
+        if (prescribed_[k]) {
+            const auto& pv = controls_.prescribed[prescribed_[k] - 1];
+            d.velocity[k] = pv.velocity;
+            d.omega[k] = pv.omega;
+            // the agent holding the velocity supplies -f: its work on the assembly
+            boundary -= (dot(f, pv.velocity) + mom * pv.omega) * dt;
+        } else {
+            if (alpha > 0.0) {
+                // Cundall's local non-viscous damping, per degree of freedom
+                const Vec2 fd{-alpha * std::abs(f.x) * (d.velocity[k].x > 0 ? 1.0 : d.velocity[k].x < 0 ? -1.0 : 0.0),
+                              -alpha * std::abs(f.y) * (d.velocity[k].y > 0 ? 1.0 : d.velocity[k].y < 0 ? -1.0 : 0.0)};
+                const double md = -alpha * std::abs(mom) * (d.omega[k] > 0 ? 1.0 : d.omega[k] < 0 ? -1.0 : 0.0);
+                f += fd;
+                mom += md;
+                const Vec2 v_new = d.velocity[k] + f * (dt * d.inv_mass[k]);
+                const double w_new = d.omega[k] + mom * dt * d.inv_inertia[k];
+                // power of the damping force with the mid-step velocity (trapezoid in time)
+                damping -= (dot(fd, (d.velocity[k] + v_new) * 0.5) + md * 0.5 * (d.omega[k] + w_new)) * dt;
+                d.velocity[k] = v_new;
+                d.omega[k] = w_new;
+            } else {
+                d.velocity[k] += f * (dt * d.inv_mass[k]);
+                d.omega[k] += mom * dt * d.inv_inertia[k];
+            }
+        }
+        d.position[k] += (d.velocity[k] + L * d.position[k]) * dt;
+        d.theta[k] += d.omega[k] * dt;
+    }
+    world_.damping_work += damping;
+    world_.boundary_work += boundary;
+    for (auto& w : world_.walls) {
+        if (!w.active) continue;
+        // work done by the wall on the disks: minus the disks' force on it, times its motion
+        world_.boundary_work -= dot(w.force, w.velocity) * dt;
+        w.point += w.velocity * dt;
+    }
+    // 2. the cell moves with the same velocity gradient, and positions are wrapped
+    if (world_.cell.any_periodic() || L.xx != 0.0 || L.xy != 0.0 || L.yx != 0.0 || L.yy != 0.0) {
+        world_.cell.deform(L, dt);
+        const Mat2 sym{L.xx, 0.5 * (L.xy + L.yx), 0.5 * (L.xy + L.yx), L.yy};
+        world_.strain += sym * dt;
+        if (world_.cell.any_periodic())
+            for (auto& p : d.position) p = world_.cell.wrap(p);
+    }
+}
+
+// ---- 3. forces ----------------------------------------------------------------------------
+
+void Simulation::compute_forces() {
+    auto& d = world_.disks;
+    std::fill(d.force.begin(), d.force.end(), Vec2{});
+    std::fill(d.moment.begin(), d.moment.end(), 0.0);
+    stress_ = StressSums{};
+    contact_forces();
+    bond_forces();
+    wall_forces();
+}
+
+void Simulation::contact_forces() {
+    auto& d = world_.disks;
+    auto& pr = world_.pairs;
+    const auto& mat = world_.disk_material;
+    const LinearContactLaw law{mat.kn, mat.ks, mat.friction};
+    const double zeta_n = controls_.viscous_damping.value_or(mat.damping_ratio);
+    const double zeta_s = controls_.viscous_damping.value_or(mat.shear_damping_ratio);
+    const double dt = world_.dt;
+    const Mat2& L = world_.velocity_gradient;
+    const Cell& cell = world_.cell;
+    Mat2 sum;
+    double dissipated = 0.0, friction = 0.0;
+    std::size_t touching = 0;
+    for (std::size_t k = 0; k < pr.size(); ++k) {
+        const std::int32_t i = pr.i[k], j = pr.j[k];
+        const Vec2 b = cell.minimum_image(d.position[j] - d.position[i]);
+        const double rsum = d.radius[i] + d.radius[j];
+        const double dist2 = norm2(b);
+        if (dist2 >= rsum * rsum) {
+            pr.shear_force[k] = 0.0;  // separated: the contact forgets its history
+            continue;
+        }
+        ++touching;
+        const double dist = std::sqrt(dist2);
+        const Vec2 n = b / dist, t = perp(n);
+        const double overlap = rsum - dist;
+        // contact point in the middle of the overlap
+        const double ai = d.radius[i] - 0.5 * overlap, aj = d.radius[j] - 0.5 * overlap;
+        const Vec2 vrel = d.velocity[j] - d.velocity[i] + L * b;
+        const double vn = dot(vrel, n);
+        const double vt = dot(vrel, t) - (d.omega[i] * ai + d.omega[j] * aj);
+        double cn = 0.0, cs = 0.0;
+        if (zeta_n > 0.0 || zeta_s > 0.0) {
+            const double meff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
+            cn = viscous_coefficient(zeta_n, meff, law.kn);
+            cs = viscous_coefficient(zeta_s, meff, law.ks);
+        }
+        const double before = pr.shear_force[k];
+        const ContactForce cf = evaluate_linear_contact(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k]);
+        if (dt > 0.0) {
+            dissipated += cn * vn * vn * dt;
+            const double trial = before - law.ks * vt * dt;
+            const double held = std::abs(pr.shear_force[k]);
+            if (std::abs(trial) > held)  // sliding: the Coulomb force times the plastic slip
+                friction += held * (std::abs(trial) - held) / law.ks;
+            else
+                dissipated += cs * vt * vt * dt;
+        }
+        const Vec2 fj = n * cf.normal + t * cf.shear;  // force on j
+        d.force[j] += fj;
+        d.force[i] -= fj;
+        d.moment[i] -= ai * cf.shear;
+        d.moment[j] -= aj * cf.shear;
+        sum += outer(b, -fj);
+    }
+    stress_.contact = sum;
+    touching_ = touching;
+    world_.damping_work += dissipated;
+    world_.friction_work += friction;
+}
+
+void Simulation::bond_forces() {
+    auto& d = world_.disks;
+    auto& bd = world_.bonds;
+    const double dt = world_.dt;
+    const Mat2& L = world_.velocity_gradient;
+    const Cell& cell = world_.cell;
+    Mat2 sum;
+    double dissipated = 0.0;
+    bool any_broken = false;
+    bond_broken_.assign(bd.size(), 0);
+    for (std::size_t k = 0; k < bd.size(); ++k) {
+        const std::int32_t i = bd.i[k], j = bd.j[k];
+        const BondMaterial& m = world_.bond_materials[bd.material[k]];
+        const Vec2 b = cell.minimum_image(d.position[j] - d.position[i]);
+        const double dist = norm(b);
+        const Vec2 n = b / dist, t = perp(n);
+        // lever arms to the middle of the gap (physics.md §3: d_i + d_j = centre distance,
+        // so a rigid rotation of the pair produces no shear)
+        const double gap_half = 0.5 * (dist - d.radius[i] - d.radius[j]);
+        const double li = d.radius[i] + gap_half, lj = d.radius[j] + gap_half;
+        const Vec2 vrel = d.velocity[j] - d.velocity[i] + L * b;
+        const double vn = dot(vrel, n);
+        const double vt = dot(vrel, t) - (d.omega[i] * li + d.omega[j] * lj);
+        bd.shear[k] += vt * dt;                              // shear: translation and shearing rotations
+        bd.rolling[k] += (d.omega[j] - d.omega[i]) * dt;     // bending: rolling
+        const BondInput in{bd.radius[k], bd.alpha[k], bd.delta[k], bd.kn0[k], bd.ks0[k], bd.kr0[k], bd.beta[k],
+                           dist - bd.rest_length[k], bd.shear[k], bd.rolling[k], dt,
+                           m.breakable && bd.breakable[k] != 0};
+        const BondUpdate u = update_bond(m, in);
+        world_.fracture_work += u.released;
+        world_.surface_work += u.surface;
+        if (u.broken) {
+            bond_broken_[k] = 1;
+            any_broken = true;
+            const Vec2 mid = d.position[i] + n * li;
+            world_.breaks.push_back(BreakRecord{world_.step + 1, world_.time + dt, i, j, cell.wrap(mid), u.mode});
+            continue;
+        }
+        bd.beta[k] = u.beta;
+        bd.fn[k] = u.fn;
+        bd.fs[k] = u.fs;
+        bd.moment[k] = u.moment;
+        double fn = u.fn, fs = u.fs;
+        const double zeta = controls_.viscous_damping.value_or(m.damping_ratio);
+        if (zeta > 0.0) {
+            const double meff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
+            const double cn = viscous_coefficient(zeta, meff, bd.kn0[k]);
+            const double cs = viscous_coefficient(zeta, meff, bd.ks0[k]);
+            fn += cn * vn;
+            fs += cs * vt;
+            dissipated += (cn * vn * vn + cs * vt * vt) * dt;
+        }
+        // force on j: the bond pulls j back along n when stretched, against its shear along t
+        const Vec2 fj = n * (-fn) + t * (-fs);
+        d.force[j] += fj;
+        d.force[i] -= fj;
+        d.moment[i] += li * fs + u.moment;
+        d.moment[j] += lj * fs - u.moment;
+        sum += outer(b, -fj);
+    }
+    stress_.bond = sum;
+    world_.damping_work += dissipated;
+    if (any_broken) {
+        world_.bonds_broken += std::count(bond_broken_.begin(), bond_broken_.end(), 1);
+        bd.erase_flagged(bond_broken_);
+    }
+}
+
+void Simulation::wall_forces() {
+    auto& d = world_.disks;
+    const auto& mat = world_.disk_material;
+    const LinearContactLaw law{mat.wall_kn > 0.0 ? mat.wall_kn : mat.kn, mat.ks, mat.friction};
+    const double zeta_n = controls_.viscous_damping.value_or(mat.damping_ratio);
+    const double zeta_s = controls_.viscous_damping.value_or(mat.shear_damping_ratio);
+    const double dt = world_.dt;
+    const std::size_t n_disks = d.size();
+    if (world_.wall_shear.size() != world_.walls.size() * n_disks)
+        world_.wall_shear.assign(world_.walls.size() * n_disks, 0.0);
+    for (std::size_t w = 0; w < world_.walls.size(); ++w) {
+        Wall& wall = world_.walls[w];
+        wall.force = Vec2{};
+        double* hist = world_.wall_shear.data() + w * n_disks;
+        if (!wall.active) {
+            std::fill(hist, hist + n_disks, 0.0);
+            continue;
+        }
+        for (std::size_t k = 0; k < n_disks; ++k) {
+            const double dist = dot(d.position[k] - wall.point, wall.normal);
+            const double overlap = d.radius[k] - dist;
+            if (overlap <= 0.0) {
+                hist[k] = 0.0;
+                continue;
+            }
+            // the wall is the second body; n points from the disk to the wall
+            const Vec2 n = -wall.normal, t = perp(n);
+            const double a = d.radius[k] - overlap;
+            const Vec2 vrel = wall.velocity - d.velocity[k];
+            const double vn = dot(vrel, n);
+            const double vt = dot(vrel, t) - d.omega[k] * a;
+            const double m = 1.0 / d.inv_mass[k];
+            const ContactForce cf = evaluate_linear_contact(law, overlap, vn, vt, viscous_coefficient(zeta_n, m, law.kn),
+                                                            viscous_coefficient(zeta_s, m, law.ks), dt, hist[k]);
+            const Vec2 f_wall = n * cf.normal + t * cf.shear;
+            d.force[k] -= f_wall;
+            d.moment[k] -= a * cf.shear;
+            wall.force += f_wall;
+        }
+    }
+}
+
+// ---- 4. loading controls --------------------------------------------------------------
+
+void Simulation::control_cell() {
+    const CellControl& c = controls_.cell;
+    if (!c.active()) return;
+    const double V = measurement_volume(world_);
+    const Mat2 s = average_stress();
+    // Stiffness of the assembly against an isotropic strain rate: d(s11 + s22)/dt = K e with
+    // K = sum of k l^2 / V over touching contacts and bonds (physics.md §6: a gain chosen from
+    // the assembly's stiffness, so that the servo closes the gap in about servo_relax_steps).
+    double K = 0.0;
+    {
+        const auto& d = world_.disks;
+        const auto& pr = world_.pairs;
+        for (std::size_t k = 0; k < pr.size(); ++k) {
+            const Vec2 b = world_.cell.minimum_image(d.position[pr.j[k]] - d.position[pr.i[k]]);
+            const double rs = d.radius[pr.i[k]] + d.radius[pr.j[k]];
+            if (norm2(b) < rs * rs) K += world_.disk_material.kn * norm2(b);
+        }
+        const auto& bd = world_.bonds;
+        for (std::size_t k = 0; k < bd.size(); ++k) {
+            const double factor = bd.alpha[k] > 0.0 ? std::max(0.0, 1.0 - bd.beta[k] / bd.alpha[k]) : 1.0;
+            K += bd.kn0[k] * factor * bd.rest_length[k] * bd.rest_length[k];
+        }
+        K /= V;
+    }
+    const double dt = world_.dt > 0.0 ? world_.dt : 1.0;
+    auto gain = [&](double modulus) {
+        if (c.servo_gain > 0.0) return c.servo_gain;
+        if (modulus <= 0.0) return 1e300;
+        return 1.0 / (modulus * c.servo_relax_steps * dt);
+    };
+    auto cap = [&](double rate) {
+        if (c.max_rate > 0.0) return std::clamp(rate, -c.max_rate, c.max_rate);
+        return rate;
+    };
+    auto component = [&](const StrainControl& sc, double measured) {
+        switch (sc.mode) {
+            case StrainControl::Mode::rate: return sc.rate;
+            // measured more tensile than the target: compress (negative rate)
+            case StrainControl::Mode::stress: return cap(gain(K) * (sc.stress - measured));
+            default: return 0.0;
+        }
+    };
+    Mat2 L;
+    L.xx = component(c.xx, s.xx);
+    L.yy = component(c.yy, s.yy);
+    L.xy = L.yx = component(c.xy, 0.5 * (s.xy + s.yx));
+    if (c.pressure) {
+        const double p = -0.5 * (s.xx + s.yy);
+        // dp/dt = -K e / 2 under an isotropic rate e: gain 2/(K N dt) relaxes in N steps
+        const double e = cap(2.0 * gain(K) * (p - *c.pressure));
+        L.xx += e;
+        L.yy += e;
+    }
+    world_.velocity_gradient = L;
+}
+
+// ---- measurements of the last force evaluation -------------------------------------------
+
+Mat2 Simulation::average_contact_stress() const { return stress_.contact * (1.0 / measurement_volume(world_)); }
+Mat2 Simulation::average_bond_stress() const { return stress_.bond * (1.0 / measurement_volume(world_)); }
+Mat2 Simulation::average_stress() const {
+    return (stress_.contact + stress_.bond) * (1.0 / measurement_volume(world_));
+}
+
+}  // namespace dembond

@@ -1,0 +1,218 @@
+#include "dembond/experiment.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "dembond/output.hpp"
+#include "dembond/trent_bond.hpp"
+
+namespace dembond {
+
+namespace {
+
+nlohmann::json read_json(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    if (!in) return nlohmann::json::object();
+    try {
+        return nlohmann::json::parse(in);
+    } catch (const std::exception&) {
+        return nlohmann::json::object();
+    }
+}
+
+struct Table {
+    std::vector<std::string> header;
+    std::vector<std::vector<std::string>> rows;
+};
+
+Table read_csv(const std::filesystem::path& p) {
+    Table t;
+    std::ifstream in(p);
+    std::string line;
+    bool first = true;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+        if (first) t.header = cells;
+        else t.rows.push_back(cells);
+        first = false;
+    }
+    return t;
+}
+
+/// Eq. 1 tabulated: k_rel (exact ratio) and the linear law of eq. 2, per alpha and delta.
+RunResult bond_stiffness_table(const Scenario& s, const RunOptions& o) {
+    RunResult r;
+    CsvWriter csv(o.out_dir / "series.csv", {"alpha", "delta", "beta_over_alpha", "k_rel", "k_rel_linear"});
+    for (double alpha : s.experiment.alphas)
+        for (double delta : s.experiment.deltas)
+            for (int k = 0; k < s.experiment.points; ++k) {
+                const double f = static_cast<double>(k) / (s.experiment.points - 1);
+                const double beta = f * alpha;
+                const double exact = trent::tension_integral(alpha, beta, delta) / trent::tension_integral(alpha, 0.0, delta);
+                csv.row({format_number(alpha), format_number(delta), format_number(f), format_number(exact),
+                         format_number(1.0 - f)});
+            }
+    return r;
+}
+
+/// A sweep: the scenario run once per value into sub-folders, then joined into series.csv.
+RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides, const RunOptions& o,
+                nlohmann::json& summary) {
+    const ExperimentSpec& e = base.experiment;
+    RunResult total;
+    std::vector<std::filesystem::path> dirs;
+    std::vector<std::string> labels;
+    for (std::size_t k = 0; k < e.sweep_values.size(); ++k) {
+        const double v = e.sweep_values[k];
+        const std::string label = e.sweep_labels.empty() ? format_number(v) : e.sweep_labels[k];
+        std::vector<std::string> ov = overrides;
+        // the key may be given as "key*factor_key": the value is multiplied by another number of the scenario
+        std::string key = e.sweep_key;
+        double value = v;
+        if (const auto star = key.find('*'); star != std::string::npos) {
+            const std::string factor_key = key.substr(star + 1);
+            key = key.substr(0, star);
+            double factor = 0.0;
+            if (factor_key == "bonding.crack_speed") factor = base.bonding.material.crack_speed;
+            else if (factor_key == "bonding.E") factor = base.bonding.material.E;
+            else if (factor_key == "bonding.T") factor = base.bonding.material.T;
+            else throw ScenarioError(base.path.string(), 0, "experiment.key",
+                                     fmt::format("unsupported factor \"{}\" (bonding.crack_speed, bonding.E, bonding.T)", factor_key));
+            value = v * factor;
+        }
+        ov.push_back(key + "=" + format_number(value));
+        const auto dir = o.out_dir / label;
+        RunOptions sub = o;
+        sub.out_dir = dir;
+        Scenario sc = load_scenario(base.path, ov);
+        sc.experiment.kind = ExperimentSpec::Kind::run;
+        const RunResult r = run_scenario(sc, sub);
+        if (r.status != "ok") {
+            total.status = r.status;
+            total.error = fmt::format("{} = {}: {}", e.sweep_column.empty() ? e.sweep_key : e.sweep_column, label, r.error);
+            return total;
+        }
+        dirs.push_back(dir);
+        labels.push_back(label);
+        summary["runs"].push_back({{"label", label}, {"value", v}, {"folder", label},
+                                   {"final", read_json(dir / "summary.json")["final"]}});
+    }
+    // join the runs' series
+    if (e.join == ExperimentSpec::Join::stack) {
+        std::unique_ptr<CsvWriter> out;
+        for (std::size_t k = 0; k < dirs.size(); ++k) {
+            const Table t = read_csv(dirs[k] / "series.csv");
+            if (!out) {
+                std::vector<std::string> header{e.sweep_column.empty() ? "value" : e.sweep_column};
+                header.insert(header.end(), t.header.begin(), t.header.end());
+                out = std::make_unique<CsvWriter>(o.out_dir / "series.csv", header);
+            }
+            for (const auto& row : t.rows) {
+                std::vector<std::string> cells{format_number(e.sweep_values[k])};
+                cells.insert(cells.end(), row.begin(), row.end());
+                out->row(cells);
+            }
+        }
+    } else {
+        std::vector<std::string> header{e.join_key};
+        std::vector<Table> tables;
+        std::vector<std::vector<int>> cols;
+        for (std::size_t k = 0; k < dirs.size(); ++k) {
+            tables.push_back(read_csv(dirs[k] / "series.csv"));
+            std::vector<int> c;
+            for (const auto& name : e.join_columns) {
+                const auto it = std::find(tables.back().header.begin(), tables.back().header.end(), name);
+                if (it == tables.back().header.end())
+                    throw std::runtime_error(fmt::format("sweep: run {} has no column {}", labels[k], name));
+                c.push_back(static_cast<int>(it - tables.back().header.begin()));
+                header.push_back(name + "_" + labels[k]);
+            }
+            cols.push_back(c);
+        }
+        const auto key_col = std::find(tables[0].header.begin(), tables[0].header.end(), e.join_key) - tables[0].header.begin();
+        CsvWriter out(o.out_dir / "series.csv", header);
+        std::size_t rows = tables[0].rows.size();
+        for (const auto& t : tables) rows = std::min(rows, t.rows.size());
+        for (std::size_t r = 0; r < rows; ++r) {
+            std::vector<std::string> cells{tables[0].rows[r][key_col]};
+            for (std::size_t k = 0; k < tables.size(); ++k)
+                for (int c : cols[k]) cells.push_back(tables[k].rows[r][c]);
+            out.row(cells);
+        }
+    }
+    return total;
+}
+
+}  // namespace
+
+RunResult run_experiment(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                         const RunOptions& o) {
+    const auto t0 = std::chrono::steady_clock::now();
+    check_output_dir(o.out_dir);
+    nlohmann::json summary;
+    summary["name"] = file.stem().string();
+    summary["scenario"] = std::filesystem::absolute(file).string();
+    RunResult r;
+    try {
+        std::filesystem::copy_file(file, o.out_dir / file.filename(), std::filesystem::copy_options::overwrite_existing);
+        const Scenario s = load_scenario(file, overrides);
+        summary["title"] = s.experiment.title;
+        summary["figure"] = s.experiment.figure;
+        switch (s.experiment.kind) {
+            case ExperimentSpec::Kind::run: {
+                r = run_scenario(s, o);
+                nlohmann::json run = read_json(o.out_dir / "summary.json");
+                run["title"] = s.experiment.title;
+                run["figure"] = s.experiment.figure;
+                write_file_atomically(o.out_dir / "summary.json", run.dump(2) + "\n");
+                return r;
+            }
+            case ExperimentSpec::Kind::bond_stiffness: r = bond_stiffness_table(s, o); break;
+            case ExperimentSpec::Kind::sweep:
+                summary["runs"] = nlohmann::json::array();
+                summary["sweep"] = {{"key", s.experiment.sweep_key}, {"column", s.experiment.sweep_column},
+                                    {"values", s.experiment.sweep_values}, {"labels", s.experiment.sweep_labels}};
+                r = sweep(s, overrides, o, summary);
+                break;
+        }
+    } catch (const std::exception& e) {
+        r.status = "failed";
+        r.error = e.what();
+    }
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary["status"] = r.status;
+    summary["error"] = r.error;
+    summary["wall_seconds"] = r.wall_seconds;
+    write_file_atomically(o.out_dir / "summary.json", summary.dump(2) + "\n");
+    return r;
+}
+
+std::vector<std::filesystem::path> paper_experiments(const std::filesystem::path& source_dir) {
+    // the paper's order; files not listed here follow in name order
+    const std::vector<std::string> order = {"bond-stiffness", "bond-rate", "bond-cycle", "compaction", "shear-nc",
+                                            "shear-oc", "shear-nc-unbonded", "shear-oc-unbonded", "wave-soft",
+                                            "wave-stiff", "wave-breakable"};
+    std::vector<std::filesystem::path> files;
+    const auto dir = source_dir / "experiments" / "paper";
+    if (std::filesystem::is_directory(dir))
+        for (const auto& e : std::filesystem::directory_iterator(dir))
+            if (e.path().extension() == ".toml") files.push_back(e.path());
+    auto rank = [&](const std::filesystem::path& p) {
+        const auto it = std::find(order.begin(), order.end(), p.stem().string());
+        return it == order.end() ? order.size() : static_cast<std::size_t>(it - order.begin());
+    };
+    std::sort(files.begin(), files.end(), [&](const auto& a, const auto& b) {
+        return rank(a) != rank(b) ? rank(a) < rank(b) : a.stem() < b.stem();
+    });
+    return files;
+}
+
+}  // namespace dembond

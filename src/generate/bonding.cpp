@@ -1,0 +1,61 @@
+// The bonding rule (paper §3.1: every pair closer than half a radius is bonded) and the
+// intact stiffness of each bond (eq. 1 and its shear and bending analogues).
+#include <algorithm>
+#include <cmath>
+
+#include "dembond/generate.hpp"
+#include "dembond/trent_bond.hpp"
+#include "neighbors/neighbor_list.hpp"
+
+namespace dembond {
+
+std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng) {
+    if (!spec.enabled) return 0;
+    world.bond_materials.push_back(spec.material);
+    const int material = static_cast<int>(world.bond_materials.size() - 1);
+    double rmax = 0.0;
+    for (double r : world.disks.radius) rmax = std::max(rmax, r);
+    // candidate pairs within the largest bonding gap, from a temporary neighbour list
+    World probe;
+    probe.cell = world.cell;
+    probe.disks = world.disks;
+    NeighborList list(spec.gap_ratio * rmax + 1e-12 * rmax);
+    list.update(probe, true);
+    auto& d = world.disks;
+    auto& b = world.bonds;
+    std::size_t made = 0;
+    for (std::size_t k = 0; k < probe.pairs.size(); ++k) {
+        const int i = probe.pairs.i[k], j = probe.pairs.j[k];
+        const double ri = d.radius[i], rj = d.radius[j];
+        const double R = 2.0 * ri * rj / (ri + rj);  // [choice] harmonic mean radius of the pair
+        const double dist = norm(world.cell.minimum_image(d.position[j] - d.position[i]));
+        const double gap = dist - ri - rj;
+        if (gap >= spec.gap_ratio * R) continue;
+        const std::size_t n = b.size();
+        b.resize(n + 1);
+        b.i[n] = i;
+        b.j[n] = j;
+        b.material[n] = material;
+        b.radius[n] = R;
+        b.rest_length[n] = dist;
+        // eq. 1 needs a gap: touching or overlapping pairs get the floor min_delta
+        b.delta[n] = std::max(0.5 * gap / R, spec.min_delta);
+        b.alpha[n] = rng.draw(spec.alpha);
+        b.beta0[n] = b.beta[n] = rng.draw(spec.initial_crack) * b.alpha[n];
+        b.breakable[n] = spec.material.breakable ? 1 : 0;
+        if (spec.material.model == BondModel::trent) {
+            const trent::Stiffness k0 = trent::intact_stiffness(spec.material, R, b.alpha[n], b.delta[n]);
+            b.kn0[n] = k0.kn;
+            b.ks0[n] = k0.ks;
+            b.kr0[n] = k0.kr;
+        } else {
+            b.kn0[n] = spec.material.kn;
+            b.ks0[n] = spec.material.ks;
+            b.kr0[n] = spec.material.kr;
+        }
+        ++made;
+    }
+    return made;
+}
+
+}  // namespace dembond

@@ -1,0 +1,38 @@
+#include <fmt/format.h>
+
+#include "dembond/generate.hpp"
+
+namespace dembond {
+
+World build_world(const Scenario& s) {
+    World world;
+    world.disk_material = s.material;
+    Random rng(s.seed);
+    const PackingSpec& p = s.packing;
+    switch (p.kind) {
+        case PackingSpec::Kind::random: generate_random(world, p, s.material.density, rng); break;
+        case PackingSpec::Kind::hex: generate_hex(world, p, s.material.density); break;
+        case PackingSpec::Kind::file: generate_from_file(world, p, s.material.density); break;
+        case PackingSpec::Kind::deposition: generate_deposition(world, p, s.material, rng); break;
+    }
+    world.h_reference = world.cell.h();
+    for (const WallSpec& w : s.walls) world.walls.push_back(Wall{w.name, w.point, w.normal, {}, true, {}});
+    for (const GroupSpec& g : s.groups) {
+        const std::uint32_t bit = 1u << world.add_group(g.name);
+        // the listed disks, plus those inside the box if one is given; all disks if neither
+        if (g.has_box || g.disks.empty())
+            for (std::size_t k = 0; k < world.disks.size(); ++k)
+                if (g.box.contains(world.disks.position[k])) world.disks.groups[k] |= bit;
+        for (int k : g.disks) {
+            if (k < 0 || static_cast<std::size_t>(k) >= world.disks.size())
+                throw ScenarioError(s.path.string(), 0, fmt::format("group.{}.disks", g.name),
+                                    fmt::format("disk index {} out of range: the packing has {} disks", k,
+                                                world.disks.size()));
+            world.disks.groups[k] |= bit;
+        }
+    }
+    bond_close_pairs(world, s.bonding, rng);
+    return world;
+}
+
+}  // namespace dembond

@@ -1,0 +1,145 @@
+// Packing generators that need no dynamics: random sequential addition, lattice, file.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "dembond/generate.hpp"
+
+namespace dembond {
+
+std::uint64_t Random::next() {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+void generate_random(World& world, const PackingSpec& spec, double density, Random& rng) {
+    std::vector<double> radii(spec.count);
+    for (double& r : radii) r = rng.draw(spec.radius);
+    // place the largest first: random sequential addition jams later for big disks
+    std::sort(radii.begin(), radii.end(), std::greater<>());
+    double solid = 0.0;
+    for (double r : radii) solid += std::numbers::pi * r * r;
+    const double area = solid / spec.solid_fraction;
+    const double width = std::sqrt(area * spec.aspect), height = area / width;
+    world.cell = Cell::rectangle(width, height, spec.periodic, spec.periodic);
+    const double rmax = radii.front();
+
+    // a grid of buckets of side >= 2 rmax for the overlap test
+    const int nx = std::max(1, static_cast<int>(width / (2.0 * rmax)));
+    const int ny = std::max(1, static_cast<int>(height / (2.0 * rmax)));
+    std::vector<std::vector<int>> bucket(static_cast<std::size_t>(nx) * ny);
+    auto bucket_of = [&](Vec2 p) {
+        const int bx = std::clamp(static_cast<int>(p.x / width * nx), 0, nx - 1);
+        const int by = std::clamp(static_cast<int>(p.y / height * ny), 0, ny - 1);
+        return std::pair{bx, by};
+    };
+    const int attempts = 20000;
+    for (std::size_t k = 0; k < radii.size(); ++k) {
+        const double r = radii[k];
+        bool placed = false;
+        for (int a = 0; a < attempts && !placed; ++a) {
+            Vec2 p{rng.uniform(0.0, width), rng.uniform(0.0, height)};
+            if (!spec.periodic) {  // keep disks inside an open box
+                p.x = r + (width - 2 * r) * (p.x / width);
+                p.y = r + (height - 2 * r) * (p.y / height);
+            }
+            const auto [bx, by] = bucket_of(p);
+            bool free = true;
+            for (int dy = -1; dy <= 1 && free; ++dy)
+                for (int dx = -1; dx <= 1 && free; ++dx) {
+                    int x = bx + dx, y = by + dy;
+                    if (spec.periodic) { x = (x + nx) % nx; y = (y + ny) % ny; }
+                    else if (x < 0 || y < 0 || x >= nx || y >= ny) continue;
+                    for (int q : bucket[static_cast<std::size_t>(x) + static_cast<std::size_t>(nx) * y]) {
+                        const double reach = r + world.disks.radius[q];
+                        if (norm2(world.cell.minimum_image(world.disks.position[q] - p)) < reach * reach) {
+                            free = false;
+                            break;
+                        }
+                    }
+                }
+            if (!free) continue;
+            const std::size_t id = world.add_disk(p, r, density);
+            bucket[static_cast<std::size_t>(bx) + static_cast<std::size_t>(nx) * by].push_back(static_cast<int>(id));
+            placed = true;
+        }
+        if (!placed)
+            throw std::runtime_error(fmt::format(
+                "random packing: could not place disk {} of {} at solid fraction {:g} after {} attempts; "
+                "random sequential addition jams near 0.54, use a lower solid_fraction and compact",
+                k + 1, radii.size(), spec.solid_fraction, attempts));
+    }
+}
+
+void generate_hex(World& world, const PackingSpec& spec, double density) {
+    const double a = spec.spacing, row = a * std::sqrt(3.0) / 2.0;
+    const double width = spec.nx * a, height = spec.ny * row;
+    world.cell = Cell::rectangle(width, height, spec.periodic, spec.periodic);
+    Random rng(12345);
+    for (int j = 0; j < spec.ny; ++j)
+        for (int i = 0; i < spec.nx; ++i) {
+            const Vec2 p{(i + 0.5 * (j % 2) + 0.25) * a, (j + 0.5) * row};
+            world.add_disk(p, spec.radius.constant() ? spec.radius.min : rng.draw(spec.radius), density);
+        }
+}
+
+void generate_from_file(World& world, const PackingSpec& spec, double density) {
+    std::ifstream in(spec.file);
+    const std::string name = spec.file.string();
+    if (!in) throw ScenarioError(name, 0, "", "cannot open the packing file");
+    std::string line;
+    int lineno = 0, cx = -1, cy = -1, cr = -1;
+    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    while (std::getline(in, line)) {
+        ++lineno;
+        if (line.empty() || line[0] == '#') continue;
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, ',');) {
+            c.erase(0, c.find_first_not_of(" \t\r"));
+            c.erase(c.find_last_not_of(" \t\r") + 1);
+            cells.push_back(c);
+        }
+        if (cx < 0) {  // header row
+            for (std::size_t k = 0; k < cells.size(); ++k) {
+                if (cells[k] == "x") cx = static_cast<int>(k);
+                if (cells[k] == "y") cy = static_cast<int>(k);
+                if (cells[k] == "r" || cells[k] == "radius") cr = static_cast<int>(k);
+            }
+            if (cx < 0 || cy < 0 || cr < 0)
+                throw ScenarioError(name, lineno, "", "expected a header row naming the columns x, y and r (m)");
+            continue;
+        }
+        double v[3];
+        const int col[3] = {cx, cy, cr};
+        for (int c = 0; c < 3; ++c) {
+            try {
+                if (col[c] >= static_cast<int>(cells.size())) throw std::invalid_argument("missing");
+                std::size_t used = 0;
+                v[c] = std::stod(cells[col[c]], &used);
+                if (used != cells[col[c]].size()) throw std::invalid_argument("trailing");
+            } catch (const std::exception&) {
+                throw ScenarioError(name, lineno, c == 0 ? "x" : c == 1 ? "y" : "r",
+                                    "expected a number in m");
+            }
+        }
+        if (!(v[2] > 0.0)) throw ScenarioError(name, lineno, "r", fmt::format("expected a radius > 0 m, got {:g}", v[2]));
+        world.add_disk({v[0], v[1]}, v[2], density);
+        xmin = std::min(xmin, v[0] - v[2]); xmax = std::max(xmax, v[0] + v[2]);
+        ymin = std::min(ymin, v[1] - v[2]); ymax = std::max(ymax, v[1] + v[2]);
+    }
+    if (world.disks.size() == 0) throw ScenarioError(name, lineno, "", "no disks in the packing file");
+    // the cell spans the disks from the origin; periodic only if asked
+    world.cell = Cell::rectangle(std::max(xmax, 1e-300), std::max(ymax, 1e-300), spec.periodic, spec.periodic);
+    if (spec.periodic && (xmin < 0.0 || ymin < 0.0))
+        throw ScenarioError(name, 0, "", "a periodic packing file must have all disks at x, y >= 0 (m)");
+}
+
+}  // namespace dembond

@@ -1,0 +1,100 @@
+// Measurements of physics.md §7-§8 that need no force evaluation.
+#include "dembond/measure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace dembond {
+
+Clusters find_clusters(const World& world) {
+    const std::size_t n = world.disks.size();
+    // union-find over the intact bonds, always linking to the smaller root so that the
+    // result does not depend on the bond order
+    std::vector<std::int32_t> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto root = [&](std::int32_t a) {
+        while (parent[a] != a) a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    for (std::size_t k = 0; k < world.bonds.size(); ++k) {
+        const std::int32_t a = root(world.bonds.i[k]), b = root(world.bonds.j[k]);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+    std::vector<std::int32_t> size(n, 0);
+    for (std::size_t k = 0; k < n; ++k) ++size[root(static_cast<std::int32_t>(k))];
+    Clusters c;
+    c.id.assign(n, -1);
+    std::vector<std::int32_t> number(n, -1);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::int32_t r = root(static_cast<std::int32_t>(k));
+        if (size[r] < 2) continue;
+        if (number[r] < 0) {  // numbered in the order of their lowest disk index
+            number[r] = static_cast<std::int32_t>(c.sizes.size());
+            c.sizes.push_back(size[r]);
+        }
+        c.id[k] = number[r];
+    }
+    return c;
+}
+
+double measurement_volume(const World& world) {
+    if (world.cell.any_periodic()) return world.cell.area();
+    const auto& d = world.disks;
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    for (std::size_t k = 0; k < d.size(); ++k) {
+        lo[0] = std::min(lo[0], d.position[k].x - d.radius[k]);
+        hi[0] = std::max(hi[0], d.position[k].x + d.radius[k]);
+        lo[1] = std::min(lo[1], d.position[k].y - d.radius[k]);
+        hi[1] = std::max(hi[1], d.position[k].y + d.radius[k]);
+    }
+    // a pair of opposite active walls along an axis bounds the sample along it
+    for (int a = 0; a < 2; ++a) {
+        double wlo = -1e300, whi = 1e300;
+        bool has_lo = false, has_hi = false;
+        for (const Wall& w : world.walls) {
+            if (!w.active) continue;
+            const double nc = a == 0 ? w.normal.x : w.normal.y;
+            const double pc = a == 0 ? w.point.x : w.point.y;
+            if (nc > 0.99) { wlo = std::max(wlo, pc); has_lo = true; }
+            if (nc < -0.99) { whi = std::min(whi, pc); has_hi = true; }
+        }
+        if (has_lo && has_hi) { lo[a] = wlo; hi[a] = whi; }
+    }
+    if (d.size() == 0) return 1.0;
+    return std::max((hi[0] - lo[0]) * (hi[1] - lo[1]), 1e-300);
+}
+
+double kinetic_energy(const World& world) {
+    const auto& d = world.disks;
+    double e = 0.0;
+    for (std::size_t k = 0; k < d.size(); ++k)
+        e += 0.5 * (norm2(d.velocity[k]) / d.inv_mass[k] + d.omega[k] * d.omega[k] / d.inv_inertia[k]);
+    return e;
+}
+
+double bond_energy(const World& world) {
+    // secant law: the stored energy is half the force times the total elastic displacement
+    const auto& b = world.bonds;
+    const auto& d = world.disks;
+    double e = 0.0;
+    for (std::size_t k = 0; k < b.size(); ++k) {
+        const double un = norm(world.cell.minimum_image(d.position[b.j[k]] - d.position[b.i[k]])) - b.rest_length[k];
+        e += 0.5 * (b.fn[k] * un + b.fs[k] * b.shear[k] + b.moment[k] * b.rolling[k]);
+    }
+    return e;
+}
+
+Vec2 region_mean_velocity(const World& world, const Region& region) {
+    const auto& d = world.disks;
+    Vec2 sum;
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < d.size(); ++k)
+        if (region.contains(d.position[k])) {
+            sum += d.velocity[k] + world.velocity_gradient * d.position[k];
+            ++count;
+        }
+    return count ? sum / static_cast<double>(count) : Vec2{};
+}
+
+}  // namespace dembond

@@ -1,0 +1,100 @@
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+#include "dembond/output.hpp"
+
+namespace dembond {
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+    const auto tmp = path.string() + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp));
+        out << text;
+        if (!out.flush()) throw std::runtime_error(fmt::format("cannot write {}", tmp));
+    }
+    std::filesystem::rename(tmp, path);
+}
+
+std::string format_number(double v) {
+    if (std::isnan(v)) return "nan";
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    return fmt::format("{:.10g}", v);
+}
+
+CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header) : path_(path) {
+    file_ = std::fopen(path.string().c_str(), "w");
+    if (!file_) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
+    row(header);
+}
+
+CsvWriter::~CsvWriter() {
+    if (file_) std::fclose(file_);
+}
+
+void CsvWriter::row(const std::vector<std::string>& cells) {
+    std::string line;
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+        if (k) line += ',';
+        line += cells[k];
+    }
+    line += '\n';
+    if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+        throw std::runtime_error(fmt::format("cannot write {}", path_.string()));
+}
+
+SeriesWriter::SeriesWriter(const std::filesystem::path& path, const std::vector<std::string>& names,
+                           const std::vector<std::string>& selection) {
+    auto source_of = [&](const std::string& name) -> int {
+        if (name == "step") return -1;
+        if (name == "time") return -2;
+        if (name == "stage") return -3;
+        for (std::size_t k = 0; k < names.size(); ++k)
+            if (names[k] == name) return static_cast<int>(k);
+        throw std::invalid_argument(fmt::format("[output] columns: no column named \"{}\"", name));
+    };
+    std::vector<std::string> header;
+    if (selection.empty()) {
+        header = {"step", "time", "stage"};
+        sources_ = {{-1}, {-2}, {-3}};
+        for (std::size_t k = 0; k < names.size(); ++k) {
+            header.push_back(names[k]);
+            sources_.push_back({static_cast<int>(k)});
+        }
+    } else {
+        for (const std::string& sel : selection) {
+            const auto eq = sel.find('=');
+            const std::string out = eq == std::string::npos ? sel : sel.substr(0, eq);
+            const std::string in = eq == std::string::npos ? sel : sel.substr(eq + 1);
+            header.push_back(out);
+            sources_.push_back({source_of(in)});
+        }
+    }
+    csv_ = std::make_unique<CsvWriter>(path, header);
+}
+
+void SeriesWriter::row(std::int64_t step, double time, const std::string& stage, const std::vector<double>& values) {
+    std::vector<std::string> cells;
+    cells.reserve(sources_.size());
+    for (const Source& s : sources_) {
+        if (s.index == -1) cells.push_back(std::to_string(step));
+        else if (s.index == -2) cells.push_back(format_number(time));
+        else if (s.index == -3) cells.push_back(stage);
+        else cells.push_back(format_number(values[s.index]));
+    }
+    csv_->row(cells);
+}
+
+BreaksWriter::BreaksWriter(const std::filesystem::path& path)
+    : csv_(path, {"step", "time", "i", "j", "x", "y", "mode"}) {}
+
+void BreaksWriter::write(const std::vector<BreakRecord>& breaks) {
+    for (const BreakRecord& b : breaks)
+        csv_.row({std::to_string(b.step), format_number(b.time), std::to_string(b.i), std::to_string(b.j),
+                  format_number(b.position.x), format_number(b.position.y), to_string(b.mode)});
+}
+
+}  // namespace dembond

@@ -1,0 +1,230 @@
+#include "scenario/table_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+namespace dembond {
+
+ScenarioError::ScenarioError(const std::string& file, int line, const std::string& key, const std::string& message)
+    : std::runtime_error(fmt::format("{}{}: {}{}", file, line > 0 ? fmt::format(":{}", line) : std::string(),
+                                     key.empty() ? std::string() : key + ": ", message)),
+      file_(file), line_(line), key_(key) {}
+
+}  // namespace dembond
+
+namespace dembond::scenario_detail {
+
+namespace {
+std::string type_name(const toml::node& n) {
+    switch (n.type()) {
+        case toml::node_type::table: return "a table";
+        case toml::node_type::array: return "an array";
+        case toml::node_type::string: return fmt::format("the string \"{}\"", n.value_or(std::string()));
+        case toml::node_type::integer: return fmt::format("the integer {}", n.value_or<std::int64_t>(0));
+        case toml::node_type::floating_point: return fmt::format("the number {}", n.value_or(0.0));
+        case toml::node_type::boolean: return n.value_or(false) ? "true" : "false";
+        default: return "a date or time";
+    }
+}
+std::string with_unit(double v, const char* unit) {
+    return *unit ? fmt::format("{:g} {}", v, unit) : fmt::format("{:g}", v);
+}
+}  // namespace
+
+bool Range::contains(double v) const {
+    if (std::isnan(v)) return false;
+    if (lo_open ? !(v > lo) : !(v >= lo)) return false;
+    if (hi_open ? !(v < hi) : !(v <= hi)) return false;
+    return true;
+}
+
+std::string Range::describe() const {
+    const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+    const std::string u = *unit ? std::string(" ") + unit : std::string();
+    if (has_lo && has_hi)
+        return fmt::format("a number in {}{:g}, {:g}{}{}", lo_open ? "(" : "[", lo, hi, hi_open ? ")" : "]", u);
+    if (has_lo) return fmt::format("a number {} {:g}{}", lo_open ? ">" : ">=", lo, u);
+    if (has_hi) return fmt::format("a number {} {:g}{}", hi_open ? "<" : "<=", hi, u);
+    return fmt::format("a number{}", *unit ? std::string(" in ") + unit : std::string());
+}
+
+TableReader::TableReader(const toml::table& table, std::string prefix, const std::string& file)
+    : table_(table), prefix_(std::move(prefix)), file_(file) {}
+
+int TableReader::line_of(const std::string& key) const {
+    if (const toml::node* n = table_.get(key)) return static_cast<int>(n->source().begin.line);
+    return line();
+}
+int TableReader::line() const { return static_cast<int>(table_.source().begin.line); }
+bool TableReader::has(const std::string& key) const { return table_.contains(key); }
+
+void TableReader::fail(const std::string& key, const std::string& message) const {
+    throw ScenarioError(file_, line_of(key), key_path(key), message);
+}
+
+const toml::node* TableReader::get(const std::string& key) {
+    used_.insert(key);
+    return table_.get(key);
+}
+
+double TableReader::number(const std::string& key, double fallback, const Range& range) {
+    return optional_number(key, range).value_or(fallback);
+}
+
+double TableReader::required_number(const std::string& key, const Range& range) {
+    if (auto v = optional_number(key, range)) return *v;
+    fail(key, fmt::format("missing: expected {}", range.describe()));
+}
+
+std::optional<double> TableReader::optional_number(const std::string& key, const Range& range) {
+    const toml::node* n = get(key);
+    if (!n) return std::nullopt;
+    std::optional<double> v;
+    if (n->is_floating_point()) v = n->value<double>();
+    else if (n->is_integer()) v = static_cast<double>(*n->value<std::int64_t>());
+    if (!v) fail(key, fmt::format("expected {}, got {}", range.describe(), type_name(*n)));
+    if (!range.contains(*v)) fail(key, fmt::format("expected {}, got {}", range.describe(), with_unit(*v, range.unit)));
+    return v;
+}
+
+std::optional<std::int64_t> TableReader::optional_integer(const std::string& key, std::int64_t lo, std::int64_t hi) {
+    const toml::node* n = get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_integer()) fail(key, fmt::format("expected an integer in [{}, {}], got {}", lo, hi, type_name(*n)));
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (v < lo || v > hi) fail(key, fmt::format("expected an integer in [{}, {}], got {}", lo, hi, v));
+    return v;
+}
+
+std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback, std::int64_t lo, std::int64_t hi) {
+    return optional_integer(key, lo, hi).value_or(fallback);
+}
+
+bool TableReader::boolean(const std::string& key, bool fallback) {
+    const toml::node* n = get(key);
+    if (!n) return fallback;
+    if (!n->is_boolean()) fail(key, fmt::format("expected true or false, got {}", type_name(*n)));
+    return *n->value<bool>();
+}
+
+std::string TableReader::string(const std::string& key, const std::string& fallback,
+                                const std::vector<std::string>& allowed) {
+    const toml::node* n = get(key);
+    if (!n) return fallback;
+    auto list = [&] {
+        std::string s;
+        for (const auto& a : allowed) s += (s.empty() ? "\"" : ", \"") + a + "\"";
+        return s;
+    };
+    if (!n->is_string())
+        fail(key, allowed.empty() ? fmt::format("expected a string, got {}", type_name(*n))
+                                  : fmt::format("expected one of {}, got {}", list(), type_name(*n)));
+    std::string v = *n->value<std::string>();
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end())
+        fail(key, fmt::format("expected one of {}, got \"{}\"", list(), v));
+    return v;
+}
+
+Vec2 TableReader::vec2(const std::string& key, Vec2 fallback, const char* unit) {
+    const toml::node* n = get(key);
+    if (!n) return fallback;
+    const toml::array* a = n->as_array();
+    auto expected = fmt::format("expected an array of two numbers [x, y]{}", *unit ? std::string(" in ") + unit : "");
+    if (!a || a->size() != 2) fail(key, fmt::format("{}, got {}", expected, type_name(*n)));
+    double v[2];
+    for (int c = 0; c < 2; ++c) {
+        const toml::node& e = *a->get(c);
+        if (e.is_floating_point()) v[c] = *e.value<double>();
+        else if (e.is_integer()) v[c] = static_cast<double>(*e.value<std::int64_t>());
+        else fail(key, fmt::format("{}, got {} as component {}", expected, type_name(e), c));
+        if (!std::isfinite(v[c])) fail(key, fmt::format("{}, got a non-finite component", expected));
+    }
+    return {v[0], v[1]};
+}
+
+std::vector<double> TableReader::numbers(const std::string& key, const Range& range) {
+    std::vector<double> out;
+    const toml::node* n = get(key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, fmt::format("expected an array of numbers ({}), got {}", range.describe(), type_name(*n)));
+    for (const auto& e : *a) {
+        std::optional<double> v;
+        if (e.is_floating_point()) v = e.value<double>();
+        else if (e.is_integer()) v = static_cast<double>(*e.value<std::int64_t>());
+        if (!v || !range.contains(*v))
+            fail(key, fmt::format("expected an array of numbers, each {}, got {}", range.describe(), type_name(e)));
+        out.push_back(*v);
+    }
+    return out;
+}
+
+std::vector<std::string> TableReader::strings(const std::string& key) {
+    std::vector<std::string> out;
+    const toml::node* n = get(key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, fmt::format("expected an array of strings, got {}", type_name(*n)));
+    for (const auto& e : *a) {
+        if (!e.is_string()) fail(key, fmt::format("expected an array of strings, got {}", type_name(e)));
+        out.push_back(*e.value<std::string>());
+    }
+    return out;
+}
+
+Distribution TableReader::distribution(const std::string& key, Distribution fallback, const Range& range) {
+    const toml::node* n = table_.get(key);
+    if (!n) {
+        used_.insert(key);
+        return fallback;
+    }
+    if (const toml::table* t = n->as_table()) {
+        used_.insert(key);
+        TableReader sub(*t, key_path(key), file_);
+        Distribution d;
+        d.min = sub.required_number("min", range);
+        d.max = sub.required_number("max", range);
+        sub.string("distribution", "uniform", {"uniform"});
+        sub.finish();
+        if (d.max < d.min) sub.fail("max", fmt::format("expected max >= min = {:g}, got {:g}", d.min, d.max));
+        return d;
+    }
+    const double v = required_number(key, range);
+    return {v, v};
+}
+
+std::optional<TableReader> TableReader::table(const std::string& key) {
+    const toml::node* n = get(key);
+    if (!n) return std::nullopt;
+    const toml::table* t = n->as_table();
+    if (!t) fail(key, fmt::format("expected a table, got {}", type_name(*n)));
+    return TableReader(*t, key_path(key), file_);
+}
+
+std::vector<TableReader> TableReader::array_of_tables(const std::string& key) {
+    std::vector<TableReader> out;
+    const toml::node* n = get(key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, fmt::format("expected an array of tables ([[{}]]), got {}", key, type_name(*n)));
+    for (std::size_t k = 0; k < a->size(); ++k) {
+        const toml::table* t = a->get(k)->as_table();
+        if (!t) fail(key, fmt::format("expected an array of tables ([[{}]]), got {}", key, type_name(*a->get(k))));
+        out.emplace_back(*t, fmt::format("{}[{}]", key_path(key), k), file_);
+    }
+    return out;
+}
+
+void TableReader::finish() const {
+    for (const auto& [k, v] : table_) {
+        const std::string key(k.str());
+        if (used_.count(key)) continue;
+        std::string known;
+        for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
+        throw ScenarioError(file_, static_cast<int>(v.source().begin.line), key_path(key),
+                            fmt::format("unknown key (known here: {})", known));
+    }
+}
+
+}  // namespace dembond::scenario_detail

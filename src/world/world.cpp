@@ -1,0 +1,73 @@
+#include "dembond/world.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace dembond {
+
+void DiskArrays::resize(std::size_t n) {
+    position.resize(n);
+    velocity.resize(n);
+    omega.resize(n, 0.0);
+    theta.resize(n, 0.0);
+    force.resize(n);
+    moment.resize(n, 0.0);
+    radius.resize(n, 0.0);
+    inv_mass.resize(n, 0.0);
+    inv_inertia.resize(n, 0.0);
+    groups.resize(n, 0u);
+}
+
+void BondArrays::resize(std::size_t n) {
+    for (auto* v : {&i, &j, &material}) v->resize(n, 0);
+    for (auto* v : {&radius, &alpha, &delta, &rest_length, &beta0, &kn0, &ks0, &kr0, &beta, &shear,
+                    &rolling, &fn, &fs, &moment})
+        v->resize(n, 0.0);
+    breakable.resize(n, 1);
+}
+
+namespace {
+template <class T>
+void compact(std::vector<T>& v, const std::vector<std::uint8_t>& flag) {
+    std::size_t out = 0;
+    for (std::size_t k = 0; k < v.size(); ++k)
+        if (!flag[k]) v[out++] = v[k];
+    v.resize(out);
+}
+}  // namespace
+
+void BondArrays::erase_flagged(const std::vector<std::uint8_t>& flag) {
+    for (auto* v : {&i, &j, &material}) compact(*v, flag);
+    for (auto* v : {&radius, &alpha, &delta, &rest_length, &beta0, &kn0, &ks0, &kr0, &beta, &shear,
+                    &rolling, &fn, &fs, &moment})
+        compact(*v, flag);
+    compact(breakable, flag);
+}
+
+std::size_t World::add_disk(Vec2 p, double r, double density) {
+    if (!(r > 0.0)) throw std::invalid_argument("disk radius must be > 0 m");
+    const std::size_t k = disks.size();
+    disks.resize(k + 1);
+    disks.position[k] = p;
+    disks.radius[k] = r;
+    const double mass = density * std::numbers::pi * r * r;  // per unit thickness
+    disks.inv_mass[k] = 1.0 / mass;
+    disks.inv_inertia[k] = 1.0 / (0.5 * mass * r * r);
+    return k;
+}
+
+int World::group_index(const std::string& name) const {
+    for (std::size_t g = 0; g < group_names.size(); ++g)
+        if (group_names[g] == name) return static_cast<int>(g);
+    return -1;
+}
+
+int World::add_group(const std::string& name) {
+    if (const int g = group_index(name); g >= 0) return g;
+    if (group_names.size() >= 32) throw std::invalid_argument("at most 32 groups");
+    group_names.push_back(name);
+    return static_cast<int>(group_names.size() - 1);
+}
+
+}  // namespace dembond
