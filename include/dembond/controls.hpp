@@ -3,6 +3,7 @@
 // points of the step (src/engine/step.cpp); src/loading/ implements them.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,14 +54,19 @@ struct Controls {
     std::vector<PrescribedVelocity> prescribed;
 };
 
-/// When a stage ends: whichever comes first of a duration, a step count, or a measured
-/// quantity (a series.csv column) crossing a value.
+/// A measured quantity (a series.csv column) crossing a value.
+struct Crossing {
+    std::string quantity;
+    bool above = true;   ///< true: ends when quantity >= value; false: when quantity <= value
+    double value = 0.0;
+};
+
+/// When a stage ends: whichever comes first of a duration, a step count, or any of the
+/// measured crossings.
 struct StageEnd {
     std::optional<double> duration;          ///< s
     std::optional<std::int64_t> steps;
-    std::string quantity;                    ///< column name, empty if none
-    enum class Crossing { above, below } crossing = Crossing::above;
-    double value = 0.0;
+    std::vector<Crossing> crossings;
 };
 
 }  // namespace dembond

@@ -107,7 +107,8 @@ struct ExperimentSpec {
     std::vector<double> alphas, deltas;
     int points = 51;
     // sweep: run the scenario once per value, with `set` = value applied like --set
-    std::string sweep_key;               ///< e.g. "stage.pull.prescribed.0.velocity" or a derived name
+    std::string sweep_key;               ///< "a.b.c" (set to the value) or "a.b.c=TEMPLATE" ({} replaced by the value)
+    std::string sweep_scale;             ///< optional scenario number the value is multiplied by, e.g. "bonding.crack_speed"
     std::string sweep_column;            ///< name of the column that holds the value (stack mode)
     std::vector<double> sweep_values;
     std::vector<std::string> sweep_labels;

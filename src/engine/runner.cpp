@@ -144,10 +144,13 @@ private:
             sim.set_controls(st.controls);
             const double t_start = w.time;
             const std::int64_t step_start = w.step;
-            const int qi = st.end.quantity.empty() ? -1 : sampler.index(st.end.quantity);
-            if (!st.end.quantity.empty() && qi < 0)
-                throw ScenarioError(s_.path.string(), st.line, fmt::format("stage.{}.until.quantity", st.name),
-                                    fmt::format("no measured quantity \"{}\" (see docs/output-format.md)", st.end.quantity));
+            std::vector<int> qi;
+            for (const Crossing& c : st.end.crossings) {
+                qi.push_back(sampler.index(c.quantity));
+                if (qi.back() < 0)
+                    throw ScenarioError(s_.path.string(), st.line, fmt::format("stage.{}.until.quantity", st.name),
+                                        fmt::format("no measured quantity \"{}\" (see docs/output-format.md)", c.quantity));
+            }
             if (si == 0) {
                 series.row(w.step, w.time, st.name, sampler.sample(sim));
                 if (snaps) snaps->write(w);
@@ -161,13 +164,14 @@ private:
                 const std::int64_t steps = w.step - step_start;
                 if (st.end.duration && elapsed >= *st.end.duration * (1.0 - 1e-12)) { reason = "duration"; break; }
                 if (st.end.steps && steps >= *st.end.steps) { reason = "steps"; break; }
-                if (qi >= 0 && steps > 0 && steps % check_every == 0) {
-                    const double q = sampler.sample(sim)[qi];
-                    if (st.end.crossing == StageEnd::Crossing::above ? q >= st.end.value : q <= st.end.value) {
-                        reason = st.end.quantity + (st.end.crossing == StageEnd::Crossing::above ? " above " : " below ") +
-                                 format_number(st.end.value);
-                        break;
+                if (!qi.empty() && steps > 0 && steps % check_every == 0) {
+                    const std::vector<double> now = sampler.sample(sim);
+                    for (std::size_t c = 0; c < qi.size() && reason.empty(); ++c) {
+                        const Crossing& x = st.end.crossings[c];
+                        if (x.above ? now[qi[c]] >= x.value : now[qi[c]] <= x.value)
+                            reason = x.quantity + (x.above ? " above " : " below ") + format_number(x.value);
                     }
+                    if (!reason.empty()) break;
                 }
                 if (stop_requested()) { interrupted_ = true; reason = "interrupted"; break; }
                 sim.step();

@@ -74,21 +74,19 @@ RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides,
         const double v = e.sweep_values[k];
         const std::string label = e.sweep_labels.empty() ? format_number(v) : e.sweep_labels[k];
         std::vector<std::string> ov = overrides;
-        // the key may be given as "key*factor_key": the value is multiplied by another number of the scenario
-        std::string key = e.sweep_key;
         double value = v;
-        if (const auto star = key.find('*'); star != std::string::npos) {
-            const std::string factor_key = key.substr(star + 1);
-            key = key.substr(0, star);
-            double factor = 0.0;
-            if (factor_key == "bonding.crack_speed") factor = base.bonding.material.crack_speed;
-            else if (factor_key == "bonding.E") factor = base.bonding.material.E;
-            else if (factor_key == "bonding.T") factor = base.bonding.material.T;
-            else throw ScenarioError(base.path.string(), 0, "experiment.key",
-                                     fmt::format("unsupported factor \"{}\" (bonding.crack_speed, bonding.E, bonding.T)", factor_key));
-            value = v * factor;
+        if (e.sweep_scale == "bonding.crack_speed") value *= base.bonding.material.crack_speed;
+        else if (e.sweep_scale == "bonding.E") value *= base.bonding.material.E;
+        else if (e.sweep_scale == "bonding.T") value *= base.bonding.material.T;
+        // "key=TEMPLATE": the value replaces {} in the template (e.g. a vector component)
+        std::string key = e.sweep_key, text = format_number(value);
+        if (const auto eq = key.find('='); eq != std::string::npos) {
+            std::string tmpl = key.substr(eq + 1);
+            key = key.substr(0, eq);
+            if (const auto brace = tmpl.find("{}"); brace != std::string::npos) tmpl.replace(brace, 2, text);
+            text = tmpl;
         }
-        ov.push_back(key + "=" + format_number(value));
+        ov.push_back(key + "=" + text);
         const auto dir = o.out_dir / label;
         RunOptions sub = o;
         sub.out_dir = dir;

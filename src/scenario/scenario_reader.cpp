@@ -184,17 +184,23 @@ void read_stage(TableReader& t, StageSpec& st) {
     c.viscous_damping = t.optional_number("viscous_damping", Range::half_open(0.0, 1.0, "(fraction of critical)"));
     st.end.duration = t.optional_number("duration", Range::positive("s"));
     st.end.steps = t.optional_integer("steps", 1, INT64_MAX);
-    if (auto u = t.table("until")) {
-        st.end.quantity = u->string("quantity", "");
-        if (st.end.quantity.empty()) u->fail("quantity", "missing: expected a series column name, e.g. \"ev\"");
-        const auto above = u->optional_number("above", Range::any(""));
-        const auto below = u->optional_number("below", Range::any(""));
-        if (above.has_value() == below.has_value()) u->fail("above", "expected exactly one of above or below");
-        st.end.crossing = above ? StageEnd::Crossing::above : StageEnd::Crossing::below;
-        st.end.value = above ? *above : *below;
-        u->finish();
+    // until = {quantity, above|below}, or an array of them: the first one met ends the stage
+    std::vector<TableReader> untils;
+    if (t.is_array("until")) untils = t.array_of_tables("until");
+    else if (auto u = t.table("until")) untils.push_back(*u);
+    for (auto& u : untils) {
+        Crossing c;
+        c.quantity = u.string("quantity", "");
+        if (c.quantity.empty()) u.fail("quantity", "missing: expected a series column name, e.g. \"ev\"");
+        const auto above = u.optional_number("above", Range::any(""));
+        const auto below = u.optional_number("below", Range::any(""));
+        if (above.has_value() == below.has_value()) u.fail("above", "expected exactly one of above or below");
+        c.above = above.has_value();
+        c.value = above ? *above : *below;
+        u.finish();
+        st.end.crossings.push_back(c);
     }
-    if (!st.end.duration && !st.end.steps && st.end.quantity.empty())
+    if (!st.end.duration && !st.end.steps && st.end.crossings.empty())
         t.fail("duration", "a stage must end: give duration (s), steps, or until = {quantity, above|below}");
     if (auto cell = t.table("cell")) {
         CellControl& cc = c.cell;
@@ -258,6 +264,7 @@ void read_experiment(TableReader& t, ExperimentSpec& e) {
     e.deltas = t.numbers("deltas", Range::positive(""));
     e.points = static_cast<int>(t.integer("points", 51, 2, 100000));
     e.sweep_key = t.string("key", "");
+    e.sweep_scale = t.string("scale", "", {"", "bonding.crack_speed", "bonding.E", "bonding.T"});
     e.sweep_column = t.string("column", "");
     e.sweep_values = t.numbers("values", Range::any(""));
     e.sweep_labels = t.strings("labels");

@@ -58,6 +58,10 @@ int TableReader::line_of(const std::string& key) const {
 }
 int TableReader::line() const { return static_cast<int>(table_.source().begin.line); }
 bool TableReader::has(const std::string& key) const { return table_.contains(key); }
+bool TableReader::is_array(const std::string& key) const {
+    const toml::node* n = table_.get(key);
+    return n && n->is_array();
+}
 
 void TableReader::fail(const std::string& key, const std::string& message) const {
     throw ScenarioError(file_, line_of(key), key_path(key), message);

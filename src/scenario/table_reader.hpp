@@ -42,6 +42,7 @@ public:
     int line_of(const std::string& key) const;
     int line() const;
     bool has(const std::string& key) const;
+    bool is_array(const std::string& key) const;
     [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 
     double number(const std::string& key, double fallback, const Range& range);
