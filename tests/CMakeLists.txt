@@ -7,3 +7,10 @@ target_include_directories(dembond_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE
 target_compile_definitions(dembond_tests PRIVATE DEMBOND_BINARY="$<TARGET_FILE:dembond>")
 add_dependencies(dembond_tests dembond)
 gtest_discover_tests(dembond_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The report (Python + matplotlib, Debian's /usr/bin/python3): built from fixtures and
+# rendered in headless Chromium.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
+  add_test(NAME report.render COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
+  set_tests_properties(report.render PROPERTIES TIMEOUT 300)
+endif()
