@@ -1,0 +1,174 @@
+"""Isotropic compaction of a bonded random assembly (Figs. 7-9).
+
+Reads, in DIR/compaction/:
+  series.csv   stage (compact / unload), ev, p, p_contact, p_bond, bonds_intact, bonds_broken, clusters
+  snapshots    first and last frame (snapshots.pvd, else snapshots/*.vtp by name): radius,
+               cluster, intact_fraction of the bond lines, cell_h and periodic
+  optional     the same compaction at half the strain rate: DIR/compaction-halfrate/series.csv
+               or DIR/compaction/halfrate/series.csv (ev, p, stage)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import common as c
+
+COLUMNS = ("ev", "p", "p_contact", "p_bond", "bonds_intact", "bonds_broken", "clusters")
+EARLY = 0.10  # the first 10 % of the compaction's strain range
+PERMANENT_MIN = 0.5  # permanent strain after unloading, as a share of the largest strain
+STIFFENING_MIN = 1.5  # tangent in the last fifth over the tangent in the middle fifth
+QUASI_STATIC_TOL = 0.05  # half the rate: p at equal ev within 5 % of the peak pressure
+
+
+def _series(run_dir):
+    return c.read_csv(Path(run_dir) / "series.csv", COLUMNS)
+
+
+def _compact(t):
+    m = c.rows_where(t, "stage", "compact")
+    return {k: v[m] for k, v in t.items()}
+
+
+def halfrate_series(run_dir):
+    """The same compaction at half the strain rate, if the run has one: the sibling folder
+    NAME-halfrate or the sub-folder halfrate/."""
+    for path in (c.sibling(run_dir, Path(run_dir).name + "-halfrate") / "series.csv",
+                 Path(run_dir) / "halfrate" / "series.csv"):
+        if path.is_file():
+            return c.read_csv(path, ("ev", "p"))
+    return None
+
+
+def initial_figure(run_dir):
+    """Fig. 7: the first snapshot, each bond's line as long as its intact part."""
+    fig, axes = c.new_figure(size=(6.4, 6.6))
+    c.draw_assembly(axes[0, 0], c.snapshot(run_dir, 0), bond_length="intact", bond_width=2.0,
+                    title="initial assembly; bond lines shortened by their crack")
+    return c.save_figure(fig, run_dir, "fig07_initial", svg=False)
+
+
+def pressure_figure(run_dir):
+    """Fig. 8: p and its contact and bond parts against ev; bonds and clusters beside."""
+    t = _series(run_dir)
+    half = halfrate_series(run_dir)
+    fig, axes = c.new_figure(1, 2, size=(11.5, 4.4), gridspec_kw={"width_ratios": [3, 2]})
+    ax, bx = axes[0]
+    for col, color, label in (("p", "k", "total p"), ("p_contact", "tab:blue", "contacts"),
+                              ("p_bond", "tab:red", "bonds")):
+        ax.plot(t["ev"], t[col], color=color, label=label, lw=1.4 if col == "p" else 1.1)
+    if half is not None:
+        ax.plot(half["ev"], half["p"], color="0.5", ls="--", lw=1, label="total p, half the rate")
+    unload = np.nonzero(~c.rows_where(t, "stage", "compact"))[0]
+    if len(unload):
+        ax.axvline(t["ev"][unload[0]], color="0.6", ls=":", lw=1)
+        ax.annotate("unload", (t["ev"][unload[0]], ax.get_ylim()[1]), ha="right", va="top",
+                    fontsize=8, color="0.4")
+    ax.set_xlabel("volumetric strain εv (compaction +)")
+    ax.set_ylabel("pressure (Pa)")
+    ax.set_title("pressure and its parts")
+    ax.legend(fontsize=8)
+    for col, color in (("bonds_broken", "tab:red"), ("bonds_intact", "tab:green"), ("clusters", "tab:purple")):
+        bx.plot(t["ev"], t[col], color=color, label=col.replace("_", " "))
+    bx.set_xlabel("volumetric strain εv")
+    bx.set_ylabel("count")
+    bx.set_title("bonds and clusters")
+    bx.legend(fontsize=8)
+    return c.save_figure(fig, run_dir, "fig08_pressure")
+
+
+def final_figure(run_dir):
+    """Fig. 9: the last snapshot with each cluster's number in its disks."""
+    last = c.snapshot(run_dir, -1)
+    fig, axes = c.new_figure(size=(6.4, 6.6))
+    c.draw_assembly(axes[0, 0], last, disk_colors=c.cluster_colors(last.cluster),
+                    label_clusters=True, bond_color="0.25", bond_width=1.0,
+                    title="final assembly; cluster numbers in bonded disks")
+    return c.save_figure(fig, run_dir, "fig09_final", svg=False)
+
+
+def compaction_figures(run_dir):
+    return c.draw_all(run_dir, initial_figure, pressure_figure, final_figure)
+
+
+def _window(ev, lo, hi, ev0, ev1):
+    return (ev >= ev0 + lo * (ev1 - ev0)) & (ev <= ev0 + hi * (ev1 - ev0))
+
+
+def compaction_numbers(t, half=None):
+    """The numbers behind the claims of Figs. 7-9 (None where the data cannot say)."""
+    k = _compact(t)
+    ev, p = k["ev"], k["p"]
+    res = dict.fromkeys(("bond_share_early", "contact_share_end", "permanent", "stiffening",
+                         "broken_rises", "broken_first", "broken_last", "halfrate_diff"))
+    if len(ev) < 2:
+        return res
+    ev0, i_max = float(ev[0]), int(np.argmax(ev))
+    ev1 = float(ev[i_max])
+    early = _window(ev, 0.0, EARLY, ev0, ev1) & (p > 0)
+    res["bond_share_early"] = c.ratio(float(np.sum(k["p_bond"][early])), float(np.sum(p[early]))) \
+        if early.any() else None
+    res["contact_share_end"] = c.ratio(k["p_contact"][i_max], p[i_max])
+    if "stage" in t and (t["stage"] == "unload").any():
+        ev_end = float(t["ev"][t["stage"] == "unload"][-1])
+        res["permanent"] = c.ratio(ev_end, float(np.max(t["ev"])))
+    middle = _window(ev, 0.4, 0.6, ev0, ev1)
+    last = _window(ev, 0.8, 1.0, ev0, ev1)
+    res["stiffening"] = c.ratio(c.slope(ev[last], p[last]), c.slope(ev[middle], p[middle]))
+    broken = t["bonds_broken"]
+    res["broken_rises"] = bool(c.is_increasing(broken, strict=False) and broken[-1] > broken[0])
+    res["broken_first"], res["broken_last"] = float(broken[0]), float(broken[-1])
+    if half is not None:
+        h = _compact(half)
+        order = np.argsort(h["ev"])
+        lo, hi = max(ev0, float(np.min(h["ev"]))), min(ev1, float(np.max(h["ev"])))
+        common = (ev >= lo) & (ev <= hi)
+        if common.sum() >= 2 and np.max(np.abs(p)) > 0:
+            p_half = np.interp(ev[common], h["ev"][order], h["p"][order])
+            res["halfrate_diff"] = float(np.max(np.abs(p[common] - p_half)) / np.max(np.abs(p)))
+    return res
+
+
+def compaction_claims(run_dir):
+    n = compaction_numbers(_series(run_dir), halfrate_series(run_dir))
+    out = [
+        c.claim(f"p_bond / p over the first {EARLY:.0%} of the compaction", n["bond_share_early"],
+                "> 0.5: at first the bonds carry the load", c.above(n["bond_share_early"], 0.5)),
+        c.claim("p_contact / p at the largest compaction", n["contact_share_end"],
+                "> 0.5: contacts take over", c.above(n["contact_share_end"], 0.5)),
+        c.claim("εv after unloading / largest εv", n["permanent"],
+                f"large permanent compaction (> {PERMANENT_MIN:g})", c.above(n["permanent"], PERMANENT_MIN)),
+        c.claim("tangent dp/dεv, last fifth / middle fifth of the compaction", n["stiffening"],
+                f"stiffens at the end (> {STIFFENING_MIN:g})", c.above(n["stiffening"], STIFFENING_MIN)),
+        c.claim("bonds broken, start → end (never falls)",
+                f"{c.fmt(n['broken_first'])} → {c.fmt(n['broken_last'])}", "bonds break as it compacts",
+                n["broken_rises"]),
+    ]
+    if n["halfrate_diff"] is not None:
+        out.append(c.claim("max |Δp| at equal εv with half the strain rate / peak p", n["halfrate_diff"],
+                           f"quasi-static: no change (< {QUASI_STATIC_TOL:.0%})",
+                           c.below(n["halfrate_diff"], QUASI_STATIC_TOL)))
+    return out
+
+
+EXPERIMENTS = [
+    c.Experiment(
+        "compaction", "Figs. 7–9", "Isotropic compaction of a bonded random assembly",
+        "244 equal disks lie at random in a periodic cell; every pair closer than half a radius is "
+        "bonded, each bond with an initial crack of 20 to 90 % of its width (Fig. 7 draws each bond "
+        "shortened by its damage). Compacted isotropically, the pressure against volumetric strain "
+        "(Fig. 8) looks like an alluvium's: an elastic start carried at first by the bonds alone, then "
+        "a large permanent loss of volume as bonds break and contacts take over the load, and finally "
+        "stiffening. Fig. 9 shows the clusters of bonded disks that remain, each numbered.",
+        compaction_figures, compaction_claims,
+        {"fig07_initial": "Our Fig. 7: the initial assembly; each bond's line is as long as the "
+                          "intact part of the bond, centred on its midpoint.",
+         "fig08_pressure": "Our Fig. 8: pressure against volumetric strain with its contact and bond "
+                           "parts (left); broken and intact bonds and clusters (right).",
+         "fig09_final": "Our Fig. 9: the final assembly; disks of one cluster share a colour and "
+                        "carry its number."}),
+]
+
+figures, claims, verdict = c.module_api(EXPERIMENTS)
