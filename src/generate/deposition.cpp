@@ -36,7 +36,8 @@ void generate_deposition(World& world, const PackingSpec& spec, const DiskMateri
     while (placed < spec.count) {
         // a new row of disks above the current top, spread along the box without overlap
         const int n = std::min(batch, spec.count - placed);
-        const double y0 = top_of(world) + 1.5 * rmax;
+        const double top_before = placed > 0 ? top_of(world) : 0.0;
+        const double y0 = top_before + 1.5 * rmax;
         const double slot = width / n;
         for (int k = 0; k < n; ++k) {
             const double r = rng.draw(spec.radius);
@@ -50,7 +51,9 @@ void generate_deposition(World& world, const PackingSpec& spec, const DiskMateri
         Simulation sim(std::move(world));
         sim.set_controls(settle);
         sim.world().dt = sim.stable_time_step(0.2);
-        const double fall = std::sqrt(2.0 * (y0 + 2 * rmax) / spec.gravity);
+        // the new row falls from y0 (+ up to 2 rmax) onto the pile below it, not onto the floor:
+        // waiting for a fall from y0 to the floor cost ~100k idle steps per batch
+        const double fall = std::sqrt(2.0 * (y0 + 2 * rmax - top_before) / spec.gravity);
         const std::int64_t max_steps = static_cast<std::int64_t>(20.0 * fall / sim.world().dt) + 1000;
         double weight = 0.0;
         for (std::size_t k = 0; k < sim.world().disks.size(); ++k) weight += sim.world().disks.mass(k) * spec.gravity;
