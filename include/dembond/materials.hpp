@@ -51,6 +51,11 @@ struct BondMaterial {
     double crack_speed = 100.0;      ///< crack tip speed d, m/s, > 0
     DamageLaw damage_law = DamageLaw::linear;
     BondStressMeasure stress_measure = BondStressMeasure::nominal;
+    /// [choice] A crack whose tip reaches alpha (1 - residual_ligament) breaks the bond. With
+    /// the nominal stress measure the last ligament only fails in the limit beta -> alpha, so
+    /// breaking exactly at alpha would make the breaking opening depend on the time step
+    /// (docs/bond-model.md); a small fixed residual makes it a property of the bond. In [0, 0.5).
+    double residual_ligament = 0.01;
     // linear bond
     double kn = 1.0e9;               ///< N/m^2
     double ks = 0.5e9;               ///< N/m^2

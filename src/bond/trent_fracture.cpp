@@ -202,8 +202,13 @@ StepResult advance(const BondMaterial& m, const Geometry& g, const Stiffness& in
         return result_from(old_trial, u, Growth::none, m);
 
     // (2) The criterion holds: the tips run at d for the whole step, unless they get through.
+    // "Through" is alpha (1 - residual_ligament) (BondMaterial::residual_ligament): a tip that
+    // gets there with the criterion still holding breaks the bond. With a residual > 0 that
+    // test is made at the threshold itself, so the breaking opening does not depend on dt.
+    const double limit = g.alpha * (1.0 - m.residual_ligament);
     const double full_beta = beta + m.crack_speed * dt / g.R;
-    if (full_beta >= g.alpha) {
+    const bool reaches_limit = full_beta >= limit;
+    const auto broken = [&] {
         StepResult r;
         r.beta = g.alpha;
         r.growth = Growth::broken;
@@ -211,8 +216,11 @@ StepResult advance(const BondMaterial& m, const Geometry& g, const Stiffness& in
         r.surface = 4.0 * m.T * g.R * (g.alpha - beta);
         r.mode = dominant_mode(m, old_trial.stress);
         return r;
-    }
-    const Trial full_trial = evaluate(m, g, intact, full_beta, u);
+    };
+    if (reaches_limit && m.residual_ligament <= 0.0) return broken();  // the literal rule: at alpha
+    const double step_beta = reaches_limit ? limit : full_beta;
+    const Trial full_trial = evaluate(m, g, intact, step_beta, u);
+    if (reaches_limit && full_trial.effective >= full_trial.strength) return broken();
     Trial end = full_trial;
     Growth growth = Growth::full;
 
@@ -224,7 +232,7 @@ StepResult advance(const BondMaterial& m, const Geometry& g, const Stiffness& in
             return t.effective - t.strength;
         };
         const double arrest_beta =
-            brent_root(excess, beta, full_beta, old_trial.effective - old_trial.strength,
+            brent_root(excess, beta, step_beta, old_trial.effective - old_trial.strength,
                        full_trial.effective - full_trial.strength);
         end = evaluate(m, g, intact, arrest_beta, u);
         growth = Growth::arrested;

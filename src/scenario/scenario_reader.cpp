@@ -144,6 +144,7 @@ void read_bonding(TableReader& t, BondingSpec& b) {
     m.damage_law = law == "exact" ? DamageLaw::exact : DamageLaw::linear;
     const std::string measure = t.string("stress_measure", "nominal", {"nominal", "ligament"});
     m.stress_measure = measure == "ligament" ? BondStressMeasure::ligament : BondStressMeasure::nominal;
+    m.residual_ligament = t.number("residual_ligament", 0.01, Range::half_open(0.0, 0.5, "(fraction of alpha)"));
     m.breakable = t.boolean("breakable", true);
     m.damping_ratio = t.number("damping_ratio", 0.0, Range::half_open(0.0, 1.0, "(fraction of critical)"));
     m.kn = t.number("kn", m.kn, Range::positive("N/m^2"));
@@ -250,6 +251,11 @@ void read_output(TableReader& t, OutputSpec& o) {
         o.probe = std::pair<int, int>{static_cast<int>(probe[0]), static_cast<int>(probe[1])};
     }
     o.columns = t.strings("columns");
+    o.record_from = t.string("record_from", "");
+    o.cluster_report = t.string("cluster_report", "");
+    o.cluster_file = t.string("cluster_file", o.cluster_file);
+    if (o.cluster_file.empty() || o.cluster_file.find('/') != std::string::npos)
+        t.fail("cluster_file", "expected a plain file name, e.g. \"clusters_before_shear.csv\"");
     t.finish();
 }
 
@@ -272,6 +278,10 @@ void read_experiment(TableReader& t, ExperimentSpec& e) {
                                                                           : ExperimentSpec::Join::stack;
     e.join_columns = t.strings("join_columns");
     e.join_key = t.string("join_key", "time");
+    e.wave_group = t.string("wave_group", "");
+    e.wave_direction = t.vec2("wave_direction", {0.0, 1.0}, "");
+    if (!(norm(e.wave_direction) > 0.0)) t.fail("wave_direction", "expected a non-zero vector (direction of propagation)");
+    e.wave_direction = e.wave_direction / norm(e.wave_direction);
     if (e.kind == ExperimentSpec::Kind::bond_stiffness && (e.alphas.empty() || e.deltas.empty()))
         t.fail("deltas", "a bond-stiffness experiment needs alphas and deltas (arrays of numbers)");
     if (e.kind == ExperimentSpec::Kind::sweep) {
@@ -386,6 +396,18 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
                 throw ScenarioError(fname, st.line, fmt::format("stage[{}].name", k),
                                     fmt::format("two stages are named \"{}\"", st.name));
     }
+    if (!s.output.cluster_report.empty() &&
+        std::none_of(s.stages.begin(), s.stages.end(), [&](const StageSpec& st) { return st.name == s.output.cluster_report; }))
+        throw ScenarioError(fname, find_line("output"), "output.cluster_report",
+                            fmt::format("no [[stage]] named \"{}\"", s.output.cluster_report));
+    if (!s.output.record_from.empty() &&
+        std::none_of(s.stages.begin(), s.stages.end(), [&](const StageSpec& st) { return st.name == s.output.record_from; }))
+        throw ScenarioError(fname, find_line("output"), "output.record_from",
+                            fmt::format("no [[stage]] named \"{}\"", s.output.record_from));
+    if (!s.experiment.wave_group.empty() &&
+        std::none_of(s.groups.begin(), s.groups.end(), [&](const GroupSpec& g) { return g.name == s.experiment.wave_group; }))
+        throw ScenarioError(fname, find_line("experiment"), "experiment.wave_group",
+                            fmt::format("no [[group]] named \"{}\"", s.experiment.wave_group));
     if (s.stages.empty() && s.experiment.kind != ExperimentSpec::Kind::bond_stiffness)
         throw ScenarioError(fname, find_line("stage"), "stage", "missing: at least one [[stage]] with a name and an end");
     return s;

@@ -32,6 +32,7 @@ struct Bond {
         m.crack_speed = 100.0;
         m.stress_measure = measure;
         m.damage_law = law;
+        m.residual_ligament = 0.0;  // the literal rule (break at alpha) unless a test sets one
         k = intact_stiffness(m, g.R, g.alpha, g.delta);
     }
     double half_width(double beta) const {
@@ -360,6 +361,25 @@ TEST(TrentFracture, NominalMeasureSlowRampRunsThenGrowsStably) {
     const RampRecord& last_intact = history[history.size() - 2];
     EXPECT_GE(last_intact.r.beta, b.g.alpha - b.growth_per_step(fast_dt) - 1e-12);
     EXPECT_NEAR(last_intact.r.fn, 1849.17, 0.05);
+}
+
+TEST(TrentFracture, ResidualLigamentMakesTheBreakingOpeningIndependentOfTheStep) {
+    // With the literal rule the slow-ramp breaking opening scales with 1/dt (the test above:
+    // 14.4 ui at growth 1e-2 per step). With a residual ligament of 1% of alpha the bond breaks
+    // where the stable arrest length reaches 0.99 alpha: (1 - 0.99) sqrt(0.495) u =
+    // 0.9 sqrt(0.05) ui, so u = 28.6 ui, for any step small enough to resolve the run.
+    Bond b;
+    b.m.residual_ligament = 0.01;
+    const double beta0 = 0.05;
+    const double ui = b.initiation_opening(beta0);
+    const double expected = 0.9 * std::sqrt(0.05) / (0.01 * std::sqrt(0.495));
+    for (double dt : {fast_dt, fine_dt}) {
+        const auto history = drive(b, beta0, geometric_ramp(0.99 * ui, 1.0 + 1e-4, 1.0e3 * ui), dt);
+        ASSERT_EQ(history.back().r.growth, Growth::broken);
+        // the ramp's own resolution (1e-4 per step) bounds the agreement
+        EXPECT_NEAR(history.back().u / ui, expected, 2e-4 * expected) << "dt = " << dt;
+        EXPECT_LT(history[history.size() - 2].r.beta, 0.99 * b.g.alpha);
+    }
 }
 
 TEST(TrentFracture, NominalMeasureAtFixedOpeningArrestsAtConjugateLength) {
