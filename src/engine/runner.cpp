@@ -12,6 +12,8 @@
 #include "dembond/run.hpp"
 #include "dembond/series.hpp"
 #include "dembond/simulation.hpp"
+#include "dembond/trent_bond.hpp"
+#include "dembond/wave_speed.hpp"
 
 namespace dembond {
 
@@ -69,6 +71,22 @@ nlohmann::json scenario_parameters(const Scenario& s) {
                         {"stress_measure", m.stress_measure == BondStressMeasure::ligament ? "ligament" : "nominal"},
                         {"alpha", {s.bonding.alpha.min, s.bonding.alpha.max}},
                         {"initial_crack", {s.bonding.initial_crack.min, s.bonding.initial_crack.max}}};
+    }
+    {  // how the disks were made; a packing file's leading '#' lines say where it came from
+        const PackingSpec& k = s.packing;
+        const char* generators[] = {"random", "hex", "file", "deposition"};
+        nlohmann::json pk = {{"generator", generators[static_cast<int>(k.kind)]}};
+        if (k.kind == PackingSpec::Kind::file) {
+            pk["file"] = k.file.string();
+            std::vector<std::string> notes;
+            std::ifstream in(k.file);
+            for (std::string line; std::getline(in, line) && !line.empty() && line[0] == '#';) notes.push_back(line.substr(1));
+            pk["notes"] = notes;
+        } else if (k.kind == PackingSpec::Kind::deposition) {
+            pk.update({{"count", k.count}, {"width", k.width}, {"gravity", k.gravity}, {"batch", k.batch},
+                       {"settle_damping", k.settle_damping}});
+        }
+        p["packing"] = pk;
     }
     p["overrides"] = s.overrides;
     return p;
@@ -130,6 +148,7 @@ private:
             summary_["regions"].push_back({{"name", r.name}, {"xmin", r.xmin}, {"xmax", r.xmax}, {"ymin", r.ymin}, {"ymax", r.ymax}});
         write_summary();
 
+        if (s_.output.probe) describe_probe_bond(w);
         SeriesSampler sampler(w, s_.regions, s_.output.probe);
         SeriesWriter series(o_.out_dir / "series.csv", sampler.names(), s_.output.columns);
         BreaksWriter breaks(o_.out_dir / "breaks.csv");
@@ -138,10 +157,20 @@ private:
         const auto run_start = Clock::now();
         auto last_progress = Clock::now();
         std::vector<double> last;
+        // [output] record_from: the stages before it prepare the sample and are not recorded
+        std::size_t first_recorded = 0;
+        for (std::size_t k = 0; k < s_.stages.size(); ++k)
+            if (s_.stages[k].name == s_.output.record_from) first_recorded = k;
 
         for (std::size_t si = 0; si < s_.stages.size() && !interrupted_; ++si) {
             const StageSpec& st = s_.stages[si];
             sim.set_controls(st.controls);
+            const bool recording = si >= first_recorded;
+            if (si == first_recorded && si > 0) {  // the clock starts with the recording
+                w.time = 0.0;
+                w.step = 0;
+            }
+            if (si == first_recorded && !s_.experiment.wave_group.empty()) record_wave(sim, st);
             const double t_start = w.time;
             const std::int64_t step_start = w.step;
             std::vector<int> qi;
@@ -151,7 +180,7 @@ private:
                     throw ScenarioError(s_.path.string(), st.line, fmt::format("stage.{}.until.quantity", st.name),
                                         fmt::format("no measured quantity \"{}\" (see docs/output-format.md)", c.quantity));
             }
-            if (si == 0) {
+            if (si == first_recorded) {
                 series.row(w.step, w.time, st.name, sampler.sample(sim));
                 if (snaps) snaps->write(w);
             }
@@ -182,8 +211,8 @@ private:
                     breaks.write(w.breaks);
                     w.breaks.clear();
                 }
-                if (w.step % s_.output.series_every == 0) series.row(w.step, w.time, st.name, sampler.sample(sim));
-                if (snaps && s_.output.snapshot_every > 0 && w.step % s_.output.snapshot_every == 0) snaps->write(w);
+                if (recording && w.step % s_.output.series_every == 0) series.row(w.step, w.time, st.name, sampler.sample(sim));
+                if (recording && snaps && s_.output.snapshot_every > 0 && w.step % s_.output.snapshot_every == 0) snaps->write(w);
                 if (o_.on_progress && seconds_since(last_progress) > 0.2) {
                     last_progress = Clock::now();
                     Progress p;
@@ -198,11 +227,12 @@ private:
                     o_.on_progress(p);
                 }
             }
-            if (w.step % s_.output.series_every != 0 || reason == "interrupted")
+            if (recording && (w.step % s_.output.series_every != 0 || reason == "interrupted"))
                 series.row(w.step, w.time, st.name, last = sampler.sample(sim));
-            if (snaps && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps->write(w);
+            if (recording && snaps && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps->write(w);
+            if (st.name == s_.output.cluster_report && reason != "interrupted") write_cluster_report(w);
             stages_.push_back({{"name", st.name}, {"steps", w.step - step_start}, {"time", w.time - t_start},
-                               {"end_reason", reason}});
+                               {"end_reason", reason}, {"ke", kinetic_energy(w)}});
             summary_["stages"] = stages_;
             write_summary();
         }
@@ -215,6 +245,64 @@ private:
         summary_["simulated_time"] = w.time;
         summary_["neighbor_rebuilds"] = sim.neighbor_rebuilds();
         summary_["run_seconds"] = seconds_since(run_start);
+    }
+
+    /// [output] cluster_report: one row per cluster of two or more bonded disks at the end of
+    /// the named stage (the same numbering as the snapshot's `cluster` ids), with its shape.
+    void write_cluster_report(const World& w) {
+        const Clusters clusters = find_clusters(w);
+        const std::vector<ClusterShape> shapes = cluster_shapes(w, clusters);
+        CsvWriter csv(o_.out_dir / s_.output.cluster_file, {"cluster", "size", "gyration_radius", "x", "y", "spans"});
+        for (std::size_t c = 0; c < shapes.size(); ++c)
+            csv.row({std::to_string(c), std::to_string(shapes[c].size), format_number(shapes[c].gyration_radius),
+                     format_number(shapes[c].centre.x), format_number(shapes[c].centre.y), shapes[c].spans ? "1" : "0"});
+        summary_["cluster_report"] = {{"stage", s_.output.cluster_report}, {"file", s_.output.cluster_file},
+                                      {"clusters", shapes.size()}};
+    }
+
+    /// [experiment] wave_group: the boundary velocity and the affine estimate of the wave speed
+    /// (include/dembond/wave_speed.hpp) of the sample as it is when recording starts.
+    void record_wave(const Simulation& sim, const StageSpec& st) {
+        const World& w = sim.world();
+        const ExperimentSpec& e = s_.experiment;
+        for (std::size_t p = 0; p < st.prescribed_groups.size(); ++p)
+            if (st.prescribed_groups[p] == e.wave_group)
+                summary_["boundary_velocity"] = {st.controls.prescribed[p].velocity.x, st.controls.prescribed[p].velocity.y};
+        const int g = w.group_index(e.wave_group);
+        std::size_t members = 0;
+        for (std::size_t k = 0; k < w.disks.size(); ++k)
+            if (g >= 0 && (w.disks.groups[k] >> g) & 1u) ++members;
+        const WaveSpeedEstimate est = affine_wave_speed(w, e.wave_direction);
+        summary_["expected_wave_speed"] = est.speed;
+        summary_["wave_speed_estimate"] = {
+            {"method", "affine: c^2 = sum l^2 [kn (n.d)^4 + ks (n.d)^2 (t.d)^2] / sum m"},
+            {"direction", {e.wave_direction.x, e.wave_direction.y}}, {"bonds_only", est.speed},
+            {"bonds_and_contacts", est.speed_with_contacts}, {"bonds", est.bonds}, {"contacts", est.contacts},
+            {"disks", est.disks}, {"mass", est.mass}, {"mean_kn", est.mean_kn}, {"mean_ks", est.mean_ks},
+            {"mean_length", est.mean_length}, {"coordination", est.coordination},
+            {"group", e.wave_group}, {"group_disks", members}};
+        write_summary();
+    }
+
+    /// The probed pair's bond, and the force at which a slow pure pull starts its crack
+    /// (eq. 5 with the initial crack: 2 w S(beta0 R), w the half-width of the stress measure).
+    void describe_probe_bond(const World& w) {
+        const auto [pi, pj] = *s_.output.probe;
+        const auto& b = w.bonds;
+        for (std::size_t k = 0; k < b.size(); ++k) {
+            if (!((b.i[k] == pi && b.j[k] == pj) || (b.i[k] == pj && b.j[k] == pi))) continue;
+            const BondMaterial& m = w.bond_materials[b.material[k]];
+            nlohmann::json j = {{"R", b.radius[k]}, {"alpha", b.alpha[k]}, {"delta", b.delta[k]},
+                                {"beta0", b.beta0[k]}, {"kn0", b.kn0[k]}, {"ks0", b.ks0[k]}, {"kr0", b.kr0[k]}};
+            if (m.model == BondModel::trent && b.beta0[k] > 0.0) {
+                const double half = (m.stress_measure == BondStressMeasure::ligament ? b.alpha[k] - b.beta0[k] : b.alpha[k]) *
+                                    b.radius[k];
+                const double force = 2.0 * half * trent::griffith_strength(m, b.beta0[k] * b.radius[k]);
+                j["quasi_static_peak_force"] = force;
+                summary_["quasi_static_peak_force"] = force;
+            }
+            summary_["probe_bond"] = j;
+        }
     }
 
     const Scenario& s_;

@@ -98,10 +98,12 @@ RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides,
             total.error = fmt::format("{} = {}: {}", e.sweep_column.empty() ? e.sweep_key : e.sweep_column, label, r.error);
             return total;
         }
+        const nlohmann::json run = read_json(dir / "summary.json");
+        if (k == 0 && run.contains("quasi_static_peak_force")) summary["quasi_static_peak_force"] = run["quasi_static_peak_force"];
         dirs.push_back(dir);
         labels.push_back(label);
         summary["runs"].push_back({{"label", label}, {"value", v}, {"folder", label},
-                                   {"final", read_json(dir / "summary.json")["final"]}});
+                                   {"final", run.value("final", nlohmann::json::object())}});
     }
     // join the runs' series
     if (e.join == ExperimentSpec::Join::stack) {

@@ -295,12 +295,20 @@ void read_experiment(TableReader& t, ExperimentSpec& e) {
     t.finish();
 }
 
-}  // namespace
+/// Deep merge: tables merge key by key, anything else (values, arrays) replaces.
+void merge_into(toml::table& base, const toml::table& top) {
+    for (const auto& [k, v] : top) {
+        toml::node* existing = base.get(k);
+        if (existing && existing->is_table() && v.is_table())
+            merge_into(*existing->as_table(), *v.as_table());
+        else
+            base.insert_or_assign(k, v);
+    }
+}
 
-Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-    Scenario s;
-    s.path = file;
-    s.overrides = overrides;
+/// Parses a scenario file; `extends = "other.toml"` (relative to the file) starts from that
+/// file and merges this one on top, so that variants of an experiment state only what differs.
+toml::table parse_with_extends(const std::filesystem::path& file, int depth) {
     const std::string fname = file.string();
     if (!std::filesystem::exists(file)) throw ScenarioError(fname, 0, "", "file not found");
     toml::table root;
@@ -310,6 +318,26 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         throw ScenarioError(fname, static_cast<int>(e.source().begin.line), "",
                             fmt::format("not valid TOML: {}", e.description()));
     }
+    const toml::node* ext = root.get("extends");
+    if (!ext) return root;
+    const int line = static_cast<int>(ext->source().begin.line);
+    if (!ext->is_string()) throw ScenarioError(fname, line, "extends", "expected the path of a scenario file (a string)");
+    if (depth > 8) throw ScenarioError(fname, line, "extends", "more than 8 levels of extends (a cycle?)");
+    toml::table base = parse_with_extends(file.parent_path() / *ext->value<std::string>(), depth + 1);
+    root.erase("extends");
+    base.erase("name");  // a variant is its own experiment
+    merge_into(base, root);
+    return base;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+    Scenario s;
+    s.path = file;
+    s.overrides = overrides;
+    const std::string fname = file.string();
+    toml::table root = parse_with_extends(file, 0);
     for (const auto& o : overrides) apply_override(root, o, fname);
 
     TableReader top(root, "", fname);

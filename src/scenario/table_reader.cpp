@@ -64,7 +64,10 @@ bool TableReader::is_array(const std::string& key) const {
 }
 
 void TableReader::fail(const std::string& key, const std::string& message) const {
-    throw ScenarioError(file_, line_of(key), key_path(key), message);
+    // a key inherited through `extends` is reported in the file that holds it
+    const toml::node* n = table_.get(key);
+    const auto& source = n ? n->source() : table_.source();
+    throw ScenarioError(source.path ? *source.path : file_, line_of(key), key_path(key), message);
 }
 
 const toml::node* TableReader::get(const std::string& key) {
