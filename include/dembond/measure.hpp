@@ -33,6 +33,18 @@ struct Clusters {
 };
 Clusters find_clusters(const World& world);
 
+/// Size and shape of one cluster (paper §3.2 ties the over-consolidated peak to more compact
+/// clusters). Positions are unwrapped along the cluster's bonds with the cell's minimum image,
+/// so a cluster cut by a periodic boundary is measured whole.
+struct ClusterShape {
+    std::int32_t size = 0;         ///< disks
+    double gyration_radius = 0.0;  ///< m: sqrt(mean |x - centre|^2) over the disk centres
+    Vec2 centre;                   ///< m: mean of the unwrapped centres, wrapped into the cell
+    bool spans = false;            ///< a loop of bonds wraps around the periodic cell (percolates)
+};
+/// One entry per cluster number of `clusters` (same order).
+std::vector<ClusterShape> cluster_shapes(const World& world, const Clusters& clusters);
+
 /// Area over which eq. 6 is averaged: the cell area if any axis is periodic, else the
 /// box between the active walls along each axis that has a pair of them, else the
 /// bounding box of the disks.

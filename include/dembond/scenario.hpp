@@ -96,6 +96,14 @@ struct OutputSpec {
     bool snapshots = true;
     std::optional<std::pair<int, int>> probe;  ///< pair probe columns
     std::vector<std::string> columns;    ///< pick/rename series columns ("new=old" or "name"); empty: all
+    /// Stage at whose start recording begins: the stages before it prepare the sample (e.g.
+    /// bring it to rest) and write no series rows or snapshots, and at its start the clock
+    /// (time and step) restarts at zero. Empty: record every stage.
+    std::string record_from;
+    /// Cluster table (cluster, size, gyration_radius, ...) written at the end of this stage;
+    /// empty: none. E.g. the last stage before shear (paper §3.2).
+    std::string cluster_report;
+    std::string cluster_file = "clusters.csv";  ///< its file name in the run folder
 };
 
 /// How `dembond paper` treats the file: a plain run, a table of eq. 1, or a sweep of runs.

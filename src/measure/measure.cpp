@@ -38,6 +38,66 @@ Clusters find_clusters(const World& world) {
     return c;
 }
 
+std::vector<ClusterShape> cluster_shapes(const World& world, const Clusters& clusters) {
+    const auto& d = world.disks;
+    const auto& b = world.bonds;
+    const std::size_t n = d.size();
+    // adjacency of the intact-bond graph (compressed rows)
+    std::vector<std::int32_t> start(n + 1, 0), next(2 * b.size());
+    for (std::size_t k = 0; k < b.size(); ++k) { ++start[b.i[k] + 1]; ++start[b.j[k] + 1]; }
+    for (std::size_t k = 0; k < n; ++k) start[k + 1] += start[k];
+    {
+        std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t k = 0; k < b.size(); ++k) {
+            next[fill[b.i[k]]++] = b.j[k];
+            next[fill[b.j[k]]++] = b.i[k];
+        }
+    }
+    // Unwrap each cluster by walking its bonds from its lowest disk: each step adds the
+    // minimum-image branch vector, so the disks sit where the bonds put them. A bond that
+    // closes a loop on a position a cell vector away means the cluster wraps around the cell.
+    double tolerance = 1e300;
+    for (int a = 0; a < 2; ++a)
+        if (world.cell.periodic(a)) tolerance = std::min(tolerance, 0.5 * world.cell.perpendicular_width(a));
+    std::vector<ClusterShape> shapes(clusters.count());
+    std::vector<Vec2> unwrapped(n);
+    std::vector<char> seen(n, 0);
+    std::vector<std::int32_t> queue;
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::int32_t c = clusters.id[k];
+        if (c < 0 || seen[k]) continue;
+        ClusterShape& s = shapes[c];
+        queue.assign(1, static_cast<std::int32_t>(k));
+        seen[k] = 1;
+        unwrapped[k] = d.position[k];
+        std::vector<Vec2> members;
+        for (std::size_t q = 0; q < queue.size(); ++q) {
+            const std::int32_t a = queue[q];
+            members.push_back(unwrapped[a]);
+            for (std::int32_t e = start[a]; e < start[a + 1]; ++e) {
+                const std::int32_t nb = next[e];
+                const Vec2 there = unwrapped[a] + world.cell.minimum_image(d.position[nb] - d.position[a]);
+                if (!seen[nb]) {
+                    seen[nb] = 1;
+                    unwrapped[nb] = there;
+                    queue.push_back(nb);
+                } else if (norm(there - unwrapped[nb]) > tolerance) {
+                    s.spans = true;
+                }
+            }
+        }
+        Vec2 centre;
+        for (const Vec2& x : members) centre += x;
+        centre = centre / static_cast<double>(members.size());
+        double sum = 0.0;
+        for (const Vec2& x : members) sum += norm2(x - centre);
+        s.size = static_cast<std::int32_t>(members.size());
+        s.gyration_radius = std::sqrt(sum / static_cast<double>(members.size()));
+        s.centre = world.cell.wrap(centre);
+    }
+    return shapes;
+}
+
 double measurement_volume(const World& world) {
     if (world.cell.any_periodic()) return world.cell.area();
     const auto& d = world.disks;
