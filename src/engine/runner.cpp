@@ -231,7 +231,6 @@ private:
                 series.row(w.step, w.time, st.name, last = sampler.sample(sim));
             if (recording && snaps && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps->write(w);
             if (st.name == s_.output.cluster_report && reason != "interrupted") write_cluster_report(w);
-            if (st.name == s_.output.cluster_report && reason != "interrupted") write_cluster_report(w);
             stages_.push_back({{"name", st.name}, {"steps", w.step - step_start}, {"time", w.time - t_start},
                                {"end_reason", reason}, {"ke", kinetic_energy(w)}});
             summary_["stages"] = stages_;
@@ -304,19 +303,6 @@ private:
             }
             summary_["probe_bond"] = j;
         }
-    }
-
-    /// [output] cluster_report: one row per cluster of two or more bonded disks at the end of
-    /// the named stage (the same numbering as the snapshot's `cluster` ids), with its shape.
-    void write_cluster_report(const World& w) {
-        const Clusters clusters = find_clusters(w);
-        const std::vector<ClusterShape> shapes = cluster_shapes(w, clusters);
-        CsvWriter csv(o_.out_dir / s_.output.cluster_file, {"cluster", "size", "gyration_radius", "x", "y", "spans"});
-        for (std::size_t c = 0; c < shapes.size(); ++c)
-            csv.row({std::to_string(c), std::to_string(shapes[c].size), format_number(shapes[c].gyration_radius),
-                     format_number(shapes[c].centre.x), format_number(shapes[c].centre.y), shapes[c].spans ? "1" : "0"});
-        summary_["cluster_report"] = {{"stage", s_.output.cluster_report}, {"file", s_.output.cluster_file},
-                                      {"clusters", shapes.size()}};
     }
 
     const Scenario& s_;
