@@ -123,6 +123,11 @@ struct ExperimentSpec {
     enum class Join { stack, columns } join = Join::stack;
     std::vector<std::string> join_columns;  ///< columns mode: columns suffixed by the label
     std::string join_key = "time";
+    // a wave run (docs/waves.md): summary.json gets boundary_velocity (the prescribed velocity
+    // of this group in the first recorded stage) and expected_wave_speed (the affine estimate
+    // along wave_direction, include/dembond/wave_speed.hpp) at the start of recording
+    std::string wave_group;              ///< a [[group]] name; empty: not a wave run
+    Vec2 wave_direction{0.0, 1.0};       ///< direction of propagation (unit vector after reading)
 };
 
 struct Scenario {
