@@ -14,3 +14,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
   add_test(NAME report.render COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)
   set_tests_properties(report.render PROPERTIES TIMEOUT 300)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_paper_e2e.py)
+  add_test(NAME report.paper_e2e COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_paper_e2e.py
+           $<TARGET_FILE:dembond>)
+  set_tests_properties(report.paper_e2e PROPERTIES TIMEOUT 600)
+endif()
