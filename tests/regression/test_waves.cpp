@@ -1,0 +1,254 @@
+// Small versions of the stress-wave experiments of the paper (experiments/paper/wave-soft,
+// wave-stiff, wave-breakable; docs/waves.md): the scenario files themselves, run through
+// run_experiment with overrides that put them on the lower-left corner of the same deposit
+// (x < 20 mm, y < 25 mm: 130-odd disks of data/wave-deposit.csv) with five bands of 4.7 mm as
+// regions 2-6 and a window of 60 us.
+//
+// They check what docs/waves.md reports for the full runs: the front reaches the regions in
+// order and all of them, at a speed within 15 % of the affine estimate; the energy bookkeeping
+// closes without damping (ke + e_bond + e_contact + w_friction = w_boundary + the kinetic energy
+// given to the boundary row by the velocity step, to 1 %); bonds 15 times stiffer give a wave
+// sqrt(15) times faster and sharper; and the bond strength (T) governs the region-2 signal,
+// with broken bonds (breaks.csv) in the weak run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "dembond/experiment.hpp"
+
+namespace dembond {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kPaper = fs::path(DEMBOND_SOURCE_DIR) / "experiments" / "paper";
+constexpr double kV0 = 1.0;  // m/s, the boundary speed of the scenarios
+
+fs::path temp_dir(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("dembond-waves-" + std::to_string(::getpid()) + "-" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+/// The lower-left corner of the stored deposit, as a packing file.
+fs::path corner_packing(const fs::path& dir) {
+    std::ifstream in(kPaper / "data" / "wave-deposit.csv");
+    const fs::path out_path = dir / "corner.csv";
+    std::ofstream out(out_path);
+    std::string line;
+    bool header = false;
+    int kept = 0;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') { out << line << "\n"; continue; }
+        if (!header) { out << "# the disks of wave-deposit.csv with x < 20 mm and y < 25 mm\n" << line << "\n"; header = true; continue; }
+        double x, y;
+        char comma;
+        std::stringstream ss(line);
+        ss >> x >> comma >> y;
+        if (x < 20e-3 && y < 25e-3) { out << line << "\n"; ++kept; }
+    }
+    EXPECT_GT(kept, 100);
+    return out_path;
+}
+
+std::vector<std::string> small_overrides(const fs::path& packing) {
+    std::vector<std::string> o{"packing.file=\"" + packing.string() + "\"",
+                               "stage.wave.duration=6.0e-5",
+                               "stage.release.steps=1500",
+                               "output.snapshot_every=0"};
+    const double edges[] = {1.5e-3, 6.2e-3, 10.9e-3, 15.6e-3, 20.3e-3, 26.0e-3};
+    for (int k = 1; k <= 6; ++k) o.push_back("region.region_" + std::to_string(k) + ".xmax=20.0e-3");
+    for (int k = 2; k <= 6; ++k) {
+        o.push_back("region.region_" + std::to_string(k) + ".ymin=" + std::to_string(edges[k - 2]));
+        o.push_back("region.region_" + std::to_string(k) + ".ymax=" + std::to_string(edges[k - 1]));
+    }
+    return o;
+}
+
+struct Table {
+    std::map<std::string, std::vector<double>> col;
+    const std::vector<double>& operator[](const std::string& name) const {
+        const auto it = col.find(name);
+        if (it == col.end()) throw std::runtime_error("no column " + name);
+        return it->second;
+    }
+};
+
+Table read_table(const fs::path& p) {
+    std::ifstream in(p);
+    std::string line;
+    std::vector<std::string> names;
+    Table t;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+        if (names.empty()) { names = cells; continue; }
+        for (std::size_t k = 0; k < names.size() && k < cells.size(); ++k) {
+            try {
+                t.col[names[k]].push_back(std::stod(cells[k]));
+            } catch (const std::exception&) {
+            }
+        }
+    }
+    return t;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in);
+}
+
+/// First time |v| reaches `level`, linearly interpolated; -1 if never.
+double arrival(const std::vector<double>& t, const std::vector<double>& v, double level) {
+    for (std::size_t k = 1; k < t.size(); ++k)
+        if (std::abs(v[k]) >= level)
+            return t[k - 1] + (level - std::abs(v[k - 1])) / (std::abs(v[k]) - std::abs(v[k - 1])) * (t[k] - t[k - 1]);
+    return -1.0;
+}
+
+struct WaveRun {
+    Table series;
+    nlohmann::json summary;
+    std::vector<double> arrivals;  ///< regions 1-6, 10 % of v0
+    double speed = 0.0;            ///< fitted to regions 2-6
+    double rise2 = 0.0;            ///< region 2, 10 % to 90 % of v0
+};
+
+WaveRun run_wave(const std::string& name, const fs::path& dir, const std::vector<std::string>& overrides) {
+    RunOptions o;
+    o.out_dir = dir / name;
+    const RunResult r = run_experiment(kPaper / (name + ".toml"), overrides, o);
+    EXPECT_EQ(r.status, "ok") << r.error;
+    WaveRun w;
+    w.series = read_table(o.out_dir / "series.csv");
+    w.summary = read_json(o.out_dir / "summary.json");
+    const auto& t = w.series["time"];
+    std::vector<double> ts, ys;
+    for (int k = 1; k <= 6; ++k) {
+        const std::string name_k = "region_" + std::to_string(k);
+        w.arrivals.push_back(arrival(t, w.series["vy_" + name_k], 0.1 * kV0));
+        double ymin = 0, ymax = 0;
+        for (const auto& reg : w.summary["regions"])
+            if (reg["name"] == name_k) { ymin = std::max(0.0, reg["ymin"].get<double>()); ymax = reg["ymax"]; }
+        if (k >= 2 && w.arrivals.back() > 0) { ts.push_back(w.arrivals.back()); ys.push_back(0.5 * (ymin + ymax)); }
+    }
+    double mt = 0, my = 0, sty = 0, stt = 0;
+    for (std::size_t k = 0; k < ts.size(); ++k) { mt += ts[k] / ts.size(); my += ys[k] / ys.size(); }
+    for (std::size_t k = 0; k < ts.size(); ++k) { sty += (ts[k] - mt) * (ys[k] - my); stt += (ts[k] - mt) * (ts[k] - mt); }
+    w.speed = stt > 0 ? sty / stt : 0.0;
+    w.rise2 = arrival(t, w.series["vy_region_2"], 0.9 * kV0) - w.arrivals[1];
+    return w;
+}
+
+class Waves : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        dir_ = new fs::path(temp_dir("suite"));
+        overrides_ = new std::vector<std::string>(small_overrides(corner_packing(*dir_)));
+    }
+    static void TearDownTestSuite() {
+        fs::remove_all(*dir_);
+        delete dir_;
+        delete overrides_;
+    }
+    static fs::path* dir_;
+    static std::vector<std::string>* overrides_;
+};
+fs::path* Waves::dir_ = nullptr;
+std::vector<std::string>* Waves::overrides_ = nullptr;
+
+TEST_F(Waves, SoftFrontRisesRegionByRegionAtTheExpectedSpeed) {
+    const WaveRun w = run_wave("wave-soft", *dir_, *overrides_);
+    // the scenario's preparation: at rest before the step, then the step at t = 0
+    const auto& stages = w.summary["stages"];
+    ASSERT_EQ(stages.size(), 3u);
+    EXPECT_LT(stages[1]["ke"].get<double>(), 1e-12);
+    EXPECT_EQ(w.summary["boundary_velocity"][1].get<double>(), -kV0);
+    EXPECT_DOUBLE_EQ(w.series["time"].front(), 0.0);
+    for (int k = 0; k < 6; ++k) {
+        EXPECT_GT(w.arrivals[k], 0.0) << "region " << k + 1 << " not reached";
+        if (k > 0) {
+            EXPECT_GT(w.arrivals[k], w.arrivals[k - 1]) << "region " << k + 1 << " before region " << k;
+        }
+    }
+    const double expected = w.summary["expected_wave_speed"];
+    EXPECT_NEAR(w.speed / expected, 1.0, 0.15) << "fitted " << w.speed << " m/s, affine " << expected << " m/s";
+    // velocities stay physical: at most twice the boundary speed (free-surface doubling) plus overshoot
+    for (int k = 1; k <= 6; ++k)
+        for (double v : w.series["vy_region_" + std::to_string(k)]) ASSERT_LT(std::abs(v), 2.6 * kV0);
+}
+
+TEST_F(Waves, EnergyBookkeepingClosesWithoutDamping) {
+    const WaveRun w = run_wave("wave-soft", *dir_, *overrides_);
+    const Table& t = w.series;
+    const auto& est = w.summary["wave_speed_estimate"];
+    const double jump = 0.5 * est["mass"].get<double>() * est["group_disks"].get<double>() / est["disks"].get<double>() * kV0 * kV0;
+    double worst = 0.0, scale = 0.0;
+    const double e0 = t["ke"][0] + t["e_bond"][0] + t["e_contact"][0] + t["w_friction"][0];
+    for (std::size_t k = 1; k < t["time"].size(); ++k) {
+        const double e = t["ke"][k] + t["e_bond"][k] + t["e_contact"][k] + t["w_friction"][k];
+        const double work = t["w_boundary"][k] - t["w_boundary"][0] + jump;
+        worst = std::max(worst, std::abs(e - e0 - work));
+        scale = std::max(scale, std::abs(work));
+        EXPECT_EQ(t["w_damping"][k], t["w_damping"][0]);  // no damping once the wave starts
+    }
+    EXPECT_GT(scale, 10 * jump);  // the boundary does real work
+    EXPECT_LT(worst, 0.01 * scale);
+}
+
+TEST_F(Waves, StiffBondsGiveAFasterSharperWave) {
+    const WaveRun soft = run_wave("wave-soft", *dir_, *overrides_);
+    const WaveRun stiff = run_wave("wave-stiff", *dir_, *overrides_);
+    EXPECT_DOUBLE_EQ(stiff.summary["parameters"]["bonding"]["E"].get<double>(),
+                     15.0 * soft.summary["parameters"]["bonding"]["E"].get<double>());
+    for (int k = 1; k < 6; ++k) EXPECT_GT(stiff.arrivals[k], stiff.arrivals[k - 1]);
+    // the contacts open under the tensile front, so the bonds carry it: sqrt(15) = 3.87
+    EXPECT_NEAR(stiff.speed / soft.speed, std::sqrt(15.0), 0.1 * std::sqrt(15.0));
+    ASSERT_GT(soft.rise2, 0.0);
+    ASSERT_GT(stiff.rise2, 0.0);
+    EXPECT_LT(stiff.rise2 / soft.rise2, 0.5);
+}
+
+TEST_F(Waves, BondStrengthGovernsTheSignal) {
+    RunOptions o;
+    o.out_dir = *dir_ / "wave-breakable";
+    const RunResult r = run_experiment(kPaper / "wave-breakable.toml", *overrides_, o);
+    ASSERT_EQ(r.status, "ok") << r.error;
+    const Table t = read_table(o.out_dir / "series.csv");
+    const char* labels[] = {"strong", "intermediate", "weak"};
+    double peak[3];
+    long broken[3];
+    for (int s = 0; s < 3; ++s) {
+        peak[s] = 0.0;
+        for (double v : t[std::string("vy_region_2_") + labels[s]]) peak[s] = std::max(peak[s], std::abs(v));
+        const nlohmann::json sub = read_json(o.out_dir / labels[s] / "summary.json");
+        EXPECT_TRUE(sub["parameters"]["bonding"]["breakable"].get<bool>());
+        broken[s] = std::lround(sub["final"]["bonds_broken"].get<double>());
+    }
+    // the full run: 0.86, 0.32, 0.09 m/s (docs/waves.md); this corner: 0.96, 0.81, 0.17 m/s
+    EXPECT_GT(peak[0], 1.1 * peak[1]) << "strong vs intermediate";
+    EXPECT_GT(peak[1], 2.0 * peak[2]) << "intermediate vs weak";
+    EXPECT_GT(broken[2], 0);
+    EXPECT_GE(broken[2], broken[0]);
+    // the picture of the broken bonds: breaks.csv of the weak run, one row per break
+    std::ifstream breaks(o.out_dir / "weak" / "breaks.csv");
+    std::string header;
+    std::getline(breaks, header);
+    EXPECT_EQ(header, "step,time,i,j,x,y,mode");
+    long rows = 0;
+    for (std::string line; std::getline(breaks, line);) ++rows;
+    EXPECT_EQ(rows, broken[2]);
+}
+
+}  // namespace
+}  // namespace dembond
