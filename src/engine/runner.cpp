@@ -227,7 +227,10 @@ private:
                     o_.on_progress(p);
                 }
             }
-            if (recording && (w.step % s_.output.series_every != 0 || reason == "interrupted"))
+            // the state at the stage's end, unless the step's row is already written (an
+            // interruption included: a second row for the same step would break "one row per
+            // output step")
+            if (recording && w.step % s_.output.series_every != 0)
                 series.row(w.step, w.time, st.name, last = sampler.sample(sim));
             if (recording && snaps && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps->write(w);
             if (st.name == s_.output.cluster_report && reason != "interrupted") write_cluster_report(w);
