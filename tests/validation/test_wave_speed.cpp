@@ -19,10 +19,12 @@
 // Along y, a front that is uniform along the rows is exactly a 1D chain of rows (spacing
 // h = a sqrt(3)/2, spring (3 kn + ks)/2 per disk): its step response has an Airy-shaped front
 // whose point at 1/3 of the plateau moves at c_L, while the 10 % point runs slightly ahead and
-// approaches c_L only slowly (the front widens as t^(1/3)). Both are checked.
+// approaches c_L only slowly (the front widens as t^(1/3)). Both are checked: over layers
+// 10-150 the 1/3 point gives c_L to 0.02 % and the 10 % point 1 % fast (tolerances 0.5 %, 2 %).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
 
@@ -155,6 +157,8 @@ Fronts time_fronts(World w, int axis, double layer, double offset, double driven
         }
         (q == 0 ? f.speed_10 : f.speed_third) = slope(t, s);
     }
+    std::printf("    c_L = %.1f m/s; fitted from the 1/3 arrivals %.1f m/s (%.4f), from the 10 %% arrivals %.1f m/s (%.4f)\n",
+                expected, f.speed_third, f.speed_third / expected, f.speed_10, f.speed_10 / expected);
     return f;
 }
 
@@ -178,8 +182,8 @@ TEST(WaveSpeed, CentralSpringLatticeAlongY) {
     const World w = triangular_lattice(4, 170, true, false, linear_bond(kn, 0.0));
     const Fronts f = time_fronts(w, 1, h, 0.5 * h, h, 10, 150, cl);
     EXPECT_TRUE(f.ordered);
-    EXPECT_NEAR(f.speed_third / cl, 1.0, 0.01) << "c_L = " << cl << " m/s";
-    EXPECT_NEAR(f.speed_10 / cl, 1.0, 0.03) << "c_L = " << cl << " m/s";
+    EXPECT_NEAR(f.speed_third / cl, 1.0, 0.005) << "c_L = " << cl << " m/s";
+    EXPECT_NEAR(f.speed_10 / cl, 1.0, 0.02) << "c_L = " << cl << " m/s";
 }
 
 // The same lattice driven along x (layers of disks a/2 apart): the speed is isotropic.
@@ -188,8 +192,8 @@ TEST(WaveSpeed, CentralSpringLatticeAlongX) {
     const World w = triangular_lattice(150, 4, false, true, linear_bond(kn, 0.0));
     const Fronts f = time_fronts(w, 0, 0.5 * kSpacing, 0.25 * kSpacing, kSpacing, 10, 250, cl);
     EXPECT_TRUE(f.ordered);
-    EXPECT_NEAR(f.speed_third / cl, 1.0, 0.01);
-    EXPECT_NEAR(f.speed_10 / cl, 1.0, 0.03);
+    EXPECT_NEAR(f.speed_third / cl, 1.0, 0.005);
+    EXPECT_NEAR(f.speed_10 / cl, 1.0, 0.02);
 }
 
 // Shear springs add 3 ks / 8: c_L^2 = (9 kn + 3 ks) a^2 / (8 m).
@@ -199,7 +203,7 @@ TEST(WaveSpeed, LatticeWithShearSprings) {
     const World w = triangular_lattice(4, 170, true, false, linear_bond(kn, ks));
     const Fronts f = time_fronts(w, 1, h, 0.5 * h, h, 10, 150, cl);
     EXPECT_TRUE(f.ordered);
-    EXPECT_NEAR(f.speed_third / cl, 1.0, 0.01);
+    EXPECT_NEAR(f.speed_third / cl, 1.0, 0.005);
     EXPECT_GT(f.speed_third / analytic_cl(kn, 0.0), 1.05);  // the shear springs do count
 }
 
@@ -219,8 +223,8 @@ TEST(WaveSpeed, TrentBondLattice) {
     ASSERT_NEAR(w.bonds.kn0[0], k0.kn, 1e-9 * k0.kn);
     const Fronts f = time_fronts(w, 1, h, 0.5 * h, h, 10, 150, cl);
     EXPECT_TRUE(f.ordered);
-    EXPECT_NEAR(f.speed_third / cl, 1.0, 0.01) << "c_L = " << cl << " m/s";
-    EXPECT_NEAR(f.speed_10 / cl, 1.0, 0.03);
+    EXPECT_NEAR(f.speed_third / cl, 1.0, 0.005) << "c_L = " << cl << " m/s";
+    EXPECT_NEAR(f.speed_10 / cl, 1.0, 0.02);
 }
 
 }  // namespace
