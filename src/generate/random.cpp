@@ -20,6 +20,9 @@ std::uint64_t Random::next() {
 }
 
 void generate_random(World& world, const PackingSpec& spec, double density, Random& rng) {
+    // without disks there is no cell to size (radii.front() below would read past the end)
+    if (spec.count < 1)
+        throw std::runtime_error(fmt::format("random packing: expected a count >= 1 of disks, got {}", spec.count));
     std::vector<double> radii(spec.count);
     for (double& r : radii) r = rng.draw(spec.radius);
     // place the largest first: random sequential addition jams later for big disks
