@@ -137,6 +137,8 @@ struct Scenario {
     double dt = 0.0;                     ///< s; 0: the stable time step times dt_safety
     double dt_safety = 0.2;
     bool dt_force = false;               ///< allow a dt above the stable one
+    std::string dt_file;                 ///< the file that sets time.dt, and its line (for the
+    int dt_line = 0;                     ///< refusal of a dt above the stable one); 0: not in a file
     PackingSpec packing;
     DiskMaterial material;
     BondingSpec bonding;

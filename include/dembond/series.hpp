@@ -18,6 +18,8 @@ public:
 
     /// Numeric column names, in output order (without step, time, stage).
     const std::vector<std::string>& names() const { return names_; }
+    /// The same names without a World: what a scenario's stage ends may refer to.
+    static std::vector<std::string> column_names(const std::vector<Region>& regions, bool probe);
     /// Values of every column for the simulation's present state.
     std::vector<double> sample(const Simulation& sim) const;
     /// Index of a column, or -1.

@@ -131,7 +131,7 @@ private:
         const double stable = sim.stable_time_step(s_.dt_safety);
         if (s_.dt > 0.0) {
             if (s_.dt > stable && !s_.dt_force)
-                throw ScenarioError(s_.path.string(), 0, "time.dt",
+                throw ScenarioError(s_.dt_file.empty() ? s_.path.string() : s_.dt_file, s_.dt_line, "time.dt",
                                     fmt::format("{:g} s is above the stable time step {:g} s (safety {:g} times "
                                                 "sqrt(m/k) of the stiffest spring); lower it or set time.force = true",
                                                 s_.dt, stable, s_.dt_safety));

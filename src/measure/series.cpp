@@ -12,15 +12,21 @@ const char* const kBaseColumns[] = {"ev", "e11", "e22", "e12", "gamma", "p", "p_
                                     "bonds_intact", "bonds_broken", "clusters", "contacts"};
 }
 
-SeriesSampler::SeriesSampler(const World& world, std::vector<Region> regions, std::optional<std::pair<int, int>> probe)
-    : regions_(std::move(regions)), probe_(probe) {
-    for (const char* c : kBaseColumns) names_.emplace_back(c);
-    for (const Region& r : regions_) {
-        names_.push_back("vx_" + r.name);
-        names_.push_back("vy_" + r.name);
+std::vector<std::string> SeriesSampler::column_names(const std::vector<Region>& regions, bool probe) {
+    std::vector<std::string> names;
+    for (const char* c : kBaseColumns) names.emplace_back(c);
+    for (const Region& r : regions) {
+        names.push_back("vx_" + r.name);
+        names.push_back("vy_" + r.name);
     }
+    if (probe)
+        for (const char* c : {"displacement", "force", "beta_over_alpha", "shear_force", "moment"}) names.emplace_back(c);
+    return names;
+}
+
+SeriesSampler::SeriesSampler(const World& world, std::vector<Region> regions, std::optional<std::pair<int, int>> probe)
+    : names_(column_names(regions, probe.has_value())), regions_(std::move(regions)), probe_(probe) {
     if (probe_) {
-        for (const char* c : {"displacement", "force", "beta_over_alpha", "shear_force", "moment"}) names_.emplace_back(c);
         const auto& d = world.disks;
         probe_rest_ = norm(world.cell.minimum_image(d.position[probe_->second] - d.position[probe_->first]));
     }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "dembond/scenario.hpp"
+#include "dembond/series.hpp"
 #include "scenario/table_reader.hpp"
 
 namespace dembond {
@@ -175,7 +176,9 @@ StrainControl read_strain(TableReader& t, const std::string& axis) {
     return c;
 }
 
-void read_stage(TableReader& t, StageSpec& st) {
+/// `columns`: the measured quantities a stage end may name (SeriesSampler::column_names), so
+/// that a misspelt one is reported with the file, not when the stage starts running.
+void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& columns) {
     st.line = t.line();
     st.name = t.string("name", "");
     if (st.name.empty()) t.fail("name", "missing: every stage needs a name (a string)");
@@ -193,6 +196,9 @@ void read_stage(TableReader& t, StageSpec& st) {
         Crossing c;
         c.quantity = u.string("quantity", "");
         if (c.quantity.empty()) u.fail("quantity", "missing: expected a series column name, e.g. \"ev\"");
+        if (std::find(columns.begin(), columns.end(), c.quantity) == columns.end())
+            u.fail("quantity", fmt::format("no measured quantity \"{}\": expected a series.csv column (docs/output-format.md), "
+                                           "e.g. \"ev\", \"p\", \"ke\"", c.quantity));
         const auto above = u.optional_number("above", Range::any(""));
         const auto below = u.optional_number("below", Range::any(""));
         if (above.has_value() == below.has_value()) u.fail("above", "expected exactly one of above or below");
@@ -345,6 +351,10 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
     s.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, INT64_MAX));
     if (auto t = top.table("time")) {
         s.dt = t->number("dt", 0.0, Range::non_negative("s"));
+        if (t->has("dt")) {  // where it is set, for the run's refusal of a dt above the stable one
+            s.dt_file = t->file_of("dt");
+            s.dt_line = t->line_of("dt");
+        }
         s.dt_safety = t->number("safety", 0.2, {0.0, 1.0, true, false, ""});
         s.dt_force = t->boolean("force", false);
         t->finish();
@@ -388,7 +398,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
     if (auto t = top.table("output")) read_output(*t, s.output);
     for (auto& st : top.array_of_tables("stage")) {
         StageSpec spec;
-        read_stage(st, spec);
+        read_stage(st, spec, SeriesSampler::column_names(s.regions, s.output.probe.has_value()));
         s.stages.push_back(spec);
     }
     top.finish();

@@ -63,11 +63,15 @@ bool TableReader::is_array(const std::string& key) const {
     return n && n->is_array();
 }
 
-void TableReader::fail(const std::string& key, const std::string& message) const {
+std::string TableReader::file_of(const std::string& key) const {
     // a key inherited through `extends` is reported in the file that holds it
     const toml::node* n = table_.get(key);
     const auto& source = n ? n->source() : table_.source();
-    throw ScenarioError(source.path ? *source.path : file_, line_of(key), key_path(key), message);
+    return source.path ? std::string(*source.path) : file_;
+}
+
+void TableReader::fail(const std::string& key, const std::string& message) const {
+    throw ScenarioError(file_of(key), line_of(key), key_path(key), message);
 }
 
 const toml::node* TableReader::get(const std::string& key) {

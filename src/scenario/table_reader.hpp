@@ -40,6 +40,8 @@ public:
     const std::string& file() const { return file_; }
     std::string key_path(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
     int line_of(const std::string& key) const;
+    /// The file that holds the key (the scenario, or one it extends); this table's if absent.
+    std::string file_of(const std::string& key) const;
     int line() const;
     bool has(const std::string& key) const;
     bool is_array(const std::string& key) const;
