@@ -50,7 +50,9 @@ def regions(summary):
     for r in summary.get("regions") or []:
         digits = "".join(ch for ch in str(r.get("name", "")) if ch.isdigit())
         if digits:
-            out[int(digits)] = (float(r["ymin"]), float(r["ymax"]), r)
+            lo, hi = r.get("ymin"), r.get("ymax")  # null: unbounded on that side
+            out[int(digits)] = (float(lo) if lo is not None else -float("inf"),
+                                float(hi) if hi is not None else float("inf"), r)
     return out
 
 
@@ -122,8 +124,9 @@ def _draw_regions(ax, summary, snap):
     """The averaging regions as translucent bands over the assembly, numbered at the right."""
     xs = snap.x[:, 0] if len(snap.x) else np.array([0.0, 1.0])
     for k, (ymin, ymax, rec) in regions(summary).items():
-        xmin = float(rec.get("xmin", xs.min()))
-        xmax = float(rec.get("xmax", xs.max()))
+        # an unbounded side is written as null in summary.json: draw it to the deposit's edge
+        xmin = float(rec["xmin"]) if rec.get("xmin") is not None else float(xs.min())
+        xmax = float(rec["xmax"]) if rec.get("xmax") is not None else float(xs.max())
         color = f"C{k % 10}"
         ax.add_patch(c.plt.Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, facecolor=color,
                                      alpha=0.22, edgecolor=color, lw=1.2, zorder=2.5))
