@@ -123,7 +123,9 @@ def wave_numbers(run_dir):
 def _draw_regions(ax, summary, snap):
     """The averaging regions as translucent bands over the assembly, numbered at the right."""
     xs = snap.x[:, 0] if len(snap.x) else np.array([0.0, 1.0])
+    ys = snap.x[:, 1] if len(snap.x) else np.array([0.0, 1.0])
     for k, (ymin, ymax, rec) in regions(summary).items():
+        ymin, ymax = max(ymin, float(ys.min())), min(ymax, float(ys.max()))
         # an unbounded side is written as null in summary.json: draw it to the deposit's edge
         xmin = float(rec["xmin"]) if rec.get("xmin") is not None else float(xs.min())
         xmax = float(rec["xmax"]) if rec.get("xmax") is not None else float(xs.max())
