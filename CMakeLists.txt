@@ -4,6 +4,7 @@ project(dembond VERSION 0.1.0 LANGUAGES CXX)
 option(DEMBOND_TESTS "Build the test suite" ON)
 option(DEMBOND_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 set(DEMBOND_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+option(DEMBOND_NATIVE "Optimise for the building machine's processor (-march=native); results do not change" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,6 +15,13 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# The threaded path repeats the serial path's arithmetic to the bit (docs/performance.md), and
+# tests compare engine results with their own arithmetic: no contraction of a*b+c into fused
+# multiply-adds, whatever the target processor offers. So -march=native changes speed only.
+add_compile_options(-ffp-contract=off)
+if(DEMBOND_NATIVE)
+  add_compile_options(-march=native)
+endif()
 if(DEMBOND_SANITIZE)
   add_compile_options(-fsanitize=${DEMBOND_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${DEMBOND_SANITIZE})
@@ -24,13 +32,14 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # The engine library: one folder per duty under src/ (see docs/design.md).
 file(GLOB_RECURSE DEMBOND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(dembond_lib STATIC ${DEMBOND_SOURCES})
 target_include_directories(dembond_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(dembond_lib PUBLIC fmt::fmt Threads::Threads
+target_link_libraries(dembond_lib PUBLIC fmt::fmt Threads::Threads OpenMP::OpenMP_CXX
                                   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 target_compile_definitions(dembond_lib PUBLIC DEMBOND_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
