@@ -18,10 +18,14 @@
 namespace dembond {
 
 class NeighborList;
+class FastPath;
 
 struct SimulationOptions {
     double skin_fraction = 0.3;  ///< Verlet skin as a fraction of the smallest radius
     int threads = 1;             ///< force evaluation threads; results are bit-identical for any count
+    /// Run the plain serial reference loops (architecture rule 7) instead of the optimised,
+    /// threaded path. Both give bit-identical results (tests/regression/test_determinism.cpp).
+    bool reference = false;
 };
 
 class Simulation {
@@ -71,6 +75,8 @@ private:
     SimulationOptions options_;
     Controls controls_;
     std::unique_ptr<NeighborList> neighbors_;
+    std::unique_ptr<FastPath> fast_;           ///< the threaded path (null: the serial reference loops)
+    double max_move2_ = -1.0;                  ///< from the fast integration, for the neighbour update
     StressSums stress_;
     std::size_t touching_ = 0;
     std::vector<std::uint8_t> prescribed_;     ///< per disk: index+1 of its prescribed-velocity control, 0 if free

@@ -12,20 +12,31 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "bond/bond_law.hpp"
 #include "contact/linear_contact.hpp"
+#include "engine/fast_path.hpp"
+#include "engine/parallel.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {
 
 Simulation::Simulation(World world, SimulationOptions options)
     : world_(std::move(world)), options_(options) {
+    // Test hooks: the whole suite can be run on the reference path, or with more threads, by
+    // the environment (tests/CMakeLists.txt runs it three ways; docs/performance.md).
+    if (const char* e = std::getenv("DEMBOND_REFERENCE_PATH"); e && *e == '1') options_.reference = true;
+    if (const char* e = std::getenv("DEMBOND_THREADS"); e && std::atoi(e) > 0) options_.threads = std::atoi(e);
     double rmin = 1e300;
     for (double r : world_.disks.radius) rmin = std::min(rmin, r);
     if (world_.disks.size() == 0) rmin = 1.0;
     neighbors_ = std::make_unique<NeighborList>(options_.skin_fraction * rmin);
+    if (!options_.reference) {
+        fast_ = std::make_unique<FastPath>(options_.threads);
+        neighbors_->set_threads(options_.threads);
+    }
     world_.wall_shear.assign(world_.walls.size() * world_.disks.size(), 0.0);
     bond_broken_.assign(world_.bonds.size(), 0);
     prescribed_.assign(world_.disks.size(), 0);
@@ -82,6 +93,7 @@ double Simulation::stable_time_step(double safety) const {
 void Simulation::refresh_forces() {
     const double saved = world_.dt;
     world_.dt = 0.0;  // no displacement increments: forces of the present configuration only
+    if (fast_) fast_->invalidate();  // the pairs or bonds may have been edited
     compute_forces();
     world_.dt = saved;
 }
@@ -97,19 +109,31 @@ void Simulation::step() {
 }
 
 void Simulation::rebuild_if_needed() {
-    neighbors_->update(world_);
+    if (fast_ && max_move2_ >= 0.0) neighbors_->update_with(world_, max_move2_);
+    else neighbors_->update(world_);
+    max_move2_ = -1.0;
 }
 
 // ---- 1. integration ----------------------------------------------------------------------
 
 void Simulation::integrate() {
+    if (fast_) {  // the same, threaded, with the wrap and the neighbour list's displacement test
+        max_move2_ = fast_->integrate(world_, controls_, prescribed_, *neighbors_);
+        return;
+    }
     auto& d = world_.disks;
     const double dt = world_.dt;
     const Mat2& L = world_.velocity_gradient;
     const double alpha = controls_.local_damping;
     const Vec2 g = controls_.gravity;
-    double damping = 0.0, boundary = 0.0;
+    // the energy sums per block of kReductionBlock disks, then over the blocks (parallel.hpp)
+    double damping = 0.0, boundary = 0.0, block_damping = 0.0, block_boundary = 0.0;
     for (std::size_t k = 0; k < d.size(); ++k) {
+        if (k % kReductionBlock == 0) {
+            damping += block_damping;
+            boundary += block_boundary;
+            block_damping = block_boundary = 0.0;
+        }
         const double m = 1.0 / d.inv_mass[k];
         Vec2 f = d.force[k] + g * m;
         double mom = d.moment[k];
@@ -118,7 +142,7 @@ void Simulation::integrate() {
             d.velocity[k] = pv.velocity;
             d.omega[k] = pv.omega;
             // the agent holding the velocity supplies -f: its work on the assembly
-            boundary -= (dot(f, pv.velocity) + mom * pv.omega) * dt;
+            block_boundary -= (dot(f, pv.velocity) + mom * pv.omega) * dt;
         } else {
             if (alpha > 0.0) {
                 // Cundall's local non-viscous damping, per degree of freedom
@@ -130,7 +154,7 @@ void Simulation::integrate() {
                 const Vec2 v_new = d.velocity[k] + f * (dt * d.inv_mass[k]);
                 const double w_new = d.omega[k] + mom * dt * d.inv_inertia[k];
                 // power of the damping force with the mid-step velocity (trapezoid in time)
-                damping -= (dot(fd, (d.velocity[k] + v_new) * 0.5) + md * 0.5 * (d.omega[k] + w_new)) * dt;
+                block_damping -= (dot(fd, (d.velocity[k] + v_new) * 0.5) + md * 0.5 * (d.omega[k] + w_new)) * dt;
                 d.velocity[k] = v_new;
                 d.omega[k] = w_new;
             } else {
@@ -141,6 +165,8 @@ void Simulation::integrate() {
         d.position[k] += (d.velocity[k] + L * d.position[k]) * dt;
         d.theta[k] += d.omega[k] * dt;
     }
+    damping += block_damping;
+    boundary += block_boundary;
     world_.damping_work += damping;
     world_.boundary_work += boundary;
     for (auto& w : world_.walls) {
@@ -162,6 +188,13 @@ void Simulation::integrate() {
 // ---- 3. forces ----------------------------------------------------------------------------
 
 void Simulation::compute_forces() {
+    if (fast_) {
+        stress_ = StressSums{};
+        fast_->contact_forces(world_, controls_, stress_.contact, touching_, neighbors_->rebuilds());
+        fast_->bond_forces(world_, controls_, stress_.bond, bond_broken_);
+        wall_forces();
+        return;
+    }
     auto& d = world_.disks;
     std::fill(d.force.begin(), d.force.end(), Vec2{});
     std::fill(d.moment.begin(), d.moment.end(), 0.0);
@@ -181,11 +214,20 @@ void Simulation::contact_forces() {
     const double dt = world_.dt;
     const Mat2& L = world_.velocity_gradient;
     const Cell& cell = world_.cell;
-    Mat2 sum;
-    double dissipated = 0.0, friction = 0.0;
-    std::size_t touching = 0;
+    // stress and energy sums per block of kReductionBlock first disks, then over the blocks
+    Mat2 sum, block_sum;
+    double dissipated = 0.0, friction = 0.0, block_dissipated = 0.0, block_friction = 0.0;
+    std::size_t touching = 0, block_end = 0;
     for (std::size_t k = 0; k < pr.size(); ++k) {
         const std::int32_t i = pr.i[k], j = pr.j[k];
+        if (static_cast<std::size_t>(i) >= block_end) {
+            sum += block_sum;
+            dissipated += block_dissipated;
+            friction += block_friction;
+            block_sum = Mat2{};
+            block_dissipated = block_friction = 0.0;
+            block_end = (static_cast<std::size_t>(i) / kReductionBlock + 1) * kReductionBlock;
+        }
         const Vec2 b = cell.minimum_image(d.position[j] - d.position[i]);
         const double rsum = d.radius[i] + d.radius[j];
         const double dist2 = norm2(b);
@@ -211,21 +253,24 @@ void Simulation::contact_forces() {
         const double before = pr.shear_force[k];
         const ContactForce cf = evaluate_linear_contact(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k]);
         if (dt > 0.0) {
-            dissipated += cn * vn * vn * dt;
+            block_dissipated += cn * vn * vn * dt;
             const double trial = before - law.ks * vt * dt;
             const double held = std::abs(pr.shear_force[k]);
             if (std::abs(trial) > held)  // sliding: the Coulomb force times the plastic slip
-                friction += held * (std::abs(trial) - held) / law.ks;
+                block_friction += held * (std::abs(trial) - held) / law.ks;
             else
-                dissipated += cs * vt * vt * dt;
+                block_dissipated += cs * vt * vt * dt;
         }
         const Vec2 fj = n * cf.normal + t * cf.shear;  // force on j
         d.force[j] += fj;
         d.force[i] -= fj;
         d.moment[i] -= ai * cf.shear;
         d.moment[j] -= aj * cf.shear;
-        sum += outer(b, -fj);
+        block_sum += outer(b, -fj);
     }
+    sum += block_sum;
+    dissipated += block_dissipated;
+    friction += block_friction;
     stress_.contact = sum;
     touching_ = touching;
     world_.damping_work += dissipated;
@@ -238,11 +283,18 @@ void Simulation::bond_forces() {
     const double dt = world_.dt;
     const Mat2& L = world_.velocity_gradient;
     const Cell& cell = world_.cell;
-    Mat2 sum;
-    double dissipated = 0.0;
+    // stress and damping sums per block of kReductionBlock bonds, then over the blocks
+    Mat2 sum, block_sum;
+    double dissipated = 0.0, block_dissipated = 0.0;
     bool any_broken = false;
     bond_broken_.assign(bd.size(), 0);
     for (std::size_t k = 0; k < bd.size(); ++k) {
+        if (k % kReductionBlock == 0) {
+            sum += block_sum;
+            dissipated += block_dissipated;
+            block_sum = Mat2{};
+            block_dissipated = 0.0;
+        }
         const std::int32_t i = bd.i[k], j = bd.j[k];
         const BondMaterial& m = world_.bond_materials[bd.material[k]];
         const Vec2 b = cell.minimum_image(d.position[j] - d.position[i]);
@@ -282,7 +334,7 @@ void Simulation::bond_forces() {
             const double cs = viscous_coefficient(zeta, meff, bd.ks0[k]);
             fn += cn * vn;
             fs += cs * vt;
-            dissipated += (cn * vn * vn + cs * vt * vt) * dt;
+            block_dissipated += (cn * vn * vn + cs * vt * vt) * dt;
         }
         // force on j: the bond pulls j back along n when stretched, against its shear along t
         const Vec2 fj = n * (-fn) + t * (-fs);
@@ -290,8 +342,10 @@ void Simulation::bond_forces() {
         d.force[i] -= fj;
         d.moment[i] += li * fs + u.moment;
         d.moment[j] += lj * fs - u.moment;
-        sum += outer(b, -fj);
+        block_sum += outer(b, -fj);
     }
+    sum += block_sum;
+    dissipated += block_dissipated;
     stress_.bond = sum;
     world_.damping_work += dissipated;
     if (any_broken) {

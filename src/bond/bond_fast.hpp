@@ -1,0 +1,40 @@
+// A shortcut for the common case of the bond update, for the threaded engine path: a Trent
+// bond whose crack cannot grow in this step (unbreakable, or intact: beta = 0 makes the
+// Griffith strength S(0) infinite, eq. 5) is the secant law of eqs. 3-4 with the damage
+// factors of the current crack, and nothing else happens. Every other case goes to
+// update_bond (src/bond/bond_law.hpp), the single definition of the law.
+//
+// The shortcut returns the same fn, fs, moment, beta, released, surface and broken as
+// update_bond, to the bit (tests/unit/bond/test_bond_fast.cpp checks it on random inputs;
+// energy and mode, which the engine reads only for broken bonds, are left at zero).
+#pragma once
+
+#include <cmath>
+
+#include "bond/bond_law.hpp"
+
+namespace dembond {
+
+inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in) {
+    if (m.model == BondModel::trent && in.beta < in.alpha) {
+        // trent::damage_factors: exactly 1 for beta <= 0; 1 - beta/alpha for the linear law
+        double factor;
+        if (in.beta <= 0.0) factor = 1.0;
+        else if (m.damage_law == DamageLaw::linear && !in.breakable) factor = 1.0 - in.beta / in.alpha;
+        else return update_bond(m, in);
+        BondUpdate out;
+        // trent.cpp evaluate(): the intact kn in compression (the crack faces close)
+        out.fn = (in.un >= 0.0 ? factor * in.kn0 : in.kn0) * in.un;
+        out.fs = factor * in.ks0 * in.us;
+        out.moment = factor * in.kr0 * in.theta_r;
+        out.beta = in.beta;
+        if (!in.breakable) return out;
+        // Intact and breakable: S(0) is infinite, so the criterion sigma_e >= S cannot hold
+        // while the stresses are finite (hypot of two numbers below 1e300 is finite).
+        const trent::BondStress s = trent::bond_stress(m, in.R, in.alpha, in.beta, out.fn, out.fs, out.moment);
+        if (std::abs(s.normal) < 1e300 && std::abs(s.shear) < 1e300 && 1.0 + m.nu > 0.0) return out;
+    }
+    return update_bond(m, in);
+}
+
+}  // namespace dembond

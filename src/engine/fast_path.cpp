@@ -1,0 +1,679 @@
+// See fast_path.hpp. Every expression that produces a number of the state repeats the one
+// in simulation.cpp's serial loop operation for operation (the compiler may not contract
+// them: the library is built with -ffp-contract=off), so that the results are the same bits.
+#include "engine/fast_path.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+
+#include "bond/bond_fast.hpp"
+#include "contact/linear_contact.hpp"
+#include "engine/parallel.hpp"
+#include "neighbors/neighbor_list.hpp"
+
+namespace dembond {
+
+namespace {
+
+constexpr std::size_t B = kReductionBlock;
+// Disks per range below which one range (one thread) does the work.
+constexpr std::size_t kMinDisksPerRange = 2 * kReductionBlock;
+
+std::size_t blocks_of(std::size_t n) { return (n + B - 1) / B; }
+
+int range_count(int threads, std::size_t n) {
+    return static_cast<int>(std::clamp<std::size_t>(n / kMinDisksPerRange, 1, static_cast<std::size_t>(threads)));
+}
+
+double sign_of(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0; }
+
+// c ? a : b without a branch (the outcome of a contact's tests is data, not predictable).
+inline double select(bool c, double a, double b) {
+    const std::uint64_t mask = 0 - static_cast<std::uint64_t>(c);
+    return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) | (std::bit_cast<std::uint64_t>(b) & ~mask));
+}
+
+// ---- contacts -----------------------------------------------------------------------------
+
+struct ContactSetup {
+    LinearContactLaw law;
+    double zeta_n = 0.0, zeta_s = 0.0, dt = 0.0;
+    Mat2 L;
+    const Cell* cell = nullptr;
+    bool damped = false;
+    bool uniform = false;  // all masses equal: the same dashpots for every pair
+    double cn = 0.0, cs = 0.0;
+    // disks
+    const Vec2* x = nullptr;
+    const Vec2* v = nullptr;
+    const double* w = nullptr;
+    const double* r = nullptr;
+    const double* im = nullptr;
+    const std::int32_t* pi = nullptr;
+    const std::int32_t* pj = nullptr;
+};
+
+struct PairForce {
+    Vec2 fj;            // force on j
+    double mi, mj;      // ai * shear, aj * shear (subtracted from the moments of i and j)
+    double history;     // the shear spring after the step
+};
+
+// One touching pair, as Simulation::contact_forces evaluates it. With kEnergy it also adds
+// the pair's dissipation and friction work to the running sums, in the serial loop's order.
+template <bool kEnergy>
+inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
+                               double rsum, double history, double& dissipated, double& friction) {
+    const double dist = std::sqrt(dist2);
+    const Vec2 n = b / dist, t = perp(n);
+    const double overlap = rsum - dist;
+    const double ai = s.r[i] - 0.5 * overlap, aj = s.r[j] - 0.5 * overlap;
+    const Vec2 vrel = s.v[j] - s.v[i] + s.L * b;
+    const double vn = dot(vrel, n);
+    const double vt = dot(vrel, t) - (s.w[i] * ai + s.w[j] * aj);
+    double cn = 0.0, cs = 0.0;
+    if (s.damped) {
+        if (s.uniform) {
+            cn = s.cn;
+            cs = s.cs;
+        } else {
+            const double meff = 1.0 / (s.im[i] + s.im[j]);
+            cn = viscous_coefficient(s.zeta_n, meff, s.law.kn);
+            cs = viscous_coefficient(s.zeta_s, meff, s.law.ks);
+        }
+    }
+    // evaluate_linear_contact (src/contact/linear_contact.hpp), without its branch
+    PairForce p;
+    const double normal = s.law.kn * overlap - cn * vn;
+    const double limit = s.law.friction * std::max(normal, 0.0);
+    const double trial = history - s.law.ks * vt * s.dt;
+    const bool sliding = std::abs(trial) > limit;
+    p.history = select(sliding, std::copysign(limit, trial), trial);
+    const double shear = select(sliding, p.history, trial - cs * vt);
+    if constexpr (kEnergy) {
+        dissipated += cn * vn * vn * s.dt;
+        // the same trial as above; sums gain +0 where the serial loop adds nothing
+        const double held = std::abs(p.history);
+        const bool slipped = std::abs(trial) > held;
+        friction += select(slipped, held * (std::abs(trial) - held) / s.law.ks, 0.0);
+        dissipated += select(slipped, 0.0, cs * vt * vt * s.dt);
+    }
+    p.fj = n * normal + t * shear;
+    p.mi = ai * shear;
+    p.mj = aj * shear;
+    return p;
+}
+
+struct RangeSums {
+    Mat2 stress;
+    double dissipated = 0.0, friction = 0.0;
+};
+
+// The pairs [k0, k1) owned by a range whose disks end at disk_end: forces on both disks (on
+// the second only if the range owns it), histories, and the block sums.
+template <bool kEnergy>
+std::size_t contact_range(const ContactSetup& s, std::size_t k0, std::size_t k1, std::size_t disk_end, double* history,
+                          Vec2* force, double* moment, Mat2* block_stress, double* block_dissipated,
+                          double* block_friction) {
+    constexpr std::size_t kChunk = 256;
+    std::int32_t idx[kChunk];
+    Vec2 bs[kChunk];
+    double d2s[kChunk], rss[kChunk];
+    std::size_t touching = 0;
+    std::int32_t current = -1;  // the disk whose force and moment are held in fi, mi
+    Vec2 fi;
+    double mi = 0.0;
+    std::size_t block = 0;
+    RangeSums sums;
+    auto flush_block = [&] {
+        block_stress[block] = sums.stress;
+        block_dissipated[block] = sums.dissipated;
+        block_friction[block] = sums.friction;
+        sums = RangeSums{};
+    };
+    bool have_block = false;
+    for (std::size_t c0 = k0; c0 < k1; c0 += kChunk) {
+        const std::size_t c1 = std::min(k1, c0 + kChunk);
+        // pass 1: which pairs touch (no branch per pair); the others forget their history
+        std::size_t m = 0;
+        for (std::size_t k = c0; k < c1; ++k) {
+            const std::int32_t i = s.pi[k], j = s.pj[k];
+            const Vec2 b = s.cell->minimum_image(s.x[j] - s.x[i]);
+            const double rsum = s.r[i] + s.r[j];
+            const double dist2 = norm2(b);
+            const bool touch = !(dist2 >= rsum * rsum);  // the serial loop's test, NaN included
+            idx[m] = static_cast<std::int32_t>(k);
+            bs[m] = b;
+            d2s[m] = dist2;
+            rss[m] = rsum;
+            m += touch ? 1 : 0;
+            // separated pairs forget their history (+0 exactly, without a branch)
+            history[k] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(history[k]) &
+                                               (0 - static_cast<std::uint64_t>(touch)));
+        }
+        touching += m;
+        // pass 2: the touching pairs, in pair order
+        for (std::size_t q = 0; q < m; ++q) {
+            const std::size_t k = static_cast<std::size_t>(idx[q]);
+            const std::int32_t i = s.pi[k], j = s.pj[k];
+            if (i != current) {
+                if (current >= 0) {
+                    force[current] = fi;
+                    moment[current] = mi;
+                }
+                current = i;
+                fi = force[i];
+                mi = moment[i];
+                const std::size_t bi = static_cast<std::size_t>(i) / B;
+                if (!have_block || bi != block) {
+                    if (have_block) flush_block();
+                    block = bi;
+                    have_block = true;
+                }
+            }
+            const PairForce p =
+                touching_pair<kEnergy>(s, i, j, bs[q], d2s[q], rss[q], history[k], sums.dissipated, sums.friction);
+            history[k] = p.history;
+            if (static_cast<std::size_t>(j) < disk_end) {
+                force[j] += p.fj;
+                moment[j] -= p.mj;
+            }
+            fi -= p.fj;
+            mi -= p.mi;
+            sums.stress += outer(bs[q], -p.fj);
+        }
+    }
+    if (current >= 0) {
+        force[current] = fi;
+        moment[current] = mi;
+    }
+    if (have_block) flush_block();
+    return touching;
+}
+
+}  // namespace
+
+FastPath::FastPath(int threads) : threads_(std::max(1, threads)) {}
+
+void FastPath::invalidate() {
+    prepared_version_ = -1;
+    prepared_bonds_ = static_cast<std::size_t>(-1);
+    uniform_mass_ = -1;
+}
+
+bool FastPath::masses_uniform(const World& world) const {
+    const auto& im = world.disks.inv_mass;
+    for (double m : im)
+        if (m != im[0]) return false;
+    return true;
+}
+
+// ---- 1. integration -------------------------------------------------------------------------
+
+namespace {
+
+struct IntegrateArgs {
+    Vec2* x;
+    Vec2* v;
+    double* w;
+    double* th;
+    const Vec2* f;
+    const double* mo;
+    const double* im;
+    const double* ii;
+    const std::uint8_t* pre;
+    const PrescribedVelocity* pv;
+    const Vec2* ref;  // the neighbour list's fractional positions at its build
+    double dt, alpha;
+    Vec2 g;
+    Mat2 L;
+    Cell cell;        // the cell after this step's deformation
+    bool no_gravity;
+    double im0;
+    double* block_damping;
+    double* block_boundary;
+};
+
+struct IntegrateOut {
+    double max_move2 = 0.0;
+    std::size_t nonuniform = 0;  // disks whose mass differs from disk 0's
+};
+
+// Simulation::integrate for the disks [k0, k1), which start at a block boundary. kPlain: no
+// prescribed disk, no local damping, no gravity (the common case, without their branches).
+template <bool kPlain, bool kWrap, bool kTrack>
+IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::size_t k1) {
+    const IntegrateArgs a = args;  // locals: nothing the loop stores can alias them
+    Vec2* __restrict x = a.x;
+    Vec2* __restrict v = a.v;
+    double* __restrict w = a.w;
+    double* __restrict th = a.th;
+    const Vec2* __restrict f = a.f;
+    const double* __restrict mo = a.mo;
+    const double* __restrict im = a.im;
+    const double* __restrict ii = a.ii;
+    const double dt = a.dt, alpha = a.alpha, im0 = a.im0;
+    const Mat2 L = a.L;
+    const Cell cell = a.cell;
+    IntegrateOut out;
+    for (std::size_t b0 = k0; b0 < k1; b0 += B) {
+        const std::size_t b1 = std::min(k1, b0 + B);
+        double damping = 0.0, boundary = 0.0;
+        for (std::size_t k = b0; k < b1; ++k) {
+            out.nonuniform += im[k] != im0;
+            Vec2 fk = f[k];
+            // f + g m: with g = +0 and a finite positive mass, g m is +0 and needs no division
+            if (a.no_gravity && im[k] > 1e-300 && im[k] < 1e300) fk = fk + Vec2{0.0, 0.0};
+            else fk = fk + a.g * (1.0 / im[k]);
+            double mom = mo[k];
+            if constexpr (kPlain) {
+                v[k] += fk * (dt * im[k]);
+                w[k] += mom * dt * ii[k];
+            } else {
+                if (a.pre[k]) {
+                    const PrescribedVelocity& pv = a.pv[a.pre[k] - 1];
+                    v[k] = pv.velocity;
+                    w[k] = pv.omega;
+                    // the agent holding the velocity supplies -f: its work on the assembly
+                    boundary -= (dot(fk, pv.velocity) + mom * pv.omega) * dt;
+                } else if (alpha > 0.0) {
+                    const Vec2 fd{-alpha * std::abs(fk.x) * sign_of(v[k].x), -alpha * std::abs(fk.y) * sign_of(v[k].y)};
+                    const double md = -alpha * std::abs(mom) * sign_of(w[k]);
+                    fk += fd;
+                    mom += md;
+                    const Vec2 v_new = v[k] + fk * (dt * im[k]);
+                    const double w_new = w[k] + mom * dt * ii[k];
+                    damping -= (dot(fd, (v[k] + v_new) * 0.5) + md * 0.5 * (w[k] + w_new)) * dt;
+                    v[k] = v_new;
+                    w[k] = w_new;
+                } else {
+                    v[k] += fk * (dt * im[k]);
+                    w[k] += mom * dt * ii[k];
+                }
+            }
+            Vec2 xk = x[k] + (v[k] + L * x[k]) * dt;
+            th[k] += w[k] * dt;
+            if constexpr (kWrap) xk = cell.wrap(xk);
+            x[k] = xk;
+            if constexpr (kTrack) out.max_move2 = std::max(out.max_move2, NeighborList::displacement2(cell, xk, a.ref[k]));
+        }
+        a.block_damping[b0 / B] = damping;
+        a.block_boundary[b0 / B] = boundary;
+    }
+    return out;
+}
+
+template <bool kPlain>
+IntegrateOut integrate_dispatch(const IntegrateArgs& a, bool wrap, bool track, std::size_t k0, std::size_t k1) {
+    if (wrap) return track ? integrate_range<kPlain, true, true>(a, k0, k1) : integrate_range<kPlain, true, false>(a, k0, k1);
+    return track ? integrate_range<kPlain, false, true>(a, k0, k1) : integrate_range<kPlain, false, false>(a, k0, k1);
+}
+
+}  // namespace
+
+double FastPath::integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
+                           const NeighborList& neighbors) {
+    auto& d = world.disks;
+    const std::size_t n = d.size();
+    IntegrateArgs a{};
+    a.dt = world.dt;
+    a.L = world.velocity_gradient;
+    a.alpha = controls.local_damping;
+    a.g = controls.gravity;
+    a.no_gravity = a.g.x == 0.0 && a.g.y == 0.0 && !std::signbit(a.g.x) && !std::signbit(a.g.y);
+    const Mat2& L = a.L;
+    const bool deform = world.cell.any_periodic() || L.xx != 0.0 || L.xy != 0.0 || L.yx != 0.0 || L.yy != 0.0;
+    a.cell = world.cell;
+    if (deform) a.cell.deform(L, a.dt);
+    const bool wrap = deform && a.cell.any_periodic();
+    const bool track = neighbors.tracks(world);
+    const bool plain = controls.prescribed.empty() && !(a.alpha > 0.0) && a.no_gravity;
+
+    const std::size_t nb = blocks_of(n);
+    block_a_.assign(nb, 0.0);
+    block_b_.assign(nb, 0.0);
+    const int ranges = range_count(threads_, n);
+    range_max_.assign(static_cast<std::size_t>(ranges), 0.0);
+    range_count_.assign(static_cast<std::size_t>(ranges), 0);
+    a.x = d.position.data();
+    a.v = d.velocity.data();
+    a.w = d.omega.data();
+    a.th = d.theta.data();
+    a.f = d.force.data();
+    a.mo = d.moment.data();
+    a.im = d.inv_mass.data();
+    a.ii = d.inv_inertia.data();
+    a.pre = prescribed.data();
+    a.pv = controls.prescribed.data();
+    a.ref = neighbors.reference_fractional().data();
+    a.im0 = n ? d.inv_mass[0] : 0.0;
+    a.block_damping = block_a_.data();
+    a.block_boundary = block_b_.data();
+
+    parallel_ranges(threads_, ranges, [&](int r) {
+        const std::size_t k0 = range_start(n, ranges, r, B), k1 = range_start(n, ranges, r + 1, B);
+        const IntegrateOut o = plain ? integrate_dispatch<true>(a, wrap, track, k0, k1)
+                                     : integrate_dispatch<false>(a, wrap, track, k0, k1);
+        range_max_[r] = o.max_move2;
+        range_count_[r] = o.nonuniform;
+    });
+
+    double damping = 0.0, boundary = 0.0;
+    for (std::size_t b = 0; b < nb; ++b) {
+        damping += block_a_[b];
+        boundary += block_b_[b];
+    }
+    world.damping_work += damping;
+    world.boundary_work += boundary;
+    std::size_t nonuniform = 0;
+    for (std::size_t c : range_count_) nonuniform += c;
+    uniform_mass_ = nonuniform == 0 ? 1 : 0;
+    for (auto& wall : world.walls) {
+        if (!wall.active) continue;
+        // work done by the wall on the disks: minus the disks' force on it, times its motion
+        world.boundary_work -= dot(wall.force, wall.velocity) * a.dt;
+        wall.point += wall.velocity * a.dt;
+    }
+    if (deform) {
+        world.cell = a.cell;
+        const Mat2 sym{L.xx, 0.5 * (L.xy + L.yx), 0.5 * (L.xy + L.yx), L.yy};
+        world.strain += sym * a.dt;
+    }
+    if (!track) return -1.0;
+    double max_move2 = 0.0;
+    for (double m : range_max_) max_move2 = std::max(max_move2, m);
+    return max_move2;
+}
+
+// ---- 3. contacts ----------------------------------------------------------------------------
+
+void FastPath::prepare_contacts(const World& world, std::int64_t list_version) {
+    const auto& P = world.pairs;
+    const std::size_t n = world.disks.size();
+    if (prepared_version_ == list_version && prepared_pairs_ == P.size() && prepared_disks_ == n) return;
+    const int R = range_count(threads_, n);
+    contact_ranges_ = R;
+    // disk ranges at block boundaries with about the same number of pairs each
+    disk_first_.assign(static_cast<std::size_t>(R) + 1, n);
+    disk_first_[0] = 0;
+    for (int r = 1; r < R; ++r) {
+        const std::size_t k = P.size() * static_cast<std::size_t>(r) / static_cast<std::size_t>(R);
+        std::size_t start = k < P.size() ? static_cast<std::size_t>(P.i[k]) / B * B : n;
+        start = std::clamp(start, disk_first_[r - 1], n);
+        disk_first_[r] = start;
+    }
+    pair_first_.assign(static_cast<std::size_t>(R) + 1, P.size());
+    for (int r = 0; r < R; ++r)
+        pair_first_[r] = static_cast<std::size_t>(
+            std::lower_bound(P.i.begin(), P.i.end(), static_cast<std::int32_t>(disk_first_[r])) - P.i.begin());
+    incoming_.assign(static_cast<std::size_t>(R), {});
+    if (R > 1) {
+        int ri = 0;
+        for (std::size_t k = 0; k < P.size(); ++k) {
+            while (ri + 1 < R && k >= pair_first_[ri + 1]) ++ri;
+            const std::size_t j = static_cast<std::size_t>(P.j[k]);
+            if (j < disk_first_[ri + 1]) continue;
+            const int rj = static_cast<int>(std::upper_bound(disk_first_.begin(), disk_first_.end(), j) - disk_first_.begin()) - 1;
+            incoming_[rj].push_back(static_cast<std::int32_t>(k));
+        }
+    }
+    prepared_version_ = list_version;
+    prepared_pairs_ = P.size();
+    prepared_disks_ = n;
+}
+
+void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stress, std::size_t& touching,
+                              std::int64_t list_version) {
+    auto& d = world.disks;
+    auto& P = world.pairs;
+    const std::size_t n = d.size();
+    prepare_contacts(world, list_version);
+    const auto& mat = world.disk_material;
+    ContactSetup s;
+    s.law = LinearContactLaw{mat.kn, mat.ks, mat.friction};
+    s.zeta_n = controls.viscous_damping.value_or(mat.damping_ratio);
+    s.zeta_s = controls.viscous_damping.value_or(mat.shear_damping_ratio);
+    s.dt = world.dt;
+    s.L = world.velocity_gradient;
+    s.cell = &world.cell;
+    s.damped = s.zeta_n > 0.0 || s.zeta_s > 0.0;
+    if (s.damped && n > 0) {
+        if (uniform_mass_ < 0) uniform_mass_ = masses_uniform(world) ? 1 : 0;
+        s.uniform = uniform_mass_ == 1;
+        if (s.uniform) {
+            const double meff = 1.0 / (d.inv_mass[0] + d.inv_mass[0]);
+            s.cn = viscous_coefficient(s.zeta_n, meff, s.law.kn);
+            s.cs = viscous_coefficient(s.zeta_s, meff, s.law.ks);
+        }
+    }
+    uniform_mass_ = -1;  // the next step's integration checks again
+    s.x = d.position.data();
+    s.v = d.velocity.data();
+    s.w = d.omega.data();
+    s.r = d.radius.data();
+    s.im = d.inv_mass.data();
+    s.pi = P.i.data();
+    s.pj = P.j.data();
+    Vec2* force = d.force.data();
+    double* moment = d.moment.data();
+    double* history = P.shear_force.data();
+    const int R = contact_ranges_;
+    const std::size_t nb = blocks_of(n);
+    block_stress_.assign(nb, Mat2{});
+    block_a_.assign(nb, 0.0);
+    block_b_.assign(nb, 0.0);
+    range_count_.assign(static_cast<std::size_t>(R), 0);
+
+    // Phase A: each range clears its disks and adds the pairs reaching in from earlier
+    // ranges (they come first in its disks' serial order), from the histories before the step.
+    parallel_ranges(threads_, R, [&](int r) {
+        const std::size_t a = disk_first_[r], e = disk_first_[r + 1];
+        std::fill(force + a, force + e, Vec2{});
+        std::fill(moment + a, moment + e, 0.0);
+        double unused_d = 0.0, unused_f = 0.0;
+        for (const std::int32_t kk : incoming_[r]) {
+            const std::size_t k = static_cast<std::size_t>(kk);
+            const std::int32_t i = s.pi[k], j = s.pj[k];
+            const Vec2 b = s.cell->minimum_image(s.x[j] - s.x[i]);
+            const double rsum = s.r[i] + s.r[j];
+            const double dist2 = norm2(b);
+            if (dist2 >= rsum * rsum) continue;
+            const PairForce p = touching_pair<false>(s, i, j, b, dist2, rsum, history[k], unused_d, unused_f);
+            force[j] += p.fj;
+            moment[j] -= p.mj;
+        }
+    });
+    // Phase B: each range's own pairs, in order.
+    const bool energy = s.dt > 0.0;
+    parallel_ranges(threads_, R, [&](int r) {
+        const std::size_t k0 = pair_first_[r], k1 = pair_first_[r + 1], e = disk_first_[r + 1];
+        range_count_[r] = energy ? contact_range<true>(s, k0, k1, e, history, force, moment, block_stress_.data(),
+                                                       block_a_.data(), block_b_.data())
+                                 : contact_range<false>(s, k0, k1, e, history, force, moment, block_stress_.data(),
+                                                        block_a_.data(), block_b_.data());
+    });
+    Mat2 sum;
+    double dissipated = 0.0, friction = 0.0;
+    for (std::size_t b = 0; b < nb; ++b) {
+        sum += block_stress_[b];
+        dissipated += block_a_[b];
+        friction += block_b_[b];
+    }
+    std::size_t count = 0;
+    for (std::size_t c : range_count_) count += c;
+    stress = sum;
+    touching = count;
+    world.damping_work += dissipated;
+    world.friction_work += friction;
+}
+
+// ---- 3. bonds -------------------------------------------------------------------------------
+
+void FastPath::prepare_bonds(const World& world) {
+    const auto& bd = world.bonds;
+    const std::size_t n = world.disks.size();
+    if (prepared_bonds_ == bd.size() && prepared_bond_disks_ == n) return;
+    bond_offset_.assign(n + 1, 0);
+    for (std::size_t k = 0; k < bd.size(); ++k) {
+        ++bond_offset_[static_cast<std::size_t>(bd.i[k]) + 1];
+        ++bond_offset_[static_cast<std::size_t>(bd.j[k]) + 1];
+    }
+    for (std::size_t q = 0; q < n; ++q) bond_offset_[q + 1] += bond_offset_[q];
+    bond_entry_.resize(2 * bd.size());
+    std::vector<std::int32_t> fill(bond_offset_.begin(), bond_offset_.end() - 1);
+    for (std::size_t k = 0; k < bd.size(); ++k) {
+        bond_entry_[fill[bd.i[k]]++] = static_cast<std::int32_t>(2 * k);
+        bond_entry_[fill[bd.j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
+    }
+    bond_force_.resize(bd.size());
+    prepared_bonds_ = bd.size();
+    prepared_bond_disks_ = n;
+}
+
+void FastPath::bond_forces(World& world, const Controls& controls, Mat2& stress, std::vector<std::uint8_t>& broken) {
+    auto& d = world.disks;
+    auto& bd = world.bonds;
+    const std::size_t nbonds = bd.size();
+    broken.assign(nbonds, 0);
+    if (nbonds == 0) {
+        stress = Mat2{};
+        return;
+    }
+    prepare_bonds(world);
+    const double dt = world.dt;
+    const Mat2 L = world.velocity_gradient;
+    const Cell& cell = world.cell;
+    const std::size_t nb = blocks_of(nbonds);
+    block_stress_.assign(nb, Mat2{});
+    block_a_.assign(nb, 0.0);
+    const int R = range_count(threads_, std::max(nbonds, d.size()));
+    range_released_.resize(static_cast<std::size_t>(R));
+    range_breaks_.resize(static_cast<std::size_t>(R));
+    range_count_.assign(static_cast<std::size_t>(R), 0);
+    const Vec2* x = d.position.data();
+    const Vec2* v = d.velocity.data();
+    const double* w = d.omega.data();
+    const double* rad = d.radius.data();
+    const double* im = d.inv_mass.data();
+    const auto& materials = world.bond_materials;
+    const auto& viscous = controls.viscous_damping;
+    const std::int64_t step = world.step;
+    const double time = world.time;
+
+    // Phase 1: every bond, in parallel, into its force record.
+    parallel_ranges(threads_, R, [&](int r) {
+        const std::size_t k0 = range_start(nbonds, R, r, B), k1 = range_start(nbonds, R, r + 1, B);
+        auto& released = range_released_[r];
+        auto& breaks = range_breaks_[r];
+        released.clear();
+        breaks.clear();
+        std::size_t nbroken = 0;
+        for (std::size_t b0 = k0; b0 < k1; b0 += B) {
+            const std::size_t b1 = std::min(k1, b0 + B);
+            Mat2 sum;
+            double dissipated = 0.0;
+            for (std::size_t k = b0; k < b1; ++k) {
+                const std::int32_t i = bd.i[k], j = bd.j[k];
+                const BondMaterial& m = materials[bd.material[k]];
+                const Vec2 b = cell.minimum_image(x[j] - x[i]);
+                const double dist = norm(b);
+                const Vec2 n = b / dist, t = perp(n);
+                const double gap_half = 0.5 * (dist - rad[i] - rad[j]);
+                const double li = rad[i] + gap_half, lj = rad[j] + gap_half;
+                const Vec2 vrel = v[j] - v[i] + L * b;
+                const double vn = dot(vrel, n);
+                const double vt = dot(vrel, t) - (w[i] * li + w[j] * lj);
+                bd.shear[k] += vt * dt;
+                bd.rolling[k] += (w[j] - w[i]) * dt;
+                const BondInput in{bd.radius[k], bd.alpha[k], bd.delta[k], bd.kn0[k], bd.ks0[k], bd.kr0[k], bd.beta[k],
+                                   dist - bd.rest_length[k], bd.shear[k], bd.rolling[k], dt,
+                                   m.breakable && bd.breakable[k] != 0};
+                const BondUpdate u = update_bond_fast(m, in);
+                if (u.released != 0.0 || u.surface != 0.0) released.push_back({u.released, u.surface});
+                if (u.broken) {
+                    broken[k] = 1;
+                    ++nbroken;
+                    const Vec2 mid = x[i] + n * li;
+                    breaks.push_back(BreakRecord{step + 1, time + dt, i, j, cell.wrap(mid), u.mode});
+                    continue;
+                }
+                bd.beta[k] = u.beta;
+                bd.fn[k] = u.fn;
+                bd.fs[k] = u.fs;
+                bd.moment[k] = u.moment;
+                double fn = u.fn, fs = u.fs;
+                const double zeta = viscous.value_or(m.damping_ratio);
+                if (zeta > 0.0) {
+                    const double meff = 1.0 / (im[i] + im[j]);
+                    const double cn = viscous_coefficient(zeta, meff, bd.kn0[k]);
+                    const double cs = viscous_coefficient(zeta, meff, bd.ks0[k]);
+                    fn += cn * vn;
+                    fs += cs * vt;
+                    dissipated += (cn * vn * vn + cs * vt * vt) * dt;
+                }
+                const Vec2 fj = n * (-fn) + t * (-fs);
+                bond_force_[k] = BondForce{fj, li * fs + u.moment, lj * fs - u.moment};
+                sum += outer(b, -fj);
+            }
+            block_stress_[b0 / B] = sum;
+            block_a_[b0 / B] = dissipated;
+        }
+        range_count_[r] = nbroken;
+    });
+    // Phase 2: every disk adds its bonds' records in bond order.
+    Vec2* force = d.force.data();
+    double* moment = d.moment.data();
+    const std::uint8_t* gone = broken.data();
+    const std::size_t n = d.size();
+    const int Rd = range_count(threads_, n);
+    parallel_ranges(threads_, Rd, [&](int r) {
+        const std::size_t a = range_start(n, Rd, r), e = range_start(n, Rd, r + 1);
+        for (std::size_t q = a; q < e; ++q) {
+            const std::int32_t o0 = bond_offset_[q], o1 = bond_offset_[q + 1];
+            if (o0 == o1) continue;
+            Vec2 f = force[q];
+            double m = moment[q];
+            for (std::int32_t o = o0; o < o1; ++o) {
+                const std::int32_t entry = bond_entry_[o];
+                const std::size_t k = static_cast<std::size_t>(entry >> 1);
+                if (gone[k]) continue;
+                const BondForce& bf = bond_force_[k];
+                if (entry & 1) {
+                    f += bf.f;
+                    m += bf.mj;
+                } else {
+                    f -= bf.f;
+                    m += bf.mi;
+                }
+            }
+            force[q] = f;
+            moment[q] = m;
+        }
+    });
+
+    Mat2 sum;
+    double dissipated = 0.0;
+    for (std::size_t b = 0; b < nb; ++b) {
+        sum += block_stress_[b];
+        dissipated += block_a_[b];
+    }
+    stress = sum;
+    world.damping_work += dissipated;
+    std::size_t nbroken = 0;
+    for (int r = 0; r < R; ++r) {
+        for (const Released& e : range_released_[r]) {
+            world.fracture_work += e.fracture;
+            world.surface_work += e.surface;
+        }
+        world.breaks.insert(world.breaks.end(), range_breaks_[r].begin(), range_breaks_[r].end());
+        nbroken += range_count_[r];
+    }
+    if (nbroken > 0) {
+        world.bonds_broken += static_cast<std::int64_t>(nbroken);
+        bd.erase_flagged(broken);
+    }
+}
+
+}  // namespace dembond

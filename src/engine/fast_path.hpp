@@ -1,0 +1,85 @@
+// The optimised, threaded implementation of the step's heavy stages (integration, contacts,
+// bonds). It computes exactly what the plain serial loops of simulation.cpp compute, to the
+// bit, for any number of threads (architecture rule 7; tests/regression/test_determinism.cpp):
+//
+//  - every disk receives its force contributions in the serial order: contacts in increasing
+//    pair index, then bonds in increasing bond index;
+//  - sums over many items (stresses, dissipated energies) are taken per block of
+//    kReductionBlock items and then over the blocks in order, as the serial loops do;
+//  - the rare sums (fracture and surface work, breaks) are replayed serially in bond order.
+//
+// How (docs/performance.md):
+//  - contacts: the disks are split into ranges at block boundaries; a range owns its disks'
+//    forces and the pairs whose first disk it holds. A pair whose second disk lies in a later
+//    range is evaluated twice, once by each range, from the same inputs (the later range does
+//    it first, before any history is updated, and keeps only its own half), so no force is
+//    ever written by two threads and none waits for another;
+//  - bonds: evaluated in parallel into per-bond force records, then each disk gathers its
+//    bonds' records in bond order;
+//  - integration, the periodic wrap and the neighbour list's displacement test are one pass.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "dembond/controls.hpp"
+#include "dembond/measure.hpp"
+#include "dembond/world.hpp"
+
+namespace dembond {
+
+class NeighborList;
+
+class FastPath {
+public:
+    explicit FastPath(int threads);
+
+    /// Stages 1 and 2 up to the neighbour update: leapfrog, walls, cell deformation, wrap.
+    /// Returns the largest squared displacement since the neighbour list's build (for
+    /// NeighborList::update_with), or -1 if the list does not track these disks.
+    double integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
+                     const NeighborList& neighbors);
+    /// Clears the forces and adds the contacts' (Simulation::contact_forces).
+    void contact_forces(World& world, const Controls& controls, Mat2& stress, std::size_t& touching,
+                        std::int64_t list_version);
+    /// Adds the bonds' forces, grows cracks, removes broken bonds (Simulation::bond_forces).
+    void bond_forces(World& world, const Controls& controls, Mat2& stress, std::vector<std::uint8_t>& broken);
+
+    /// Forget what was derived from the pair list and the bonds (after they were edited).
+    void invalidate();
+
+private:
+    void prepare_contacts(const World& world, std::int64_t list_version);
+    void prepare_bonds(const World& world);
+    bool masses_uniform(const World& world) const;
+
+    int threads_;
+    // contacts: disk ranges, their pairs, the pairs reaching into each range from before it
+    int contact_ranges_ = 1;
+    std::vector<std::size_t> disk_first_, pair_first_;
+    std::vector<std::vector<std::int32_t>> incoming_;
+    std::int64_t prepared_version_ = -1;
+    std::size_t prepared_pairs_ = 0, prepared_disks_ = 0;
+    // per-block partial sums
+    std::vector<Mat2> block_stress_;
+    std::vector<double> block_a_, block_b_;
+    std::vector<std::size_t> range_count_;
+    std::vector<double> range_max_;
+    // mass uniformity seen by the last integration (-1: not known)
+    int uniform_mass_ = -1;
+    // bonds: per disk, its bonds (2 k + side) in increasing k; per bond, its force record
+    struct BondForce {
+        Vec2 f;         ///< force on j
+        double mi, mj;  ///< moments added to i and to j
+    };
+    std::vector<std::int32_t> bond_offset_, bond_entry_;
+    std::vector<BondForce> bond_force_;
+    std::size_t prepared_bonds_ = static_cast<std::size_t>(-1), prepared_bond_disks_ = 0;
+    struct Released {
+        double fracture, surface;
+    };
+    std::vector<std::vector<Released>> range_released_;
+    std::vector<std::vector<BreakRecord>> range_breaks_;
+};
+
+}  // namespace dembond
