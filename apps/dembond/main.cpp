@@ -2,6 +2,7 @@
 //   dembond run FILE.toml [--out DIR] [--set key.path=value ...] [--threads N]
 //   dembond check FILE.toml [--set ...]
 //   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
+//   dembond bench hex2d|lattice-bonded [--steps S] [--threads N] [--cells N] [--reference]
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include <mutex>
 #include <thread>
 
+#include "bench/bench.hpp"
 #include "dembond/experiment.hpp"
 #include "dembond/generate.hpp"
 #include "dembond/run.hpp"
@@ -203,7 +205,32 @@ int main(int argc, char** argv) {
     paper->add_option("--threads", threads, "threads per experiment")->check(CLI::Range(1, 256));
     paper->add_option("--jobs", jobs, "experiments run at once (default: the number of cores)")->check(CLI::Range(0, 256));
 
+    bench::BenchOptions bo;
+    auto* benchmark = app.add_subcommand("bench", "throughput benchmark against peer codes (docs/performance.md)");
+    benchmark->add_option("problem", bo.problem, "hex2d (the LAMMPS problem) or lattice-bonded (the bonded lattice)")
+        ->check(CLI::IsMember({"hex2d", "lattice-bonded"}));
+    benchmark->add_option("--steps", bo.steps, "timed steps (default 2000)")->check(CLI::Range(0, 100000000));
+    benchmark->add_option("--warmup", bo.warmup, "untimed steps first (default 100 / 200)")->check(CLI::Range(0, 100000000));
+    benchmark->add_option("--threads", bo.threads, "force evaluation threads")->check(CLI::Range(1, 256));
+    benchmark->add_option("--cells", bo.cells, "lattice side (default 316 hex cells / 200 disks)")->check(CLI::Range(3, 100000));
+    benchmark->add_option("--skin", bo.skin, "Verlet skin as a fraction of the radius");
+    benchmark->add_flag("--reference", bo.reference, "run the plain serial reference path");
+
     CLI11_PARSE(app, argc, argv);
+    if (*benchmark) {
+        try {
+            const bench::BenchResult r = bench::run_bench(bo);
+            fmt::print("{}: {} disks, {} bonds, {} steps in {:.3f} s with {} thread(s): {:.4g} particle-steps/s, "
+                       "peak memory {:.0f} bytes/disk\n",
+                       r.problem, r.particles, r.bonds, r.steps, r.seconds, r.threads, r.particle_steps_per_s,
+                       r.particles ? double(r.peak_rss_bytes) / double(r.particles) : 0.0);
+            fmt::print("{}\n", r.json());
+            return 0;
+        } catch (const std::exception& e) {
+            fmt::print(stderr, "error: {}\n", e.what());
+            return 2;
+        }
+    }
     if (*run) return cmd_run(file, out, sets, threads);
     if (*check) return cmd_check(file, sets);
     if (*paper) return cmd_paper(only, out, threads, jobs);

@@ -1,0 +1,129 @@
+// Micro-benchmarks of the engine's kernels (issue 7): contacts, bonds, the neighbour update
+// and the integration, on the two peer problems of src/bench/ at reduced size, plus whole
+// steps of the fast and the reference path. Run:
+//   cmake --build build/release --target dembond_microbench && build/release/bench/dembond_microbench
+// items_per_second is disks (or bonds) per second of the kernel alone.
+#include <benchmark/benchmark.h>
+
+#include "bench/bench.hpp"
+#include "engine/fast_path.hpp"
+#include "neighbors/neighbor_list.hpp"
+
+namespace dembond {
+namespace {
+
+// A hex2d world of 2 n^2 disks after `steps` steps of the fast path (contacts formed, list built).
+World settled_hex(int n, int steps) {
+    SimulationOptions o;
+    o.skin_fraction = 0.2 / 0.535;
+    Simulation sim(bench::make_hex2d(n, 12345), o);
+    sim.world().dt = 0.001;
+    for (int s = 0; s < steps; ++s) sim.step();
+    return sim.world();
+}
+
+World settled_lattice(int n, int steps) {
+    SimulationOptions o;
+    o.skin_fraction = 0.2;
+    Simulation sim(bench::make_bonded_lattice(n, 12345), o);
+    sim.world().dt = 0.002;
+    for (int s = 0; s < steps; ++s) sim.step();
+    return sim.world();
+}
+
+void BM_Contacts(benchmark::State& state) {
+    World w = settled_hex(static_cast<int>(state.range(0)), 100);
+    FastPath fast(static_cast<int>(state.range(1)));
+    Controls c;
+    Mat2 stress;
+    std::size_t touching = 0;
+    for (auto _ : state) {
+        fast.contact_forces(w, c, stress, touching, 1);
+        benchmark::DoNotOptimize(stress);
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
+    state.counters["pairs_per_disk"] = double(w.pairs.size()) / double(w.disks.size());
+    state.counters["contacts_per_disk"] = double(touching) / double(w.disks.size());
+}
+BENCHMARK(BM_Contacts)->Args({150, 1})->Args({150, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Bonds(benchmark::State& state) {
+    World w = settled_lattice(static_cast<int>(state.range(0)), 10);
+    FastPath fast(static_cast<int>(state.range(1)));
+    Controls c;
+    Mat2 stress;
+    std::vector<std::uint8_t> broken;
+    for (auto _ : state) {
+        fast.bond_forces(w, c, stress, broken);
+        benchmark::DoNotOptimize(stress);
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
+    state.counters["bonds_per_disk"] = double(w.bonds.size()) / double(w.disks.size());
+}
+BENCHMARK(BM_Bonds)->Args({200, 1})->Args({200, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_NeighborRebuild(benchmark::State& state) {
+    World w = settled_hex(static_cast<int>(state.range(0)), 100);
+    NeighborList list(0.2);
+    list.set_threads(static_cast<int>(state.range(1)));
+    list.update(w, true);
+    for (auto _ : state) {
+        list.update(w, true);
+        benchmark::DoNotOptimize(w.pairs.i.data());
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
+}
+BENCHMARK(BM_NeighborRebuild)->Args({150, 1})->Args({150, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_NeighborCheck(benchmark::State& state) {
+    World w = settled_hex(static_cast<int>(state.range(0)), 100);
+    NeighborList list(0.2);
+    list.update(w, true);
+    for (auto _ : state) benchmark::DoNotOptimize(list.update(w));
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
+}
+BENCHMARK(BM_NeighborCheck)->Args({150})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Integrate(benchmark::State& state) {
+    World w = settled_hex(static_cast<int>(state.range(0)), 100);
+    w.dt = 1e-9;  // keep the disks where they are
+    NeighborList list(0.2);
+    list.update(w, true);
+    FastPath fast(static_cast<int>(state.range(1)));
+    Controls c;
+    std::vector<std::uint8_t> prescribed(w.disks.size(), 0);
+    for (auto _ : state) benchmark::DoNotOptimize(fast.integrate(w, c, prescribed, list));
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
+}
+BENCHMARK(BM_Integrate)->Args({150, 1})->Args({150, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Whole steps: hex2d (args: cells, threads, reference) and the bonded lattice.
+void BM_StepHex2d(benchmark::State& state) {
+    SimulationOptions o;
+    o.skin_fraction = 0.2 / 0.535;
+    o.threads = static_cast<int>(state.range(1));
+    o.reference = state.range(2) != 0;
+    Simulation sim(settled_hex(static_cast<int>(state.range(0)), 100), o);
+    for (auto _ : state) sim.step();
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.world().disks.size()));
+}
+BENCHMARK(BM_StepHex2d)
+    ->Args({150, 1, 1})
+    ->Args({150, 1, 0})
+    ->Args({150, 2, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_StepLattice(benchmark::State& state) {
+    SimulationOptions o;
+    o.skin_fraction = 0.2;
+    o.threads = static_cast<int>(state.range(1));
+    o.reference = state.range(2) != 0;
+    Simulation sim(settled_lattice(static_cast<int>(state.range(0)), 10), o);
+    for (auto _ : state) sim.step();
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.world().disks.size()));
+}
+BENCHMARK(BM_StepLattice)->Args({200, 1, 1})->Args({200, 1, 0})->Args({200, 2, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace dembond

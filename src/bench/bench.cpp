@@ -1,0 +1,228 @@
+#include "bench/bench.hpp"
+
+#include <sys/resource.h>
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "dembond/generate.hpp"
+#include "dembond/measure.hpp"
+#include "dembond/trent_bond.hpp"
+
+namespace dembond::bench {
+
+std::int64_t peak_rss_bytes() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<std::int64_t>(u.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+namespace {
+double process_cpu_seconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+}  // namespace
+
+std::string BenchResult::json() const {
+    return fmt::format(
+        "{{\"bench\": \"{}\", \"particles\": {}, \"bonds\": {}, \"steps\": {}, \"warmup\": {}, \"threads\": {}, "
+        "\"path\": \"{}\", \"seconds\": {:.6g}, \"cpu_seconds\": {:.6g}, \"particle_steps_per_s\": {:.6g}, "
+        "\"particle_steps_per_cpu_s\": {:.6g}, \"peak_rss_bytes\": {}, "
+        "\"bytes_per_particle\": {:.1f}, \"neighbor_rebuilds\": {}, \"pairs\": {}, \"contacts\": {}, "
+        "\"kinetic_energy\": {:.17g}, \"temperature\": {:.6g}}}",
+        problem, particles, bonds, steps, warmup, threads, reference ? "reference" : "fast", seconds,
+        cpu_seconds, particle_steps_per_s, cpu_seconds > 0.0 ? double(particles) * steps / cpu_seconds : 0.0, peak_rss_bytes, particles ? double(peak_rss_bytes) / double(particles) : 0.0,
+        neighbor_rebuilds, pairs, contacts, kinetic_energy, temperature);
+}
+
+namespace {
+
+// Disks placed straight into pre-sized arrays (no growth by doubling: the peak memory of the
+// benchmark is the engine's, not the set-up's). Area density 1: mass = pi r^2, inertia m r^2 / 2.
+void set_disk(World& w, std::size_t k, Vec2 x, double r, double density) {
+    auto& d = w.disks;
+    d.position[k] = x;
+    d.radius[k] = r;
+    const double mass = density * std::numbers::pi * r * r;
+    d.inv_mass[k] = 1.0 / mass;
+    d.inv_inertia[k] = 1.0 / (0.5 * mass * r * r);
+}
+
+}  // namespace
+
+World make_hex2d(int n, std::uint64_t seed) {
+    if (n < 3) throw std::invalid_argument("hex2d: at least 3 cells per side");
+    // LAMMPS `lattice hex 1.0` in 2D: reduced density 1 (2 disks per a x a sqrt(3) cell), so
+    // a = (2 / sqrt(3))^(1/2) = 1.074570; basis (0, 0) and (1/2, 1/2) of the cell.
+    const double a = std::sqrt(2.0 / std::sqrt(3.0));
+    const double ax = a, ay = a * std::sqrt(3.0);
+    const double r = 0.5 * 1.07, density = 1.0;
+    World w;
+    w.cell = Cell::rectangle(n * ax, n * ay, true, true);
+    w.h_reference = w.cell.h();
+    // gran/hooke/history 2000 NULL 50 NULL 0.5 0: kn = 2000, kt = 2/7 kn, gamma_n = 50 (force
+    // m_eff gamma_n vn), no tangential damping, mu = 0.5
+    w.disk_material.density = density;
+    w.disk_material.kn = 2000.0;
+    w.disk_material.ks = 2.0 / 7.0 * 2000.0;
+    w.disk_material.friction = 0.5;
+    // our dashpot is c = 2 zeta sqrt(m_eff kn); c = m_eff gamma_n for equal disks gives
+    // zeta = gamma_n sqrt(m_eff / kn) / 2 with m_eff = m / 2
+    const double mass = density * std::numbers::pi * r * r;
+    w.disk_material.damping_ratio = 50.0 * std::sqrt(0.5 * mass / 2000.0) / 2.0;
+    w.disk_material.shear_damping_ratio = 0.0;
+    const std::size_t count = 2 * static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+    w.disks.resize(count);
+    std::size_t k = 0;
+    for (int row = 0; row < n; ++row)
+        for (int half = 0; half < 2; ++half)
+            for (int col = 0; col < n; ++col)
+                set_disk(w, k++, Vec2{(col + 0.5 * half) * ax, (row + 0.5 * half) * ay}, r, density);
+    // `velocity all create 0.5 12345 loop geom`: uniform random components, zero total
+    // momentum, scaled to the temperature 0.5 with 2N - 2 degrees of freedom (2D, kB = 1)
+    Random rng(seed);
+    Vec2 momentum;
+    for (std::size_t q = 0; q < count; ++q) {
+        w.disks.velocity[q] = Vec2{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)};
+        momentum += w.disks.velocity[q] * mass;
+    }
+    const Vec2 drift = momentum * (1.0 / (mass * static_cast<double>(count)));
+    double twice_ke = 0.0;
+    for (auto& v : w.disks.velocity) {
+        v -= drift;
+        twice_ke += mass * norm2(v);
+    }
+    const double scale = std::sqrt(0.5 * (2.0 * static_cast<double>(count) - 2.0) / twice_ke);
+    for (auto& v : w.disks.velocity) v *= scale;
+    return w;
+}
+
+World make_bonded_lattice(int nx, std::uint64_t seed) {
+    if (nx < 2) throw std::invalid_argument("lattice-bonded: at least 2 disks per row");
+    // ../shared/bench/bonded/lattice.py: radius 0.5, spacing 1, rows of nx disks, odd rows
+    // shifted by half a spacing, uniform velocities in [-0.01, 0.01], density 1
+    const int ny = nx;
+    const double spacing = 1.0, r = 0.5, h = std::sqrt(3.0) / 2.0 * spacing, v0 = 0.01, density = 1.0;
+    World w;
+    w.cell = Cell::rectangle(nx * spacing + 1.0, ny * h + 1.0, false, false);
+    w.h_reference = w.cell.h();
+    w.disk_material.density = density;
+    w.disk_material.kn = 1000.0;
+    w.disk_material.ks = 500.0;
+    w.disk_material.friction = 0.5;
+    w.disk_material.damping_ratio = 0.0;
+    w.disk_material.shear_damping_ratio = 0.0;
+    const std::size_t count = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+    w.disks.resize(count);
+    Random rng(seed);
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const std::size_t k = static_cast<std::size_t>(j) * nx + i;
+            set_disk(w, k, Vec2{i * spacing + (j % 2 ? 0.5 * spacing : 0.0), j * h}, r, density);
+            w.disks.velocity[k] = Vec2{rng.uniform(-v0, v0), rng.uniform(-v0, v0)};
+        }
+
+    // Unbreakable Trent bonds with all three springs (normal, shear, bending). nu = 0 gives
+    // ks / kn = 1 / (2 (1 + nu)) = 1/2; E is chosen so that kn0 = E K(alpha, 0, delta) = 1000.
+    // The disks touch, so delta takes the bonding rule's floor min_delta.
+    BondMaterial m;
+    m.model = BondModel::trent;
+    m.nu = 0.0;
+    m.breakable = false;
+    m.damping_ratio = 0.0;
+    const double alpha = 0.5, delta = BondingSpec{}.min_delta;
+    m.E = 1000.0 / trent::tension_integral(alpha, 0.0, delta);
+    w.bond_materials.push_back(m);
+    auto idx = [nx](int i, int j) { return static_cast<std::int32_t>(j * nx + i); };
+    std::vector<std::pair<std::int32_t, std::int32_t>> pairs;  // lattice.py's order
+    pairs.reserve(3 * count);
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            if (i + 1 < nx) pairs.emplace_back(idx(i, j), idx(i + 1, j));
+            if (j + 1 < ny) {
+                const int ups[2] = {j % 2 ? i : i - 1, j % 2 ? i + 1 : i};
+                for (int ii : ups)
+                    if (ii >= 0 && ii < nx) pairs.emplace_back(idx(i, j), idx(ii, j + 1));
+            }
+        }
+    auto& b = w.bonds;
+    b.resize(pairs.size());
+    const double R = r;  // harmonic mean of two equal radii
+    const trent::Stiffness k0 = trent::intact_stiffness(m, R, alpha, delta);
+    for (std::size_t q = 0; q < pairs.size(); ++q) {
+        const auto [i, j] = pairs[q];
+        b.i[q] = i;
+        b.j[q] = j;
+        b.material[q] = 0;
+        b.radius[q] = R;
+        b.alpha[q] = alpha;
+        b.delta[q] = delta;
+        b.rest_length[q] = norm(w.disks.position[j] - w.disks.position[i]);
+        b.beta0[q] = b.beta[q] = 0.0;
+        b.breakable[q] = 0;
+        b.kn0[q] = k0.kn;
+        b.ks0[q] = k0.ks;
+        b.kr0[q] = k0.kr;
+    }
+    return w;
+}
+
+BenchResult run_bench(const BenchOptions& o) {
+    BenchResult res;
+    res.problem = o.problem;
+    res.threads = o.threads;
+    res.reference = o.reference;
+    World w;
+    double dt = 0.0, skin = 0.0;
+    if (o.problem == "hex2d") {
+        w = make_hex2d(o.cells > 0 ? o.cells : 316, o.seed);
+        dt = 0.001;
+        res.steps = o.steps >= 0 ? o.steps : 2000;
+        res.warmup = o.warmup >= 0 ? o.warmup : 100;
+        skin = 0.2 / 0.535;  // LAMMPS `neighbor 0.2 bin`, as a fraction of the radius
+    } else if (o.problem == "lattice-bonded") {
+        w = make_bonded_lattice(o.cells > 0 ? o.cells : 200, o.seed);
+        dt = 0.002;
+        res.steps = o.steps >= 0 ? o.steps : 2000;
+        res.warmup = o.warmup >= 0 ? o.warmup : 200;
+        skin = 0.1 / 0.5;  // LAMMPS `neighbor 0.1 bin` of in.bonded2d
+    } else {
+        throw std::invalid_argument("unknown benchmark \"" + o.problem + "\" (hex2d or lattice-bonded)");
+    }
+    SimulationOptions so;
+    so.skin_fraction = o.skin > 0.0 ? o.skin : skin;
+    so.threads = o.threads;
+    so.reference = o.reference;
+    Simulation sim(std::move(w), so);
+    sim.world().dt = dt;
+    res.particles = sim.world().disks.size();
+    res.bonds = sim.world().bonds.size();
+    for (int s = 0; s < res.warmup; ++s) sim.step();
+    const std::int64_t rebuilds0 = sim.neighbor_rebuilds();
+    const double c0 = process_cpu_seconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int s = 0; s < res.steps; ++s) sim.step();
+    const auto t1 = std::chrono::steady_clock::now();
+    res.cpu_seconds = process_cpu_seconds() - c0;
+    res.seconds = std::chrono::duration<double>(t1 - t0).count();
+    res.particle_steps_per_s = res.seconds > 0.0 ? double(res.particles) * res.steps / res.seconds : 0.0;
+    res.neighbor_rebuilds = sim.neighbor_rebuilds() - rebuilds0;
+    res.contacts = sim.touching_pairs();
+    res.pairs = sim.world().pairs.size();
+    res.kinetic_energy = kinetic_energy(sim.world());
+    double twice_ke = 0.0;
+    for (std::size_t k = 0; k < res.particles; ++k)
+        twice_ke += norm2(sim.world().disks.velocity[k]) / sim.world().disks.inv_mass[k];
+    res.temperature = res.particles > 1 ? twice_ke / (2.0 * double(res.particles) - 2.0) : 0.0;
+    res.peak_rss_bytes = peak_rss_bytes();
+    return res;
+}
+
+}  // namespace dembond::bench

@@ -1,0 +1,62 @@
+// Throughput benchmarks against peer codes (issue 7; docs/performance.md):
+//
+//   hex2d           the LAMMPS problem of ../shared/bench/lammps-hex2d.in: 316 x 316 hexagonal cells
+//                   of 2 disks (199,712), periodic, Hookean contacts with history, viscous normal
+//                   damping on the reduced mass, temperature 0.5, dt 0.001
+//   lattice-bonded  the bonded problem of ../shared/bench/bonded/README.md: a 200 x 200 triangular
+//                   lattice of touching disks (40,000) with 119,201 unbreakable Trent bonds, free
+//                   boundaries, kn = 1000, ks = 500, dt 0.002
+//
+// Each run builds the problem, runs the warm-up steps untimed, then times the steps and reports
+// particle-steps per second and the peak resident memory.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "dembond/simulation.hpp"
+#include "dembond/world.hpp"
+
+namespace dembond::bench {
+
+struct BenchOptions {
+    std::string problem = "hex2d";  ///< hex2d or lattice-bonded
+    int steps = -1;                 ///< timed steps (-1: the problem's default, 2000)
+    int warmup = -1;                ///< untimed steps first (-1: 100 for hex2d, 200 for lattice-bonded)
+    int threads = 1;
+    int cells = -1;                 ///< lattice side: hex cells per side (316) or disks per row (200)
+    double skin = -1.0;             ///< Verlet skin as a fraction of the radius (-1: the problem's default)
+    bool reference = false;         ///< run the plain serial reference path instead of the fast one
+    std::uint64_t seed = 12345;
+};
+
+struct BenchResult {
+    std::string problem;
+    std::size_t particles = 0, bonds = 0;
+    int steps = 0, warmup = 0, threads = 1;
+    bool reference = false;
+    double seconds = 0.0;                ///< wall time of the timed steps
+    double cpu_seconds = 0.0;            ///< CPU time of the process (all threads) over the timed steps
+    double particle_steps_per_s = 0.0;
+    std::int64_t peak_rss_bytes = 0;     ///< getrusage ru_maxrss of the whole process
+    std::int64_t neighbor_rebuilds = 0;  ///< during the timed steps
+    std::size_t contacts = 0;            ///< touching pairs at the end
+    std::size_t pairs = 0;               ///< candidate pairs of the Verlet list at the end
+    double kinetic_energy = 0.0;         ///< at the end
+    double temperature = 0.0;            ///< at the end: 2D kinetic temperature (translation only)
+    /// The result as one line of JSON (the last line `dembond bench` prints).
+    std::string json() const;
+};
+
+/// The LAMMPS hex2d problem with n x n hexagonal cells of 2 disks (n = 316: 199,712 disks).
+World make_hex2d(int n, std::uint64_t seed);
+/// The bonded lattice of nx x nx disks with Trent bonds (nx = 200: 40,000 disks, 119,201 bonds).
+World make_bonded_lattice(int nx, std::uint64_t seed);
+
+/// Builds the problem, runs it and measures it.
+BenchResult run_bench(const BenchOptions& options);
+
+/// Peak resident set size of this process so far, bytes (getrusage ru_maxrss).
+std::int64_t peak_rss_bytes();
+
+}  // namespace dembond::bench
