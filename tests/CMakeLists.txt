@@ -8,6 +8,16 @@ target_compile_definitions(dembond_tests PRIVATE DEMBOND_BINARY="$<TARGET_FILE:d
 add_dependencies(dembond_tests dembond)
 gtest_discover_tests(dembond_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# The same tests again on the plain serial reference path and on the threaded path with two
+# threads (architecture rule 7, docs/performance.md): the environment picks the path of every
+# Simulation the tests build, the CLI's included. (Not under the sanitizers: too slow there.)
+if(NOT DEMBOND_SANITIZE)
+  add_test(NAME paths.reference COMMAND dembond_tests --gtest_brief=1)
+  set_tests_properties(paths.reference PROPERTIES ENVIRONMENT DEMBOND_REFERENCE_PATH=1 TIMEOUT 1800)
+  add_test(NAME paths.two_threads COMMAND dembond_tests --gtest_brief=1)
+  set_tests_properties(paths.two_threads PROPERTIES ENVIRONMENT DEMBOND_THREADS=2 TIMEOUT 1800)
+endif()
+
 # The report (Python + matplotlib, Debian's /usr/bin/python3): built from fixtures and
 # rendered in headless Chromium.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.py)

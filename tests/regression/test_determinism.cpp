@@ -1,0 +1,376 @@
+// Determinism across thread counts, and the fast path against the plain serial reference
+// (issue 7; architecture rules 7 and 9; docs/performance.md "Determinism").
+//
+//  - Engine level: worlds that exercise every branch of the step (periodic cell deformed
+//    by a servo and a shear rate, polydisperse damped contacts with friction, local damping,
+//    gravity and a wall, prescribed velocities, breakable Trent bonds that break, damped
+//    linear bonds) run on the reference path and on the fast path with 1, 2 and 3 threads;
+//    after every few steps the whole state (every array of the World, the energies, the
+//    stress sums, the breaks) must be the same bits.
+//  - Run level: one scenario through run_scenario with 1 and 2 threads and on the reference
+//    path gives byte-identical series.csv, breaks.csv and snapshots (the final positions).
+//
+// The worlds have more than 3 x 2048 disks so that 2 and 3 threads really split the work
+// into ranges (and the ranges into several blocks of the sums).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "bench/bench.hpp"
+#include "dembond/generate.hpp"
+#include "dembond/run.hpp"
+#include "dembond/scenario.hpp"
+#include "dembond/simulation.hpp"
+
+namespace dembond {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Random non-overlapping disks in a periodic cell (the engine's own generator).
+World random_packing(int count, double rmin, double rmax, double solid_fraction, std::uint64_t seed) {
+    World w;
+    w.disk_material.density = 2650.0;
+    w.disk_material.kn = 1e8;
+    w.disk_material.ks = 5e7;
+    w.disk_material.friction = 0.5;
+    PackingSpec spec;
+    spec.kind = PackingSpec::Kind::random;
+    spec.count = count;
+    spec.radius = {rmin, rmax};
+    spec.solid_fraction = solid_fraction;
+    spec.periodic = true;
+    Random rng(seed);
+    generate_random(w, spec, w.disk_material.density, rng);
+    w.h_reference = w.cell.h();
+    return w;
+}
+
+void randomize_velocities(World& w, double v, double omega, std::uint64_t seed) {
+    Random rng(seed);
+    for (std::size_t k = 0; k < w.disks.size(); ++k) {
+        w.disks.velocity[k] = {rng.uniform(-v, v), rng.uniform(-v, v)};
+        w.disks.omega[k] = rng.uniform(-omega, omega);
+    }
+}
+
+std::string read_file(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+/// Clears the environment hooks (DEMBOND_REFERENCE_PATH, DEMBOND_THREADS) for the scope, so
+/// that this file compares the paths it names even when the suite runs under the hooks.
+class NoPathHooks {
+public:
+    NoPathHooks() {
+        for (int k = 0; k < 2; ++k)
+            if (const char* v = std::getenv(kNames[k])) saved_[k] = v, had_[k] = true;
+        for (const char* n : kNames) ::unsetenv(n);
+    }
+    ~NoPathHooks() {
+        for (int k = 0; k < 2; ++k)
+            if (had_[k]) ::setenv(kNames[k], saved_[k].c_str(), 1);
+    }
+
+private:
+    static constexpr const char* kNames[2] = {"DEMBOND_REFERENCE_PATH", "DEMBOND_THREADS"};
+    std::string saved_[2];
+    bool had_[2] = {false, false};
+};
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+template <class T>
+bool same_bits(const T& a, const T& b) {
+    return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+/// The first array or number in which the two simulations differ, or "" if none.
+std::string first_difference(const Simulation& sa, const Simulation& sb) {
+    const World& a = sa.world();
+    const World& b = sb.world();
+#define DEMBOND_SAME(field) \
+    if (!same_bits(a.field, b.field)) return #field
+    DEMBOND_SAME(disks.position);
+    DEMBOND_SAME(disks.velocity);
+    DEMBOND_SAME(disks.omega);
+    DEMBOND_SAME(disks.theta);
+    DEMBOND_SAME(disks.force);
+    DEMBOND_SAME(disks.moment);
+    DEMBOND_SAME(pairs.shear_force);
+    DEMBOND_SAME(bonds.i);
+    DEMBOND_SAME(bonds.j);
+    DEMBOND_SAME(bonds.beta);
+    DEMBOND_SAME(bonds.shear);
+    DEMBOND_SAME(bonds.rolling);
+    DEMBOND_SAME(bonds.fn);
+    DEMBOND_SAME(bonds.fs);
+    DEMBOND_SAME(bonds.moment);
+    DEMBOND_SAME(wall_shear);
+    DEMBOND_SAME(cell.h());
+    DEMBOND_SAME(velocity_gradient);
+    DEMBOND_SAME(strain);
+    DEMBOND_SAME(bonds_broken);
+    DEMBOND_SAME(fracture_work);
+    DEMBOND_SAME(surface_work);
+    DEMBOND_SAME(damping_work);
+    DEMBOND_SAME(friction_work);
+    DEMBOND_SAME(boundary_work);
+#undef DEMBOND_SAME
+    // the pair lists may differ in candidates (they are rebuilt at the same steps here, but
+    // only the touching pairs matter): compare the pairs with a history
+    if (a.breaks.size() != b.breaks.size()) return "breaks";
+    for (std::size_t k = 0; k < a.breaks.size(); ++k)
+        if (a.breaks[k].i != b.breaks[k].i || a.breaks[k].j != b.breaks[k].j || a.breaks[k].step != b.breaks[k].step ||
+            !same_bits(a.breaks[k].position, b.breaks[k].position))
+            return "breaks[" + std::to_string(k) + "]";
+    for (std::size_t w = 0; w < a.walls.size(); ++w)
+        if (!same_bits(a.walls[w].force, b.walls[w].force) || !same_bits(a.walls[w].point, b.walls[w].point))
+            return "walls";
+    if (!same_bits(sa.stress_sums().contact, sb.stress_sums().contact)) return "stress_sums.contact";
+    if (!same_bits(sa.stress_sums().bond, sb.stress_sums().bond)) return "stress_sums.bond";
+    if (sa.touching_pairs() != sb.touching_pairs()) return "touching_pairs";
+    return "";
+}
+
+struct Case {
+    std::string name;
+    World world;
+    Controls controls;
+    double dt = 0.0;
+    int steps = 0;
+};
+
+/// Runs the case on the reference path and on the fast path with 1, 2 and 3 threads, and
+/// compares the state every `every` steps. Returns the reference simulation at the end.
+std::unique_ptr<Simulation> expect_same_on_every_path(const Case& c, int every = 10) {
+    NoPathHooks hooks;
+    auto make = [&](bool reference, int threads) {
+        SimulationOptions o;
+        o.reference = reference;
+        o.threads = threads;
+        auto sim = std::make_unique<Simulation>(c.world, o);
+        sim->world().dt = c.dt;
+        sim->set_controls(c.controls);
+        return sim;
+    };
+    auto ref = make(true, 1);
+    std::vector<std::unique_ptr<Simulation>> fast;
+    for (int t : {1, 2, 3}) fast.push_back(make(false, t));
+    for (std::size_t f = 0; f < fast.size(); ++f) {
+        EXPECT_EQ(first_difference(*ref, *fast[f]), "") << c.name << ": after set-up, " << f + 1 << " thread(s)";
+        if (!first_difference(*ref, *fast[f]).empty()) return ref;
+    }
+    for (int s = 1; s <= c.steps; ++s) {
+        ref->step();
+        for (auto& f : fast) f->step();
+        if (s % every != 0 && s != c.steps) continue;
+        EXPECT_TRUE(std::isfinite(ref->world().disks.position[0].x)) << c.name << ": the case diverged at step " << s;
+        for (std::size_t f = 0; f < fast.size(); ++f) {
+            const std::string d = first_difference(*ref, *fast[f]);
+            EXPECT_EQ(d, "") << c.name << ": step " << s << ", fast path with " << f + 1
+                             << " thread(s) against the reference";
+            if (!d.empty()) return ref;
+        }
+    }
+    return ref;
+}
+
+TEST(Determinism, ShearedDampedPolydisperseContacts) {
+    // 6500 disks of radii 0.8-1.2 mm in a periodic cell, squeezed into contact and sheared:
+    // viscous normal and shear damping (per-pair masses), friction, cell deformation, wrap.
+    World w = random_packing(6500, 0.8e-3, 1.2e-3, 0.5, 11);
+    w.disk_material.damping_ratio = 0.3;
+    w.disk_material.shear_damping_ratio = 0.2;
+    randomize_velocities(w, 0.5, 200.0, 5);
+    Case c{"sheared", std::move(w), {}, 0.0, 200};
+    c.controls.cell.xx = {StrainControl::Mode::rate, -500.0, 0.0};
+    c.controls.cell.yy = {StrainControl::Mode::rate, -500.0, 0.0};
+    c.controls.cell.xy = {StrainControl::Mode::rate, 300.0, 0.0};
+    {
+        SimulationOptions o;
+        o.reference = true;
+        Simulation probe(c.world, o);
+        c.dt = probe.stable_time_step(0.2);
+    }
+    const auto ref = expect_same_on_every_path(c);
+    EXPECT_GT(ref->touching_pairs(), 2000u);
+    EXPECT_GT(ref->world().friction_work, 0.0);
+    EXPECT_GT(ref->world().damping_work, 0.0);
+}
+
+TEST(Determinism, ServoLocalDampingEqualDisks) {
+    // the hex2d benchmark's lattice at 7200 disks (equal masses: the dashpots computed once),
+    // compressed, with local damping and a servo on the shear stress (it reads the stress sums)
+    World w = bench::make_hex2d(60, 3);
+    Case c{"servo", std::move(w), {}, 0.001, 150};
+    c.controls.local_damping = 0.3;
+    c.controls.cell.xx = {StrainControl::Mode::rate, -2.0, 0.0};
+    c.controls.cell.yy = {StrainControl::Mode::rate, -1.0, 0.0};
+    c.controls.cell.xy = {StrainControl::Mode::stress, 0.0, 0.05};
+    c.controls.cell.servo_gain = 0.02;
+    c.controls.cell.max_rate = 1.0;
+    const auto ref = expect_same_on_every_path(c);
+    EXPECT_GT(ref->touching_pairs(), 3000u);
+    EXPECT_NE(ref->world().velocity_gradient.xy, 0.0) << "the servo acts";
+    EXPECT_GT(ref->world().damping_work, 0.0);
+}
+
+TEST(Determinism, BreakingBondsGravityWallPrescribed) {
+    // the bonded lattice at 6400 disks, stretched by an affine velocity field so that bonds
+    // break; breakable Trent bonds with a small strength, one family of damped linear bonds,
+    // gravity onto a floor wall, a prescribed row
+    World w = bench::make_bonded_lattice(80, 9);
+    BondMaterial& trent = w.bond_materials[0];
+    trent.breakable = true;
+    trent.T = 2e-4;
+    trent.crack_speed = 20.0;
+    BondMaterial linear;
+    linear.model = BondModel::linear;
+    linear.kn = 800.0;
+    linear.ks = 300.0;
+    linear.kr = 5.0;
+    linear.tensile_strength = 0.2;
+    linear.damping_ratio = 0.1;
+    w.bond_materials.push_back(linear);
+    auto& b = w.bonds;
+    for (std::size_t k = 0; k < b.size(); ++k) {
+        b.breakable[k] = 1;
+        if (k % 5 == 0) {
+            b.material[k] = 1;
+            b.kn0[k] = linear.kn;
+            b.ks0[k] = linear.ks;
+            b.kr0[k] = linear.kr;
+        } else if (k % 7 == 0) {
+            b.beta0[k] = b.beta[k] = 0.3 * b.alpha[k];  // cracked from the start
+        }
+    }
+    Vec2 centre;
+    for (const Vec2& x : w.disks.position) centre += x * (1.0 / static_cast<double>(w.disks.size()));
+    for (std::size_t k = 0; k < w.disks.size(); ++k) {
+        w.disks.velocity[k] += (w.disks.position[k] - centre) * 0.03;
+        w.disks.omega[k] = 0.01 * static_cast<double>(k % 7) - 0.03;
+    }
+    Wall floor;
+    floor.name = "floor";
+    floor.point = {0.0, -0.45};
+    w.walls.push_back(floor);
+    w.disk_material.wall_kn = 2000.0;
+    const int g = w.add_group("top");
+    for (std::size_t k = w.disks.size() - 80; k < w.disks.size(); ++k) w.disks.groups[k] |= 1u << g;
+    Case c{"bonded", std::move(w), {}, 0.002, 200};
+    c.controls.gravity = {0.0, -0.5};
+    c.controls.prescribed.push_back(PrescribedVelocity{g, {0.0, 0.02}, 0.0});
+    const auto ref = expect_same_on_every_path(c);
+    EXPECT_GT(ref->world().bonds_broken, 100);
+    EXPECT_GT(ref->world().fracture_work, 0.0);
+    EXPECT_NE(ref->world().walls[0].force.y, 0.0);
+    EXPECT_NE(ref->world().boundary_work, 0.0);
+}
+
+TEST(Determinism, BondedLatticeBenchmarkPhysics) {
+    // the lattice-bonded benchmark as it runs (unbreakable Trent bonds, contacts, no damping)
+    Case c{"lattice", bench::make_bonded_lattice(80, 12345), {}, 0.002, 100};
+    const auto ref = expect_same_on_every_path(c, 25);
+    EXPECT_GT(ref->touching_pairs(), 1000u);
+}
+
+// ---- run level: series.csv and the snapshots, 1 and 2 threads and the reference ---------
+
+TEST(Determinism, ScenarioOutputsAreByteIdentical) {
+    NoPathHooks hooks;
+    const fs::path root = fs::temp_directory_path() / ("dembond-determinism-" + std::to_string(::getpid()));
+    fs::remove_all(root);
+    fs::create_directories(root);
+    const fs::path file = root / "determinism.toml";
+    // a bonded random assembly, compacted fast enough to break bonds, then unloaded
+    std::ofstream(file, std::ios::binary) << R"(name = "determinism"
+seed = 3
+[packing]
+generator = "random"
+count = 6200
+radius = { min = 0.8e-3, max = 1.2e-3 }
+solid_fraction = 0.5
+[material]
+density = 2650
+kn = 1e8
+ks = 5e7
+friction = 0.5
+damping_ratio = 0.1
+[bonding]
+model = "trent"
+gap_ratio = 0.5
+alpha = 0.5
+initial_crack = { min = 0.2, max = 0.9 }
+E = 5e7
+nu = 0.25
+T = 0.2
+crack_speed = 50.0
+[output]
+every = 20
+snapshot_every = 100
+[[stage]]
+name = "compact"
+local_damping = 0.5
+steps = 300
+[stage.cell]
+rate_xx = -400.0
+rate_yy = -400.0
+[[stage]]
+name = "unload"
+local_damping = 0.5
+steps = 100
+[stage.cell]
+rate_xx = 200.0
+rate_yy = 200.0
+)";
+    ASSERT_TRUE(fs::exists(file));
+    const Scenario s = load_scenario(file, {});
+    auto run = [&](const std::string& name, int threads, bool reference) {
+        if (reference) ::setenv("DEMBOND_REFERENCE_PATH", "1", 1);
+        RunOptions o;
+        o.out_dir = root / name;
+        o.threads = threads;
+        const RunResult r = run_scenario(s, o);
+        ::unsetenv("DEMBOND_REFERENCE_PATH");
+        EXPECT_EQ(r.status, "ok") << name << ": " << r.error;
+        return o.out_dir;
+    };
+    const fs::path one = run("one", 1, false), two = run("two", 2, false), ref = run("reference", 1, true);
+    const std::string series = read_file(one / "series.csv");
+    ASSERT_GT(series.size(), 1000u);
+    EXPECT_EQ(read_file(two / "series.csv"), series) << "series.csv: 2 threads against 1";
+    EXPECT_EQ(read_file(ref / "series.csv"), series) << "series.csv: the reference path against the fast path";
+    EXPECT_EQ(read_file(two / "breaks.csv"), read_file(one / "breaks.csv"));
+    EXPECT_EQ(read_file(ref / "breaks.csv"), read_file(one / "breaks.csv"));
+    EXPECT_GT(read_file(one / "breaks.csv").size(), 200u) << "bonds should break in this run";
+    // every snapshot (the last one holds the final positions), byte for byte
+    int snapshots = 0;
+    for (const auto& entry : fs::recursive_directory_iterator(one)) {
+        if (!entry.is_regular_file()) continue;
+        const fs::path rel = fs::relative(entry.path(), one);
+        if (rel.extension() != ".vtk" && rel.extension() != ".vtu" && rel.extension() != ".vtp") continue;
+        ++snapshots;
+        EXPECT_EQ(read_file(two / rel), read_file(entry.path())) << rel;
+        EXPECT_EQ(read_file(ref / rel), read_file(entry.path())) << rel;
+    }
+    EXPECT_GE(snapshots, 2);
+    fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace dembond
