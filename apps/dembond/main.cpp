@@ -36,11 +36,17 @@ bool stderr_is_terminal() { return isatty(STDERR_FILENO) != 0; }
 int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
     try {
         const Scenario s = load_scenario(file, sets);
+        if (s.experiment.kind == ExperimentSpec::Kind::bond_stiffness) {
+            // a table of eq. 1: there is no packing to build (building one crashed, then failed)
+            fmt::print("{}: ok: bond-stiffness table, {} alphas x {} deltas, {} points\n", file, s.experiment.alphas.size(),
+                       s.experiment.deltas.size(), s.experiment.points);
+            return 0;
+        }
         World w = build_world(s);
         Simulation sim(std::move(w));
         const double stable = sim.stable_time_step(s.dt_safety);
-        if (s.dt > stable && !s.dt_force)
-            throw ScenarioError(file, 0, "time.dt",
+        if (s.dt > stable && !s.dt_force)  // named where time.dt is set, like the run's refusal
+            throw ScenarioError(s.dt_file.empty() ? file : s.dt_file, s.dt_line, "time.dt",
                                 fmt::format("{:g} s is above the stable time step {:g} s; lower it or set time.force = true",
                                             s.dt, stable));
         fmt::print("{}: ok: {} disks, {} bonds, {} stages, stable time step {:g} s\n", file, sim.world().disks.size(),
