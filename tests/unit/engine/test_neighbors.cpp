@@ -121,5 +121,34 @@ TEST(NeighborList, NoMissedContactsInADeformingCell) {
     EXPECT_NEAR(world.strain.xy, 90.0 * world.dt * steps, 1e-9);
 }
 
+TEST(NeighborList, NoMissedContactsUnderPurelyAffineDeformation) {
+    // Disks at rest carried only by the cell's deformation (shear L_xy = L_yx = 50 /s with
+    // compression -20 /s), with a contact stiffness so small (1 N/m^2) that touching disks
+    // do not push each other: they never move relative to the cell, so only the cell's part
+    // of the rebuild criterion can bring new pairs into the list before they overlap.
+    World w = testing::random_packing(200, 0.7e-3, 1.3e-3, 0.45, 41, /*kn=*/1.0, /*ks=*/0.0, /*friction=*/0.0);
+    w.dt = 1e-5;
+    Simulation sim(std::move(w));
+    World& world = sim.world();
+    Controls c;
+    c.cell.xx = {StrainControl::Mode::rate, -20.0, 0.0};
+    c.cell.yy = {StrainControl::Mode::rate, -20.0, 0.0};
+    c.cell.xy = {StrainControl::Mode::rate, 50.0, 0.0};
+    sim.set_controls(c);
+    std::size_t max_contacts = 0;
+    double max_move = 0.0;
+    for (int s = 1; s <= 1000; ++s) {  // to e12 = 0.5, 20 % compression of each axis
+        sim.step();
+        const PairSet brute = testing::brute_force_contacts(world);
+        ASSERT_EQ(testing::listed_contacts(world), brute) << "step " << s << ": " << brute.size() << " overlapping pairs";
+        max_contacts = std::max(max_contacts, brute.size());
+    }
+    for (const Vec2& v : world.disks.velocity) max_move = std::max(max_move, norm(v) * 1000 * world.dt);
+    // far below half the skin (0.3 * 0.7 mm / 2): no rebuild is due to the disks' own motion
+    EXPECT_LT(max_move, 0.1 * 0.3 * 0.7e-3) << "the disks should hardly move relative to the cell";
+    EXPECT_GT(max_contacts, 100u);
+    EXPECT_GE(sim.neighbor_rebuilds(), 5);
+}
+
 }  // namespace
 }  // namespace dembond
