@@ -121,7 +121,9 @@ void check_bookkeeping(const RunOutput& r) {
     for (std::size_t k = 0; k < s.rows(); ++k) {
         EXPECT_NEAR(s["p"][k], s["p_contact"][k] + s["p_bond"][k], 1e-9 * pmax) << "row " << k;
         EXPECT_EQ(s["bonds_intact"][k] + s["bonds_broken"][k], bonds0) << "row " << k;
-        if (k > 0) EXPECT_GE(s["bonds_broken"][k], s["bonds_broken"][k - 1]) << "row " << k;
+        if (k > 0) {
+            EXPECT_GE(s["bonds_broken"][k], s["bonds_broken"][k - 1]) << "row " << k;
+        }
     }
 }
 
