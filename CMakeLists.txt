@@ -32,14 +32,13 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # The engine library: one folder per duty under src/ (see docs/design.md).
 file(GLOB_RECURSE DEMBOND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(dembond_lib STATIC ${DEMBOND_SOURCES})
 target_include_directories(dembond_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(dembond_lib PUBLIC fmt::fmt Threads::Threads OpenMP::OpenMP_CXX
+target_link_libraries(dembond_lib PUBLIC fmt::fmt Threads::Threads
                                   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 target_compile_definitions(dembond_lib PUBLIC DEMBOND_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

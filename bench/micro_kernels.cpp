@@ -7,6 +7,7 @@
 
 #include "bench/bench.hpp"
 #include "engine/fast_path.hpp"
+#include "engine/parallel.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {
@@ -65,7 +66,8 @@ BENCHMARK(BM_Bonds)->Args({200, 1})->Args({200, 2})->Unit(benchmark::kMillisecon
 void BM_NeighborRebuild(benchmark::State& state) {
     World w = settled_hex(static_cast<int>(state.range(0)), 100);
     NeighborList list(0.2);
-    list.set_threads(static_cast<int>(state.range(1)));
+    ThreadPool pool(static_cast<int>(state.range(1)));
+    list.set_pool(state.range(1) > 1 ? &pool : nullptr);
     list.update(w, true);
     for (auto _ : state) {
         list.update(w, true);

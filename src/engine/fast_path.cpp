@@ -29,6 +29,20 @@ int range_count(int threads, std::size_t n) {
 
 double sign_of(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0; }
 
+// Whether a component is a zero of either sign.
+inline bool any_zero(Vec2 v) {
+    return std::min(std::bit_cast<std::uint64_t>(v.x) << 1, std::bit_cast<std::uint64_t>(v.y) << 1) == 0;
+}
+
+bool is_zero(const Mat2& L) { return L.xx == 0.0 && L.xy == 0.0 && L.yx == 0.0 && L.yy == 0.0; }
+
+// a + L b with L = 0 adds a signed zero to each component of a, which changes only the sign
+// of a zero component: where a has none, the product can be left out (b finite).
+inline Vec2 plus_gradient(bool zero_L, Vec2 a, const Mat2& L, Vec2 b) {
+    if (zero_L && !any_zero(a)) [[likely]] return a;
+    return a + L * b;
+}
+
 // c ? a : b without a branch (the outcome of a contact's tests is data, not predictable).
 inline double select(bool c, double a, double b) {
     const std::uint64_t mask = 0 - static_cast<std::uint64_t>(c);
@@ -41,7 +55,8 @@ struct ContactSetup {
     LinearContactLaw law;
     double zeta_n = 0.0, zeta_s = 0.0, dt = 0.0;
     Mat2 L;
-    const Cell* cell = nullptr;
+    bool zero_L = false;
+    Cell cell;
     bool damped = false;
     bool uniform = false;  // all masses equal: the same dashpots for every pair
     double cn = 0.0, cs = 0.0;
@@ -70,7 +85,7 @@ inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32
     const Vec2 n = b / dist, t = perp(n);
     const double overlap = rsum - dist;
     const double ai = s.r[i] - 0.5 * overlap, aj = s.r[j] - 0.5 * overlap;
-    const Vec2 vrel = s.v[j] - s.v[i] + s.L * b;
+    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
     const double vn = dot(vrel, n);
     const double vt = dot(vrel, t) - (s.w[i] * ai + s.w[j] * aj);
     double cn = 0.0, cs = 0.0;
@@ -113,10 +128,11 @@ struct RangeSums {
 
 // The pairs [k0, k1) owned by a range whose disks end at disk_end: forces on both disks (on
 // the second only if the range owns it), histories, and the block sums.
-template <bool kEnergy>
-std::size_t contact_range(const ContactSetup& s, std::size_t k0, std::size_t k1, std::size_t disk_end, double* history,
-                          Vec2* force, double* moment, Mat2* block_stress, double* block_dissipated,
-                          double* block_friction) {
+template <bool kEnergy, CellKind K>
+std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t k1, std::size_t disk_end,
+                          double* __restrict history, Vec2* __restrict force, double* __restrict moment,
+                          Mat2* block_stress, double* block_dissipated, double* block_friction) {
+    const ContactSetup s = setup;  // a local copy: nothing the loop stores can alias it
     constexpr std::size_t kChunk = 256;
     std::int32_t idx[kChunk];
     Vec2 bs[kChunk];
@@ -140,7 +156,7 @@ std::size_t contact_range(const ContactSetup& s, std::size_t k0, std::size_t k1,
         std::size_t m = 0;
         for (std::size_t k = c0; k < c1; ++k) {
             const std::int32_t i = s.pi[k], j = s.pj[k];
-            const Vec2 b = s.cell->minimum_image(s.x[j] - s.x[i]);
+            const Vec2 b = s.cell.minimum_image_as<K>(s.x[j] - s.x[i]);
             const double rsum = s.r[i] + s.r[j];
             const double dist2 = norm2(b);
             const bool touch = !(dist2 >= rsum * rsum);  // the serial loop's test, NaN included
@@ -195,7 +211,11 @@ std::size_t contact_range(const ContactSetup& s, std::size_t k0, std::size_t k1,
 
 }  // namespace
 
-FastPath::FastPath(int threads) : threads_(std::max(1, threads)) {}
+FastPath::FastPath(int threads) : threads_(std::max(1, threads)) {
+    if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
+}
+
+FastPath::~FastPath() = default;
 
 void FastPath::invalidate() {
     prepared_version_ = -1;
@@ -243,7 +263,7 @@ struct IntegrateOut {
 
 // Simulation::integrate for the disks [k0, k1), which start at a block boundary. kPlain: no
 // prescribed disk, no local damping, no gravity (the common case, without their branches).
-template <bool kPlain, bool kWrap, bool kTrack>
+template <bool kPlain, CellKind K, bool kTrack>
 IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::size_t k1) {
     const IntegrateArgs a = args;  // locals: nothing the loop stores can alias them
     Vec2* __restrict x = a.x;
@@ -256,6 +276,7 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
     const double* __restrict ii = a.ii;
     const double dt = a.dt, alpha = a.alpha, im0 = a.im0;
     const Mat2 L = a.L;
+    const bool zero_L = is_zero(L);
     const Cell cell = a.cell;
     IntegrateOut out;
     for (std::size_t b0 = k0; b0 < k1; b0 += B) {
@@ -293,11 +314,12 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
                     w[k] += mom * dt * ii[k];
                 }
             }
-            Vec2 xk = x[k] + (v[k] + L * x[k]) * dt;
+            Vec2 xk = x[k] + plus_gradient(zero_L, v[k], L, x[k]) * dt;
             th[k] += w[k] * dt;
-            if constexpr (kWrap) xk = cell.wrap(xk);
+            if constexpr (K != CellKind::open) xk = cell.wrap_as<K>(xk);
             x[k] = xk;
-            if constexpr (kTrack) out.max_move2 = std::max(out.max_move2, NeighborList::displacement2(cell, xk, a.ref[k]));
+            if constexpr (kTrack)
+                out.max_move2 = std::max(out.max_move2, NeighborList::displacement2<K>(cell, xk, a.ref[k]));
         }
         a.block_damping[b0 / B] = damping;
         a.block_boundary[b0 / B] = boundary;
@@ -305,10 +327,20 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
     return out;
 }
 
+template <bool kPlain, CellKind K>
+IntegrateOut integrate_kind(const IntegrateArgs& a, bool track, std::size_t k0, std::size_t k1) {
+    return track ? integrate_range<kPlain, K, true>(a, k0, k1) : integrate_range<kPlain, K, false>(a, k0, k1);
+}
+
+// The cell's kind after this step's deformation decides the wrap and the images; an open
+// cell is not wrapped (Simulation::integrate wraps only periodic cells).
 template <bool kPlain>
-IntegrateOut integrate_dispatch(const IntegrateArgs& a, bool wrap, bool track, std::size_t k0, std::size_t k1) {
-    if (wrap) return track ? integrate_range<kPlain, true, true>(a, k0, k1) : integrate_range<kPlain, true, false>(a, k0, k1);
-    return track ? integrate_range<kPlain, false, true>(a, k0, k1) : integrate_range<kPlain, false, false>(a, k0, k1);
+IntegrateOut integrate_dispatch(const IntegrateArgs& a, bool track, std::size_t k0, std::size_t k1) {
+    switch (a.cell.kind()) {
+        case CellKind::open: return integrate_kind<kPlain, CellKind::open>(a, track, k0, k1);
+        case CellKind::periodic_box: return integrate_kind<kPlain, CellKind::periodic_box>(a, track, k0, k1);
+        default: return integrate_kind<kPlain, CellKind::general>(a, track, k0, k1);
+    }
 }
 
 }  // namespace
@@ -327,7 +359,6 @@ double FastPath::integrate(World& world, const Controls& controls, const std::ve
     const bool deform = world.cell.any_periodic() || L.xx != 0.0 || L.xy != 0.0 || L.yx != 0.0 || L.yy != 0.0;
     a.cell = world.cell;
     if (deform) a.cell.deform(L, a.dt);
-    const bool wrap = deform && a.cell.any_periodic();
     const bool track = neighbors.tracks(world);
     const bool plain = controls.prescribed.empty() && !(a.alpha > 0.0) && a.no_gravity;
 
@@ -352,10 +383,9 @@ double FastPath::integrate(World& world, const Controls& controls, const std::ve
     a.block_damping = block_a_.data();
     a.block_boundary = block_b_.data();
 
-    parallel_ranges(threads_, ranges, [&](int r) {
+    parallel_ranges(pool_.get(), ranges, [&](int r) {
         const std::size_t k0 = range_start(n, ranges, r, B), k1 = range_start(n, ranges, r + 1, B);
-        const IntegrateOut o = plain ? integrate_dispatch<true>(a, wrap, track, k0, k1)
-                                     : integrate_dispatch<false>(a, wrap, track, k0, k1);
+        const IntegrateOut o = plain ? integrate_dispatch<true>(a, track, k0, k1) : integrate_dispatch<false>(a, track, k0, k1);
         range_max_[r] = o.max_move2;
         range_count_[r] = o.nonuniform;
     });
@@ -437,7 +467,8 @@ void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stre
     s.zeta_s = controls.viscous_damping.value_or(mat.shear_damping_ratio);
     s.dt = world.dt;
     s.L = world.velocity_gradient;
-    s.cell = &world.cell;
+    s.zero_L = is_zero(s.L);
+    s.cell = world.cell;
     s.damped = s.zeta_n > 0.0 || s.zeta_s > 0.0;
     if (s.damped && n > 0) {
         if (uniform_mass_ < 0) uniform_mass_ = masses_uniform(world) ? 1 : 0;
@@ -468,7 +499,7 @@ void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stre
 
     // Phase A: each range clears its disks and adds the pairs reaching in from earlier
     // ranges (they come first in its disks' serial order), from the histories before the step.
-    parallel_ranges(threads_, R, [&](int r) {
+    parallel_ranges(pool_.get(), R, [&](int r) {
         const std::size_t a = disk_first_[r], e = disk_first_[r + 1];
         std::fill(force + a, force + e, Vec2{});
         std::fill(moment + a, moment + e, 0.0);
@@ -476,7 +507,7 @@ void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stre
         for (const std::int32_t kk : incoming_[r]) {
             const std::size_t k = static_cast<std::size_t>(kk);
             const std::int32_t i = s.pi[k], j = s.pj[k];
-            const Vec2 b = s.cell->minimum_image(s.x[j] - s.x[i]);
+            const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
             const double rsum = s.r[i] + s.r[j];
             const double dist2 = norm2(b);
             if (dist2 >= rsum * rsum) continue;
@@ -487,12 +518,25 @@ void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stre
     });
     // Phase B: each range's own pairs, in order.
     const bool energy = s.dt > 0.0;
-    parallel_ranges(threads_, R, [&](int r) {
+    parallel_ranges(pool_.get(), R, [&](int r) {
         const std::size_t k0 = pair_first_[r], k1 = pair_first_[r + 1], e = disk_first_[r + 1];
-        range_count_[r] = energy ? contact_range<true>(s, k0, k1, e, history, force, moment, block_stress_.data(),
-                                                       block_a_.data(), block_b_.data())
-                                 : contact_range<false>(s, k0, k1, e, history, force, moment, block_stress_.data(),
-                                                        block_a_.data(), block_b_.data());
+        auto run = [&]<bool kEnergy, CellKind K>() {
+            return contact_range<kEnergy, K>(s, k0, k1, e, history, force, moment, block_stress_.data(),
+                                             block_a_.data(), block_b_.data());
+        };
+        std::size_t count;
+        switch (s.cell.kind()) {
+            case CellKind::open:
+                count = energy ? run.operator()<true, CellKind::open>() : run.operator()<false, CellKind::open>();
+                break;
+            case CellKind::periodic_box:
+                count = energy ? run.operator()<true, CellKind::periodic_box>()
+                               : run.operator()<false, CellKind::periodic_box>();
+                break;
+            default:
+                count = energy ? run.operator()<true, CellKind::general>() : run.operator()<false, CellKind::general>();
+        }
+        range_count_[r] = count;
     });
     Mat2 sum;
     double dissipated = 0.0, friction = 0.0;
@@ -562,59 +606,107 @@ void FastPath::bond_forces(World& world, const Controls& controls, Mat2& stress,
     const std::int64_t step = world.step;
     const double time = world.time;
 
+    // Per material: what the loop needs to know without looking it up per bond.
+    struct MaterialFlags {
+        bool trent, breakable;
+        double zeta;
+    };
+    std::vector<MaterialFlags> flags(materials.size());
+    for (std::size_t q = 0; q < materials.size(); ++q)
+        flags[q] = {materials[q].model == BondModel::trent, materials[q].breakable,
+                    viscous.value_or(materials[q].damping_ratio)};
+
     // Phase 1: every bond, in parallel, into its force record.
-    parallel_ranges(threads_, R, [&](int r) {
+    parallel_ranges(pool_.get(), R, [&](int r) {
         const std::size_t k0 = range_start(nbonds, R, r, B), k1 = range_start(nbonds, R, r + 1, B);
         auto& released = range_released_[r];
         auto& breaks = range_breaks_[r];
         released.clear();
         breaks.clear();
+        // locals, so that the fallback call to the law does not force reloads
+        const std::int32_t* __restrict bi = bd.i.data();
+        const std::int32_t* __restrict bj = bd.j.data();
+        const std::int32_t* __restrict bmat = bd.material.data();
+        const std::uint8_t* __restrict bbrk = bd.breakable.data();
+        const double* __restrict bR = bd.radius.data();
+        const double* __restrict balpha = bd.alpha.data();
+        const double* __restrict bdelta = bd.delta.data();
+        const double* __restrict brest = bd.rest_length.data();
+        const double* __restrict bkn = bd.kn0.data();
+        const double* __restrict bks = bd.ks0.data();
+        const double* __restrict bkr = bd.kr0.data();
+        double* __restrict bbeta = bd.beta.data();
+        double* __restrict bshear = bd.shear.data();
+        double* __restrict broll = bd.rolling.data();
+        double* __restrict bfn = bd.fn.data();
+        double* __restrict bfs = bd.fs.data();
+        double* __restrict bmom = bd.moment.data();
+        BondForce* __restrict out = bond_force_.data();
+        std::uint8_t* __restrict gone = broken.data();
+        const MaterialFlags* mf = flags.data();
+        const BondMaterial* mats = materials.data();
+        const Mat2 Lr = L;
+        const bool zero_L = is_zero(Lr);
+        const Cell c = cell;
+        const double step_dt = dt;
         std::size_t nbroken = 0;
         for (std::size_t b0 = k0; b0 < k1; b0 += B) {
             const std::size_t b1 = std::min(k1, b0 + B);
             Mat2 sum;
             double dissipated = 0.0;
             for (std::size_t k = b0; k < b1; ++k) {
-                const std::int32_t i = bd.i[k], j = bd.j[k];
-                const BondMaterial& m = materials[bd.material[k]];
-                const Vec2 b = cell.minimum_image(x[j] - x[i]);
+                const std::int32_t i = bi[k], j = bj[k];
+                const std::int32_t mat = bmat[k];
+                const Vec2 b = c.minimum_image(x[j] - x[i]);
                 const double dist = norm(b);
                 const Vec2 n = b / dist, t = perp(n);
                 const double gap_half = 0.5 * (dist - rad[i] - rad[j]);
                 const double li = rad[i] + gap_half, lj = rad[j] + gap_half;
-                const Vec2 vrel = v[j] - v[i] + L * b;
+                const Vec2 vrel = plus_gradient(zero_L, v[j] - v[i], Lr, b);
                 const double vn = dot(vrel, n);
                 const double vt = dot(vrel, t) - (w[i] * li + w[j] * lj);
-                bd.shear[k] += vt * dt;
-                bd.rolling[k] += (w[j] - w[i]) * dt;
-                const BondInput in{bd.radius[k], bd.alpha[k], bd.delta[k], bd.kn0[k], bd.ks0[k], bd.kr0[k], bd.beta[k],
-                                   dist - bd.rest_length[k], bd.shear[k], bd.rolling[k], dt,
-                                   m.breakable && bd.breakable[k] != 0};
-                const BondUpdate u = update_bond_fast(m, in);
-                if (u.released != 0.0 || u.surface != 0.0) released.push_back({u.released, u.surface});
-                if (u.broken) {
-                    broken[k] = 1;
-                    ++nbroken;
-                    const Vec2 mid = x[i] + n * li;
-                    breaks.push_back(BreakRecord{step + 1, time + dt, i, j, cell.wrap(mid), u.mode});
-                    continue;
+                const double us = bshear[k] + vt * step_dt;
+                const double theta_r = broll[k] + (w[j] - w[i]) * step_dt;
+                bshear[k] = us;
+                broll[k] = theta_r;
+                const double un = dist - brest[k];
+                const double beta = bbeta[k];
+                const bool breakable = mf[mat].breakable && bbrk[k] != 0;
+                BondUpdate u;
+                if (mf[mat].trent && !breakable && beta <= 0.0 && beta < balpha[k]) {
+                    // the secant law with damage factors 1 (bond_fast.hpp, inline)
+                    u.fn = bkn[k] * un;
+                    u.fs = bks[k] * us;
+                    u.moment = bkr[k] * theta_r;
+                    u.beta = beta;
+                } else {
+                    u = update_bond_fast(mats[mat], BondInput{bR[k], balpha[k], bdelta[k], bkn[k], bks[k], bkr[k], beta,
+                                                              un, us, theta_r, step_dt, breakable});
+                    if (u.released != 0.0 || u.surface != 0.0) released.push_back({u.released, u.surface});
+                    if (u.broken) {
+                        gone[k] = 1;
+                        ++nbroken;
+                        const Vec2 mid = x[i] + n * li;
+                        breaks.push_back(BreakRecord{step + 1, time + step_dt, i, j, c.wrap(mid), u.mode});
+                        continue;
+                    }
                 }
-                bd.beta[k] = u.beta;
-                bd.fn[k] = u.fn;
-                bd.fs[k] = u.fs;
-                bd.moment[k] = u.moment;
+                bbeta[k] = u.beta;
+                bfn[k] = u.fn;
+                bfs[k] = u.fs;
+                bmom[k] = u.moment;
                 double fn = u.fn, fs = u.fs;
-                const double zeta = viscous.value_or(m.damping_ratio);
+                const double zeta = mf[mat].zeta;
                 if (zeta > 0.0) {
                     const double meff = 1.0 / (im[i] + im[j]);
-                    const double cn = viscous_coefficient(zeta, meff, bd.kn0[k]);
-                    const double cs = viscous_coefficient(zeta, meff, bd.ks0[k]);
+                    const double cn = viscous_coefficient(zeta, meff, bkn[k]);
+                    const double cs = viscous_coefficient(zeta, meff, bks[k]);
                     fn += cn * vn;
                     fs += cs * vt;
-                    dissipated += (cn * vn * vn + cs * vt * vt) * dt;
+                    dissipated += (cn * vn * vn + cs * vt * vt) * step_dt;
                 }
                 const Vec2 fj = n * (-fn) + t * (-fs);
-                bond_force_[k] = BondForce{fj, li * fs + u.moment, lj * fs - u.moment};
+                out[k] = BondForce{fj, li * fs + u.moment, lj * fs - u.moment};
                 sum += outer(b, -fj);
             }
             block_stress_[b0 / B] = sum;
@@ -628,7 +720,7 @@ void FastPath::bond_forces(World& world, const Controls& controls, Mat2& stress,
     const std::uint8_t* gone = broken.data();
     const std::size_t n = d.size();
     const int Rd = range_count(threads_, n);
-    parallel_ranges(threads_, Rd, [&](int r) {
+    parallel_ranges(pool_.get(), Rd, [&](int r) {
         const std::size_t a = range_start(n, Rd, r), e = range_start(n, Rd, r + 1);
         for (std::size_t q = a; q < e; ++q) {
             const std::int32_t o0 = bond_offset_[q], o1 = bond_offset_[q + 1];

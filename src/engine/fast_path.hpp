@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "dembond/controls.hpp"
@@ -29,10 +30,14 @@
 namespace dembond {
 
 class NeighborList;
+class ThreadPool;
 
 class FastPath {
 public:
     explicit FastPath(int threads);
+    ~FastPath();
+    /// The threads (null with one), shared with the neighbour list.
+    ThreadPool* pool() { return pool_.get(); }
 
     /// Stages 1 and 2 up to the neighbour update: leapfrog, walls, cell deformation, wrap.
     /// Returns the largest squared displacement since the neighbour list's build (for
@@ -54,6 +59,7 @@ private:
     bool masses_uniform(const World& world) const;
 
     int threads_;
+    std::unique_ptr<ThreadPool> pool_;
     // contacts: disk ranges, their pairs, the pairs reaching into each range from before it
     int contact_ranges_ = 1;
     std::vector<std::size_t> disk_first_, pair_first_;

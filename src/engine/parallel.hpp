@@ -1,12 +1,23 @@
 // The one way the engine runs work on several threads: a fixed number of ranges, each
-// processed whole by one thread (OpenMP), so that what a range computes never depends on
-// how many threads there are. Results are bit-identical for any thread count as long as
-// every range writes only its own outputs and every sum across ranges is taken afterwards,
-// in range order (see docs/performance.md, "Determinism").
+// processed whole by one thread, so that what a range computes never depends on how many
+// threads there are. Results are bit-identical for any thread count as long as every range
+// writes only its own outputs and every sum across ranges is taken afterwards, in range
+// order (docs/performance.md, "Determinism").
+//
+// The pool's workers wait for work by spinning briefly, then sleeping on the futex of an
+// atomic: the step hands out work a few times per step, and on a machine shared with other
+// jobs a worker that only spins (OpenMP's default) steals the core that a descheduled
+// partner needs, which made two threads slower than one here.
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <thread>
+#include <type_traits>
+#include <vector>
 
 namespace dembond {
 
@@ -18,15 +29,54 @@ namespace dembond {
 /// test, this is the plain sequential sum.)
 inline constexpr std::size_t kReductionBlock = 1024;
 
-/// Calls f(r) for r = 0 .. ranges-1 on up to `threads` threads and returns when all are done.
+class ThreadPool {
+public:
+    /// A pool of `threads` threads: the caller's and threads - 1 workers.
+    explicit ThreadPool(int threads);
+    ~ThreadPool();
+    ThreadPool(const ThreadPool&) = delete;
+    ThreadPool& operator=(const ThreadPool&) = delete;
+
+    int threads() const { return static_cast<int>(workers_.size()) + 1; }
+
+    /// Calls f(r) for r = 0 .. ranges-1, range r on thread r % threads(), and returns when
+    /// all are done (rethrowing the first exception of a range, if any).
+    template <class F>
+    void run(int ranges, F&& f) {
+        if (workers_.empty() || ranges <= 1) {
+            for (int r = 0; r < ranges; ++r) f(r);
+            return;
+        }
+        using Fn = std::remove_reference_t<F>;
+        call_ = [](void* ctx, int r) { (*static_cast<Fn*>(ctx))(r); };
+        ctx_ = const_cast<void*>(static_cast<const void*>(&f));
+        dispatch(ranges);
+    }
+
+private:
+    void dispatch(int ranges);
+    void work(int thread);
+    void worker(int thread);
+
+    std::vector<std::thread> workers_;
+    void (*call_)(void*, int) = nullptr;
+    void* ctx_ = nullptr;
+    int ranges_ = 0;
+    bool stop_ = false;
+    std::atomic<std::uint64_t> generation_{0};
+    std::atomic<int> pending_{0};
+    std::exception_ptr error_;
+    std::atomic<bool> failed_{false};
+};
+
+/// Calls f(r) for r = 0 .. ranges-1 on the pool (or inline without one).
 template <class F>
-void parallel_ranges(int threads, int ranges, F&& f) {
-    if (threads <= 1 || ranges <= 1) {
+void parallel_ranges(ThreadPool* pool, int ranges, F&& f) {
+    if (!pool) {
         for (int r = 0; r < ranges; ++r) f(r);
         return;
     }
-#pragma omp parallel for schedule(static, 1) num_threads(std::min(threads, ranges))
-    for (int r = 0; r < ranges; ++r) f(r);
+    pool->run(ranges, f);
 }
 
 /// Start of range r when `count` items are split into `ranges` near-equal ranges whose

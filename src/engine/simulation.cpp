@@ -35,7 +35,7 @@ Simulation::Simulation(World world, SimulationOptions options)
     neighbors_ = std::make_unique<NeighborList>(options_.skin_fraction * rmin);
     if (!options_.reference) {
         fast_ = std::make_unique<FastPath>(options_.threads);
-        neighbors_->set_threads(options_.threads);
+        neighbors_->set_pool(fast_->pool());
     }
     world_.wall_shear.assign(world_.walls.size() * world_.disks.size(), 0.0);
     bond_broken_.assign(world_.bonds.size(), 0);

@@ -183,7 +183,8 @@ void NeighborList::find_partners(const World& world, std::size_t i, std::vector<
 void NeighborList::build_grid(World& world) {
     auto& P = world.pairs;
     const std::size_t n = world.disks.size();
-    const int ranges = static_cast<int>(std::clamp<std::size_t>(n / kMinDisksPerThread, 1, static_cast<std::size_t>(threads_)));
+    const std::size_t threads = pool_ ? static_cast<std::size_t>(pool_->threads()) : 1;
+    const int ranges = static_cast<int>(std::clamp<std::size_t>(n / kMinDisksPerThread, 1, threads));
     std::vector<std::size_t> first(static_cast<std::size_t>(ranges) + 1);
     for (int r = 0; r <= ranges; ++r) first[r] = range_start(n, ranges, r);
 
@@ -198,7 +199,7 @@ void NeighborList::build_grid(World& world) {
     if (P.size() == 0) {
         // First build: count, size the arrays exactly, fill.
         std::vector<std::size_t> count(static_cast<std::size_t>(ranges) + 1, 0);
-        parallel_ranges(threads_, ranges, [&](int r) {
+        parallel_ranges(pool_, ranges, [&](int r) {
             std::vector<std::int32_t> found;
             std::size_t c = 0;
             for (std::size_t i = first[r]; i < first[r + 1]; ++i) {
@@ -211,7 +212,7 @@ void NeighborList::build_grid(World& world) {
         P.i.resize(count[ranges]);
         P.j.resize(count[ranges]);
         P.shear_force.assign(count[ranges], 0.0);
-        parallel_ranges(threads_, ranges, [&](int r) {
+        parallel_ranges(pool_, ranges, [&](int r) {
             std::vector<std::int32_t> found;
             std::size_t w = count[r];
             for (std::size_t i = first[r]; i < first[r + 1]; ++i) {
@@ -235,7 +236,7 @@ void NeighborList::build_grid(World& world) {
                                                               P.i.begin());
     std::vector<Buffer> queue(static_cast<std::size_t>(ranges));
     std::size_t written = 0;  // entries of range 0 already in place
-    parallel_ranges(threads_, ranges, [&](int r) {
+    parallel_ranges(pool_, ranges, [&](int r) {
         Buffer& out = queue[r];
         if (r > 0) {
             const std::size_t expected = old_first[r + 1] - old_first[r];

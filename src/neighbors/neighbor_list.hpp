@@ -11,6 +11,8 @@
 
 namespace dembond {
 
+class ThreadPool;
+
 class NeighborList {
 public:
     explicit NeighborList(double skin) : skin_(skin) {}
@@ -33,17 +35,19 @@ public:
     double displacement2(const Cell& cell, Vec2 x, std::size_t k) const {
         return displacement2(cell, x, reference_fractional_[k]);
     }
-    /// The same from the disk's fractional position at the build (reference_fractional()).
+    /// The same from the disk's fractional position at the build (reference_fractional()),
+    /// in a cell of kind K.
+    template <CellKind K = CellKind::general>
     static double displacement2(const Cell& cell, Vec2 x, Vec2 reference_fractional) {
-        return norm2(cell.minimum_image(x - cell.cartesian(reference_fractional)));
+        return norm2(cell.minimum_image_as<K>(x - cell.cartesian(reference_fractional)));
     }
     /// Fractional positions of the disks at the last build.
     const std::vector<Vec2>& reference_fractional() const { return reference_fractional_; }
     /// Whether the list was built for this many disks (else displacement2 is meaningless).
     bool tracks(const World& world) const { return reference_fractional_.size() == world.disks.size(); }
 
-    /// Threads for the neighbour search (the list is the same for any count).
-    void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
+    /// Threads for the neighbour search (the list is the same for any count); null: one.
+    void set_pool(ThreadPool* pool) { pool_ = pool; }
 
     double skin() const { return skin_; }
     std::int64_t rebuilds() const { return rebuilds_; }
@@ -60,7 +64,7 @@ private:
     void build_grid(World& world);
 
     double skin_;
-    int threads_ = 1;
+    ThreadPool* pool_ = nullptr;
     std::int64_t rebuilds_ = 0;
     std::vector<Vec2> reference_fractional_;  ///< fractional positions at the last build
     Mat2 reference_h_;
