@@ -36,10 +36,11 @@ void BM_Contacts(benchmark::State& state) {
     World w = settled_hex(static_cast<int>(state.range(0)), 100);
     FastPath fast(static_cast<int>(state.range(1)));
     Controls c;
-    Mat2 stress;
+    StressSums stress;
     std::size_t touching = 0;
+    std::vector<std::uint8_t> broken;
     for (auto _ : state) {
-        fast.contact_forces(w, c, stress, touching, 1);
+        fast.forces(w, c, stress, touching, broken, 1);
         benchmark::DoNotOptimize(stress);
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
@@ -51,11 +52,13 @@ BENCHMARK(BM_Contacts)->Args({150, 1})->Args({150, 2})->Unit(benchmark::kMillise
 void BM_Bonds(benchmark::State& state) {
     World w = settled_lattice(static_cast<int>(state.range(0)), 10);
     FastPath fast(static_cast<int>(state.range(1)));
+    w.pairs.clear();  // the bonds alone
     Controls c;
-    Mat2 stress;
+    StressSums stress;
+    std::size_t touching = 0;
     std::vector<std::uint8_t> broken;
     for (auto _ : state) {
-        fast.bond_forces(w, c, stress, broken);
+        fast.forces(w, c, stress, touching, broken, 1);
         benchmark::DoNotOptimize(stress);
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));

@@ -452,14 +452,198 @@ void FastPath::prepare_contacts(const World& world, std::int64_t list_version) {
     prepared_version_ = list_version;
     prepared_pairs_ = P.size();
     prepared_disks_ = n;
+    ++partition_;
 }
 
-void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stress, std::size_t& touching,
-                              std::int64_t list_version) {
+// ---- 3. bonds: one bond, as Simulation::bond_forces evaluates it ---------------------------
+
+namespace {
+
+struct MaterialFlags {
+    bool trent, breakable;
+    double zeta;
+};
+
+struct BondSetup {
+    const std::int32_t* bi;
+    const std::int32_t* bj;
+    const std::int32_t* bmat;
+    const std::uint8_t* bbrk;
+    const double *bR, *balpha, *bdelta, *brest, *bkn, *bks, *bkr;
+    double *bbeta, *bshear, *broll, *bfn, *bfs, *bmom;
+    const MaterialFlags* mf;
+    const BondMaterial* mats;
+    const Vec2* x;
+    const Vec2* v;
+    const double* w;
+    const double* rad;
+    const double* im;
+    Mat2 L;
+    bool zero_L;
+    Cell cell;
+    double dt;
+};
+
+struct BondOut {
+    Vec2 b, fj;
+    double mi = 0.0, mj = 0.0;   // added to the moments of i and j
+    double dissipated = 0.0;     // (cn vn^2 + cs vt^2) dt, 0 without damping
+    BondUpdate u;
+    Vec2 mid;                    // where a broken bond broke
+};
+
+// kOwner: the range that owns the bond updates its state; another range that needs its force
+// evaluates it from the same inputs without writing anything. Returns false if it broke.
+template <bool kOwner>
+inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
+    const std::int32_t i = s.bi[k], j = s.bj[k];
+    const std::int32_t mat = s.bmat[k];
+    const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
+    const double dist = norm(b);
+    const Vec2 n = b / dist, t = perp(n);
+    // lever arms to the middle of the gap (simulation.cpp)
+    const double gap_half = 0.5 * (dist - s.rad[i] - s.rad[j]);
+    const double li = s.rad[i] + gap_half, lj = s.rad[j] + gap_half;
+    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
+    const double vn = dot(vrel, n);
+    const double vt = dot(vrel, t) - (s.w[i] * li + s.w[j] * lj);
+    const double us = s.bshear[k] + vt * s.dt;
+    const double theta_r = s.broll[k] + (s.w[j] - s.w[i]) * s.dt;
+    if constexpr (kOwner) {
+        s.bshear[k] = us;
+        s.broll[k] = theta_r;
+    }
+    const double un = dist - s.brest[k];
+    const double beta = s.bbeta[k];
+    const MaterialFlags f = s.mf[mat];
+    const bool breakable = f.breakable && s.bbrk[k] != 0;
+    BondUpdate& u = o.u;
+    if (f.trent && !breakable && beta <= 0.0 && beta < s.balpha[k]) {
+        // bond_fast.hpp's secant law with damage factors 1, inline; beta stays
+        u = BondUpdate{};
+        u.fn = s.bkn[k] * un;
+        u.fs = s.bks[k] * us;
+        u.moment = s.bkr[k] * theta_r;
+        u.beta = beta;
+    } else {
+        u = update_bond_fast(s.mats[mat], BondInput{s.bR[k], s.balpha[k], s.bdelta[k], s.bkn[k], s.bks[k], s.bkr[k],
+                                                    beta, un, us, theta_r, s.dt, breakable});
+        if (u.broken) {
+            o.mid = s.x[i] + n * li;
+            return false;
+        }
+        if constexpr (kOwner) s.bbeta[k] = u.beta;
+    }
+    if constexpr (kOwner) {
+        s.bfn[k] = u.fn;
+        s.bfs[k] = u.fs;
+        s.bmom[k] = u.moment;
+    }
+    double fn = u.fn, fs = u.fs;
+    o.dissipated = 0.0;
+    if (f.zeta > 0.0) {
+        const double meff = 1.0 / (s.im[i] + s.im[j]);
+        const double cn = viscous_coefficient(f.zeta, meff, s.bkn[k]);
+        const double cs = viscous_coefficient(f.zeta, meff, s.bks[k]);
+        fn += cn * vn;
+        fs += cs * vt;
+        o.dissipated = (cn * vn * vn + cs * vt * vt) * s.dt;
+    }
+    // force on j: the bond pulls j back along n when stretched, against its shear along t
+    o.fj = n * (-fn) + t * (-fs);
+    o.mi = li * fs + u.moment;
+    o.mj = lj * fs - u.moment;
+    o.b = b;
+    return true;
+}
+
+// The bond sums' blocks (simulation.cpp): a new partial sum where the first disk's block
+// changes or the bond index reaches a multiple of kReductionBlock.
+struct BondPartials {
+    std::vector<FastPath::BondPartial>* out = nullptr;
+    FastPath::BondPartial current;
+    std::size_t disk_block = static_cast<std::size_t>(-1);
+    bool open = false;
+    void at(std::size_t k, std::int32_t i) {
+        const std::size_t db = static_cast<std::size_t>(i) / B;
+        if (!open || k % B == 0 || db != disk_block) {
+            if (open) out->push_back(current);
+            current = FastPath::BondPartial{};
+            disk_block = db;
+            open = true;
+        }
+    }
+    void finish() {
+        if (open) out->push_back(current);
+        open = false;
+    }
+};
+
+}  // namespace
+
+// ---- 3. contacts and bonds ------------------------------------------------------------------
+
+void FastPath::prepare_bonds(const World& world) {
+    const auto& bd = world.bonds;
+    const std::size_t n = world.disks.size();
+    if (prepared_bonds_ == bd.size() && prepared_bond_disks_ == n && prepared_bond_partition_ == partition_) return;
+    // sorted by first disk with i < j (bond_close_pairs and the lattices make them so): the
+    // ranges of the contacts own them too; else a gather by disk
+    bonds_sorted_ = true;
+    for (std::size_t k = 0; k < bd.size() && bonds_sorted_; ++k)
+        bonds_sorted_ = bd.i[k] < bd.j[k] && (k == 0 || bd.i[k - 1] <= bd.i[k]);
+    const int R = contact_ranges_;
+    bond_first_.assign(static_cast<std::size_t>(R) + 1, bd.size());
+    bond_incoming_.assign(static_cast<std::size_t>(R), {});
+    bond_offset_.clear();
+    bond_entry_.clear();
+    if (bonds_sorted_) {
+        for (int r = 0; r < R; ++r)
+            bond_first_[r] = static_cast<std::size_t>(
+                std::lower_bound(bd.i.begin(), bd.i.end(), static_cast<std::int32_t>(disk_first_[r])) - bd.i.begin());
+        if (R > 1) {
+            int ri = 0;
+            for (std::size_t k = 0; k < bd.size(); ++k) {
+                while (ri + 1 < R && k >= bond_first_[ri + 1]) ++ri;
+                const std::size_t j = static_cast<std::size_t>(bd.j[k]);
+                if (j < disk_first_[ri + 1]) continue;
+                const int rj =
+                    static_cast<int>(std::upper_bound(disk_first_.begin(), disk_first_.end(), j) - disk_first_.begin()) - 1;
+                bond_incoming_[rj].push_back(static_cast<std::int32_t>(k));
+            }
+        }
+    } else {
+        bond_offset_.assign(n + 1, 0);
+        for (std::size_t k = 0; k < bd.size(); ++k) {
+            ++bond_offset_[static_cast<std::size_t>(bd.i[k]) + 1];
+            ++bond_offset_[static_cast<std::size_t>(bd.j[k]) + 1];
+        }
+        for (std::size_t q = 0; q < n; ++q) bond_offset_[q + 1] += bond_offset_[q];
+        bond_entry_.resize(2 * bd.size());
+        std::vector<std::int32_t> fill(bond_offset_.begin(), bond_offset_.end() - 1);
+        for (std::size_t k = 0; k < bd.size(); ++k) {
+            bond_entry_[fill[bd.i[k]]++] = static_cast<std::int32_t>(2 * k);
+            bond_entry_[fill[bd.j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
+        }
+        bond_force_.resize(bd.size());
+    }
+    prepared_bonds_ = bd.size();
+    prepared_bond_disks_ = n;
+    prepared_bond_partition_ = partition_;
+}
+
+void FastPath::forces(World& world, const Controls& controls, StressSums& stress, std::size_t& touching,
+                      std::vector<std::uint8_t>& broken, std::int64_t list_version) {
     auto& d = world.disks;
     auto& P = world.pairs;
+    auto& bd = world.bonds;
     const std::size_t n = d.size();
+    const std::size_t nbonds = bd.size();
     prepare_contacts(world, list_version);
+    if (nbonds > 0) prepare_bonds(world);
+    broken.assign(nbonds, 0);
+
+    // contacts
     const auto& mat = world.disk_material;
     ContactSetup s;
     s.law = LinearContactLaw{mat.kn, mat.ks, mat.friction};
@@ -497,8 +681,72 @@ void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stre
     block_b_.assign(nb, 0.0);
     range_count_.assign(static_cast<std::size_t>(R), 0);
 
+    // bonds
+    const auto& materials = world.bond_materials;
+    std::vector<MaterialFlags> flags(materials.size());
+    for (std::size_t q = 0; q < materials.size(); ++q)
+        flags[q] = {materials[q].model == BondModel::trent, materials[q].breakable,
+                    controls.viscous_damping.value_or(materials[q].damping_ratio)};
+    BondSetup bs{bd.i.data(), bd.j.data(), bd.material.data(), bd.breakable.data(), bd.radius.data(),
+                 bd.alpha.data(), bd.delta.data(), bd.rest_length.data(), bd.kn0.data(), bd.ks0.data(),
+                 bd.kr0.data(), bd.beta.data(), bd.shear.data(), bd.rolling.data(), bd.fn.data(),
+                 bd.fs.data(), bd.moment.data(), flags.data(), materials.data(), s.x, s.v, s.w, s.r, s.im,
+                 s.L, s.zero_L, s.cell, s.dt};
+    const bool scatter_bonds = nbonds > 0 && bonds_sorted_;
+    const int RB = nbonds == 0 ? 0 : scatter_bonds ? R : range_count(threads_, std::max(nbonds, n));
+    range_partials_.resize(static_cast<std::size_t>(std::max(RB, 1)));
+    range_released_.resize(static_cast<std::size_t>(std::max(RB, 1)));
+    range_breaks_.resize(static_cast<std::size_t>(std::max(RB, 1)));
+    range_incoming_.resize(static_cast<std::size_t>(R));
+    range_broken_.assign(static_cast<std::size_t>(std::max(RB, 1)), 0);
+    const std::int64_t step = world.step;
+    const double time = world.time;
+    std::uint8_t* gone = broken.data();
+
+    // The bonds a range owns, in order, scattered to its disks (kScatter) or into the records
+    // that the disks gather (else); the sums in their blocks, releases and breaks in order.
+    auto own_bonds = [&](int r, std::size_t k0, std::size_t k1, std::size_t disk_end, bool scatter) {
+        BondSetup b = bs;
+        BondPartials partials;
+        partials.out = &range_partials_[r];
+        partials.out->clear();
+        auto& released = range_released_[r];
+        auto& breaks = range_breaks_[r];
+        released.clear();
+        breaks.clear();
+        std::size_t nbroken = 0;
+        BondOut o;
+        for (std::size_t k = k0; k < k1; ++k) {
+            const std::int32_t i = b.bi[k], j = b.bj[k];
+            partials.at(k, i);
+            const bool intact = evaluate_bond<true>(b, k, o);
+            if (o.u.released != 0.0 || o.u.surface != 0.0) released.push_back({o.u.released, o.u.surface});
+            if (!intact) {
+                gone[k] = 1;
+                ++nbroken;
+                breaks.push_back(BreakRecord{step + 1, time + b.dt, i, j, b.cell.wrap(o.mid), o.u.mode});
+                continue;
+            }
+            partials.current.dissipated += o.dissipated;
+            partials.current.stress += outer(o.b, -o.fj);
+            if (scatter) {
+                if (static_cast<std::size_t>(j) < disk_end) {
+                    force[j] += o.fj;
+                    moment[j] += o.mj;
+                }
+                force[i] -= o.fj;
+                moment[i] += o.mi;
+            } else {
+                bond_force_[k] = BondForce{o.fj, o.mi, o.mj};
+            }
+        }
+        partials.finish();
+        range_broken_[r] = nbroken;
+    };
+
     // Phase A: each range clears its disks and adds the pairs reaching in from earlier
-    // ranges (they come first in its disks' serial order), from the histories before the step.
+    // ranges (they come first in its disks' serial order), from the histories before the
+    // step; and evaluates the bonds reaching in, to add them after its contacts.
     parallel_ranges(pool_.get(), R, [&](int r) {
         const std::size_t a = disk_first_[r], e = disk_first_[r + 1];
         std::fill(force + a, force + e, Vec2{});
@@ -515,8 +763,17 @@ void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stre
             force[j] += p.fj;
             moment[j] -= p.mj;
         }
+        auto& in = range_incoming_[r];
+        in.clear();
+        if (scatter_bonds) {
+            BondOut o;
+            for (const std::int32_t kk : bond_incoming_[r]) {
+                const bool intact = evaluate_bond<false>(bs, static_cast<std::size_t>(kk), o);
+                in.push_back(IncomingBond{intact ? o.fj : Vec2{}, intact ? o.mj : 0.0, bs.bj[kk], intact});
+            }
+        }
     });
-    // Phase B: each range's own pairs, in order.
+    // Phase B: each range's own pairs in order, then the bonds reaching in, then its own bonds.
     const bool energy = s.dt > 0.0;
     parallel_ranges(pool_.get(), R, [&](int r) {
         const std::size_t k0 = pair_first_[r], k1 = pair_first_[r + 1], e = disk_first_[r + 1];
@@ -537,7 +794,48 @@ void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stre
                 count = energy ? run.operator()<true, CellKind::general>() : run.operator()<false, CellKind::general>();
         }
         range_count_[r] = count;
+        if (scatter_bonds) {
+            for (const IncomingBond& in : range_incoming_[r]) {
+                if (!in.intact) continue;
+                force[in.j] += in.fj;
+                moment[in.j] += in.mj;
+            }
+            own_bonds(r, bond_first_[r], bond_first_[r + 1], e, true);
+        }
     });
+    // Bonds in any order: evaluated by bond ranges into records, gathered per disk in bond order.
+    if (nbonds > 0 && !scatter_bonds) {
+        parallel_ranges(pool_.get(), RB, [&](int r) {
+            own_bonds(r, range_start(nbonds, RB, r, B), range_start(nbonds, RB, r + 1, B), 0, false);
+        });
+        const int Rd = range_count(threads_, n);
+        parallel_ranges(pool_.get(), Rd, [&](int r) {
+            const std::size_t a = range_start(n, Rd, r), e = range_start(n, Rd, r + 1);
+            for (std::size_t q = a; q < e; ++q) {
+                const std::int32_t o0 = bond_offset_[q], o1 = bond_offset_[q + 1];
+                if (o0 == o1) continue;
+                Vec2 f = force[q];
+                double m = moment[q];
+                for (std::int32_t o = o0; o < o1; ++o) {
+                    const std::int32_t entry = bond_entry_[o];
+                    const std::size_t k = static_cast<std::size_t>(entry >> 1);
+                    if (gone[k]) continue;
+                    const BondForce& bf = bond_force_[k];
+                    if (entry & 1) {
+                        f += bf.f;
+                        m += bf.mj;
+                    } else {
+                        f -= bf.f;
+                        m += bf.mi;
+                    }
+                }
+                force[q] = f;
+                moment[q] = m;
+            }
+        });
+    }
+
+    // the sums, in block order
     Mat2 sum;
     double dissipated = 0.0, friction = 0.0;
     for (std::size_t b = 0; b < nb; ++b) {
@@ -547,221 +845,27 @@ void FastPath::contact_forces(World& world, const Controls& controls, Mat2& stre
     }
     std::size_t count = 0;
     for (std::size_t c : range_count_) count += c;
-    stress = sum;
+    stress.contact = sum;
     touching = count;
     world.damping_work += dissipated;
     world.friction_work += friction;
-}
-
-// ---- 3. bonds -------------------------------------------------------------------------------
-
-void FastPath::prepare_bonds(const World& world) {
-    const auto& bd = world.bonds;
-    const std::size_t n = world.disks.size();
-    if (prepared_bonds_ == bd.size() && prepared_bond_disks_ == n) return;
-    bond_offset_.assign(n + 1, 0);
-    for (std::size_t k = 0; k < bd.size(); ++k) {
-        ++bond_offset_[static_cast<std::size_t>(bd.i[k]) + 1];
-        ++bond_offset_[static_cast<std::size_t>(bd.j[k]) + 1];
-    }
-    for (std::size_t q = 0; q < n; ++q) bond_offset_[q + 1] += bond_offset_[q];
-    bond_entry_.resize(2 * bd.size());
-    std::vector<std::int32_t> fill(bond_offset_.begin(), bond_offset_.end() - 1);
-    for (std::size_t k = 0; k < bd.size(); ++k) {
-        bond_entry_[fill[bd.i[k]]++] = static_cast<std::int32_t>(2 * k);
-        bond_entry_[fill[bd.j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
-    }
-    bond_force_.resize(bd.size());
-    prepared_bonds_ = bd.size();
-    prepared_bond_disks_ = n;
-}
-
-void FastPath::bond_forces(World& world, const Controls& controls, Mat2& stress, std::vector<std::uint8_t>& broken) {
-    auto& d = world.disks;
-    auto& bd = world.bonds;
-    const std::size_t nbonds = bd.size();
-    broken.assign(nbonds, 0);
-    if (nbonds == 0) {
-        stress = Mat2{};
-        return;
-    }
-    prepare_bonds(world);
-    const double dt = world.dt;
-    const Mat2 L = world.velocity_gradient;
-    const Cell& cell = world.cell;
-    const std::size_t nb = blocks_of(nbonds);
-    block_stress_.assign(nb, Mat2{});
-    block_a_.assign(nb, 0.0);
-    const int R = range_count(threads_, std::max(nbonds, d.size()));
-    range_released_.resize(static_cast<std::size_t>(R));
-    range_breaks_.resize(static_cast<std::size_t>(R));
-    range_count_.assign(static_cast<std::size_t>(R), 0);
-    const Vec2* x = d.position.data();
-    const Vec2* v = d.velocity.data();
-    const double* w = d.omega.data();
-    const double* rad = d.radius.data();
-    const double* im = d.inv_mass.data();
-    const auto& materials = world.bond_materials;
-    const auto& viscous = controls.viscous_damping;
-    const std::int64_t step = world.step;
-    const double time = world.time;
-
-    // Per material: what the loop needs to know without looking it up per bond.
-    struct MaterialFlags {
-        bool trent, breakable;
-        double zeta;
-    };
-    std::vector<MaterialFlags> flags(materials.size());
-    for (std::size_t q = 0; q < materials.size(); ++q)
-        flags[q] = {materials[q].model == BondModel::trent, materials[q].breakable,
-                    viscous.value_or(materials[q].damping_ratio)};
-
-    // Phase 1: every bond, in parallel, into its force record.
-    parallel_ranges(pool_.get(), R, [&](int r) {
-        const std::size_t k0 = range_start(nbonds, R, r, B), k1 = range_start(nbonds, R, r + 1, B);
-        auto& released = range_released_[r];
-        auto& breaks = range_breaks_[r];
-        released.clear();
-        breaks.clear();
-        // locals, so that the fallback call to the law does not force reloads
-        const std::int32_t* __restrict bi = bd.i.data();
-        const std::int32_t* __restrict bj = bd.j.data();
-        const std::int32_t* __restrict bmat = bd.material.data();
-        const std::uint8_t* __restrict bbrk = bd.breakable.data();
-        const double* __restrict bR = bd.radius.data();
-        const double* __restrict balpha = bd.alpha.data();
-        const double* __restrict bdelta = bd.delta.data();
-        const double* __restrict brest = bd.rest_length.data();
-        const double* __restrict bkn = bd.kn0.data();
-        const double* __restrict bks = bd.ks0.data();
-        const double* __restrict bkr = bd.kr0.data();
-        double* __restrict bbeta = bd.beta.data();
-        double* __restrict bshear = bd.shear.data();
-        double* __restrict broll = bd.rolling.data();
-        double* __restrict bfn = bd.fn.data();
-        double* __restrict bfs = bd.fs.data();
-        double* __restrict bmom = bd.moment.data();
-        BondForce* __restrict out = bond_force_.data();
-        std::uint8_t* __restrict gone = broken.data();
-        const MaterialFlags* mf = flags.data();
-        const BondMaterial* mats = materials.data();
-        const Mat2 Lr = L;
-        const bool zero_L = is_zero(Lr);
-        const Cell c = cell;
-        const double step_dt = dt;
-        std::size_t nbroken = 0;
-        for (std::size_t b0 = k0; b0 < k1; b0 += B) {
-            const std::size_t b1 = std::min(k1, b0 + B);
-            Mat2 sum;
-            double dissipated = 0.0;
-            for (std::size_t k = b0; k < b1; ++k) {
-                const std::int32_t i = bi[k], j = bj[k];
-                const std::int32_t mat = bmat[k];
-                const Vec2 b = c.minimum_image(x[j] - x[i]);
-                const double dist = norm(b);
-                const Vec2 n = b / dist, t = perp(n);
-                const double gap_half = 0.5 * (dist - rad[i] - rad[j]);
-                const double li = rad[i] + gap_half, lj = rad[j] + gap_half;
-                const Vec2 vrel = plus_gradient(zero_L, v[j] - v[i], Lr, b);
-                const double vn = dot(vrel, n);
-                const double vt = dot(vrel, t) - (w[i] * li + w[j] * lj);
-                const double us = bshear[k] + vt * step_dt;
-                const double theta_r = broll[k] + (w[j] - w[i]) * step_dt;
-                bshear[k] = us;
-                broll[k] = theta_r;
-                const double un = dist - brest[k];
-                const double beta = bbeta[k];
-                const bool breakable = mf[mat].breakable && bbrk[k] != 0;
-                BondUpdate u;
-                if (mf[mat].trent && !breakable && beta <= 0.0 && beta < balpha[k]) {
-                    // the secant law with damage factors 1 (bond_fast.hpp, inline)
-                    u.fn = bkn[k] * un;
-                    u.fs = bks[k] * us;
-                    u.moment = bkr[k] * theta_r;
-                    u.beta = beta;
-                } else {
-                    u = update_bond_fast(mats[mat], BondInput{bR[k], balpha[k], bdelta[k], bkn[k], bks[k], bkr[k], beta,
-                                                              un, us, theta_r, step_dt, breakable});
-                    if (u.released != 0.0 || u.surface != 0.0) released.push_back({u.released, u.surface});
-                    if (u.broken) {
-                        gone[k] = 1;
-                        ++nbroken;
-                        const Vec2 mid = x[i] + n * li;
-                        breaks.push_back(BreakRecord{step + 1, time + step_dt, i, j, c.wrap(mid), u.mode});
-                        continue;
-                    }
-                }
-                bbeta[k] = u.beta;
-                bfn[k] = u.fn;
-                bfs[k] = u.fs;
-                bmom[k] = u.moment;
-                double fn = u.fn, fs = u.fs;
-                const double zeta = mf[mat].zeta;
-                if (zeta > 0.0) {
-                    const double meff = 1.0 / (im[i] + im[j]);
-                    const double cn = viscous_coefficient(zeta, meff, bkn[k]);
-                    const double cs = viscous_coefficient(zeta, meff, bks[k]);
-                    fn += cn * vn;
-                    fs += cs * vt;
-                    dissipated += (cn * vn * vn + cs * vt * vt) * step_dt;
-                }
-                const Vec2 fj = n * (-fn) + t * (-fs);
-                out[k] = BondForce{fj, li * fs + u.moment, lj * fs - u.moment};
-                sum += outer(b, -fj);
-            }
-            block_stress_[b0 / B] = sum;
-            block_a_[b0 / B] = dissipated;
-        }
-        range_count_[r] = nbroken;
-    });
-    // Phase 2: every disk adds its bonds' records in bond order.
-    Vec2* force = d.force.data();
-    double* moment = d.moment.data();
-    const std::uint8_t* gone = broken.data();
-    const std::size_t n = d.size();
-    const int Rd = range_count(threads_, n);
-    parallel_ranges(pool_.get(), Rd, [&](int r) {
-        const std::size_t a = range_start(n, Rd, r), e = range_start(n, Rd, r + 1);
-        for (std::size_t q = a; q < e; ++q) {
-            const std::int32_t o0 = bond_offset_[q], o1 = bond_offset_[q + 1];
-            if (o0 == o1) continue;
-            Vec2 f = force[q];
-            double m = moment[q];
-            for (std::int32_t o = o0; o < o1; ++o) {
-                const std::int32_t entry = bond_entry_[o];
-                const std::size_t k = static_cast<std::size_t>(entry >> 1);
-                if (gone[k]) continue;
-                const BondForce& bf = bond_force_[k];
-                if (entry & 1) {
-                    f += bf.f;
-                    m += bf.mj;
-                } else {
-                    f -= bf.f;
-                    m += bf.mi;
-                }
-            }
-            force[q] = f;
-            moment[q] = m;
-        }
-    });
-
-    Mat2 sum;
-    double dissipated = 0.0;
-    for (std::size_t b = 0; b < nb; ++b) {
-        sum += block_stress_[b];
-        dissipated += block_a_[b];
-    }
-    stress = sum;
-    world.damping_work += dissipated;
+    Mat2 bond_sum;
+    double bond_dissipated = 0.0;
     std::size_t nbroken = 0;
-    for (int r = 0; r < R; ++r) {
+    for (int r = 0; r < RB; ++r) {
+        for (const BondPartial& p : range_partials_[r]) {
+            bond_sum += p.stress;
+            bond_dissipated += p.dissipated;
+        }
         for (const Released& e : range_released_[r]) {
             world.fracture_work += e.fracture;
             world.surface_work += e.surface;
         }
         world.breaks.insert(world.breaks.end(), range_breaks_[r].begin(), range_breaks_[r].end());
-        nbroken += range_count_[r];
+        nbroken += range_broken_[r];
     }
+    stress.bond = bond_sum;
+    world.damping_work += bond_dissipated;
     if (nbroken > 0) {
         world.bonds_broken += static_cast<std::int64_t>(nbroken);
         bd.erase_flagged(broken);

@@ -44,11 +44,10 @@ public:
     /// NeighborList::update_with), or -1 if the list does not track these disks.
     double integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
                      const NeighborList& neighbors);
-    /// Clears the forces and adds the contacts' (Simulation::contact_forces).
-    void contact_forces(World& world, const Controls& controls, Mat2& stress, std::size_t& touching,
-                        std::int64_t list_version);
-    /// Adds the bonds' forces, grows cracks, removes broken bonds (Simulation::bond_forces).
-    void bond_forces(World& world, const Controls& controls, Mat2& stress, std::vector<std::uint8_t>& broken);
+    /// Stage 3's contacts and bonds (Simulation::contact_forces, then bond_forces): clears
+    /// the forces, adds the contacts' and the bonds', grows cracks, removes broken bonds.
+    void forces(World& world, const Controls& controls, StressSums& stress, std::size_t& touching,
+                std::vector<std::uint8_t>& broken, std::int64_t list_version);
 
     /// Forget what was derived from the pair list and the bonds (after they were edited).
     void invalidate();
@@ -73,19 +72,43 @@ private:
     std::vector<double> range_max_;
     // mass uniformity seen by the last integration (-1: not known)
     int uniform_mass_ = -1;
-    // bonds: per disk, its bonds (2 k + side) in increasing k; per bond, its force record
+    std::uint64_t partition_ = 0;  // bumped whenever the ranges change
+
+public:
+    struct BondPartial {
+        Mat2 stress;
+        double dissipated = 0.0;
+    };
+
+private:
+    // bonds sorted by first disk: the contact ranges own them, with the bonds reaching into
+    // each range from before it; else per disk its bonds (2 k + side) in increasing k and
+    // per bond its force record
+    bool bonds_sorted_ = false;
+    std::vector<std::size_t> bond_first_;
+    std::vector<std::vector<std::int32_t>> bond_incoming_;
     struct BondForce {
         Vec2 f;         ///< force on j
         double mi, mj;  ///< moments added to i and to j
     };
+    struct IncomingBond {
+        Vec2 fj;
+        double mj;
+        std::int32_t j;
+        bool intact;
+    };
     std::vector<std::int32_t> bond_offset_, bond_entry_;
     std::vector<BondForce> bond_force_;
     std::size_t prepared_bonds_ = static_cast<std::size_t>(-1), prepared_bond_disks_ = 0;
+    std::uint64_t prepared_bond_partition_ = 0;
     struct Released {
         double fracture, surface;
     };
+    std::vector<std::vector<BondPartial>> range_partials_;
     std::vector<std::vector<Released>> range_released_;
     std::vector<std::vector<BreakRecord>> range_breaks_;
+    std::vector<std::vector<IncomingBond>> range_incoming_;
+    std::vector<std::size_t> range_broken_;
 };
 
 }  // namespace dembond

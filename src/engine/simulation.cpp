@@ -190,8 +190,7 @@ void Simulation::integrate() {
 void Simulation::compute_forces() {
     if (fast_) {
         stress_ = StressSums{};
-        fast_->contact_forces(world_, controls_, stress_.contact, touching_, neighbors_->rebuilds());
-        fast_->bond_forces(world_, controls_, stress_.bond, bond_broken_);
+        fast_->forces(world_, controls_, stress_, touching_, bond_broken_, neighbors_->rebuilds());
         wall_forces();
         return;
     }
@@ -283,19 +282,22 @@ void Simulation::bond_forces() {
     const double dt = world_.dt;
     const Mat2& L = world_.velocity_gradient;
     const Cell& cell = world_.cell;
-    // stress and damping sums per block of kReductionBlock bonds, then over the blocks
+    // stress and damping sums in blocks (parallel.hpp): a new block where the first disk's
+    // block of kReductionBlock disks changes or the bond index reaches a multiple of it
     Mat2 sum, block_sum;
     double dissipated = 0.0, block_dissipated = 0.0;
+    std::size_t block_disk = static_cast<std::size_t>(-1);
     bool any_broken = false;
     bond_broken_.assign(bd.size(), 0);
     for (std::size_t k = 0; k < bd.size(); ++k) {
-        if (k % kReductionBlock == 0) {
+        const std::int32_t i = bd.i[k], j = bd.j[k];
+        if (k % kReductionBlock == 0 || static_cast<std::size_t>(i) / kReductionBlock != block_disk) {
             sum += block_sum;
             dissipated += block_dissipated;
             block_sum = Mat2{};
             block_dissipated = 0.0;
+            block_disk = static_cast<std::size_t>(i) / kReductionBlock;
         }
-        const std::int32_t i = bd.i[k], j = bd.j[k];
         const BondMaterial& m = world_.bond_materials[bd.material[k]];
         const Vec2 b = cell.minimum_image(d.position[j] - d.position[i]);
         const double dist = norm(b);

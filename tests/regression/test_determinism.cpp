@@ -249,7 +249,7 @@ TEST(Determinism, BreakingBondsGravityWallPrescribed) {
     w.bond_materials.push_back(linear);
     auto& b = w.bonds;
     for (std::size_t k = 0; k < b.size(); ++k) {
-        b.breakable[k] = 1;
+        b.breakable[k] = k % 3 == 0 ? 0 : 1;  // unbreakable ones between the others
         if (k % 5 == 0) {
             b.material[k] = 1;
             b.kn0[k] = linear.kn;
@@ -280,6 +280,31 @@ TEST(Determinism, BreakingBondsGravityWallPrescribed) {
     EXPECT_GT(ref->world().fracture_work, 0.0);
     EXPECT_NE(ref->world().walls[0].force.y, 0.0);
     EXPECT_NE(ref->world().boundary_work, 0.0);
+}
+
+TEST(Determinism, BondsInAnyOrder) {
+    // bonds not sorted by their first disk (some reversed, the list shuffled): the bond
+    // records gathered per disk instead of the ranges' scatter
+    World w = bench::make_bonded_lattice(80, 21);
+    BondMaterial& trent = w.bond_materials[0];
+    trent.breakable = true;
+    trent.T = 2e-4;
+    auto& b = w.bonds;
+    Random rng(4);
+    for (std::size_t k = b.size(); k-- > 1;) {
+        const std::size_t q = static_cast<std::size_t>(rng.uniform(0.0, static_cast<double>(k + 1)));
+        std::swap(b.i[k], b.i[q]);
+        std::swap(b.j[k], b.j[q]);
+        if (k % 4 == 0) std::swap(b.i[k], b.j[k]);
+        b.breakable[k] = k % 3 == 0 ? 0 : 1;
+        if (k % 2 == 0) b.beta0[k] = b.beta[k] = 0.3 * b.alpha[k];  // cracked: can grow (S(0) is infinite)
+    }
+    Vec2 centre;
+    for (const Vec2& x : w.disks.position) centre += x * (1.0 / static_cast<double>(w.disks.size()));
+    for (std::size_t k = 0; k < w.disks.size(); ++k) w.disks.velocity[k] += (w.disks.position[k] - centre) * 0.03;
+    Case c{"unsorted", std::move(w), {}, 0.002, 150};
+    const auto ref = expect_same_on_every_path(c);
+    EXPECT_GT(ref->world().bonds_broken, 100);
 }
 
 TEST(Determinism, BondedLatticeBenchmarkPhysics) {
