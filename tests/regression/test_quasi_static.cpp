@@ -127,6 +127,11 @@ void check_bookkeeping(const RunOutput& r) {
     }
 }
 
+/// The run's folder is kept when a check failed, for a look at series.csv.
+void clean_up(const RunOutput& r) {
+    if (!::testing::Test::HasFailure()) fs::remove_all(r.dir);
+}
+
 }  // namespace
 
 // Figs. 7-9 in small: 80 disks compacted at 10/s to 300 kPa, unloaded to 3 kPa.
@@ -160,6 +165,7 @@ TEST(QuasiStatic, CompactionBondsCarryEarlyLoadAndLeavePermanentStrain) {
     EXPECT_GT(ev_max, 0.1);
     EXPECT_GT(ev_end, 0.0);
     EXPECT_GT(ev_end / ev_max, 0.5);
+    clean_up(r);
 }
 
 // Figs. 10-11 in small: compaction to 50 kPa, then pure shear with the servo on p.
@@ -200,6 +206,7 @@ TEST(QuasiStatic, ShearServoHoldsMeanStress) {
     }
     EXPECT_EQ(rows, static_cast<int>(s["clusters"][s.in("compact").back()]));
     EXPECT_LE(disks, 80);
+    clean_up(r);
 }
 
 // Figs. 12-13 in small: compaction to 1 MPa, unloading by the servo to 50 kPa, shear.
@@ -224,6 +231,7 @@ TEST(QuasiStatic, OverconsolidationLeavesPermanentStrainAndServoHolds) {
     EXPECT_GT(ev_unloaded / ev_max, 0.5);
     EXPECT_LT(ev_unloaded, ev_max);  // some elastic rebound
     EXPECT_NEAR(mean(s["p"], shear) / 5.0e4, 1.0, 0.05);
+    clean_up(r);
 }
 
 // Without bonds the bond part of the pressure is zero throughout, and there are no clusters.
@@ -243,4 +251,5 @@ TEST(QuasiStatic, UnbondedRunHasNoBondPressure) {
     ASSERT_TRUE(std::getline(in, header));
     EXPECT_EQ(header, "cluster,size,gyration_radius,x,y,spans");
     EXPECT_FALSE(std::getline(in, row));
+    clean_up(r);
 }
