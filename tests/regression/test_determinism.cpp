@@ -230,6 +230,14 @@ TEST(Determinism, ServoLocalDampingEqualDisks) {
     EXPECT_GT(ref->world().damping_work, 0.0);
 }
 
+TEST(Determinism, Hex2dBenchmarkPhysics) {
+    // the hex2d benchmark as it runs: periodic rectangle, equal disks, damped contacts, no
+    // controls (the vectorised plain integration and contact loops)
+    Case c{"hex2d", bench::make_hex2d(60, 7), {}, 0.001, 120};
+    const auto ref = expect_same_on_every_path(c, 20);
+    EXPECT_GT(ref->touching_pairs(), 3000u);
+}
+
 TEST(Determinism, BreakingBondsGravityWallPrescribed) {
     // the bonded lattice at 6400 disks, stretched by an affine velocity field so that bonds
     // break; breakable Trent bonds with a small strength, one family of damped linear bonds,
