@@ -19,6 +19,9 @@ add_compile_options(-Wall -Wextra)
 # tests compare engine results with their own arithmetic: no contraction of a*b+c into fused
 # multiply-adds, whatever the target processor offers. So -march=native changes speed only.
 add_compile_options(-ffp-contract=off)
+# sqrt need not set errno (nothing reads it): no test and call around every square root; the
+# values are the same.
+add_compile_options(-fno-math-errno)
 if(DEMBOND_NATIVE)
   add_compile_options(-march=native)
 endif()
