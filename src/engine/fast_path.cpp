@@ -425,14 +425,20 @@ void FastPath::prepare_contacts(const World& world, std::int64_t list_version) {
     if (prepared_version_ == list_version && prepared_pairs_ == P.size() && prepared_disks_ == n) return;
     const int R = range_count(threads_, n);
     contact_ranges_ = R;
-    // disk ranges at block boundaries with about the same number of pairs each
+    // disk ranges at block boundaries with about the same number of pairs each, or of disks
+    // when the pairs are fewer than the disks (a bonded sample with few contacts: the bonds,
+    // which these ranges own too, are then the work)
     disk_first_.assign(static_cast<std::size_t>(R) + 1, n);
     disk_first_[0] = 0;
     for (int r = 1; r < R; ++r) {
-        const std::size_t k = P.size() * static_cast<std::size_t>(r) / static_cast<std::size_t>(R);
-        std::size_t start = k < P.size() ? static_cast<std::size_t>(P.i[k]) / B * B : n;
-        start = std::clamp(start, disk_first_[r - 1], n);
-        disk_first_[r] = start;
+        std::size_t start;
+        if (P.size() >= n) {
+            const std::size_t k = P.size() * static_cast<std::size_t>(r) / static_cast<std::size_t>(R);
+            start = static_cast<std::size_t>(P.i[k]) / B * B;
+        } else {
+            start = range_start(n, R, r, B);
+        }
+        disk_first_[r] = std::clamp(start, disk_first_[r - 1], n);
     }
     pair_first_.assign(static_cast<std::size_t>(R) + 1, P.size());
     for (int r = 0; r < R; ++r)

@@ -315,6 +315,20 @@ TEST(Determinism, BondsInAnyOrder) {
     EXPECT_GT(ref->world().bonds_broken, 100);
 }
 
+TEST(Determinism, BondsWithFewContacts) {
+    // the lattice spread by 20 %: no contact candidates at first, so the work is split by disks
+    // (not by pairs) and the bonds, stretched, pull the disks back together
+    World w = bench::make_bonded_lattice(80, 5);
+    for (auto& x : w.disks.position) x = x * 1.2;
+    Case c{"spread", std::move(w), {}, 0.002, 150};
+    {
+        Simulation probe(c.world);
+        EXPECT_LT(probe.world().pairs.size(), probe.world().disks.size()) << "few candidate pairs at the start";
+    }
+    const auto ref = expect_same_on_every_path(c, 15);
+    EXPECT_GT(ref->world().disks.velocity[0].x * ref->world().disks.velocity[0].x, 0.0);
+}
+
 TEST(Determinism, BondedLatticeBenchmarkPhysics) {
     // the lattice-bonded benchmark as it runs (unbreakable Trent bonds, contacts, no damping)
     Case c{"lattice", bench::make_bonded_lattice(80, 12345), {}, 0.002, 100};
