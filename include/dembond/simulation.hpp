@@ -26,6 +26,10 @@ struct SimulationOptions {
     /// Run the plain serial reference loops (architecture rule 7) instead of the optimised,
     /// threaded path. Both give bit-identical results (tests/regression/test_determinism.cpp).
     bool reference = false;
+    /// On the optimised path, use the AVX-512 kernels where the build targets a processor
+    /// with them (-march=native): the same bits as the scalar loops, 8 pairs or 4 disks at a
+    /// time. Off: the optimised scalar loops (tests run both).
+    bool simd = true;
 };
 
 class Simulation {

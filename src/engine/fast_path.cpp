@@ -8,6 +8,13 @@
 #include <cmath>
 #include <cstdint>
 
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512DQ__)
+#include <immintrin.h>
+#define DEMBOND_AVX512 1
+#else
+#define DEMBOND_AVX512 0
+#endif
+
 #include "bond/bond_fast.hpp"
 #include "contact/linear_contact.hpp"
 #include "engine/parallel.hpp"
@@ -59,6 +66,7 @@ struct ContactSetup {
     Cell cell;
     bool damped = false;
     bool uniform = false;  // all masses equal: the same dashpots for every pair
+    bool simd = false;     // the AVX-512 kernels where the build and the cell allow them
     double cn = 0.0, cs = 0.0;
     // disks
     const Vec2* x = nullptr;
@@ -126,6 +134,262 @@ struct RangeSums {
     double dissipated = 0.0, friction = 0.0;
 };
 
+// The accumulation of a range's touching pairs, in pair order: the force and moment of the
+// current first disk held in registers, the sums per block of first disks.
+struct PairAccumulator {
+    PairAccumulator(Vec2* f, double* m, Mat2* bs, double* bd, double* bf)
+        : force(f), moment(m), block_stress(bs), block_dissipated(bd), block_friction(bf) {}
+    Vec2* __restrict force;
+    double* __restrict moment;
+    Mat2* block_stress;
+    double* block_dissipated;
+    double* block_friction;
+    std::int32_t current = -1;  // the disk whose force and moment are held in fi, mi
+    Vec2 fi;
+    double mi = 0.0;
+    std::size_t block = 0;
+    bool have_block = false;
+    RangeSums sums;
+
+    void flush_block() {
+        block_stress[block] = sums.stress;
+        block_dissipated[block] = sums.dissipated;
+        block_friction[block] = sums.friction;
+        sums = RangeSums{};
+    }
+    // before a pair whose first disk is i
+    void first_disk(std::int32_t i) {
+        if (i == current) return;
+        if (current >= 0) {
+            force[current] = fi;
+            moment[current] = mi;
+        }
+        current = i;
+        fi = force[i];
+        mi = moment[i];
+        const std::size_t bi = static_cast<std::size_t>(i) / B;
+        if (!have_block || bi != block) {
+            if (have_block) flush_block();
+            block = bi;
+            have_block = true;
+        }
+    }
+    void finish() {
+        if (current >= 0) {
+            force[current] = fi;
+            moment[current] = mi;
+        }
+        if (have_block) flush_block();
+    }
+};
+
+#if DEMBOND_AVX512
+// ---- contacts, 8 pairs at a time (AVX-512) -------------------------------------------------
+//
+// The same IEEE operations as touching_pair and pass 1 of contact_range, lane by lane, in the
+// same order (no fused multiply-adds: -ffp-contract=off, and none are written here), so every
+// lane's result has the scalar loop's bits. Where a short form of Cell would fall back to its
+// full form (a zero component, see cell.hpp) the group of 8 is redone by the scalar code.
+// Only the force and sum accumulation stays scalar, in pair order (fast_path.hpp).
+
+struct ContactStage {
+    static constexpr std::size_t kChunk = 256;
+    // touching pairs of a chunk, compressed (8 lanes of slack for whole-vector stores)
+    alignas(64) std::int32_t k[kChunk + 8], i[kChunk + 8], j[kChunk + 8];
+    alignas(64) double bx[kChunk + 8], by[kChunk + 8], d2[kChunk + 8], ri[kChunk + 8], rj[kChunk + 8];
+    // their results
+    alignas(64) double fx[kChunk], fy[kChunk], mi[kChunk], mj[kChunk], history[kChunk];
+    alignas(64) double sxx[kChunk], sxy[kChunk], syx[kChunk], syy[kChunk];
+    alignas(64) double dis1[kChunk], fric[kChunk], dis2[kChunk];
+};
+
+// Lanes whose value is a zero of either sign (Cell::has_zero's test).
+inline __mmask8 zero_lanes(__m512d v) { return _mm512_cmp_pd_mask(v, _mm512_setzero_pd(), _CMP_EQ_OQ); }
+
+inline __m512d floor8(__m512d v) {
+    return _mm512_maskz_roundscale_pd(__mmask8(0xFF), v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+}
+
+// std::copysign(mag, sign): mag's magnitude bits with sign's sign bit.
+inline __m512d copysign8(__m512d mag, __m512d sign) {
+    const __m512d signbit = _mm512_set1_pd(-0.0);
+    return _mm512_or_pd(_mm512_andnot_pd(signbit, mag), _mm512_and_pd(signbit, sign));
+}
+
+// Unary minus (flips the sign bit, also of a zero, unlike 0 - v).
+inline __m512d neg8(__m512d v) { return _mm512_xor_pd(v, _mm512_set1_pd(-0.0)); }
+
+inline __m512d abs8(__m512d v) { return _mm512_abs_pd(v); }
+
+// The plain forms of these intrinsics start from _mm512_undefined_pd, which GCC 12 reports as
+// maybe-uninitialized; the masked forms with every lane set are the same instructions.
+inline __m512d gather8(__m256i index, const double* base) {
+    return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), __mmask8(0xFF), index, base, 8);
+}
+inline __m512d sqrt8(__m512d v) { return _mm512_maskz_sqrt_pd(__mmask8(0xFF), v); }
+
+// Pass 1 over the candidate pairs [c0, c1): which touch, their branch vectors; the others
+// forget their history. Returns the number of touching pairs written to st.
+template <CellKind K>
+std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::size_t c1, double* __restrict history,
+                                 ContactStage& st) {
+    static_assert(K == CellKind::open || K == CellKind::periodic_box);
+    const double* xs = &s.x[0].x;
+    const __m512d hxx = _mm512_set1_pd(s.cell.h().xx), hyy = _mm512_set1_pd(s.cell.h().yy);
+    const __m512d ixx = _mm512_set1_pd(s.cell.h_inverse().xx), iyy = _mm512_set1_pd(s.cell.h_inverse().yy);
+    const __m512d half = _mm512_set1_pd(0.5);
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    std::size_t m = 0;
+    std::size_t k = c0;
+    // the scalar pass for pairs [a, b) (tail, and the groups with a zero image component)
+    auto scalar = [&](std::size_t a, std::size_t b) {
+        for (std::size_t q = a; q < b; ++q) {
+            const std::int32_t i = s.pi[q], j = s.pj[q];
+            const Vec2 bv = s.cell.minimum_image_as<K>(s.x[j] - s.x[i]);
+            const double dist2 = norm2(bv);
+            const bool touch = !(dist2 >= (s.r[i] + s.r[j]) * (s.r[i] + s.r[j]));
+            st.k[m] = static_cast<std::int32_t>(q);
+            st.i[m] = i;
+            st.j[m] = j;
+            st.bx[m] = bv.x;
+            st.by[m] = bv.y;
+            st.d2[m] = dist2;
+            st.ri[m] = s.r[i];
+            st.rj[m] = s.r[j];
+            m += touch ? 1 : 0;
+            history[q] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(history[q]) &
+                                               (0 - static_cast<std::uint64_t>(touch)));
+        }
+    };
+    for (; k + 8 <= c1; k += 8) {
+        const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.pi + k));
+        const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.pj + k));
+        const __m256i i2 = _mm256_slli_epi32(vi, 1), j2 = _mm256_slli_epi32(vj, 1);
+        const __m512d xi = gather8(i2, xs), yi = gather8(i2, xs + 1);
+        const __m512d xj = gather8(j2, xs), yj = gather8(j2, xs + 1);
+        __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
+        if constexpr (K == CellKind::periodic_box) {
+            __m512d sx = _mm512_mul_pd(ixx, bx), sy = _mm512_mul_pd(iyy, by);
+            sx = _mm512_sub_pd(sx, floor8(_mm512_add_pd(sx, half)));
+            sy = _mm512_sub_pd(sy, floor8(_mm512_add_pd(sy, half)));
+            bx = _mm512_mul_pd(hxx, sx);
+            by = _mm512_mul_pd(hyy, sy);
+            if (zero_lanes(bx) | zero_lanes(by)) [[unlikely]] {
+                scalar(k, k + 8);
+                continue;
+            }
+        }
+        const __m512d ri = gather8(vi, s.r), rj = gather8(vj, s.r);
+        const __m512d rsum = _mm512_add_pd(ri, rj);
+        const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
+        const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rsum, rsum), _CMP_NGE_UQ);
+        _mm512_storeu_pd(history + k, _mm512_maskz_mov_pd(touch, _mm512_loadu_pd(history + k)));
+        const __m256i kk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.k + m), _mm256_maskz_compress_epi32(touch, kk));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.i + m), _mm256_maskz_compress_epi32(touch, vi));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.j + m), _mm256_maskz_compress_epi32(touch, vj));
+        _mm512_storeu_pd(st.bx + m, _mm512_maskz_compress_pd(touch, bx));
+        _mm512_storeu_pd(st.by + m, _mm512_maskz_compress_pd(touch, by));
+        _mm512_storeu_pd(st.d2 + m, _mm512_maskz_compress_pd(touch, d2));
+        _mm512_storeu_pd(st.ri + m, _mm512_maskz_compress_pd(touch, ri));
+        _mm512_storeu_pd(st.rj + m, _mm512_maskz_compress_pd(touch, rj));
+        m += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(touch)));
+    }
+    scalar(k, c1);
+    return m;
+}
+
+// Pass 2's arithmetic for the m staged touching pairs (touching_pair, lane by lane): forces,
+// moments, new histories, the stress products and the energy terms, into st.
+template <bool kEnergy>
+void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __restrict history, ContactStage& st) {
+    const double* vs = &s.v[0].x;
+    const __m512d zero = _mm512_setzero_pd(), half = _mm512_set1_pd(0.5);
+    const __m512d kn = _mm512_set1_pd(s.law.kn), ks = _mm512_set1_pd(s.law.ks), mu = _mm512_set1_pd(s.law.friction);
+    const __m512d dt = _mm512_set1_pd(s.dt);
+    const __m512d Lxx = _mm512_set1_pd(s.L.xx), Lxy = _mm512_set1_pd(s.L.xy), Lyx = _mm512_set1_pd(s.L.yx),
+                  Lyy = _mm512_set1_pd(s.L.yy);
+    const __m512d cn_u = _mm512_set1_pd(s.damped && s.uniform ? s.cn : 0.0);
+    const __m512d cs_u = _mm512_set1_pd(s.damped && s.uniform ? s.cs : 0.0);
+    const bool per_pair_damping = s.damped && !s.uniform;
+    const __m512d two_zn = _mm512_set1_pd(2.0 * s.zeta_n), two_zs = _mm512_set1_pd(2.0 * s.zeta_s);
+    const __m512d one = _mm512_set1_pd(1.0);
+    for (std::size_t q = 0; q < m; q += 8) {
+        const __mmask8 live = m - q >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (m - q)) - 1u);
+        const __m256i vi = _mm256_maskz_loadu_epi32(live, st.i + q), vj = _mm256_maskz_loadu_epi32(live, st.j + q);
+        const __m256i vk = _mm256_maskz_loadu_epi32(live, st.k + q);
+        const __m512d bx = _mm512_maskz_loadu_pd(live, st.bx + q), by = _mm512_maskz_loadu_pd(live, st.by + q);
+        const __m512d d2 = _mm512_maskz_loadu_pd(live, st.d2 + q);
+        const __m512d ri = _mm512_maskz_loadu_pd(live, st.ri + q), rj = _mm512_maskz_loadu_pd(live, st.rj + q);
+        const __m512d hist = _mm512_mask_i32gather_pd(zero, live, vk, history, 8);
+        const __m256i i2 = _mm256_slli_epi32(vi, 1), j2 = _mm256_slli_epi32(vj, 1);
+        const __m512d vix = _mm512_mask_i32gather_pd(zero, live, i2, vs, 8);
+        const __m512d viy = _mm512_mask_i32gather_pd(zero, live, i2, vs + 1, 8);
+        const __m512d vjx = _mm512_mask_i32gather_pd(zero, live, j2, vs, 8);
+        const __m512d vjy = _mm512_mask_i32gather_pd(zero, live, j2, vs + 1, 8);
+        const __m512d wi = _mm512_mask_i32gather_pd(zero, live, vi, s.w, 8);
+        const __m512d wj = _mm512_mask_i32gather_pd(zero, live, vj, s.w, 8);
+
+        const __m512d rsum = _mm512_add_pd(ri, rj);
+        const __m512d dist = sqrt8(d2);
+        const __m512d nx = _mm512_div_pd(bx, dist), ny = _mm512_div_pd(by, dist);
+        const __m512d tx = neg8(ny), ty = nx;  // perp(n) = (-n.y, n.x)
+        const __m512d overlap = _mm512_sub_pd(rsum, dist);
+        const __m512d half_overlap = _mm512_mul_pd(half, overlap);
+        const __m512d ai = _mm512_sub_pd(ri, half_overlap), aj = _mm512_sub_pd(rj, half_overlap);
+        // vrel = plus_gradient(zero_L, v_j - v_i, L, b)
+        __m512d rx = _mm512_sub_pd(vjx, vix), ry = _mm512_sub_pd(vjy, viy);
+        {
+            const __m512d gx = _mm512_add_pd(rx, _mm512_add_pd(_mm512_mul_pd(Lxx, bx), _mm512_mul_pd(Lxy, by)));
+            const __m512d gy = _mm512_add_pd(ry, _mm512_add_pd(_mm512_mul_pd(Lyx, bx), _mm512_mul_pd(Lyy, by)));
+            const __mmask8 full = s.zero_L ? static_cast<__mmask8>(zero_lanes(rx) | zero_lanes(ry)) : __mmask8(0xFF);
+            rx = _mm512_mask_mov_pd(rx, full, gx);
+            ry = _mm512_mask_mov_pd(ry, full, gy);
+        }
+        const __m512d vn = _mm512_add_pd(_mm512_mul_pd(rx, nx), _mm512_mul_pd(ry, ny));
+        const __m512d vt = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(rx, tx), _mm512_mul_pd(ry, ty)),
+                                         _mm512_add_pd(_mm512_mul_pd(wi, ai), _mm512_mul_pd(wj, aj)));
+        __m512d cn = cn_u, cs = cs_u;
+        if (per_pair_damping) {
+            const __m512d imi = _mm512_mask_i32gather_pd(one, live, vi, s.im, 8);
+            const __m512d imj = _mm512_mask_i32gather_pd(one, live, vj, s.im, 8);
+            const __m512d meff = _mm512_div_pd(one, _mm512_add_pd(imi, imj));
+            cn = s.zeta_n > 0.0 ? _mm512_mul_pd(two_zn, sqrt8(_mm512_mul_pd(meff, kn))) : zero;
+            cs = s.zeta_s > 0.0 ? _mm512_mul_pd(two_zs, sqrt8(_mm512_mul_pd(meff, ks))) : zero;
+        }
+        const __m512d normal = _mm512_sub_pd(_mm512_mul_pd(kn, overlap), _mm512_mul_pd(cn, vn));
+        const __m512d limit = _mm512_mul_pd(mu, _mm512_maskz_max_pd(__mmask8(0xFF), zero, normal));  // std::max(normal, 0.0)
+        const __m512d trial = _mm512_sub_pd(hist, _mm512_mul_pd(_mm512_mul_pd(ks, vt), dt));
+        const __m512d abs_trial = abs8(trial);
+        const __mmask8 sliding = _mm512_cmp_pd_mask(abs_trial, limit, _CMP_GT_OQ);
+        const __m512d new_hist = _mm512_mask_mov_pd(trial, sliding, copysign8(limit, trial));
+        const __m512d shear = _mm512_mask_mov_pd(_mm512_sub_pd(trial, _mm512_mul_pd(cs, vt)), sliding, new_hist);
+        if constexpr (kEnergy) {
+            _mm512_mask_storeu_pd(st.dis1 + q, live, _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(cn, vn), vn), dt));
+            const __m512d held = abs8(new_hist);
+            const __mmask8 slipped = _mm512_cmp_pd_mask(abs_trial, held, _CMP_GT_OQ);
+            const __m512d work = _mm512_div_pd(_mm512_mul_pd(held, _mm512_sub_pd(abs_trial, held)), ks);
+            _mm512_mask_storeu_pd(st.fric + q, live, _mm512_maskz_mov_pd(slipped, work));
+            const __m512d viscous = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(cs, vt), vt), dt);
+            _mm512_mask_storeu_pd(st.dis2 + q, live, _mm512_mask_mov_pd(viscous, slipped, zero));
+        }
+        const __m512d fx = _mm512_add_pd(_mm512_mul_pd(nx, normal), _mm512_mul_pd(tx, shear));
+        const __m512d fy = _mm512_add_pd(_mm512_mul_pd(ny, normal), _mm512_mul_pd(ty, shear));
+        _mm512_mask_storeu_pd(st.fx + q, live, fx);
+        _mm512_mask_storeu_pd(st.fy + q, live, fy);
+        _mm512_mask_storeu_pd(st.mi + q, live, _mm512_mul_pd(ai, shear));
+        _mm512_mask_storeu_pd(st.mj + q, live, _mm512_mul_pd(aj, shear));
+        _mm512_mask_storeu_pd(st.history + q, live, new_hist);
+        // outer(b, -f)
+        const __m512d nfx = neg8(fx), nfy = neg8(fy);
+        _mm512_mask_storeu_pd(st.sxx + q, live, _mm512_mul_pd(bx, nfx));
+        _mm512_mask_storeu_pd(st.sxy + q, live, _mm512_mul_pd(bx, nfy));
+        _mm512_mask_storeu_pd(st.syx + q, live, _mm512_mul_pd(by, nfx));
+        _mm512_mask_storeu_pd(st.syy + q, live, _mm512_mul_pd(by, nfy));
+    }
+}
+#endif  // DEMBOND_AVX512
+
 // The pairs [k0, k1) owned by a range whose disks end at disk_end: forces on both disks (on
 // the second only if the range owns it), histories, and the block sums.
 template <bool kEnergy, CellKind K>
@@ -133,23 +397,45 @@ std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t
                           double* __restrict history, Vec2* __restrict force, double* __restrict moment,
                           Mat2* block_stress, double* block_dissipated, double* block_friction) {
     const ContactSetup s = setup;  // a local copy: nothing the loop stores can alias it
+    PairAccumulator acc(force, moment, block_stress, block_dissipated, block_friction);
+    std::size_t touching = 0;
+#if DEMBOND_AVX512
+    if constexpr (K != CellKind::general) {
+        if (s.simd) {
+            ContactStage st;
+            for (std::size_t c0 = k0; c0 < k1; c0 += ContactStage::kChunk) {
+                const std::size_t c1 = std::min(k1, c0 + ContactStage::kChunk);
+                const std::size_t m = touching_pass_avx512<K>(s, c0, c1, history, st);
+                touching += m;
+                touching_law_avx512<kEnergy>(s, m, history, st);
+                for (std::size_t q = 0; q < m; ++q) {
+                    const std::int32_t i = st.i[q], j = st.j[q];
+                    acc.first_disk(i);
+                    if constexpr (kEnergy) {
+                        acc.sums.dissipated += st.dis1[q];
+                        acc.sums.friction += st.fric[q];
+                        acc.sums.dissipated += st.dis2[q];
+                    }
+                    history[st.k[q]] = st.history[q];
+                    const Vec2 fj{st.fx[q], st.fy[q]};
+                    if (static_cast<std::size_t>(j) < disk_end) {
+                        force[j] += fj;
+                        moment[j] -= st.mj[q];
+                    }
+                    acc.fi -= fj;
+                    acc.mi -= st.mi[q];
+                    acc.sums.stress += Mat2{st.sxx[q], st.sxy[q], st.syx[q], st.syy[q]};
+                }
+            }
+            acc.finish();
+            return touching;
+        }
+    }
+#endif
     constexpr std::size_t kChunk = 256;
     std::int32_t idx[kChunk];
     Vec2 bs[kChunk];
     double d2s[kChunk], rss[kChunk];
-    std::size_t touching = 0;
-    std::int32_t current = -1;  // the disk whose force and moment are held in fi, mi
-    Vec2 fi;
-    double mi = 0.0;
-    std::size_t block = 0;
-    RangeSums sums;
-    auto flush_block = [&] {
-        block_stress[block] = sums.stress;
-        block_dissipated[block] = sums.dissipated;
-        block_friction[block] = sums.friction;
-        sums = RangeSums{};
-    };
-    bool have_block = false;
     for (std::size_t c0 = k0; c0 < k1; c0 += kChunk) {
         const std::size_t c1 = std::min(k1, c0 + kChunk);
         // pass 1: which pairs touch (no branch per pair); the others forget their history
@@ -174,44 +460,28 @@ std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t
         for (std::size_t q = 0; q < m; ++q) {
             const std::size_t k = static_cast<std::size_t>(idx[q]);
             const std::int32_t i = s.pi[k], j = s.pj[k];
-            if (i != current) {
-                if (current >= 0) {
-                    force[current] = fi;
-                    moment[current] = mi;
-                }
-                current = i;
-                fi = force[i];
-                mi = moment[i];
-                const std::size_t bi = static_cast<std::size_t>(i) / B;
-                if (!have_block || bi != block) {
-                    if (have_block) flush_block();
-                    block = bi;
-                    have_block = true;
-                }
-            }
-            const PairForce p =
-                touching_pair<kEnergy>(s, i, j, bs[q], d2s[q], rss[q], history[k], sums.dissipated, sums.friction);
+            acc.first_disk(i);
+            const PairForce p = touching_pair<kEnergy>(s, i, j, bs[q], d2s[q], rss[q], history[k], acc.sums.dissipated,
+                                                       acc.sums.friction);
             history[k] = p.history;
             if (static_cast<std::size_t>(j) < disk_end) {
                 force[j] += p.fj;
                 moment[j] -= p.mj;
             }
-            fi -= p.fj;
-            mi -= p.mi;
-            sums.stress += outer(bs[q], -p.fj);
+            acc.fi -= p.fj;
+            acc.mi -= p.mi;
+            acc.sums.stress += outer(bs[q], -p.fj);
         }
     }
-    if (current >= 0) {
-        force[current] = fi;
-        moment[current] = mi;
-    }
-    if (have_block) flush_block();
+    acc.finish();
     return touching;
 }
 
 }  // namespace
 
-FastPath::FastPath(int threads) : threads_(std::max(1, threads)) {
+bool FastPath::simd_available() { return DEMBOND_AVX512 != 0; }
+
+FastPath::FastPath(int threads, bool simd) : threads_(std::max(1, threads)), simd_(simd && simd_available()) {
     if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
 }
 
@@ -660,6 +930,7 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
     s.zero_L = is_zero(s.L);
     s.cell = world.cell;
     s.damped = s.zeta_n > 0.0 || s.zeta_s > 0.0;
+    s.simd = simd_;
     if (s.damped && n > 0) {
         if (uniform_mass_ < 0) uniform_mass_ = masses_uniform(world) ? 1 : 0;
         s.uniform = uniform_mass_ == 1;

@@ -34,7 +34,11 @@ class ThreadPool;
 
 class FastPath {
 public:
-    explicit FastPath(int threads);
+    /// `simd`: use the AVX-512 kernels where this build has them (available()).
+    explicit FastPath(int threads, bool simd = true);
+    /// Whether this build has the AVX-512 kernels (compiled for a processor with AVX-512F,
+    /// VL and DQ).
+    static bool simd_available();
     ~FastPath();
     /// The threads (null with one), shared with the neighbour list.
     ThreadPool* pool() { return pool_.get(); }
@@ -58,6 +62,7 @@ private:
     bool masses_uniform(const World& world) const;
 
     int threads_;
+    bool simd_;
     std::unique_ptr<ThreadPool> pool_;
     // contacts: disk ranges, their pairs, the pairs reaching into each range from before it
     int contact_ranges_ = 1;

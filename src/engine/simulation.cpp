@@ -29,12 +29,13 @@ Simulation::Simulation(World world, SimulationOptions options)
     // the environment (tests/CMakeLists.txt runs it three ways; docs/performance.md).
     if (const char* e = std::getenv("DEMBOND_REFERENCE_PATH"); e && *e == '1') options_.reference = true;
     if (const char* e = std::getenv("DEMBOND_THREADS"); e && std::atoi(e) > 0) options_.threads = std::atoi(e);
+    if (const char* e = std::getenv("DEMBOND_SIMD"); e && *e == '0') options_.simd = false;
     double rmin = 1e300;
     for (double r : world_.disks.radius) rmin = std::min(rmin, r);
     if (world_.disks.size() == 0) rmin = 1.0;
     neighbors_ = std::make_unique<NeighborList>(options_.skin_fraction * rmin);
     if (!options_.reference) {
-        fast_ = std::make_unique<FastPath>(options_.threads);
+        fast_ = std::make_unique<FastPath>(options_.threads, options_.simd);
         neighbors_->set_pool(fast_->pool());
     }
     world_.wall_shear.assign(world_.walls.size() * world_.disks.size(), 0.0);

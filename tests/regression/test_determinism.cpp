@@ -70,24 +70,24 @@ std::string read_file(const fs::path& p) {
     return ss.str();
 }
 
-/// Clears the environment hooks (DEMBOND_REFERENCE_PATH, DEMBOND_THREADS) for the scope, so
+/// Clears the environment hooks (DEMBOND_REFERENCE_PATH, DEMBOND_THREADS, DEMBOND_SIMD) for the scope, so
 /// that this file compares the paths it names even when the suite runs under the hooks.
 class NoPathHooks {
 public:
     NoPathHooks() {
-        for (int k = 0; k < 2; ++k)
+        for (int k = 0; k < 3; ++k)
             if (const char* v = std::getenv(kNames[k])) saved_[k] = v, had_[k] = true;
         for (const char* n : kNames) ::unsetenv(n);
     }
     ~NoPathHooks() {
-        for (int k = 0; k < 2; ++k)
+        for (int k = 0; k < 3; ++k)
             if (had_[k]) ::setenv(kNames[k], saved_[k].c_str(), 1);
     }
 
 private:
-    static constexpr const char* kNames[2] = {"DEMBOND_REFERENCE_PATH", "DEMBOND_THREADS"};
-    std::string saved_[2];
-    bool had_[2] = {false, false};
+    static constexpr const char* kNames[3] = {"DEMBOND_REFERENCE_PATH", "DEMBOND_THREADS", "DEMBOND_SIMD"};
+    std::string saved_[3];
+    bool had_[3] = {false, false, false};
 };
 
 template <class T>
@@ -155,14 +155,17 @@ struct Case {
     int steps = 0;
 };
 
-/// Runs the case on the reference path and on the fast path with 1, 2 and 3 threads, and
-/// compares the state every `every` steps. Returns the reference simulation at the end.
+/// Runs the case on the reference path, on the fast path with 1, 2 and 3 threads, and on the
+/// fast path's scalar loops (simd off, 1 thread: where the build has AVX-512 the other fast
+/// runs use its kernels), and compares the state every `every` steps. Returns the reference
+/// simulation at the end.
 std::unique_ptr<Simulation> expect_same_on_every_path(const Case& c, int every = 10) {
     NoPathHooks hooks;
-    auto make = [&](bool reference, int threads) {
+    auto make = [&](bool reference, int threads, bool simd = true) {
         SimulationOptions o;
         o.reference = reference;
         o.threads = threads;
+        o.simd = simd;
         auto sim = std::make_unique<Simulation>(c.world, o);
         sim->world().dt = c.dt;
         sim->set_controls(c.controls);
@@ -171,8 +174,12 @@ std::unique_ptr<Simulation> expect_same_on_every_path(const Case& c, int every =
     auto ref = make(true, 1);
     std::vector<std::unique_ptr<Simulation>> fast;
     for (int t : {1, 2, 3}) fast.push_back(make(false, t));
+    fast.push_back(make(false, 1, false));
+    auto path = [](std::size_t f) {
+        return f < 3 ? std::to_string(f + 1) + " thread(s)" : std::string("the scalar loops (simd off)");
+    };
     for (std::size_t f = 0; f < fast.size(); ++f) {
-        EXPECT_EQ(first_difference(*ref, *fast[f]), "") << c.name << ": after set-up, " << f + 1 << " thread(s)";
+        EXPECT_EQ(first_difference(*ref, *fast[f]), "") << c.name << ": after set-up, " << path(f);
         if (!first_difference(*ref, *fast[f]).empty()) return ref;
     }
     for (int s = 1; s <= c.steps; ++s) {
@@ -182,8 +189,8 @@ std::unique_ptr<Simulation> expect_same_on_every_path(const Case& c, int every =
         EXPECT_TRUE(std::isfinite(ref->world().disks.position[0].x)) << c.name << ": the case diverged at step " << s;
         for (std::size_t f = 0; f < fast.size(); ++f) {
             const std::string d = first_difference(*ref, *fast[f]);
-            EXPECT_EQ(d, "") << c.name << ": step " << s << ", fast path with " << f + 1
-                             << " thread(s) against the reference";
+            EXPECT_EQ(d, "") << c.name << ": step " << s << ", fast path with " << path(f)
+                             << " against the reference";
             if (!d.empty()) return ref;
         }
     }
@@ -211,6 +218,50 @@ TEST(Determinism, ShearedDampedPolydisperseContacts) {
     EXPECT_GT(ref->touching_pairs(), 2000u);
     EXPECT_GT(ref->world().friction_work, 0.0);
     EXPECT_GT(ref->world().damping_work, 0.0);
+}
+
+TEST(Determinism, CompressedDampedPolydisperseBox) {
+    // polydisperse damped frictional disks in a periodic rectangle compressed along both axes
+    // (the cell stays a rectangle: the short forms of the image and the wrap, a nonzero
+    // velocity gradient, dashpots from each pair's masses), every kernel of the fast path
+    World w = random_packing(6500, 0.8e-3, 1.2e-3, 0.55, 17);
+    w.disk_material.damping_ratio = 0.3;
+    w.disk_material.shear_damping_ratio = 0.2;
+    randomize_velocities(w, 0.5, 200.0, 8);
+    Case c{"compressed", std::move(w), {}, 0.0, 200};
+    c.controls.cell.xx = {StrainControl::Mode::rate, -600.0, 0.0};
+    c.controls.cell.yy = {StrainControl::Mode::rate, -400.0, 0.0};
+    {
+        SimulationOptions o;
+        o.reference = true;
+        Simulation probe(c.world, o);
+        c.dt = probe.stable_time_step(0.2);
+    }
+    const auto ref = expect_same_on_every_path(c);
+    EXPECT_EQ(ref->world().cell.kind(), CellKind::periodic_box);
+    EXPECT_GT(ref->touching_pairs(), 2000u);
+    EXPECT_GT(ref->world().friction_work, 0.0);
+    EXPECT_GT(ref->world().damping_work, 0.0);
+}
+
+TEST(Determinism, RestingDisksOnAGridOpenCell) {
+    // a square grid of touching equal disks in an open cell, most at rest and a few moving
+    // along an axis: exact zeros in the branch vectors and the relative velocities (the cases
+    // where the short forms fall back to the full ones), sliding and sticking contacts
+    World w = bench::make_bonded_lattice(80, 3);
+    w.bonds = BondArrays{};
+    w.disk_material.damping_ratio = 0.2;
+    w.disk_material.shear_damping_ratio = 0.1;
+    for (std::size_t k = 0; k < w.disks.size(); ++k) {
+        w.disks.position[k] = {static_cast<double>(k % 80) * 0.999, static_cast<double>(k / 80) * 0.999};
+        w.disks.velocity[k] = k % 9 == 0 ? Vec2{0.01, 0.0} : k % 13 == 0 ? Vec2{0.0, -0.02} : Vec2{};
+        w.disks.omega[k] = k % 11 == 0 ? 0.05 : 0.0;
+    }
+    Case c{"grid", std::move(w), {}, 0.002, 100};
+    const auto ref = expect_same_on_every_path(c);
+    EXPECT_EQ(ref->world().cell.kind(), CellKind::open);
+    EXPECT_GT(ref->touching_pairs(), 10000u);
+    EXPECT_GT(ref->world().friction_work, 0.0);
 }
 
 TEST(Determinism, ServoLocalDampingEqualDisks) {
