@@ -76,6 +76,7 @@ struct ContactSetup {
     const double* im = nullptr;
     const std::int32_t* pi = nullptr;
     const std::int32_t* pj = nullptr;
+    std::size_t n = 0;  // disks
 };
 
 struct PairForce {
@@ -228,13 +229,47 @@ inline __m512d gather8(__m256i index, const double* base) {
 }
 inline __m512d sqrt8(__m512d v) { return _mm512_maskz_sqrt_pd(__mmask8(0xFF), v); }
 
+// The positions of 8 disks, x and y apart: x[idx[0..7]].
+inline void load_positions8(const Vec2* x, const std::int32_t* idx, __m512d& px, __m512d& py) {
+    auto four = [&](const std::int32_t* q) {
+        __m512d a = _mm512_castpd128_pd512(_mm_loadu_pd(&x[q[0]].x));
+        a = _mm512_insertf64x2(a, _mm_loadu_pd(&x[q[1]].x), 1);
+        a = _mm512_insertf64x2(a, _mm_loadu_pd(&x[q[2]].x), 2);
+        return _mm512_insertf64x2(a, _mm_loadu_pd(&x[q[3]].x), 3);
+    };
+    const __m512d a = four(idx), b = four(idx + 4);
+    px = _mm512_permutex2var_pd(a, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), b);
+    py = _mm512_permutex2var_pd(a, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), b);
+}
+
+// The positions and radii of the first disks of 8 pairs sorted by first disk: where they
+// lie within 8 disks of the first one (nearly always), from two windows and permutes, else
+// gathered.
+inline void load_first_disks8(const ContactSetup& s, __m256i vi, __m512d& px, __m512d& py, __m512d& r) {
+    const std::int32_t i0 = _mm256_extract_epi32(vi, 0);
+    const __m256i di = _mm256_sub_epi32(vi, _mm256_set1_epi32(i0));
+    if (static_cast<std::size_t>(i0) + 8 <= s.n && _mm256_cmplt_epu32_mask(di, _mm256_set1_epi32(8)) == 0xFF) [[likely]] {
+        const __m512i d64 = _mm512_maskz_cvtepu32_epi64(__mmask8(0xFF), di);
+        const __m512i ix = _mm512_add_epi64(d64, d64), iy = _mm512_add_epi64(ix, _mm512_set1_epi64(1));
+        const double* w = &s.x[i0].x;
+        const __m512d a = _mm512_loadu_pd(w), b = _mm512_loadu_pd(w + 8);
+        px = _mm512_permutex2var_pd(a, ix, b);
+        py = _mm512_permutex2var_pd(a, iy, b);
+        r = _mm512_maskz_permutexvar_pd(__mmask8(0xFF), d64, _mm512_loadu_pd(s.r + i0));
+        return;
+    }
+    const __m256i i2 = _mm256_slli_epi32(vi, 1);
+    px = gather8(i2, &s.x[0].x);
+    py = gather8(i2, &s.x[0].x + 1);
+    r = gather8(vi, s.r);
+}
+
 // Pass 1 over the candidate pairs [c0, c1): which touch, their branch vectors; the others
 // forget their history. Returns the number of touching pairs written to st.
 template <CellKind K>
 std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::size_t c1, double* __restrict history,
                                  ContactStage& st) {
     static_assert(K == CellKind::open || K == CellKind::periodic_box);
-    const double* xs = &s.x[0].x;
     const __m512d hxx = _mm512_set1_pd(s.cell.h().xx), hyy = _mm512_set1_pd(s.cell.h().yy);
     const __m512d ixx = _mm512_set1_pd(s.cell.h_inverse().xx), iyy = _mm512_set1_pd(s.cell.h_inverse().yy);
     const __m512d half = _mm512_set1_pd(0.5);
@@ -264,9 +299,9 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
     for (; k + 8 <= c1; k += 8) {
         const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.pi + k));
         const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.pj + k));
-        const __m256i i2 = _mm256_slli_epi32(vi, 1), j2 = _mm256_slli_epi32(vj, 1);
-        const __m512d xi = gather8(i2, xs), yi = gather8(i2, xs + 1);
-        const __m512d xj = gather8(j2, xs), yj = gather8(j2, xs + 1);
+        __m512d xi, yi, ri, xj, yj;
+        load_first_disks8(s, vi, xi, yi, ri);
+        load_positions8(s.x, s.pj + k, xj, yj);
         __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
         if constexpr (K == CellKind::periodic_box) {
             __m512d sx = _mm512_mul_pd(ixx, bx), sy = _mm512_mul_pd(iyy, by);
@@ -279,7 +314,7 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
                 continue;
             }
         }
-        const __m512d ri = gather8(vi, s.r), rj = gather8(vj, s.r);
+        const __m512d rj = gather8(vj, s.r);
         const __m512d rsum = _mm512_add_pd(ri, rj);
         const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
         const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rsum, rsum), _CMP_NGE_UQ);
@@ -521,6 +556,7 @@ struct IntegrateArgs {
     Mat2 L;
     Cell cell;        // the cell after this step's deformation
     bool no_gravity;
+    bool simd;        // the AVX-512 kernel for the plain case (rectangular cells)
     double im0;
     double* block_damping;
     double* block_boundary;
@@ -530,6 +566,77 @@ struct IntegrateOut {
     double max_move2 = 0.0;
     std::size_t nonuniform = 0;  // disks whose mass differs from disk 0's
 };
+
+#if DEMBOND_AVX512
+// The plain integration (no prescribed disk, local damping or gravity) of the 4 disks
+// [k, k + 4) in a rectangular cell of kind K, in zmm registers holding 4 Vec2 (x, y, x, y, ...):
+// integrate_range's operations lane by lane. Stores nothing and returns false where a short
+// form of Cell would fall back to its full form, or a mass is not finite and positive (the
+// scalar loop then does these disks).
+template <CellKind K, bool kTrack>
+inline bool integrate4_avx512(const IntegrateArgs& a, std::size_t k, IntegrateOut& out, __m512d& max_move2) {
+    const __m512i dup = _mm512_setr_epi64(0, 0, 1, 1, 2, 2, 3, 3);
+    auto spread = [&](__m256d v4) { return _mm512_maskz_permutexvar_pd(__mmask8(0xFF), dup, _mm512_castpd256_pd512(v4)); };
+    // lanes of disks with a zero component
+    auto disks_with_zero = [](__mmask8 lanes) {
+        const unsigned m = lanes;
+        return static_cast<__mmask8>(m | ((m & 0x55u) << 1) | ((m & 0xAAu) >> 1));
+    };
+    const __m256d im4 = _mm256_loadu_pd(a.im + k);
+    const __m256d mass_ok = _mm256_and_pd(_mm256_cmp_pd(im4, _mm256_set1_pd(1e-300), _CMP_GT_OQ),
+                                          _mm256_cmp_pd(im4, _mm256_set1_pd(1e300), _CMP_LT_OQ));
+    if (_mm256_movemask_pd(mass_ok) != 0xF) return false;
+    const Cell& cell = a.cell;
+    const __m512d h = _mm512_setr_pd(cell.h().xx, cell.h().yy, cell.h().xx, cell.h().yy, cell.h().xx, cell.h().yy,
+                                     cell.h().xx, cell.h().yy);
+    const __m512d hi = _mm512_setr_pd(cell.h_inverse().xx, cell.h_inverse().yy, cell.h_inverse().xx,
+                                      cell.h_inverse().yy, cell.h_inverse().xx, cell.h_inverse().yy,
+                                      cell.h_inverse().xx, cell.h_inverse().yy);
+    const __m512d dt = _mm512_set1_pd(a.dt);
+    const __m256d dt4 = _mm256_set1_pd(a.dt);
+    const __m512d zero = _mm512_setzero_pd();
+    const __m512d fk = _mm512_add_pd(_mm512_loadu_pd(&a.f[k].x), zero);  // f + g m with g m = +0
+    const __m512d v = _mm512_add_pd(_mm512_loadu_pd(&a.v[k].x), _mm512_mul_pd(fk, _mm512_mul_pd(dt, spread(im4))));
+    const __m256d w = _mm256_add_pd(_mm256_loadu_pd(a.w + k),
+                                    _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(a.mo + k), dt4), _mm256_loadu_pd(a.ii + k)));
+    const __m512d x = _mm512_loadu_pd(&a.x[k].x);
+    // plus_gradient(zero_L, v, L, x): L x = (xx x + xy y, yx x + yy y)
+    const Mat2& L = a.L;
+    const __m512d l_diag = _mm512_setr_pd(L.xx, L.yy, L.xx, L.yy, L.xx, L.yy, L.xx, L.yy);
+    const __m512d l_off = _mm512_setr_pd(L.xy, L.yx, L.xy, L.yx, L.xy, L.yx, L.xy, L.yx);
+    const __m512d x_swapped = _mm512_maskz_permute_pd(__mmask8(0xFF), x, 0x55);
+    const __m512d with_gradient = _mm512_add_pd(v, _mm512_add_pd(_mm512_mul_pd(l_diag, x), _mm512_mul_pd(l_off, x_swapped)));
+    const __mmask8 full = is_zero(L) ? disks_with_zero(zero_lanes(v)) : __mmask8(0xFF);
+    __m512d xn = _mm512_add_pd(x, _mm512_mul_pd(_mm512_mask_mov_pd(v, full, with_gradient), dt));
+    if constexpr (K == CellKind::periodic_box) {  // wrap_as
+        __m512d sw = _mm512_mul_pd(hi, xn);
+        sw = _mm512_sub_pd(sw, floor8(sw));
+        xn = _mm512_mul_pd(h, sw);
+        if (zero_lanes(xn)) return false;
+    }
+    if constexpr (kTrack) {  // NeighborList::displacement2: the image of x - cartesian(ref)
+        const __m512d c = _mm512_mul_pd(h, _mm512_loadu_pd(&a.ref[k].x));
+        if (zero_lanes(c)) return false;
+        __m512d d = _mm512_sub_pd(xn, c);
+        if constexpr (K == CellKind::periodic_box) {
+            __m512d sd = _mm512_mul_pd(hi, d);
+            sd = _mm512_sub_pd(sd, floor8(_mm512_add_pd(sd, _mm512_set1_pd(0.5))));
+            d = _mm512_mul_pd(h, sd);
+            if (zero_lanes(d)) return false;
+        }
+        const __m512d sq = _mm512_mul_pd(d, d);
+        const __m512d d2 = _mm512_add_pd(sq, _mm512_maskz_permute_pd(__mmask8(0xFF), sq, 0x55));  // x^2 + y^2 in both lanes
+        max_move2 = _mm512_maskz_max_pd(__mmask8(0xFF), d2, max_move2);      // NaN: keeps the old maximum
+    }
+    out.nonuniform += static_cast<std::size_t>(
+        std::popcount(static_cast<unsigned>(_mm256_cmp_pd_mask(im4, _mm256_set1_pd(a.im0), _CMP_NEQ_UQ))));
+    _mm512_storeu_pd(&a.v[k].x, v);
+    _mm256_storeu_pd(a.w + k, w);
+    _mm256_storeu_pd(a.th + k, _mm256_add_pd(_mm256_loadu_pd(a.th + k), _mm256_mul_pd(w, dt4)));
+    _mm512_storeu_pd(&a.x[k].x, xn);
+    return true;
+}
+#endif
 
 // Simulation::integrate for the disks [k0, k1), which start at a block boundary. kPlain: no
 // prescribed disk, no local damping, no gravity (the common case, without their branches).
@@ -549,10 +656,27 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
     const bool zero_L = is_zero(L);
     const Cell cell = a.cell;
     IntegrateOut out;
+#if DEMBOND_AVX512
+    __m512d simd_max = _mm512_setzero_pd();
+    constexpr bool kSimd = kPlain && K != CellKind::general;
+    const bool simd = kSimd && a.simd && cell.h().xy == 0.0 && cell.h().yx == 0.0;
+#endif
     for (std::size_t b0 = k0; b0 < k1; b0 += B) {
         const std::size_t b1 = std::min(k1, b0 + B);
         double damping = 0.0, boundary = 0.0;
-        for (std::size_t k = b0; k < b1; ++k) {
+        for (std::size_t k = b0, group_end = b0; k < b1; ++k) {
+#if DEMBOND_AVX512
+            if constexpr (kSimd) {
+                // 4 disks at a time; a group the kernel declines goes through the scalar body
+                if (simd && k >= group_end && k + 4 <= b1) {
+                    if (integrate4_avx512<K, kTrack>(a, k, out, simd_max)) {
+                        k += 3;
+                        continue;
+                    }
+                    group_end = k + 4;
+                }
+            }
+#endif
             out.nonuniform += im[k] != im0;
             Vec2 fk = f[k];
             // f + g m: with g = +0 and a finite positive mass, g m is +0 and needs no division
@@ -594,6 +718,13 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
         a.block_damping[b0 / B] = damping;
         a.block_boundary[b0 / B] = boundary;
     }
+#if DEMBOND_AVX512
+    if constexpr (kTrack && kSimd) {
+        alignas(64) double lanes[8];
+        _mm512_store_pd(lanes, simd_max);
+        for (double m : lanes) out.max_move2 = std::max(out.max_move2, m);
+    }
+#endif
     return out;
 }
 
@@ -650,6 +781,7 @@ double FastPath::integrate(World& world, const Controls& controls, const std::ve
     a.pv = controls.prescribed.data();
     a.ref = neighbors.reference_fractional().data();
     a.im0 = n ? d.inv_mass[0] : 0.0;
+    a.simd = simd_;
     a.block_damping = block_a_.data();
     a.block_boundary = block_b_.data();
 
@@ -931,6 +1063,7 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
     s.cell = world.cell;
     s.damped = s.zeta_n > 0.0 || s.zeta_s > 0.0;
     s.simd = simd_;
+    s.n = n;
     if (s.damped && n > 0) {
         if (uniform_mass_ < 0) uniform_mass_ = masses_uniform(world) ? 1 : 0;
         s.uniform = uniform_mass_ == 1;
