@@ -229,7 +229,8 @@ inline __m512d gather8(__m256i index, const double* base) {
 }
 inline __m512d sqrt8(__m512d v) { return _mm512_maskz_sqrt_pd(__mmask8(0xFF), v); }
 
-// The positions of 8 disks, x and y apart: x[idx[0..7]].
+// The x and y components of 8 vectors, apart: x[idx[0..7]] (8 loads of 16 bytes, cheaper
+// than 4 gathers here).
 inline void load_positions8(const Vec2* x, const std::int32_t* idx, __m512d& px, __m512d& py) {
     auto four = [&](const std::int32_t* q) {
         __m512d a = _mm512_castpd128_pd512(_mm_loadu_pd(&x[q[0]].x));
@@ -242,27 +243,45 @@ inline void load_positions8(const Vec2* x, const std::int32_t* idx, __m512d& px,
     py = _mm512_permutex2var_pd(a, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), b);
 }
 
-// The positions and radii of the first disks of 8 pairs sorted by first disk: where they
-// lie within 8 disks of the first one (nearly always), from two windows and permutes, else
-// gathered.
-inline void load_first_disks8(const ContactSetup& s, __m256i vi, __m512d& px, __m512d& py, __m512d& r) {
-    const std::int32_t i0 = _mm256_extract_epi32(vi, 0);
-    const __m256i di = _mm256_sub_epi32(vi, _mm256_set1_epi32(i0));
-    if (static_cast<std::size_t>(i0) + 8 <= s.n && _mm256_cmplt_epu32_mask(di, _mm256_set1_epi32(8)) == 0xFF) [[likely]] {
-        const __m512i d64 = _mm512_maskz_cvtepu32_epi64(__mmask8(0xFF), di);
-        const __m512i ix = _mm512_add_epi64(d64, d64), iy = _mm512_add_epi64(ix, _mm512_set1_epi64(1));
-        const double* w = &s.x[i0].x;
-        const __m512d a = _mm512_loadu_pd(w), b = _mm512_loadu_pd(w + 8);
-        px = _mm512_permutex2var_pd(a, ix, b);
-        py = _mm512_permutex2var_pd(a, iy, b);
-        r = _mm512_maskz_permutexvar_pd(__mmask8(0xFF), d64, _mm512_loadu_pd(s.r + i0));
-        return;
+// The data of the first disks of 8 pairs (or bonds) sorted by first disk: where they lie
+// within 8 disks of the first one (nearly always), from a window of 8 disks and a permute,
+// else gathered.
+class FirstDisks8 {
+public:
+    FirstDisks8(__m256i vi, std::size_t n) : vi_(vi) {
+        i0_ = _mm256_extract_epi32(vi, 0);
+        const __m256i di = _mm256_sub_epi32(vi, _mm256_set1_epi32(i0_));
+        window_ = static_cast<std::size_t>(i0_) + 8 <= n &&
+                  _mm256_cmplt_epu32_mask(di, _mm256_set1_epi32(8)) == __mmask8(0xFF);
+        d_ = _mm512_maskz_cvtepu32_epi64(__mmask8(0xFF), di);
+        dx_ = _mm512_add_epi64(d_, d_);
+        dy_ = _mm512_add_epi64(dx_, _mm512_set1_epi64(1));
     }
-    const __m256i i2 = _mm256_slli_epi32(vi, 1);
-    px = gather8(i2, &s.x[0].x);
-    py = gather8(i2, &s.x[0].x + 1);
-    r = gather8(vi, s.r);
-}
+    /// a[i] for the 8 first disks i
+    __m512d operator()(const double* a) const {
+        if (window_) [[likely]] return _mm512_maskz_permutexvar_pd(__mmask8(0xFF), d_, _mm512_loadu_pd(a + i0_));
+        return gather8(vi_, a);
+    }
+    /// a[i].x and a[i].y
+    void operator()(const Vec2* a, __m512d& px, __m512d& py) const {
+        if (window_) [[likely]] {
+            const double* w = &a[i0_].x;
+            const __m512d lo = _mm512_loadu_pd(w), hi = _mm512_loadu_pd(w + 8);
+            px = _mm512_permutex2var_pd(lo, dx_, hi);
+            py = _mm512_permutex2var_pd(lo, dy_, hi);
+            return;
+        }
+        const __m256i i2 = _mm256_slli_epi32(vi_, 1);
+        px = gather8(i2, &a[0].x);
+        py = gather8(i2, &a[0].x + 1);
+    }
+
+private:
+    __m256i vi_;
+    std::int32_t i0_;
+    bool window_;
+    __m512i d_, dx_, dy_;
+};
 
 // Pass 1 over the candidate pairs [c0, c1): which touch, their branch vectors; the others
 // forget their history. Returns the number of touching pairs written to st.
@@ -299,8 +318,10 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
     for (; k + 8 <= c1; k += 8) {
         const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.pi + k));
         const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.pj + k));
-        __m512d xi, yi, ri, xj, yj;
-        load_first_disks8(s, vi, xi, yi, ri);
+        const FirstDisks8 first(vi, s.n);
+        __m512d xi, yi, xj, yj;
+        first(s.x, xi, yi);
+        const __m512d ri = first(s.r);
         load_positions8(s.x, s.pj + k, xj, yj);
         __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
         if constexpr (K == CellKind::periodic_box) {
@@ -357,13 +378,22 @@ void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __r
         const __m512d d2 = _mm512_maskz_loadu_pd(live, st.d2 + q);
         const __m512d ri = _mm512_maskz_loadu_pd(live, st.ri + q), rj = _mm512_maskz_loadu_pd(live, st.rj + q);
         const __m512d hist = _mm512_mask_i32gather_pd(zero, live, vk, history, 8);
-        const __m256i i2 = _mm256_slli_epi32(vi, 1), j2 = _mm256_slli_epi32(vj, 1);
-        const __m512d vix = _mm512_mask_i32gather_pd(zero, live, i2, vs, 8);
-        const __m512d viy = _mm512_mask_i32gather_pd(zero, live, i2, vs + 1, 8);
-        const __m512d vjx = _mm512_mask_i32gather_pd(zero, live, j2, vs, 8);
-        const __m512d vjy = _mm512_mask_i32gather_pd(zero, live, j2, vs + 1, 8);
-        const __m512d wi = _mm512_mask_i32gather_pd(zero, live, vi, s.w, 8);
-        const __m512d wj = _mm512_mask_i32gather_pd(zero, live, vj, s.w, 8);
+        __m512d vix, viy, vjx, vjy, wi, wj;
+        if (live == __mmask8(0xFF)) [[likely]] {
+            const FirstDisks8 first(vi, s.n);
+            first(s.v, vix, viy);
+            wi = first(s.w);
+            load_positions8(s.v, st.j + q, vjx, vjy);
+            wj = gather8(vj, s.w);
+        } else {
+            const __m256i i2 = _mm256_slli_epi32(vi, 1), j2 = _mm256_slli_epi32(vj, 1);
+            vix = _mm512_mask_i32gather_pd(zero, live, i2, vs, 8);
+            viy = _mm512_mask_i32gather_pd(zero, live, i2, vs + 1, 8);
+            vjx = _mm512_mask_i32gather_pd(zero, live, j2, vs, 8);
+            vjy = _mm512_mask_i32gather_pd(zero, live, j2, vs + 1, 8);
+            wi = _mm512_mask_i32gather_pd(zero, live, vi, s.w, 8);
+            wj = _mm512_mask_i32gather_pd(zero, live, vj, s.w, 8);
+        }
 
         const __m512d rsum = _mm512_add_pd(ri, rj);
         const __m512d dist = sqrt8(d2);
