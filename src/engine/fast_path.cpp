@@ -995,6 +995,128 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
     return true;
 }
 
+#if DEMBOND_AVX512
+// ---- bonds, 8 at a time (AVX-512) ----------------------------------------------------------
+//
+// The inline case of evaluate_bond (a Trent bond whose crack cannot grow: not breakable,
+// beta <= 0) lane by lane, with the same operations in the same order; any other bond in the
+// group of 8, or a zero component where the cell's short form would fall back, leaves the
+// whole group to evaluate_bond. The owner's state updates are stored here; the forces and
+// sums go to a stage that the bond loop adds in bond order.
+
+struct BondStage {
+    static constexpr std::size_t kChunk = 256;
+    alignas(64) double fx[kChunk], fy[kChunk], mi[kChunk], mj[kChunk], dissipated[kChunk];
+    alignas(64) double sxx[kChunk], sxy[kChunk], syx[kChunk], syy[kChunk];
+    bool done[kChunk / 8];  // group g was evaluated here
+};
+
+// Per bond material, for lane-wise lookups.
+struct BondMaterialLanes {
+    std::vector<std::int32_t> trent, breakable;
+    std::vector<double> zeta;
+};
+
+template <CellKind K>
+bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t n, std::size_t k, BondStage& st,
+                   std::size_t q) {
+    static_assert(K == CellKind::open || K == CellKind::periodic_box);
+    const __m512d zero = _mm512_setzero_pd();
+    const __m256i mat = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bmat + k));
+    const __m256i trent = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat, ml.trent.data(), 4);
+    const __m256i brk_mat =
+        _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat, ml.breakable.data(), 4);
+    const __m256i brk_bond = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(s.bbrk + k)));
+    const __m512d beta = _mm512_loadu_pd(s.bbeta + k), alpha = _mm512_loadu_pd(s.balpha + k);
+    const __mmask8 breakable = _mm256_test_epi32_mask(brk_mat, brk_mat) & _mm256_test_epi32_mask(brk_bond, brk_bond);
+    const __mmask8 inline_law = _mm256_test_epi32_mask(trent, trent) & static_cast<__mmask8>(~breakable) &
+                                _mm512_cmp_pd_mask(beta, zero, _CMP_LE_OQ) & _mm512_cmp_pd_mask(beta, alpha, _CMP_LT_OQ);
+    if (inline_law != __mmask8(0xFF)) return false;
+
+    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bi + k));
+    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bj + k));
+    const FirstDisks8 first(vi, n);
+    __m512d xi, yi, xj, yj;
+    first(s.x, xi, yi);
+    load_positions8(s.x, s.bj + k, xj, yj);
+    __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
+    if constexpr (K == CellKind::periodic_box) {
+        const __m512d half = _mm512_set1_pd(0.5);
+        __m512d sx = _mm512_mul_pd(_mm512_set1_pd(s.cell.h_inverse().xx), bx);
+        __m512d sy = _mm512_mul_pd(_mm512_set1_pd(s.cell.h_inverse().yy), by);
+        sx = _mm512_sub_pd(sx, floor8(_mm512_add_pd(sx, half)));
+        sy = _mm512_sub_pd(sy, floor8(_mm512_add_pd(sy, half)));
+        bx = _mm512_mul_pd(_mm512_set1_pd(s.cell.h().xx), sx);
+        by = _mm512_mul_pd(_mm512_set1_pd(s.cell.h().yy), sy);
+        if (zero_lanes(bx) | zero_lanes(by)) return false;
+    }
+    const __m512d dt = _mm512_set1_pd(s.dt);
+    const __m512d dist = sqrt8(_mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by)));
+    const __m512d nx = _mm512_div_pd(bx, dist), ny = _mm512_div_pd(by, dist);
+    const __m512d tx = neg8(ny), ty = nx;
+    const __m512d ri = first(s.rad), rj = gather8(vj, s.rad);
+    const __m512d gap_half = _mm512_mul_pd(_mm512_set1_pd(0.5), _mm512_sub_pd(_mm512_sub_pd(dist, ri), rj));
+    const __m512d li = _mm512_add_pd(ri, gap_half), lj = _mm512_add_pd(rj, gap_half);
+    __m512d vix, viy, vjx, vjy;
+    first(s.v, vix, viy);
+    load_positions8(s.v, s.bj + k, vjx, vjy);
+    const __m512d wi = first(s.w), wj = gather8(vj, s.w);
+    __m512d rx = _mm512_sub_pd(vjx, vix), ry = _mm512_sub_pd(vjy, viy);
+    {  // plus_gradient(zero_L, v_j - v_i, L, b)
+        const Mat2& L = s.L;
+        const __m512d gx = _mm512_add_pd(
+            rx, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.xx), bx), _mm512_mul_pd(_mm512_set1_pd(L.xy), by)));
+        const __m512d gy = _mm512_add_pd(
+            ry, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.yx), bx), _mm512_mul_pd(_mm512_set1_pd(L.yy), by)));
+        const __mmask8 full = s.zero_L ? static_cast<__mmask8>(zero_lanes(rx) | zero_lanes(ry)) : __mmask8(0xFF);
+        rx = _mm512_mask_mov_pd(rx, full, gx);
+        ry = _mm512_mask_mov_pd(ry, full, gy);
+    }
+    const __m512d vn = _mm512_add_pd(_mm512_mul_pd(rx, nx), _mm512_mul_pd(ry, ny));
+    const __m512d vt = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(rx, tx), _mm512_mul_pd(ry, ty)),
+                                     _mm512_add_pd(_mm512_mul_pd(wi, li), _mm512_mul_pd(wj, lj)));
+    const __m512d us = _mm512_add_pd(_mm512_loadu_pd(s.bshear + k), _mm512_mul_pd(vt, dt));
+    const __m512d theta_r = _mm512_add_pd(_mm512_loadu_pd(s.broll + k), _mm512_mul_pd(_mm512_sub_pd(wj, wi), dt));
+    const __m512d kn = _mm512_loadu_pd(s.bkn + k), ks = _mm512_loadu_pd(s.bks + k);
+    const __m512d un = _mm512_sub_pd(dist, _mm512_loadu_pd(s.brest + k));
+    const __m512d fn0 = _mm512_mul_pd(kn, un), fs0 = _mm512_mul_pd(ks, us);
+    const __m512d moment = _mm512_mul_pd(_mm512_loadu_pd(s.bkr + k), theta_r);
+    _mm512_storeu_pd(s.bshear + k, us);
+    _mm512_storeu_pd(s.broll + k, theta_r);
+    _mm512_storeu_pd(s.bfn + k, fn0);
+    _mm512_storeu_pd(s.bfs + k, fs0);
+    _mm512_storeu_pd(s.bmom + k, moment);
+    __m512d fn = fn0, fs = fs0, dissipated = zero;
+    const __m512d zeta = _mm512_mask_i32gather_pd(zero, __mmask8(0xFF), mat, ml.zeta.data(), 8);
+    if (const __mmask8 damped = _mm512_cmp_pd_mask(zeta, zero, _CMP_GT_OQ)) {
+        const __m512d one = _mm512_set1_pd(1.0);
+        const __m512d meff = _mm512_div_pd(one, _mm512_add_pd(first(s.im), gather8(vj, s.im)));
+        const __m512d two_zeta = _mm512_mul_pd(_mm512_set1_pd(2.0), zeta);
+        const __m512d cn = _mm512_mul_pd(two_zeta, sqrt8(_mm512_mul_pd(meff, kn)));
+        const __m512d cs = _mm512_mul_pd(two_zeta, sqrt8(_mm512_mul_pd(meff, ks)));
+        fn = _mm512_mask_add_pd(fn, damped, fn, _mm512_mul_pd(cn, vn));
+        fs = _mm512_mask_add_pd(fs, damped, fs, _mm512_mul_pd(cs, vt));
+        const __m512d work = _mm512_mul_pd(
+            _mm512_add_pd(_mm512_mul_pd(_mm512_mul_pd(cn, vn), vn), _mm512_mul_pd(_mm512_mul_pd(cs, vt), vt)), dt);
+        dissipated = _mm512_maskz_mov_pd(damped, work);
+    }
+    const __m512d nfn = neg8(fn), nfs = neg8(fs);
+    const __m512d fx = _mm512_add_pd(_mm512_mul_pd(nx, nfn), _mm512_mul_pd(tx, nfs));
+    const __m512d fy = _mm512_add_pd(_mm512_mul_pd(ny, nfn), _mm512_mul_pd(ty, nfs));
+    _mm512_storeu_pd(st.fx + q, fx);
+    _mm512_storeu_pd(st.fy + q, fy);
+    _mm512_storeu_pd(st.mi + q, _mm512_add_pd(_mm512_mul_pd(li, fs), moment));
+    _mm512_storeu_pd(st.mj + q, _mm512_sub_pd(_mm512_mul_pd(lj, fs), moment));
+    _mm512_storeu_pd(st.dissipated + q, dissipated);
+    const __m512d gx = neg8(fx), gy = neg8(fy);  // outer(b, -f)
+    _mm512_storeu_pd(st.sxx + q, _mm512_mul_pd(bx, gx));
+    _mm512_storeu_pd(st.sxy + q, _mm512_mul_pd(bx, gy));
+    _mm512_storeu_pd(st.syx + q, _mm512_mul_pd(by, gx));
+    _mm512_storeu_pd(st.syy + q, _mm512_mul_pd(by, gy));
+    return true;
+}
+#endif  // DEMBOND_AVX512
+
 // The bond sums' blocks (simulation.cpp): a new partial sum where the first disk's block
 // changes or the bond index reaches a multiple of kReductionBlock.
 struct BondPartials {
@@ -1127,6 +1249,15 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
     for (std::size_t q = 0; q < materials.size(); ++q)
         flags[q] = {materials[q].model == BondModel::trent, materials[q].breakable,
                     controls.viscous_damping.value_or(materials[q].damping_ratio)};
+#if DEMBOND_AVX512
+    BondMaterialLanes bond_lanes;
+    for (const MaterialFlags& f : flags) {
+        bond_lanes.trent.push_back(f.trent ? 1 : 0);
+        bond_lanes.breakable.push_back(f.breakable ? 1 : 0);
+        bond_lanes.zeta.push_back(f.zeta);
+    }
+#endif
+    constexpr std::size_t kBondChunk = 256;
     BondSetup bs{bd.i.data(), bd.j.data(), bd.material.data(), bd.breakable.data(), bd.radius.data(),
                  bd.alpha.data(), bd.delta.data(), bd.rest_length.data(), bd.kn0.data(), bd.ks0.data(),
                  bd.kr0.data(), bd.beta.data(), bd.shear.data(), bd.rolling.data(), bd.fn.data(),
@@ -1156,9 +1287,43 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
         breaks.clear();
         std::size_t nbroken = 0;
         BondOut o;
-        for (std::size_t k = k0; k < k1; ++k) {
+        auto apply = [&](std::size_t k, std::int32_t i, std::int32_t j, Vec2 fj, double mi, double mj) {
+            if (scatter) {
+                if (static_cast<std::size_t>(j) < disk_end) {
+                    force[j] += fj;
+                    moment[j] += mj;
+                }
+                force[i] -= fj;
+                moment[i] += mi;
+            } else {
+                bond_force_[k] = BondForce{fj, mi, mj};
+            }
+        };
+#if DEMBOND_AVX512
+        BondStage st;
+        const CellKind kind = b.cell.kind();
+        const bool simd = simd_ && kind != CellKind::general;
+#endif
+        for (std::size_t c0 = k0; c0 < k1; c0 += kBondChunk) {
+        const std::size_t c1 = std::min(k1, c0 + kBondChunk);
+#if DEMBOND_AVX512
+        const std::size_t groups = simd ? (c1 - c0) / 8 : 0;
+        for (std::size_t g = 0; g < groups; ++g)
+            st.done[g] = kind == CellKind::open
+                             ? bonds8_avx512<CellKind::open>(b, bond_lanes, n, c0 + 8 * g, st, 8 * g)
+                             : bonds8_avx512<CellKind::periodic_box>(b, bond_lanes, n, c0 + 8 * g, st, 8 * g);
+#endif
+        for (std::size_t k = c0; k < c1; ++k) {
             const std::int32_t i = b.bi[k], j = b.bj[k];
             partials.at(k, i);
+#if DEMBOND_AVX512
+            if (const std::size_t q = k - c0; q / 8 < groups && st.done[q / 8]) {
+                partials.current.dissipated += st.dissipated[q];
+                partials.current.stress += Mat2{st.sxx[q], st.sxy[q], st.syx[q], st.syy[q]};
+                apply(k, i, j, Vec2{st.fx[q], st.fy[q]}, st.mi[q], st.mj[q]);
+                continue;
+            }
+#endif
             const bool intact = evaluate_bond<true>(b, k, o);
             if (o.u.released != 0.0 || o.u.surface != 0.0) released.push_back({o.u.released, o.u.surface});
             if (!intact) {
@@ -1169,16 +1334,8 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
             }
             partials.current.dissipated += o.dissipated;
             partials.current.stress += outer(o.b, -o.fj);
-            if (scatter) {
-                if (static_cast<std::size_t>(j) < disk_end) {
-                    force[j] += o.fj;
-                    moment[j] += o.mj;
-                }
-                force[i] -= o.fj;
-                moment[i] += o.mi;
-            } else {
-                bond_force_[k] = BondForce{o.fj, o.mi, o.mj};
-            }
+            apply(k, i, j, o.fj, o.mi, o.mj);
+        }
         }
         partials.finish();
         range_broken_[r] = nbroken;
