@@ -1139,6 +1139,54 @@ struct BondPartials {
     }
 };
 
+// The disk whose force and moment a range's bond loop holds in registers: the bonds are
+// sorted by first disk i and have j > i, so no other bond of the range touches them meanwhile.
+struct HeldDisk {
+    std::int32_t disk = -1;
+    Vec2 f;
+    double m = 0.0;
+};
+
+#if DEMBOND_AVX512
+// The staged bonds [c0, c1) (every group evaluated by bonds8_avx512), added in bond order:
+// the force on j (if the range owns it), the held first disk, the sums in their blocks.
+void add_staged_bonds(const std::int32_t* __restrict bi, const std::int32_t* __restrict bj, std::size_t c0,
+                      std::size_t c1, const BondStage& st, std::size_t disk_end, Vec2* __restrict force,
+                      double* __restrict moment, HeldDisk& held, BondPartials& partials) {
+    HeldDisk h = held;
+    FastPath::BondPartial sum = partials.current;
+    for (std::size_t k = c0; k < c1; ++k) {
+        const std::size_t q = k - c0;
+        const std::int32_t i = bi[k], j = bj[k];
+        if (!partials.open || k % B == 0 || static_cast<std::size_t>(i) / B != partials.disk_block) {
+            partials.current = sum;
+            partials.at(k, i);
+            sum = partials.current;
+        }
+        if (i != h.disk) {
+            if (h.disk >= 0) {
+                force[h.disk] = h.f;
+                moment[h.disk] = h.m;
+            }
+            h.disk = i;
+            h.f = force[i];
+            h.m = moment[i];
+        }
+        sum.dissipated += st.dissipated[q];
+        sum.stress += Mat2{st.sxx[q], st.sxy[q], st.syx[q], st.syy[q]};
+        const Vec2 fj{st.fx[q], st.fy[q]};
+        if (static_cast<std::size_t>(j) < disk_end) {
+            force[j] += fj;
+            moment[j] += st.mj[q];
+        }
+        h.f -= fj;
+        h.m += st.mi[q];
+    }
+    partials.current = sum;
+    held = h;
+}
+#endif
+
 }  // namespace
 
 // ---- 3. contacts and bonds ------------------------------------------------------------------
@@ -1287,14 +1335,22 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
         breaks.clear();
         std::size_t nbroken = 0;
         BondOut o;
+        HeldDisk held;
         auto apply = [&](std::size_t k, std::int32_t i, std::int32_t j, Vec2 fj, double mi, double mj) {
             if (scatter) {
+                if (i != held.disk) {
+                    if (held.disk >= 0) {
+                        force[held.disk] = held.f;
+                        moment[held.disk] = held.m;
+                    }
+                    held = HeldDisk{i, force[i], moment[i]};
+                }
                 if (static_cast<std::size_t>(j) < disk_end) {
                     force[j] += fj;
                     moment[j] += mj;
                 }
-                force[i] -= fj;
-                moment[i] += mi;
+                held.f -= fj;
+                held.m += mi;
             } else {
                 bond_force_[k] = BondForce{fj, mi, mj};
             }
@@ -1308,10 +1364,17 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
         const std::size_t c1 = std::min(k1, c0 + kBondChunk);
 #if DEMBOND_AVX512
         const std::size_t groups = simd ? (c1 - c0) / 8 : 0;
-        for (std::size_t g = 0; g < groups; ++g)
+        bool all_done = groups * 8 == c1 - c0;
+        for (std::size_t g = 0; g < groups; ++g) {
             st.done[g] = kind == CellKind::open
                              ? bonds8_avx512<CellKind::open>(b, bond_lanes, n, c0 + 8 * g, st, 8 * g)
                              : bonds8_avx512<CellKind::periodic_box>(b, bond_lanes, n, c0 + 8 * g, st, 8 * g);
+            all_done = all_done && st.done[g];
+        }
+        if (all_done && groups > 0 && scatter) {
+            add_staged_bonds(b.bi, b.bj, c0, c1, st, disk_end, force, moment, held, partials);
+            continue;
+        }
 #endif
         for (std::size_t k = c0; k < c1; ++k) {
             const std::int32_t i = b.bi[k], j = b.bj[k];
@@ -1336,6 +1399,10 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
             partials.current.stress += outer(o.b, -o.fj);
             apply(k, i, j, o.fj, o.mi, o.mj);
         }
+        }
+        if (held.disk >= 0) {
+            force[held.disk] = held.f;
+            moment[held.disk] = held.m;
         }
         partials.finish();
         range_broken_[r] = nbroken;
