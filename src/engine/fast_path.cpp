@@ -1023,9 +1023,14 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     static_assert(K == CellKind::open || K == CellKind::periodic_box);
     const __m512d zero = _mm512_setzero_pd();
     const __m256i mat = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bmat + k));
-    const __m256i trent = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat, ml.trent.data(), 4);
-    const __m256i brk_mat =
-        _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat, ml.breakable.data(), 4);
+    // with one material (the material indices are all 0) its flags need no lookup
+    const bool single = ml.trent.size() == 1;
+    const __m256i trent = single ? _mm256_set1_epi32(ml.trent[0])
+                                 : _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat,
+                                                                ml.trent.data(), 4);
+    const __m256i brk_mat = single ? _mm256_set1_epi32(ml.breakable[0])
+                                   : _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat,
+                                                                  ml.breakable.data(), 4);
     const __m256i brk_bond = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(s.bbrk + k)));
     const __m512d beta = _mm512_loadu_pd(s.bbeta + k), alpha = _mm512_loadu_pd(s.balpha + k);
     const __mmask8 breakable = _mm256_test_epi32_mask(brk_mat, brk_mat) & _mm256_test_epi32_mask(brk_bond, brk_bond);
@@ -1087,7 +1092,8 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     _mm512_storeu_pd(s.bfs + k, fs0);
     _mm512_storeu_pd(s.bmom + k, moment);
     __m512d fn = fn0, fs = fs0, dissipated = zero;
-    const __m512d zeta = _mm512_mask_i32gather_pd(zero, __mmask8(0xFF), mat, ml.zeta.data(), 8);
+    const __m512d zeta =
+        single ? _mm512_set1_pd(ml.zeta[0]) : _mm512_mask_i32gather_pd(zero, __mmask8(0xFF), mat, ml.zeta.data(), 8);
     if (const __mmask8 damped = _mm512_cmp_pd_mask(zeta, zero, _CMP_GT_OQ)) {
         const __m512d one = _mm512_set1_pd(1.0);
         const __m512d meff = _mm512_div_pd(one, _mm512_add_pd(first(s.im), gather8(vj, s.im)));
