@@ -2,7 +2,8 @@
 // and the integration, on the two peer problems of src/bench/ at reduced size, plus whole
 // steps of the fast and the reference path. Run:
 //   cmake --build build/release --target dembond_microbench && build/release/bench/dembond_microbench
-// items_per_second is disks (or bonds) per second of the kernel alone.
+// items_per_second is disks (or bonds) per second of the kernel alone. Arguments: size,
+// threads, then for the kernels whether the AVX-512 kernels run (1) or the scalar loops (0).
 #include <benchmark/benchmark.h>
 
 #include "bench/bench.hpp"
@@ -34,7 +35,7 @@ World settled_lattice(int n, int steps) {
 
 void BM_Contacts(benchmark::State& state) {
     World w = settled_hex(static_cast<int>(state.range(0)), 100);
-    FastPath fast(static_cast<int>(state.range(1)));
+    FastPath fast(static_cast<int>(state.range(1)), state.range(2) != 0);
     Controls c;
     StressSums stress;
     std::size_t touching = 0;
@@ -47,11 +48,11 @@ void BM_Contacts(benchmark::State& state) {
     state.counters["pairs_per_disk"] = double(w.pairs.size()) / double(w.disks.size());
     state.counters["contacts_per_disk"] = double(touching) / double(w.disks.size());
 }
-BENCHMARK(BM_Contacts)->Args({150, 1})->Args({150, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Contacts)->Args({150, 1, 0})->Args({150, 1, 1})->Args({150, 2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Bonds(benchmark::State& state) {
     World w = settled_lattice(static_cast<int>(state.range(0)), 10);
-    FastPath fast(static_cast<int>(state.range(1)));
+    FastPath fast(static_cast<int>(state.range(1)), state.range(2) != 0);
     w.pairs.clear();  // the bonds alone
     Controls c;
     StressSums stress;
@@ -64,7 +65,7 @@ void BM_Bonds(benchmark::State& state) {
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
     state.counters["bonds_per_disk"] = double(w.bonds.size()) / double(w.disks.size());
 }
-BENCHMARK(BM_Bonds)->Args({200, 1})->Args({200, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Bonds)->Args({200, 1, 0})->Args({200, 1, 1})->Args({200, 2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_NeighborRebuild(benchmark::State& state) {
     World w = settled_hex(static_cast<int>(state.range(0)), 100);
@@ -94,28 +95,30 @@ void BM_Integrate(benchmark::State& state) {
     w.dt = 1e-9;  // keep the disks where they are
     NeighborList list(0.2);
     list.update(w, true);
-    FastPath fast(static_cast<int>(state.range(1)));
+    FastPath fast(static_cast<int>(state.range(1)), state.range(2) != 0);
     Controls c;
     std::vector<std::uint8_t> prescribed(w.disks.size(), 0);
     for (auto _ : state) benchmark::DoNotOptimize(fast.integrate(w, c, prescribed, list));
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
 }
-BENCHMARK(BM_Integrate)->Args({150, 1})->Args({150, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Integrate)->Args({150, 1, 0})->Args({150, 1, 1})->Args({150, 2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Whole steps: hex2d (args: cells, threads, reference) and the bonded lattice.
+// Whole steps: hex2d (args: cells, threads, reference, simd) and the bonded lattice.
 void BM_StepHex2d(benchmark::State& state) {
     SimulationOptions o;
     o.skin_fraction = 0.2 / 0.535;
     o.threads = static_cast<int>(state.range(1));
     o.reference = state.range(2) != 0;
+    o.simd = state.range(3) != 0;
     Simulation sim(settled_hex(static_cast<int>(state.range(0)), 100), o);
     for (auto _ : state) sim.step();
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.world().disks.size()));
 }
 BENCHMARK(BM_StepHex2d)
-    ->Args({150, 1, 1})
-    ->Args({150, 1, 0})
-    ->Args({150, 2, 0})
+    ->Args({150, 1, 1, 0})
+    ->Args({150, 1, 0, 0})
+    ->Args({150, 1, 0, 1})
+    ->Args({150, 2, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -124,11 +127,18 @@ void BM_StepLattice(benchmark::State& state) {
     o.skin_fraction = 0.2;
     o.threads = static_cast<int>(state.range(1));
     o.reference = state.range(2) != 0;
+    o.simd = state.range(3) != 0;
     Simulation sim(settled_lattice(static_cast<int>(state.range(0)), 10), o);
     for (auto _ : state) sim.step();
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.world().disks.size()));
 }
-BENCHMARK(BM_StepLattice)->Args({200, 1, 1})->Args({200, 1, 0})->Args({200, 2, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StepLattice)
+    ->Args({200, 1, 1, 0})
+    ->Args({200, 1, 0, 0})
+    ->Args({200, 1, 0, 1})
+    ->Args({200, 2, 0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace dembond

@@ -2,7 +2,7 @@
 //   dembond run FILE.toml [--out DIR] [--set key.path=value ...] [--threads N]
 //   dembond check FILE.toml [--set ...]
 //   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
-//   dembond bench hex2d|lattice-bonded [--steps S] [--threads N] [--cells N] [--reference]
+//   dembond bench hex2d|lattice-bonded [--steps S] [--threads N] [--cells N] [--reference] [--no-simd]
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
@@ -221,10 +221,13 @@ int main(int argc, char** argv) {
     benchmark->add_option("--cells", bo.cells, "lattice side (default 316 hex cells / 200 disks)")->check(CLI::Range(3, 100000));
     benchmark->add_option("--skin", bo.skin, "Verlet skin as a fraction of the radius");
     benchmark->add_flag("--reference", bo.reference, "run the plain serial reference path");
+    bool no_simd = false;
+    benchmark->add_flag("--no-simd", no_simd, "fast path without its AVX-512 kernels (the scalar loops)");
 
     CLI11_PARSE(app, argc, argv);
     if (*benchmark) {
         try {
+            bo.simd = !no_simd;
             const bench::BenchResult r = bench::run_bench(bo);
             fmt::print("{}: {} disks, {} bonds, {} steps in {:.3f} s with {} thread(s): {:.4g} particle-steps/s, "
                        "peak memory {:.0f} bytes/disk\n",

@@ -13,6 +13,7 @@
 #include "dembond/generate.hpp"
 #include "dembond/measure.hpp"
 #include "dembond/trent_bond.hpp"
+#include "engine/fast_path.hpp"
 
 namespace dembond::bench {
 
@@ -33,11 +34,11 @@ double process_cpu_seconds() {
 std::string BenchResult::json() const {
     return fmt::format(
         "{{\"bench\": \"{}\", \"particles\": {}, \"bonds\": {}, \"steps\": {}, \"warmup\": {}, \"threads\": {}, "
-        "\"path\": \"{}\", \"seconds\": {:.6g}, \"cpu_seconds\": {:.6g}, \"particle_steps_per_s\": {:.6g}, "
+        "\"path\": \"{}\", \"simd\": {}, \"seconds\": {:.6g}, \"cpu_seconds\": {:.6g}, \"particle_steps_per_s\": {:.6g}, "
         "\"particle_steps_per_cpu_s\": {:.6g}, \"peak_rss_bytes\": {}, "
         "\"bytes_per_particle\": {:.1f}, \"neighbor_rebuilds\": {}, \"pairs\": {}, \"contacts\": {}, "
         "\"kinetic_energy\": {:.17g}, \"temperature\": {:.6g}}}",
-        problem, particles, bonds, steps, warmup, threads, reference ? "reference" : "fast", seconds,
+        problem, particles, bonds, steps, warmup, threads, reference ? "reference" : "fast", simd, seconds,
         cpu_seconds, particle_steps_per_s, cpu_seconds > 0.0 ? double(particles) * steps / cpu_seconds : 0.0, peak_rss_bytes, particles ? double(peak_rss_bytes) / double(particles) : 0.0,
         neighbor_rebuilds, pairs, contacts, kinetic_energy, temperature);
 }
@@ -179,6 +180,7 @@ BenchResult run_bench(const BenchOptions& o) {
     res.problem = o.problem;
     res.threads = o.threads;
     res.reference = o.reference;
+    res.simd = !o.reference && o.simd && FastPath::simd_available();
     World w;
     double dt = 0.0, skin = 0.0;
     if (o.problem == "hex2d") {
@@ -200,6 +202,7 @@ BenchResult run_bench(const BenchOptions& o) {
     so.skin_fraction = o.skin > 0.0 ? o.skin : skin;
     so.threads = o.threads;
     so.reference = o.reference;
+    so.simd = o.simd;
     Simulation sim(std::move(w), so);
     sim.world().dt = dt;
     res.particles = sim.world().disks.size();

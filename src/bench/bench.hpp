@@ -27,6 +27,7 @@ struct BenchOptions {
     int cells = -1;                 ///< lattice side: hex cells per side (316) or disks per row (200)
     double skin = -1.0;             ///< Verlet skin as a fraction of the radius (-1: the problem's default)
     bool reference = false;         ///< run the plain serial reference path instead of the fast one
+    bool simd = true;               ///< the fast path's AVX-512 kernels, where the build has them
     std::uint64_t seed = 12345;
 };
 
@@ -35,6 +36,7 @@ struct BenchResult {
     std::size_t particles = 0, bonds = 0;
     int steps = 0, warmup = 0, threads = 1;
     bool reference = false;
+    bool simd = false;                   ///< the AVX-512 kernels ran
     double seconds = 0.0;                ///< wall time of the timed steps
     double cpu_seconds = 0.0;            ///< CPU time of the process (all threads) over the timed steps
     double particle_steps_per_s = 0.0;
