@@ -611,7 +611,10 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
     for (std::size_t b0 = k0; b0 < k1; b0 += B) {
         const std::size_t b1 = std::min(k1, b0 + B);
         double damping = 0.0, boundary = 0.0;
-        for (std::size_t k = b0, group_end = b0; k < b1; ++k) {
+#if DEMBOND_AVX512
+        std::size_t group_end = b0;  // disks before it were declined by the kernel
+#endif
+        for (std::size_t k = b0; k < b1; ++k) {
 #if DEMBOND_AVX512
             if constexpr (kSimd) {
                 // 4 disks at a time; a group the kernel declines goes through the scalar body
