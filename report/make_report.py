@@ -99,6 +99,13 @@ def build_section(run_dir: str, source_dir: str) -> dict:
         sec["errors"].append(f"scenario: {exc}")
     if sec["status"] == "failed":
         return sec
+    for name in exp.stored:
+        stored = source_dir / "experiments" / "paper" / "results" / name
+        if stored.is_file() and not (run_dir / name).exists():
+            try:
+                shutil.copyfile(stored, run_dir / name)
+            except OSError as exc:
+                sec["errors"].append(f"{name}: {exc}")
 
     def attempt(what, fn):
         try:

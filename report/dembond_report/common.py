@@ -69,6 +69,9 @@ class Experiment:
     claims: Callable[[Path], list]
     captions: dict = field(default_factory=dict)  # figure file stem -> caption
     tables: tuple = ()  # optional CSV files of the run folder shown as tables
+    # measured studies kept in experiments/paper/results/ (too long for `dembond paper`),
+    # copied into the run folder when it has none, so that the tables and claims can use them
+    stored: tuple = ()
 
 
 def claim(quantity: str, ours, paper, holds) -> dict:

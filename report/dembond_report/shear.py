@@ -208,19 +208,28 @@ def cluster_figure(run_dir):
 # ------------------------------------------------------------------------- claims
 
 def seeds_claim(run_dir, expected: float, tol: float):
-    """How the peak over residual holds over several seeds (seeds.csv), if the run has it."""
+    """How the peak over residual holds over several seeds (seeds.csv), if the run has it: one
+    claim per sample size when the table has a `disks` column (sizes are not averaged together)."""
     path = Path(run_dir) / "seeds.csv"
     if not path.is_file():
         return []
     t = c.read_csv(path, ("seed", "peak_over_residual"))
-    v = t["peak_over_residual"][np.isfinite(t["peak_over_residual"])]
-    if not len(v):
-        return []
-    inside = int(np.sum(np.abs(v - expected) <= tol))
-    ours = f"mean {c.fmt(float(np.mean(v)))}, range {c.fmt(float(v.min()))}–{c.fmt(float(v.max()))}; " \
-           f"{inside} of {len(v)} seeds within"
-    return [c.claim(f"peak / residual over {len(v)} seeds (seeds.csv)", ours,
-                    f"{expected:g} ± {tol:g}", abs(float(np.mean(v)) - expected) <= tol)]
+    ratio = t["peak_over_residual"]
+    sizes = t["disks"] if "disks" in t else np.full(len(ratio), np.nan)
+    groups = [(None, np.isfinite(ratio))] if not np.any(np.isfinite(sizes)) else \
+        [(n, np.isfinite(ratio) & (sizes == n)) for n in sorted(set(sizes[np.isfinite(sizes)].tolist()))]
+    out = []
+    for disks, rows in groups:
+        v = ratio[rows]
+        if not len(v):
+            continue
+        inside = int(np.sum(np.abs(v - expected) <= tol))
+        ours = f"mean {c.fmt(float(np.mean(v)))}, range {c.fmt(float(v.min()))}–{c.fmt(float(v.max()))}; " \
+               f"{inside} of {len(v)} seeds within"
+        size = "" if disks is None else f" at {disks:g} disks"
+        out.append(c.claim(f"peak / residual over {len(v)} seed{'s' if len(v) != 1 else ''}{size} (seeds.csv)",
+                           ours, f"{expected:g} ± {tol:g}", abs(float(np.mean(v)) - expected) <= tol))
+    return out
 
 
 def _nc_claims(n, bonded):
@@ -287,7 +296,7 @@ CLUSTER_CAPTION = ("Cluster sizes and gyration radii before shear, normally agai
                    "over-consolidated where both runs wrote them.")
 
 
-def _experiment(name, figure, title, paper, *, oc, bonded, figs):
+def _experiment(name, figure, title, paper, *, oc, bonded, figs, stored=()):
     """A shear experiment; figs = ((label, stem) of the p-ev figure, (label, stem) of tau-gamma)."""
     (pv, fig_pv), (tg, fig_tg) = figs
     captions = {
@@ -298,7 +307,7 @@ def _experiment(name, figure, title, paper, *, oc, bonded, figs):
         "clusters_before_shear": CLUSTER_CAPTION}
     return c.Experiment(name, figure, title, paper,
                         lambda run_dir: shear_figures(run_dir, fig_pv, fig_tg),
-                        make_claims(oc=oc, bonded=bonded), captions, tables=("seeds.csv",))
+                        make_claims(oc=oc, bonded=bonded), captions, tables=("seeds.csv",), stored=stored)
 
 
 PAPER_FIGS = {"nc": (("Fig. 10", "fig10_pressure"), ("Fig. 11", "fig11_shear")),
@@ -320,7 +329,10 @@ EXPERIMENTS = [
         "climbs to a peak about 25 % above the residual of Fig. 11 before softening back to that "
         "residual (Fig. 13). The paper ties the peak to the more compact clusters that the "
         "over-consolidation leaves.",
-        oc=True, bonded=True, figs=PAPER_FIGS["oc"]),
+        oc=True, bonded=True, figs=PAPER_FIGS["oc"],
+        # the seed and size study (experiments/paper/studies/seed-study; its peak_over_residual
+        # column is this experiment's ratio)
+        stored=("seeds.csv",)),
     _experiment(
         "shear-nc-unbonded", "§3.2 (text)", "Normally consolidated shear without bonds",
         "No figure in the paper: the normally consolidated test of Figs. 10–11 without bonds, the "

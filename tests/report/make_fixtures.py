@@ -288,9 +288,6 @@ def shear(root, rng):
         write_summary(run, name, disks=244, bonds_initial=300,
                       stages=[{"name": s, "steps": 5000, "time": 0.5, "end_reason": "done"}
                               for s in (("compact", "unload", "shear") if oc else ("compact", "shear"))])
-    write_columns(root / "shear-oc" / "seeds.csv", {
-        "seed": np.arange(1, 6), "disks": np.full(5, 244.0),
-        "peak_over_residual": np.array([1.22, 1.31, 1.18, 1.27, 1.24])})
     write_summary(root / "shear-nc-unbonded", "shear-nc-unbonded", status="failed", error=FAILED_ERROR)
 
 
@@ -358,6 +355,12 @@ def custom(root):
     write_summary(run, "custom-run", scenario="somewhere/else.toml")
 
 
+# Five seeds at 244 disks and one at 2000 (as experiments/paper/results/seeds.csv): the report
+# must judge each size on its own.
+SEED_STUDY = {"seed": np.array([1, 2, 3, 4, 5, 1]), "disks": np.array([244.0] * 5 + [2000.0]),
+              "peak_over_residual": np.array([1.22, 1.31, 1.18, 1.27, 1.24, 1.60])}
+
+
 def write_scenarios(source: Path, names):
     """Stand-ins for experiments/paper/NAME.toml under a source folder."""
     folder = source / "experiments" / "paper"
@@ -380,6 +383,10 @@ def write_fixtures(root, source=None) -> list:
     waves(root, rng)
     custom(root)
     names = sorted(d.name for d in root.iterdir() if (d / "summary.json").is_file())
+    # the stored seed and size study: where the report finds it (source/experiments/paper/
+    # results/, copied into shear-oc), or straight in the run folder without a source
+    write_columns((Path(source) / "experiments" / "paper" / "results" if source is not None else root / "shear-oc")
+                  / "seeds.csv", SEED_STUDY)
     if source is not None:
         write_scenarios(Path(source), names)
     return names

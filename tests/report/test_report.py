@@ -124,9 +124,11 @@ def unit_checks(fixtures: Path):
 
 # ------------------------------------------------------------------------- the report
 
+# shear-oc: its own run holds, and so do the 5 seeds at 244 disks, but the one seed at 2000
+# disks (1.60) does not; averaged together (1.30) the sizes would have hidden it
 EXPECTED = {  # fixture -> verdict
     "bond-stiffness": "partly", "bond-rate": "reproduced", "bond-cycle": "reproduced",
-    "compaction": "reproduced", "shear-nc": "reproduced", "shear-oc": "reproduced",
+    "compaction": "reproduced", "shear-nc": "reproduced", "shear-oc": "partly",
     "shear-nc-unbonded": "failed", "shear-oc-unbonded": "not run", "wave-soft": "reproduced",
     "wave-stiff": "reproduced", "wave-breakable": "reproduced", "wave-soft-short": "partly",
     "custom-run": "undecided",
@@ -168,6 +170,9 @@ def report_checks(out: Path, source: Path) -> Page | None:
     check("no NaN in the page", not re.search(r"\bnan\b", text, re.IGNORECASE))
     check("scenario link copied into the run folder",
           'href="compaction/compaction.toml"' in text and (out / "compaction" / "compaction.toml").is_file())
+    oc = page.sections["shear-oc"]["text"]
+    check("stored seed study copied into shear-oc and shown", (out / "shear-oc" / "seeds.csv").is_file()
+          and "5 seeds at 244 disks" in oc and "1 seed at 2000 disks" in oc, oc[-600:])
     check("interrupted run marked as such", "incomplete run" in page.sections["wave-soft-short"]["text"]
           and make_fixtures.INTERRUPTED_ERROR in page.sections["wave-soft-short"]["text"])
     check("verdict is computed, not copied: stiff deviation shown",
