@@ -200,6 +200,27 @@ struct ContactStage {
     alignas(64) double dis1[kChunk], fric[kChunk], dis2[kChunk];
 };
 
+// The relative velocity of 8 pairs or bonds along n and t (perp(n)), as touching_pair and
+// evaluate_bond compute it: vrel = plus_gradient(zero_L, v_j - v_i, L, b), vn = vrel . n,
+// vt = vrel . t - (w_i a_i + w_j a_j) with the lever arms a_i, a_j.
+inline void relative_velocity8(bool zero_L, const Mat2& L, __m512d vix, __m512d viy, __m512d vjx, __m512d vjy,
+                               __m512d bx, __m512d by, __m512d nx, __m512d ny, __m512d wi, __m512d ai, __m512d wj,
+                               __m512d aj, __m512d& vn, __m512d& vt) {
+    __m512d rx = _mm512_sub_pd(vjx, vix), ry = _mm512_sub_pd(vjy, viy);
+    const __m512d gx = _mm512_add_pd(
+        rx, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.xx), bx), _mm512_mul_pd(_mm512_set1_pd(L.xy), by)));
+    const __m512d gy = _mm512_add_pd(
+        ry, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.yx), bx), _mm512_mul_pd(_mm512_set1_pd(L.yy), by)));
+    // plus_gradient leaves L b out where L = 0 and no component of v_j - v_i is zero
+    const __mmask8 full = zero_L ? static_cast<__mmask8>(zero_lanes(rx) | zero_lanes(ry)) : __mmask8(0xFF);
+    rx = _mm512_mask_mov_pd(rx, full, gx);
+    ry = _mm512_mask_mov_pd(ry, full, gy);
+    const __m512d tx = neg8(ny), ty = nx;  // perp(n) = (-n.y, n.x)
+    vn = _mm512_add_pd(_mm512_mul_pd(rx, nx), _mm512_mul_pd(ry, ny));
+    vt = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(rx, tx), _mm512_mul_pd(ry, ty)),
+                       _mm512_add_pd(_mm512_mul_pd(wi, ai), _mm512_mul_pd(wj, aj)));
+}
+
 // Pass 1 over the candidate pairs [c0, c1): which touch, their branch vectors; the others
 // forget their history. Returns the number of touching pairs written to st.
 template <CellKind K>
@@ -280,8 +301,6 @@ void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __r
     const __m512d zero = _mm512_setzero_pd(), half = _mm512_set1_pd(0.5);
     const __m512d kn = _mm512_set1_pd(s.law.kn), ks = _mm512_set1_pd(s.law.ks), mu = _mm512_set1_pd(s.law.friction);
     const __m512d dt = _mm512_set1_pd(s.dt);
-    const __m512d Lxx = _mm512_set1_pd(s.L.xx), Lxy = _mm512_set1_pd(s.L.xy), Lyx = _mm512_set1_pd(s.L.yx),
-                  Lyy = _mm512_set1_pd(s.L.yy);
     const __m512d cn_u = _mm512_set1_pd(s.damped && s.uniform ? s.cn : 0.0);
     const __m512d cs_u = _mm512_set1_pd(s.damped && s.uniform ? s.cs : 0.0);
     const bool per_pair_damping = s.damped && !s.uniform;
@@ -319,18 +338,8 @@ void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __r
         const __m512d overlap = _mm512_sub_pd(rsum, dist);
         const __m512d half_overlap = _mm512_mul_pd(half, overlap);
         const __m512d ai = _mm512_sub_pd(ri, half_overlap), aj = _mm512_sub_pd(rj, half_overlap);
-        // vrel = plus_gradient(zero_L, v_j - v_i, L, b)
-        __m512d rx = _mm512_sub_pd(vjx, vix), ry = _mm512_sub_pd(vjy, viy);
-        {
-            const __m512d gx = _mm512_add_pd(rx, _mm512_add_pd(_mm512_mul_pd(Lxx, bx), _mm512_mul_pd(Lxy, by)));
-            const __m512d gy = _mm512_add_pd(ry, _mm512_add_pd(_mm512_mul_pd(Lyx, bx), _mm512_mul_pd(Lyy, by)));
-            const __mmask8 full = s.zero_L ? static_cast<__mmask8>(zero_lanes(rx) | zero_lanes(ry)) : __mmask8(0xFF);
-            rx = _mm512_mask_mov_pd(rx, full, gx);
-            ry = _mm512_mask_mov_pd(ry, full, gy);
-        }
-        const __m512d vn = _mm512_add_pd(_mm512_mul_pd(rx, nx), _mm512_mul_pd(ry, ny));
-        const __m512d vt = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(rx, tx), _mm512_mul_pd(ry, ty)),
-                                         _mm512_add_pd(_mm512_mul_pd(wi, ai), _mm512_mul_pd(wj, aj)));
+        __m512d vn, vt;
+        relative_velocity8(s.zero_L, s.L, vix, viy, vjx, vjy, bx, by, nx, ny, wi, ai, wj, aj, vn, vt);
         __m512d cn = cn_u, cs = cs_u;
         if (per_pair_damping) {
             const __m512d imi = _mm512_mask_i32gather_pd(one, live, vi, s.im, 8);
@@ -986,20 +995,8 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     first(s.v, vix, viy);
     load_positions8(s.v, s.bj + k, vjx, vjy);
     const __m512d wi = first(s.w), wj = gather8(vj, s.w);
-    __m512d rx = _mm512_sub_pd(vjx, vix), ry = _mm512_sub_pd(vjy, viy);
-    {  // plus_gradient(zero_L, v_j - v_i, L, b)
-        const Mat2& L = s.L;
-        const __m512d gx = _mm512_add_pd(
-            rx, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.xx), bx), _mm512_mul_pd(_mm512_set1_pd(L.xy), by)));
-        const __m512d gy = _mm512_add_pd(
-            ry, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.yx), bx), _mm512_mul_pd(_mm512_set1_pd(L.yy), by)));
-        const __mmask8 full = s.zero_L ? static_cast<__mmask8>(zero_lanes(rx) | zero_lanes(ry)) : __mmask8(0xFF);
-        rx = _mm512_mask_mov_pd(rx, full, gx);
-        ry = _mm512_mask_mov_pd(ry, full, gy);
-    }
-    const __m512d vn = _mm512_add_pd(_mm512_mul_pd(rx, nx), _mm512_mul_pd(ry, ny));
-    const __m512d vt = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(rx, tx), _mm512_mul_pd(ry, ty)),
-                                     _mm512_add_pd(_mm512_mul_pd(wi, li), _mm512_mul_pd(wj, lj)));
+    __m512d vn, vt;
+    relative_velocity8(s.zero_L, s.L, vix, viy, vjx, vjy, bx, by, nx, ny, wi, li, wj, lj, vn, vt);
     const __m512d us = _mm512_add_pd(_mm512_loadu_pd(s.bshear + k), _mm512_mul_pd(vt, dt));
     const __m512d theta_r = _mm512_add_pd(_mm512_loadu_pd(s.broll + k), _mm512_mul_pd(_mm512_sub_pd(wj, wi), dt));
     const __m512d kn = _mm512_loadu_pd(s.bkn + k), ks = _mm512_loadu_pd(s.bks + k);
