@@ -197,23 +197,31 @@ std::unique_ptr<Simulation> expect_same_on_every_path(const Case& c, int every =
     return ref;
 }
 
+/// 6500 damped frictional disks of radii 0.8-1.2 mm, moving, in a periodic cell.
+World damped_polydisperse(double solid_fraction, std::uint64_t seed, std::uint64_t velocity_seed) {
+    World w = random_packing(6500, 0.8e-3, 1.2e-3, solid_fraction, seed);
+    w.disk_material.damping_ratio = 0.3;
+    w.disk_material.shear_damping_ratio = 0.2;
+    randomize_velocities(w, 0.5, 200.0, velocity_seed);
+    return w;
+}
+
+/// The engine's stable time step of a world, with the safety factor 0.2.
+double stable_dt(const World& w) {
+    SimulationOptions o;
+    o.reference = true;
+    return Simulation(w, o).stable_time_step(0.2);
+}
+
 TEST(Determinism, ShearedDampedPolydisperseContacts) {
     // 6500 disks of radii 0.8-1.2 mm in a periodic cell, squeezed into contact and sheared:
     // viscous normal and shear damping (per-pair masses), friction, cell deformation, wrap.
-    World w = random_packing(6500, 0.8e-3, 1.2e-3, 0.5, 11);
-    w.disk_material.damping_ratio = 0.3;
-    w.disk_material.shear_damping_ratio = 0.2;
-    randomize_velocities(w, 0.5, 200.0, 5);
+    World w = damped_polydisperse(0.5, 11, 5);
     Case c{"sheared", std::move(w), {}, 0.0, 200};
     c.controls.cell.xx = {StrainControl::Mode::rate, -500.0, 0.0};
     c.controls.cell.yy = {StrainControl::Mode::rate, -500.0, 0.0};
     c.controls.cell.xy = {StrainControl::Mode::rate, 300.0, 0.0};
-    {
-        SimulationOptions o;
-        o.reference = true;
-        Simulation probe(c.world, o);
-        c.dt = probe.stable_time_step(0.2);
-    }
+    c.dt = stable_dt(c.world);
     const auto ref = expect_same_on_every_path(c);
     EXPECT_GT(ref->touching_pairs(), 2000u);
     EXPECT_GT(ref->world().friction_work, 0.0);
@@ -224,19 +232,11 @@ TEST(Determinism, CompressedDampedPolydisperseBox) {
     // polydisperse damped frictional disks in a periodic rectangle compressed along both axes
     // (the cell stays a rectangle: the short forms of the image and the wrap, a nonzero
     // velocity gradient, dashpots from each pair's masses), every kernel of the fast path
-    World w = random_packing(6500, 0.8e-3, 1.2e-3, 0.55, 17);
-    w.disk_material.damping_ratio = 0.3;
-    w.disk_material.shear_damping_ratio = 0.2;
-    randomize_velocities(w, 0.5, 200.0, 8);
+    World w = damped_polydisperse(0.55, 17, 8);
     Case c{"compressed", std::move(w), {}, 0.0, 200};
     c.controls.cell.xx = {StrainControl::Mode::rate, -600.0, 0.0};
     c.controls.cell.yy = {StrainControl::Mode::rate, -400.0, 0.0};
-    {
-        SimulationOptions o;
-        o.reference = true;
-        Simulation probe(c.world, o);
-        c.dt = probe.stable_time_step(0.2);
-    }
+    c.dt = stable_dt(c.world);
     const auto ref = expect_same_on_every_path(c);
     EXPECT_EQ(ref->world().cell.kind(), CellKind::periodic_box);
     EXPECT_GT(ref->touching_pairs(), 2000u);
