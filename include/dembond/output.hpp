@@ -37,6 +37,11 @@ public:
                  const std::vector<std::string>& selection);
     void row(std::int64_t step, double time, const std::string& stage, const std::vector<double>& values);
 
+    /// The column an entry of `[output] columns` reads: "NAME" or "HEADER=NAME" (a renamed column).
+    static std::string source_of_selection(const std::string& selection);
+    /// Whether `name` is a column a selection may read: step, time, stage or one of numeric_names.
+    static bool has_column(const std::vector<std::string>& numeric_names, const std::string& name);
+
 private:
     struct Source { int index; };  // -1 step, -2 time, -3 stage, >= 0 numeric column
     std::vector<Source> sources_;

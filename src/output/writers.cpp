@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -46,6 +47,16 @@ void CsvWriter::row(const std::vector<std::string>& cells) {
         throw std::runtime_error(fmt::format("cannot write {}", path_.string()));
 }
 
+std::string SeriesWriter::source_of_selection(const std::string& selection) {
+    const auto eq = selection.find('=');
+    return eq == std::string::npos ? selection : selection.substr(eq + 1);
+}
+
+bool SeriesWriter::has_column(const std::vector<std::string>& numeric_names, const std::string& name) {
+    return name == "step" || name == "time" || name == "stage" ||
+           std::find(numeric_names.begin(), numeric_names.end(), name) != numeric_names.end();
+}
+
 SeriesWriter::SeriesWriter(const std::filesystem::path& path, const std::vector<std::string>& names,
                            const std::vector<std::string>& selection) {
     auto source_of = [&](const std::string& name) -> int {
@@ -66,10 +77,8 @@ SeriesWriter::SeriesWriter(const std::filesystem::path& path, const std::vector<
         }
     } else {
         for (const std::string& sel : selection) {
-            const auto eq = sel.find('=');
-            const std::string out = eq == std::string::npos ? sel : sel.substr(0, eq);
-            const std::string in = eq == std::string::npos ? sel : sel.substr(eq + 1);
-            header.push_back(out);
+            const std::string in = source_of_selection(sel);
+            header.push_back(sel.find('=') == std::string::npos ? sel : sel.substr(0, sel.find('=')));
             sources_.push_back({source_of(in)});
         }
     }

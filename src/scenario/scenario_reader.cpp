@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "dembond/output.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/series.hpp"
 #include "scenario/table_reader.hpp"
@@ -247,7 +248,9 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
     t.finish();
 }
 
-void read_output(TableReader& t, OutputSpec& o) {
+/// `regions`: the scenario's regions, whose columns `columns` may name (checked here, with the
+/// file and line, rather than when the run opens series.csv).
+void read_output(TableReader& t, OutputSpec& o, const std::vector<Region>& regions) {
     o.series_every = t.integer("every", 100, 1, INT64_MAX);
     o.snapshot_every = t.integer("snapshot_every", 0, 0, INT64_MAX);
     o.snapshots = t.boolean("snapshots", true);
@@ -257,6 +260,11 @@ void read_output(TableReader& t, OutputSpec& o) {
         o.probe = std::pair<int, int>{static_cast<int>(probe[0]), static_cast<int>(probe[1])};
     }
     o.columns = t.strings("columns");
+    const auto known = SeriesSampler::column_names(regions, o.probe.has_value());
+    for (const std::string& sel : o.columns)
+        if (const std::string in = SeriesWriter::source_of_selection(sel); !SeriesWriter::has_column(known, in))
+            t.fail("columns", fmt::format("no column named \"{}\": expected a series.csv column (docs/output-format.md), "
+                                          "e.g. \"p\", \"ev\", \"ke\", or HEADER=COLUMN to rename one", in));
     o.record_from = t.string("record_from", "");
     o.cluster_report = t.string("cluster_report", "");
     o.cluster_file = t.string("cluster_file", o.cluster_file);
@@ -395,7 +403,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         r.finish();
         s.regions.push_back(reg);
     }
-    if (auto t = top.table("output")) read_output(*t, s.output);
+    if (auto t = top.table("output")) read_output(*t, s.output, s.regions);
     for (auto& st : top.array_of_tables("stage")) {
         StageSpec spec;
         read_stage(st, spec, SeriesSampler::column_names(s.regions, s.output.probe.has_value()));

@@ -322,6 +322,26 @@ TEST_F(ScenarioErrors, UnknownUntilQuantity) {
     EXPECT_EQ(load_scenario(write(l)).stages[0].end.crossings.size(), 2u);
 }
 
+TEST_F(ScenarioErrors, UnknownOutputColumn) {
+    // `[output] columns` naming no series column is refused by the reader, with its line, not
+    // when the run opens series.csv
+    auto l = base_lines();
+    l.insert(l.begin() + 9, "[output]");
+    l.insert(l.begin() + 10, "columns = [\"time\", \"p\", \"pressure_xx\"]");  // the column is "sxx"
+    const auto p = write(l);
+    expect_message(expect_error(p), p, 11, "output.columns", "no column named \"pressure_xx\"");
+    // renamed, region and probe columns are known
+    l[10] = "columns = [\"step\", \"mean_stress=p\", \"vx_top\", \"beta_over_alpha\"]";
+    l.insert(l.begin() + 11, "probe = [0, 1]");
+    l.push_back("[[region]]");
+    l.push_back("name = \"top\"");
+    l.push_back("ymin = 0.0");
+    EXPECT_EQ(load_scenario(write(l)).output.columns.size(), 4u);
+    // a renamed column must read an existing one
+    l[10] = "columns = [\"mean_stress=pp\"]";
+    expect_message(expect_error(write(l)), p, 11, "output.columns", "no column named \"pp\"");
+}
+
 TEST_F(ScenarioErrors, OutputFolderThatCannotBeWritten) {
     // a folder inside a regular file can never be created, whoever runs the test
     testing::write_text(dir_ / "plain-file", "x");
