@@ -39,11 +39,18 @@ void apply_override(toml::table& root, const std::string& line, const std::strin
     std::string key = line.substr(0, eq), value = line.substr(eq + 1);
     while (!key.empty() && key.back() == ' ') key.pop_back();
     while (!value.empty() && value.front() == ' ') value.erase(value.begin());
+    // The value's source is the override itself, so that an error in it names "--set KEY=VALUE"
+    // where an error in the file names FILE:LINE (TableReader::file_of, line_of).
+    const std::string origin = scenario_detail::override_origin(line);
     toml::table parsed;
     try {
-        parsed = toml::parse("v = " + value);
+        parsed = toml::parse("v = " + value, origin);
     } catch (const toml::parse_error&) {
-        parsed = toml::table{{"v", value}};  // a bare word is a string
+        // a bare word is a string: as a literal string if it can be one, else without a source
+        if (value.find('\'') == std::string::npos && value.find('\n') == std::string::npos)
+            parsed = toml::parse("v = '" + value + "'", origin);
+        else
+            parsed = toml::table{{"v", value}};
     }
     const auto parts = split_path(key);
     toml::node* node = &root;
@@ -70,7 +77,8 @@ void apply_override(toml::table& root, const std::string& line, const std::strin
     }
     toml::table* target = node->as_table();
     if (!target) bad("the parent of the last key is not a table");
-    target->insert_or_assign(parts.back(), *parsed.get("v"));
+    // moved, not copied: a node's move keeps its source (the override), a copy does not
+    parsed.get("v")->visit([&](auto&& value_node) { target->insert_or_assign(parts.back(), std::move(value_node)); });
 }
 
 // ---- sections ------------------------------------------------------------------------

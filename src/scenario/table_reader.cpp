@@ -53,7 +53,10 @@ TableReader::TableReader(const toml::table& table, std::string prefix, const std
     : table_(table), prefix_(std::move(prefix)), file_(file) {}
 
 int TableReader::line_of(const std::string& key) const {
-    if (const toml::node* n = table_.get(key)) return static_cast<int>(n->source().begin.line);
+    if (const toml::node* n = table_.get(key)) {
+        if (n->source().path && is_override_origin(*n->source().path)) return 0;  // no line: a --set
+        return static_cast<int>(n->source().begin.line);
+    }
     return line();
 }
 int TableReader::line() const { return static_cast<int>(table_.source().begin.line); }

@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,11 @@ struct Range {
     bool contains(double v) const;
     std::string describe() const;
 };
+
+/// The source name given to a value set by `--set KEY=VALUE`: errors in it name the override
+/// instead of a file and line.
+inline std::string override_origin(const std::string& assignment) { return "--set " + assignment; }
+inline bool is_override_origin(std::string_view source) { return source.rfind("--set ", 0) == 0; }
 
 class TableReader {
 public:

@@ -261,11 +261,16 @@ TEST_F(ScenarioErrors, SetOverrides) {
     e = expect_error(p, {"stage.nope.steps=3"});
     EXPECT_NE(std::string(e.what()).find("no element \"nope\" in stage"), std::string::npos) << e.what();
     // a value out of range, or of the wrong type, is checked like one in the file
+    // a value out of range, or of the wrong type, is checked like one in the file, and the
+    // error names the override as its source (there is no line)
     e = expect_error(p, {"material.kn=-5"});
     EXPECT_EQ(e.key(), "material.kn");
-    EXPECT_NE(std::string(e.what()).find("expected a number > 0 N/m^2, got -5 N/m^2"), std::string::npos) << e.what();
+    EXPECT_EQ(e.file(), "--set material.kn=-5");
+    EXPECT_EQ(e.line(), 0);
+    EXPECT_EQ(std::string(e.what()), "--set material.kn=-5: material.kn: expected a number > 0 N/m^2, got -5 N/m^2");
     e = expect_error(p, {"material.kn=soft"});
     EXPECT_EQ(e.key(), "material.kn");
+    EXPECT_EQ(e.file(), "--set material.kn=soft");
     EXPECT_NE(std::string(e.what()).find("got the string \"soft\""), std::string::npos) << e.what();
     // an unknown key set from the command line
     e = expect_error(p, {"material.km=1"});
