@@ -367,6 +367,11 @@ void Simulation::wall_forces() {
     const std::size_t n_disks = d.size();
     if (world_.wall_shear.size() != world_.walls.size() * n_disks)
         world_.wall_shear.assign(world_.walls.size() * n_disks, 0.0);
+    // a disk moves with v + L x (the fluctuation plus the cell's mean field); the walls do not
+    // deform with the cell. Without a velocity gradient the sum is left out (it would only
+    // change the sign of a zero).
+    const Mat2& L = world_.velocity_gradient;
+    const bool mean_field = L.xx != 0.0 || L.xy != 0.0 || L.yx != 0.0 || L.yy != 0.0;
     for (std::size_t w = 0; w < world_.walls.size(); ++w) {
         Wall& wall = world_.walls[w];
         wall.force = Vec2{};
@@ -385,7 +390,8 @@ void Simulation::wall_forces() {
             // the wall is the second body; n points from the disk to the wall
             const Vec2 n = -wall.normal, t = perp(n);
             const double a = d.radius[k] - overlap;
-            const Vec2 vrel = wall.velocity - d.velocity[k];
+            const Vec2 v_disk = mean_field ? d.velocity[k] + L * d.position[k] : d.velocity[k];
+            const Vec2 vrel = wall.velocity - v_disk;
             const double vn = dot(vrel, n);
             const double vt = dot(vrel, t) - d.omega[k] * a;
             const double m = 1.0 / d.inv_mass[k];

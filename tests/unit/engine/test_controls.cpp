@@ -142,6 +142,33 @@ TEST(Walls, MovingWallPushesADisk) {
     }
 }
 
+TEST(Walls, ADiskCarriedByTheMeanFieldSlidesOnAWall) {
+    // A disk touching a floor (normal +y) in a cell stretched along x (L_xx = 2 /s): its
+    // velocity is v + L x, so at rest in the fluctuation (v = 0) it slides at 2 x along the
+    // floor, and friction opposes that: after one step the shear spring is ks (2 x) dt, below
+    // the Coulomb limit, pushing the disk along -x. Carried by v = -L x instead, it is at rest
+    // and feels no friction.
+    for (bool at_rest : {false, true}) {
+        World w = make_world(Cell{}, 1e8, 5e7, 0.5);
+        const Vec2 x0{0.2, 1e-3 - 1e-6};  // overlapping the floor by 1 um: normal force 100 N/m
+        const Mat2 L{2.0, 0.0, 0.0, 0.0};
+        add_disk(w, x0, 1e-3, at_rest ? Vec2{-L.xx * x0.x, 0.0} : Vec2{});
+        w.walls.push_back(Wall{"floor", {0.0, 0.0}, {0.0, 1.0}, {}, true, {}});
+        w.velocity_gradient = L;
+        const double dt = 1e-8;
+        w.dt = dt;
+        Simulation sim(std::move(w));
+        sim.step();
+        const World& world = sim.world();
+        const Vec2 x = world.disks.position[0], v = world.disks.velocity[0];
+        const double slip = v.x + L.xx * x.x;  // the disk's velocity along the floor
+        EXPECT_NEAR(world.disks.force[0].x, -5e7 * slip * dt, 1e-9 * 5e7 * 0.4 * dt) << "at rest " << at_rest;
+        EXPECT_NEAR(world.disks.force[0].y, 1e8 * (1e-3 - x.y), 1e-6);
+        if (at_rest) EXPECT_LT(std::abs(world.disks.force[0].x), 1e-6 * 5e7 * 0.4 * dt);
+        else EXPECT_NEAR(world.disks.force[0].x, -5e7 * 0.4 * dt, 1e-3 * 5e7 * 0.4 * dt);
+    }
+}
+
 TEST(Walls, InactiveWallIsIgnored) {
     World w = make_world(Cell{});
     add_disk(w, {0.5e-3, 0.0}, 1e-3);  // overlapping the wall plane by 0.5 mm
