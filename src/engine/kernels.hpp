@@ -1,0 +1,243 @@
+// The fast path's per-item arithmetic, scalar (src/engine/fast_path.cpp runs it over ranges of
+// disks, pairs and bonds): what Simulation's serial loops compute for one touching pair, one
+// disk's integration inputs and one bond, operation for operation, so that the results are the
+// same bits (the library is built with -ffp-contract=off). kernels_avx512.hpp does the same
+// 8 items at a time.
+#pragma once
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+
+#include "bond/bond_fast.hpp"
+#include "contact/linear_contact.hpp"
+#include "dembond/cell.hpp"
+#include "dembond/controls.hpp"
+#include "dembond/world.hpp"
+
+namespace dembond::kernels {
+
+inline double sign_of(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0; }
+
+// Whether a component is a zero of either sign.
+inline bool any_zero(Vec2 v) {
+    return std::min(std::bit_cast<std::uint64_t>(v.x) << 1, std::bit_cast<std::uint64_t>(v.y) << 1) == 0;
+}
+
+inline bool is_zero(const Mat2& L) { return L.xx == 0.0 && L.xy == 0.0 && L.yx == 0.0 && L.yy == 0.0; }
+
+// a + L b with L = 0 adds a signed zero to each component of a, which changes only the sign
+// of a zero component: where a has none, the product can be left out (b finite).
+inline Vec2 plus_gradient(bool zero_L, Vec2 a, const Mat2& L, Vec2 b) {
+    if (zero_L && !any_zero(a)) [[likely]] return a;
+    return a + L * b;
+}
+
+// c ? a : b without a branch (the outcome of a contact's tests is data, not predictable).
+inline double select(bool c, double a, double b) {
+    const std::uint64_t mask = 0 - static_cast<std::uint64_t>(c);
+    return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) | (std::bit_cast<std::uint64_t>(b) & ~mask));
+}
+
+// ---- contacts -----------------------------------------------------------------------------
+
+struct ContactSetup {
+    LinearContactLaw law;
+    double zeta_n = 0.0, zeta_s = 0.0, dt = 0.0;
+    Mat2 L;
+    bool zero_L = false;
+    Cell cell;
+    bool damped = false;
+    bool uniform = false;  // all masses equal: the same dashpots for every pair
+    bool simd = false;     // the AVX-512 kernels where the build and the cell allow them
+    double cn = 0.0, cs = 0.0;
+    // disks
+    const Vec2* x = nullptr;
+    const Vec2* v = nullptr;
+    const double* w = nullptr;
+    const double* r = nullptr;
+    const double* im = nullptr;
+    const std::int32_t* pi = nullptr;
+    const std::int32_t* pj = nullptr;
+    std::size_t n = 0;  // disks
+};
+
+struct PairForce {
+    Vec2 fj;            // force on j
+    double mi, mj;      // ai * shear, aj * shear (subtracted from the moments of i and j)
+    double history;     // the shear spring after the step
+};
+
+// One touching pair, as Simulation::contact_forces evaluates it. With kEnergy it also adds
+// the pair's dissipation and friction work to the running sums, in the serial loop's order.
+template <bool kEnergy>
+inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
+                               double rsum, double history, double& dissipated, double& friction) {
+    const double dist = std::sqrt(dist2);
+    const Vec2 n = b / dist, t = perp(n);
+    const double overlap = rsum - dist;
+    const double ai = s.r[i] - 0.5 * overlap, aj = s.r[j] - 0.5 * overlap;
+    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
+    const double vn = dot(vrel, n);
+    const double vt = dot(vrel, t) - (s.w[i] * ai + s.w[j] * aj);
+    double cn = 0.0, cs = 0.0;
+    if (s.damped) {
+        if (s.uniform) {
+            cn = s.cn;
+            cs = s.cs;
+        } else {
+            const double meff = 1.0 / (s.im[i] + s.im[j]);
+            cn = viscous_coefficient(s.zeta_n, meff, s.law.kn);
+            cs = viscous_coefficient(s.zeta_s, meff, s.law.ks);
+        }
+    }
+    // evaluate_linear_contact (src/contact/linear_contact.hpp), without its branch
+    PairForce p;
+    const double normal = s.law.kn * overlap - cn * vn;
+    const double limit = s.law.friction * std::max(normal, 0.0);
+    const double trial = history - s.law.ks * vt * s.dt;
+    const bool sliding = std::abs(trial) > limit;
+    p.history = select(sliding, std::copysign(limit, trial), trial);
+    const double shear = select(sliding, p.history, trial - cs * vt);
+    if constexpr (kEnergy) {
+        dissipated += cn * vn * vn * s.dt;
+        // the same trial as above; sums gain +0 where the serial loop adds nothing
+        const double held = std::abs(p.history);
+        const bool slipped = std::abs(trial) > held;
+        friction += select(slipped, held * (std::abs(trial) - held) / s.law.ks, 0.0);
+        dissipated += select(slipped, 0.0, cs * vt * vt * s.dt);
+    }
+    p.fj = n * normal + t * shear;
+    p.mi = ai * shear;
+    p.mj = aj * shear;
+    return p;
+}
+
+struct IntegrateArgs {
+    Vec2* x;
+    Vec2* v;
+    double* w;
+    double* th;
+    const Vec2* f;
+    const double* mo;
+    const double* im;
+    const double* ii;
+    const std::uint8_t* pre;
+    const PrescribedVelocity* pv;
+    const Vec2* ref;  // the neighbour list's fractional positions at its build
+    double dt, alpha;
+    Vec2 g;
+    Mat2 L;
+    Cell cell;        // the cell after this step's deformation
+    bool no_gravity;
+    bool simd;        // the AVX-512 kernel for the plain case (rectangular cells)
+    double im0;
+    double* block_damping;
+    double* block_boundary;
+};
+
+struct IntegrateOut {
+    double max_move2 = 0.0;
+    std::size_t nonuniform = 0;  // disks whose mass differs from disk 0's
+};
+
+struct MaterialFlags {
+    bool trent, breakable;
+    double zeta;
+};
+
+struct BondSetup {
+    const std::int32_t* bi;
+    const std::int32_t* bj;
+    const std::int32_t* bmat;
+    const std::uint8_t* bbrk;
+    const double *bR, *balpha, *bdelta, *brest, *bkn, *bks, *bkr;
+    double *bbeta, *bshear, *broll, *bfn, *bfs, *bmom;
+    const MaterialFlags* mf;
+    const BondMaterial* mats;
+    const Vec2* x;
+    const Vec2* v;
+    const double* w;
+    const double* rad;
+    const double* im;
+    Mat2 L;
+    bool zero_L;
+    Cell cell;
+    double dt;
+};
+
+struct BondOut {
+    Vec2 b, fj;
+    double mi = 0.0, mj = 0.0;   // added to the moments of i and j
+    double dissipated = 0.0;     // (cn vn^2 + cs vt^2) dt, 0 without damping
+    BondUpdate u;
+    Vec2 mid;                    // where a broken bond broke
+};
+
+// kOwner: the range that owns the bond updates its state; another range that needs its force
+// evaluates it from the same inputs without writing anything. Returns false if it broke.
+template <bool kOwner>
+inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
+    const std::int32_t i = s.bi[k], j = s.bj[k];
+    const std::int32_t mat = s.bmat[k];
+    const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
+    const double dist = norm(b);
+    const Vec2 n = b / dist, t = perp(n);
+    // lever arms to the middle of the gap (simulation.cpp)
+    const double gap_half = 0.5 * (dist - s.rad[i] - s.rad[j]);
+    const double li = s.rad[i] + gap_half, lj = s.rad[j] + gap_half;
+    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
+    const double vn = dot(vrel, n);
+    const double vt = dot(vrel, t) - (s.w[i] * li + s.w[j] * lj);
+    const double us = s.bshear[k] + vt * s.dt;
+    const double theta_r = s.broll[k] + (s.w[j] - s.w[i]) * s.dt;
+    if constexpr (kOwner) {
+        s.bshear[k] = us;
+        s.broll[k] = theta_r;
+    }
+    const double un = dist - s.brest[k];
+    const double beta = s.bbeta[k];
+    const MaterialFlags f = s.mf[mat];
+    const bool breakable = f.breakable && s.bbrk[k] != 0;
+    BondUpdate& u = o.u;
+    if (f.trent && !breakable && beta <= 0.0 && beta < s.balpha[k]) {
+        // bond_fast.hpp's secant law with damage factors 1, inline; beta stays
+        u = BondUpdate{};
+        u.fn = s.bkn[k] * un;
+        u.fs = s.bks[k] * us;
+        u.moment = s.bkr[k] * theta_r;
+        u.beta = beta;
+    } else {
+        u = update_bond_fast(s.mats[mat], BondInput{s.bR[k], s.balpha[k], s.bdelta[k], s.bkn[k], s.bks[k], s.bkr[k],
+                                                    beta, un, us, theta_r, s.dt, breakable});
+        if (u.broken) {
+            o.mid = s.x[i] + n * li;
+            return false;
+        }
+        if constexpr (kOwner) s.bbeta[k] = u.beta;
+    }
+    if constexpr (kOwner) {
+        s.bfn[k] = u.fn;
+        s.bfs[k] = u.fs;
+        s.bmom[k] = u.moment;
+    }
+    double fn = u.fn, fs = u.fs;
+    o.dissipated = 0.0;
+    if (f.zeta > 0.0) {
+        const double meff = 1.0 / (s.im[i] + s.im[j]);
+        const double cn = viscous_coefficient(f.zeta, meff, s.bkn[k]);
+        const double cs = viscous_coefficient(f.zeta, meff, s.bks[k]);
+        fn += cn * vn;
+        fs += cs * vt;
+        o.dissipated = (cn * vn * vn + cs * vt * vt) * s.dt;
+    }
+    // force on j: the bond pulls j back along n when stretched, against its shear along t
+    o.fj = n * (-fn) + t * (-fs);
+    o.mi = li * fs + u.moment;
+    o.mj = lj * fs - u.moment;
+    o.b = b;
+    return true;
+}
+
+}  // namespace dembond::kernels

@@ -1,0 +1,408 @@
+// The fast path's AVX-512 kernels: the touching test and the contact law of 8 pairs, the
+// integration of 4 disks and the Trent bond law of 8 bonds, each lane performing exactly the
+// scalar kernel's operations (kernels.hpp) in the same order, from the exact lane-wise
+// building blocks of avx512.hpp. What they cannot do exactly (a short form of Cell that would
+// fall back to its full form, a bond whose crack may grow) they leave to the scalar kernels.
+// The forces and sums they stage are added in pair or bond order by fast_path.cpp.
+#pragma once
+
+#include "engine/avx512.hpp"
+
+#if DEMBOND_AVX512
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "engine/kernels.hpp"
+
+namespace dembond::kernels {
+
+using namespace avx512;
+
+// ---- contacts, 8 pairs at a time (AVX-512) -------------------------------------------------
+//
+// The same IEEE operations as touching_pair and pass 1 of contact_range, lane by lane, in the
+// same order (no fused multiply-adds: -ffp-contract=off, and none are written here), so every
+// lane's result has the scalar loop's bits. Where a short form of Cell would fall back to its
+// full form (a zero component, see cell.hpp) the group of 8 is redone by the scalar code.
+// Only the force and sum accumulation stays scalar, in pair order (fast_path.hpp).
+
+
+struct ContactStage {
+    static constexpr std::size_t kChunk = 256;
+    // touching pairs of a chunk, compressed (8 lanes of slack for whole-vector stores)
+    alignas(64) std::int32_t k[kChunk + 8], i[kChunk + 8], j[kChunk + 8];
+    alignas(64) double bx[kChunk + 8], by[kChunk + 8], d2[kChunk + 8], ri[kChunk + 8], rj[kChunk + 8];
+    // their results
+    alignas(64) double fx[kChunk], fy[kChunk], mi[kChunk], mj[kChunk], history[kChunk];
+    alignas(64) double sxx[kChunk], sxy[kChunk], syx[kChunk], syy[kChunk];
+    alignas(64) double dis1[kChunk], fric[kChunk], dis2[kChunk];
+};
+
+// The relative velocity of 8 pairs or bonds along n and t (perp(n)), as touching_pair and
+// evaluate_bond compute it: vrel = plus_gradient(zero_L, v_j - v_i, L, b), vn = vrel . n,
+// vt = vrel . t - (w_i a_i + w_j a_j) with the lever arms a_i, a_j.
+inline void relative_velocity8(bool zero_L, const Mat2& L, __m512d vix, __m512d viy, __m512d vjx, __m512d vjy,
+                               __m512d bx, __m512d by, __m512d nx, __m512d ny, __m512d wi, __m512d ai, __m512d wj,
+                               __m512d aj, __m512d& vn, __m512d& vt) {
+    __m512d rx = _mm512_sub_pd(vjx, vix), ry = _mm512_sub_pd(vjy, viy);
+    const __m512d gx = _mm512_add_pd(
+        rx, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.xx), bx), _mm512_mul_pd(_mm512_set1_pd(L.xy), by)));
+    const __m512d gy = _mm512_add_pd(
+        ry, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.yx), bx), _mm512_mul_pd(_mm512_set1_pd(L.yy), by)));
+    // plus_gradient leaves L b out where L = 0 and no component of v_j - v_i is zero
+    const __mmask8 full = zero_L ? static_cast<__mmask8>(zero_lanes(rx) | zero_lanes(ry)) : __mmask8(0xFF);
+    rx = _mm512_mask_mov_pd(rx, full, gx);
+    ry = _mm512_mask_mov_pd(ry, full, gy);
+    const __m512d tx = neg8(ny), ty = nx;  // perp(n) = (-n.y, n.x)
+    vn = _mm512_add_pd(_mm512_mul_pd(rx, nx), _mm512_mul_pd(ry, ny));
+    vt = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(rx, tx), _mm512_mul_pd(ry, ty)),
+                       _mm512_add_pd(_mm512_mul_pd(wi, ai), _mm512_mul_pd(wj, aj)));
+}
+
+// Pass 1 over the candidate pairs [c0, c1): which touch, their branch vectors; the others
+// forget their history. Returns the number of touching pairs written to st.
+template <CellKind K>
+std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::size_t c1, double* __restrict history,
+                                 ContactStage& st) {
+    static_assert(K == CellKind::open || K == CellKind::periodic_box);
+    const __m512d hxx = _mm512_set1_pd(s.cell.h().xx), hyy = _mm512_set1_pd(s.cell.h().yy);
+    const __m512d ixx = _mm512_set1_pd(s.cell.h_inverse().xx), iyy = _mm512_set1_pd(s.cell.h_inverse().yy);
+    const __m512d half = _mm512_set1_pd(0.5);
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    std::size_t m = 0;
+    std::size_t k = c0;
+    // the scalar pass for pairs [a, b) (tail, and the groups with a zero image component)
+    auto scalar = [&](std::size_t a, std::size_t b) {
+        for (std::size_t q = a; q < b; ++q) {
+            const std::int32_t i = s.pi[q], j = s.pj[q];
+            const Vec2 bv = s.cell.minimum_image_as<K>(s.x[j] - s.x[i]);
+            const double dist2 = norm2(bv);
+            const bool touch = !(dist2 >= (s.r[i] + s.r[j]) * (s.r[i] + s.r[j]));
+            st.k[m] = static_cast<std::int32_t>(q);
+            st.i[m] = i;
+            st.j[m] = j;
+            st.bx[m] = bv.x;
+            st.by[m] = bv.y;
+            st.d2[m] = dist2;
+            st.ri[m] = s.r[i];
+            st.rj[m] = s.r[j];
+            m += touch ? 1 : 0;
+            history[q] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(history[q]) &
+                                               (0 - static_cast<std::uint64_t>(touch)));
+        }
+    };
+    for (; k + 8 <= c1; k += 8) {
+        const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.pi + k));
+        const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.pj + k));
+        const FirstDisks8 first(vi, s.n);
+        __m512d xi, yi, xj, yj;
+        first(s.x, xi, yi);
+        const __m512d ri = first(s.r);
+        load_positions8(s.x, s.pj + k, xj, yj);
+        __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
+        if constexpr (K == CellKind::periodic_box) {
+            __m512d sx = _mm512_mul_pd(ixx, bx), sy = _mm512_mul_pd(iyy, by);
+            sx = _mm512_sub_pd(sx, floor8(_mm512_add_pd(sx, half)));
+            sy = _mm512_sub_pd(sy, floor8(_mm512_add_pd(sy, half)));
+            bx = _mm512_mul_pd(hxx, sx);
+            by = _mm512_mul_pd(hyy, sy);
+            if (zero_lanes(bx) | zero_lanes(by)) [[unlikely]] {
+                scalar(k, k + 8);
+                continue;
+            }
+        }
+        const __m512d rj = gather8(vj, s.r);
+        const __m512d rsum = _mm512_add_pd(ri, rj);
+        const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
+        const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rsum, rsum), _CMP_NGE_UQ);
+        _mm512_storeu_pd(history + k, _mm512_maskz_mov_pd(touch, _mm512_loadu_pd(history + k)));
+        const __m256i kk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.k + m), _mm256_maskz_compress_epi32(touch, kk));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.i + m), _mm256_maskz_compress_epi32(touch, vi));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.j + m), _mm256_maskz_compress_epi32(touch, vj));
+        _mm512_storeu_pd(st.bx + m, _mm512_maskz_compress_pd(touch, bx));
+        _mm512_storeu_pd(st.by + m, _mm512_maskz_compress_pd(touch, by));
+        _mm512_storeu_pd(st.d2 + m, _mm512_maskz_compress_pd(touch, d2));
+        _mm512_storeu_pd(st.ri + m, _mm512_maskz_compress_pd(touch, ri));
+        _mm512_storeu_pd(st.rj + m, _mm512_maskz_compress_pd(touch, rj));
+        m += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(touch)));
+    }
+    scalar(k, c1);
+    return m;
+}
+
+// Pass 2's arithmetic for the m staged touching pairs (touching_pair, lane by lane): forces,
+// moments, new histories, the stress products and the energy terms, into st.
+template <bool kEnergy>
+void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __restrict history, ContactStage& st) {
+    const double* vs = &s.v[0].x;
+    const __m512d zero = _mm512_setzero_pd(), half = _mm512_set1_pd(0.5);
+    const __m512d kn = _mm512_set1_pd(s.law.kn), ks = _mm512_set1_pd(s.law.ks), mu = _mm512_set1_pd(s.law.friction);
+    const __m512d dt = _mm512_set1_pd(s.dt);
+    const __m512d cn_u = _mm512_set1_pd(s.damped && s.uniform ? s.cn : 0.0);
+    const __m512d cs_u = _mm512_set1_pd(s.damped && s.uniform ? s.cs : 0.0);
+    const bool per_pair_damping = s.damped && !s.uniform;
+    const __m512d two_zn = _mm512_set1_pd(2.0 * s.zeta_n), two_zs = _mm512_set1_pd(2.0 * s.zeta_s);
+    const __m512d one = _mm512_set1_pd(1.0);
+    for (std::size_t q = 0; q < m; q += 8) {
+        const __mmask8 live = m - q >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (m - q)) - 1u);
+        const __m256i vi = _mm256_maskz_loadu_epi32(live, st.i + q), vj = _mm256_maskz_loadu_epi32(live, st.j + q);
+        const __m256i vk = _mm256_maskz_loadu_epi32(live, st.k + q);
+        const __m512d bx = _mm512_maskz_loadu_pd(live, st.bx + q), by = _mm512_maskz_loadu_pd(live, st.by + q);
+        const __m512d d2 = _mm512_maskz_loadu_pd(live, st.d2 + q);
+        const __m512d ri = _mm512_maskz_loadu_pd(live, st.ri + q), rj = _mm512_maskz_loadu_pd(live, st.rj + q);
+        const __m512d hist = _mm512_mask_i32gather_pd(zero, live, vk, history, 8);
+        __m512d vix, viy, vjx, vjy, wi, wj;
+        if (live == __mmask8(0xFF)) [[likely]] {
+            const FirstDisks8 first(vi, s.n);
+            first(s.v, vix, viy);
+            wi = first(s.w);
+            load_positions8(s.v, st.j + q, vjx, vjy);
+            wj = gather8(vj, s.w);
+        } else {
+            const __m256i i2 = _mm256_slli_epi32(vi, 1), j2 = _mm256_slli_epi32(vj, 1);
+            vix = _mm512_mask_i32gather_pd(zero, live, i2, vs, 8);
+            viy = _mm512_mask_i32gather_pd(zero, live, i2, vs + 1, 8);
+            vjx = _mm512_mask_i32gather_pd(zero, live, j2, vs, 8);
+            vjy = _mm512_mask_i32gather_pd(zero, live, j2, vs + 1, 8);
+            wi = _mm512_mask_i32gather_pd(zero, live, vi, s.w, 8);
+            wj = _mm512_mask_i32gather_pd(zero, live, vj, s.w, 8);
+        }
+
+        const __m512d rsum = _mm512_add_pd(ri, rj);
+        const __m512d dist = sqrt8(d2);
+        const __m512d nx = _mm512_div_pd(bx, dist), ny = _mm512_div_pd(by, dist);
+        const __m512d tx = neg8(ny), ty = nx;  // perp(n) = (-n.y, n.x)
+        const __m512d overlap = _mm512_sub_pd(rsum, dist);
+        const __m512d half_overlap = _mm512_mul_pd(half, overlap);
+        const __m512d ai = _mm512_sub_pd(ri, half_overlap), aj = _mm512_sub_pd(rj, half_overlap);
+        __m512d vn, vt;
+        relative_velocity8(s.zero_L, s.L, vix, viy, vjx, vjy, bx, by, nx, ny, wi, ai, wj, aj, vn, vt);
+        __m512d cn = cn_u, cs = cs_u;
+        if (per_pair_damping) {
+            const __m512d imi = _mm512_mask_i32gather_pd(one, live, vi, s.im, 8);
+            const __m512d imj = _mm512_mask_i32gather_pd(one, live, vj, s.im, 8);
+            const __m512d meff = _mm512_div_pd(one, _mm512_add_pd(imi, imj));
+            cn = s.zeta_n > 0.0 ? _mm512_mul_pd(two_zn, sqrt8(_mm512_mul_pd(meff, kn))) : zero;
+            cs = s.zeta_s > 0.0 ? _mm512_mul_pd(two_zs, sqrt8(_mm512_mul_pd(meff, ks))) : zero;
+        }
+        const __m512d normal = _mm512_sub_pd(_mm512_mul_pd(kn, overlap), _mm512_mul_pd(cn, vn));
+        const __m512d limit = _mm512_mul_pd(mu, _mm512_maskz_max_pd(__mmask8(0xFF), zero, normal));  // std::max(normal, 0.0)
+        const __m512d trial = _mm512_sub_pd(hist, _mm512_mul_pd(_mm512_mul_pd(ks, vt), dt));
+        const __m512d abs_trial = abs8(trial);
+        const __mmask8 sliding = _mm512_cmp_pd_mask(abs_trial, limit, _CMP_GT_OQ);
+        const __m512d new_hist = _mm512_mask_mov_pd(trial, sliding, copysign8(limit, trial));
+        const __m512d shear = _mm512_mask_mov_pd(_mm512_sub_pd(trial, _mm512_mul_pd(cs, vt)), sliding, new_hist);
+        if constexpr (kEnergy) {
+            _mm512_mask_storeu_pd(st.dis1 + q, live, _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(cn, vn), vn), dt));
+            const __m512d held = abs8(new_hist);
+            const __mmask8 slipped = _mm512_cmp_pd_mask(abs_trial, held, _CMP_GT_OQ);
+            const __m512d work = _mm512_div_pd(_mm512_mul_pd(held, _mm512_sub_pd(abs_trial, held)), ks);
+            _mm512_mask_storeu_pd(st.fric + q, live, _mm512_maskz_mov_pd(slipped, work));
+            const __m512d viscous = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(cs, vt), vt), dt);
+            _mm512_mask_storeu_pd(st.dis2 + q, live, _mm512_mask_mov_pd(viscous, slipped, zero));
+        }
+        const __m512d fx = _mm512_add_pd(_mm512_mul_pd(nx, normal), _mm512_mul_pd(tx, shear));
+        const __m512d fy = _mm512_add_pd(_mm512_mul_pd(ny, normal), _mm512_mul_pd(ty, shear));
+        _mm512_mask_storeu_pd(st.fx + q, live, fx);
+        _mm512_mask_storeu_pd(st.fy + q, live, fy);
+        _mm512_mask_storeu_pd(st.mi + q, live, _mm512_mul_pd(ai, shear));
+        _mm512_mask_storeu_pd(st.mj + q, live, _mm512_mul_pd(aj, shear));
+        _mm512_mask_storeu_pd(st.history + q, live, new_hist);
+        // outer(b, -f)
+        const __m512d nfx = neg8(fx), nfy = neg8(fy);
+        _mm512_mask_storeu_pd(st.sxx + q, live, _mm512_mul_pd(bx, nfx));
+        _mm512_mask_storeu_pd(st.sxy + q, live, _mm512_mul_pd(bx, nfy));
+        _mm512_mask_storeu_pd(st.syx + q, live, _mm512_mul_pd(by, nfx));
+        _mm512_mask_storeu_pd(st.syy + q, live, _mm512_mul_pd(by, nfy));
+    }
+}
+
+// The plain integration (no prescribed disk, local damping or gravity) of the 4 disks
+// [k, k + 4) in a rectangular cell of kind K, in zmm registers holding 4 Vec2 (x, y, x, y, ...):
+// integrate_range's operations lane by lane. Stores nothing and returns false where a short
+// form of Cell would fall back to its full form, or a mass is not finite and positive (the
+// scalar loop then does these disks).
+template <CellKind K, bool kTrack>
+inline bool integrate4_avx512(const IntegrateArgs& a, std::size_t k, IntegrateOut& out, __m512d& max_move2) {
+    const __m512i dup = _mm512_setr_epi64(0, 0, 1, 1, 2, 2, 3, 3);
+    auto spread = [&](__m256d v4) { return _mm512_maskz_permutexvar_pd(__mmask8(0xFF), dup, _mm512_castpd256_pd512(v4)); };
+    // lanes of disks with a zero component
+    auto disks_with_zero = [](__mmask8 lanes) {
+        const unsigned m = lanes;
+        return static_cast<__mmask8>(m | ((m & 0x55u) << 1) | ((m & 0xAAu) >> 1));
+    };
+    const __m256d im4 = _mm256_loadu_pd(a.im + k);
+    const __m256d mass_ok = _mm256_and_pd(_mm256_cmp_pd(im4, _mm256_set1_pd(1e-300), _CMP_GT_OQ),
+                                          _mm256_cmp_pd(im4, _mm256_set1_pd(1e300), _CMP_LT_OQ));
+    if (_mm256_movemask_pd(mass_ok) != 0xF) return false;
+    const Cell& cell = a.cell;
+    const __m512d h = _mm512_setr_pd(cell.h().xx, cell.h().yy, cell.h().xx, cell.h().yy, cell.h().xx, cell.h().yy,
+                                     cell.h().xx, cell.h().yy);
+    const __m512d hi = _mm512_setr_pd(cell.h_inverse().xx, cell.h_inverse().yy, cell.h_inverse().xx,
+                                      cell.h_inverse().yy, cell.h_inverse().xx, cell.h_inverse().yy,
+                                      cell.h_inverse().xx, cell.h_inverse().yy);
+    const __m512d dt = _mm512_set1_pd(a.dt);
+    const __m256d dt4 = _mm256_set1_pd(a.dt);
+    const __m512d zero = _mm512_setzero_pd();
+    const __m512d fk = _mm512_add_pd(_mm512_loadu_pd(&a.f[k].x), zero);  // f + g m with g m = +0
+    const __m512d v = _mm512_add_pd(_mm512_loadu_pd(&a.v[k].x), _mm512_mul_pd(fk, _mm512_mul_pd(dt, spread(im4))));
+    const __m256d w = _mm256_add_pd(_mm256_loadu_pd(a.w + k),
+                                    _mm256_mul_pd(_mm256_mul_pd(_mm256_loadu_pd(a.mo + k), dt4), _mm256_loadu_pd(a.ii + k)));
+    const __m512d x = _mm512_loadu_pd(&a.x[k].x);
+    // plus_gradient(zero_L, v, L, x): L x = (xx x + xy y, yx x + yy y)
+    const Mat2& L = a.L;
+    const __m512d l_diag = _mm512_setr_pd(L.xx, L.yy, L.xx, L.yy, L.xx, L.yy, L.xx, L.yy);
+    const __m512d l_off = _mm512_setr_pd(L.xy, L.yx, L.xy, L.yx, L.xy, L.yx, L.xy, L.yx);
+    const __m512d x_swapped = _mm512_maskz_permute_pd(__mmask8(0xFF), x, 0x55);
+    const __m512d with_gradient = _mm512_add_pd(v, _mm512_add_pd(_mm512_mul_pd(l_diag, x), _mm512_mul_pd(l_off, x_swapped)));
+    const __mmask8 full = is_zero(L) ? disks_with_zero(zero_lanes(v)) : __mmask8(0xFF);
+    __m512d xn = _mm512_add_pd(x, _mm512_mul_pd(_mm512_mask_mov_pd(v, full, with_gradient), dt));
+    if constexpr (K == CellKind::periodic_box) {  // wrap_as
+        __m512d sw = _mm512_mul_pd(hi, xn);
+        sw = _mm512_sub_pd(sw, floor8(sw));
+        xn = _mm512_mul_pd(h, sw);
+        if (zero_lanes(xn)) return false;
+    }
+    if constexpr (kTrack) {  // NeighborList::displacement2: the image of x - cartesian(ref)
+        const __m512d c = _mm512_mul_pd(h, _mm512_loadu_pd(&a.ref[k].x));
+        if (zero_lanes(c)) return false;
+        __m512d d = _mm512_sub_pd(xn, c);
+        if constexpr (K == CellKind::periodic_box) {
+            __m512d sd = _mm512_mul_pd(hi, d);
+            sd = _mm512_sub_pd(sd, floor8(_mm512_add_pd(sd, _mm512_set1_pd(0.5))));
+            d = _mm512_mul_pd(h, sd);
+            if (zero_lanes(d)) return false;
+        }
+        const __m512d sq = _mm512_mul_pd(d, d);
+        const __m512d d2 = _mm512_add_pd(sq, _mm512_maskz_permute_pd(__mmask8(0xFF), sq, 0x55));  // x^2 + y^2 in both lanes
+        max_move2 = _mm512_maskz_max_pd(__mmask8(0xFF), d2, max_move2);      // NaN: keeps the old maximum
+    }
+    out.nonuniform += static_cast<std::size_t>(
+        std::popcount(static_cast<unsigned>(_mm256_cmp_pd_mask(im4, _mm256_set1_pd(a.im0), _CMP_NEQ_UQ))));
+    _mm512_storeu_pd(&a.v[k].x, v);
+    _mm256_storeu_pd(a.w + k, w);
+    _mm256_storeu_pd(a.th + k, _mm256_add_pd(_mm256_loadu_pd(a.th + k), _mm256_mul_pd(w, dt4)));
+    _mm512_storeu_pd(&a.x[k].x, xn);
+    return true;
+}
+
+// ---- bonds, 8 at a time (AVX-512) ----------------------------------------------------------
+//
+// The inline case of evaluate_bond (a Trent bond whose crack cannot grow: not breakable,
+// beta <= 0) lane by lane, with the same operations in the same order; any other bond in the
+// group of 8, or a zero component where the cell's short form would fall back, leaves the
+// whole group to evaluate_bond. The owner's state updates are stored here; the forces and
+// sums go to a stage that the bond loop adds in bond order.
+
+struct BondStage {
+    static constexpr std::size_t kChunk = 256;
+    alignas(64) double fx[kChunk], fy[kChunk], mi[kChunk], mj[kChunk], dissipated[kChunk];
+    alignas(64) double sxx[kChunk], sxy[kChunk], syx[kChunk], syy[kChunk];
+    bool done[kChunk / 8];  // group g was evaluated here
+};
+
+// Per bond material, for lane-wise lookups.
+struct BondMaterialLanes {
+    std::vector<std::int32_t> trent, breakable;
+    std::vector<double> zeta;
+};
+
+template <CellKind K>
+bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t n, std::size_t k, BondStage& st,
+                   std::size_t q) {
+    static_assert(K == CellKind::open || K == CellKind::periodic_box);
+    const __m512d zero = _mm512_setzero_pd();
+    const __m256i mat = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bmat + k));
+    // with one material (the material indices are all 0) its flags need no lookup
+    const bool single = ml.trent.size() == 1;
+    const __m256i trent = single ? _mm256_set1_epi32(ml.trent[0])
+                                 : _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat,
+                                                                ml.trent.data(), 4);
+    const __m256i brk_mat = single ? _mm256_set1_epi32(ml.breakable[0])
+                                   : _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat,
+                                                                  ml.breakable.data(), 4);
+    const __m256i brk_bond = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(s.bbrk + k)));
+    const __m512d beta = _mm512_loadu_pd(s.bbeta + k), alpha = _mm512_loadu_pd(s.balpha + k);
+    const __mmask8 breakable = _mm256_test_epi32_mask(brk_mat, brk_mat) & _mm256_test_epi32_mask(brk_bond, brk_bond);
+    const __mmask8 inline_law = _mm256_test_epi32_mask(trent, trent) & static_cast<__mmask8>(~breakable) &
+                                _mm512_cmp_pd_mask(beta, zero, _CMP_LE_OQ) & _mm512_cmp_pd_mask(beta, alpha, _CMP_LT_OQ);
+    if (inline_law != __mmask8(0xFF)) return false;
+
+    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bi + k));
+    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bj + k));
+    const FirstDisks8 first(vi, n);
+    __m512d xi, yi, xj, yj;
+    first(s.x, xi, yi);
+    load_positions8(s.x, s.bj + k, xj, yj);
+    __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
+    if constexpr (K == CellKind::periodic_box) {
+        const __m512d half = _mm512_set1_pd(0.5);
+        __m512d sx = _mm512_mul_pd(_mm512_set1_pd(s.cell.h_inverse().xx), bx);
+        __m512d sy = _mm512_mul_pd(_mm512_set1_pd(s.cell.h_inverse().yy), by);
+        sx = _mm512_sub_pd(sx, floor8(_mm512_add_pd(sx, half)));
+        sy = _mm512_sub_pd(sy, floor8(_mm512_add_pd(sy, half)));
+        bx = _mm512_mul_pd(_mm512_set1_pd(s.cell.h().xx), sx);
+        by = _mm512_mul_pd(_mm512_set1_pd(s.cell.h().yy), sy);
+        if (zero_lanes(bx) | zero_lanes(by)) return false;
+    }
+    const __m512d dt = _mm512_set1_pd(s.dt);
+    const __m512d dist = sqrt8(_mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by)));
+    const __m512d nx = _mm512_div_pd(bx, dist), ny = _mm512_div_pd(by, dist);
+    const __m512d tx = neg8(ny), ty = nx;
+    const __m512d ri = first(s.rad), rj = gather8(vj, s.rad);
+    const __m512d gap_half = _mm512_mul_pd(_mm512_set1_pd(0.5), _mm512_sub_pd(_mm512_sub_pd(dist, ri), rj));
+    const __m512d li = _mm512_add_pd(ri, gap_half), lj = _mm512_add_pd(rj, gap_half);
+    __m512d vix, viy, vjx, vjy;
+    first(s.v, vix, viy);
+    load_positions8(s.v, s.bj + k, vjx, vjy);
+    const __m512d wi = first(s.w), wj = gather8(vj, s.w);
+    __m512d vn, vt;
+    relative_velocity8(s.zero_L, s.L, vix, viy, vjx, vjy, bx, by, nx, ny, wi, li, wj, lj, vn, vt);
+    const __m512d us = _mm512_add_pd(_mm512_loadu_pd(s.bshear + k), _mm512_mul_pd(vt, dt));
+    const __m512d theta_r = _mm512_add_pd(_mm512_loadu_pd(s.broll + k), _mm512_mul_pd(_mm512_sub_pd(wj, wi), dt));
+    const __m512d kn = _mm512_loadu_pd(s.bkn + k), ks = _mm512_loadu_pd(s.bks + k);
+    const __m512d un = _mm512_sub_pd(dist, _mm512_loadu_pd(s.brest + k));
+    const __m512d fn0 = _mm512_mul_pd(kn, un), fs0 = _mm512_mul_pd(ks, us);
+    const __m512d moment = _mm512_mul_pd(_mm512_loadu_pd(s.bkr + k), theta_r);
+    _mm512_storeu_pd(s.bshear + k, us);
+    _mm512_storeu_pd(s.broll + k, theta_r);
+    _mm512_storeu_pd(s.bfn + k, fn0);
+    _mm512_storeu_pd(s.bfs + k, fs0);
+    _mm512_storeu_pd(s.bmom + k, moment);
+    __m512d fn = fn0, fs = fs0, dissipated = zero;
+    const __m512d zeta =
+        single ? _mm512_set1_pd(ml.zeta[0]) : _mm512_mask_i32gather_pd(zero, __mmask8(0xFF), mat, ml.zeta.data(), 8);
+    if (const __mmask8 damped = _mm512_cmp_pd_mask(zeta, zero, _CMP_GT_OQ)) {
+        const __m512d one = _mm512_set1_pd(1.0);
+        const __m512d meff = _mm512_div_pd(one, _mm512_add_pd(first(s.im), gather8(vj, s.im)));
+        const __m512d two_zeta = _mm512_mul_pd(_mm512_set1_pd(2.0), zeta);
+        const __m512d cn = _mm512_mul_pd(two_zeta, sqrt8(_mm512_mul_pd(meff, kn)));
+        const __m512d cs = _mm512_mul_pd(two_zeta, sqrt8(_mm512_mul_pd(meff, ks)));
+        fn = _mm512_mask_add_pd(fn, damped, fn, _mm512_mul_pd(cn, vn));
+        fs = _mm512_mask_add_pd(fs, damped, fs, _mm512_mul_pd(cs, vt));
+        const __m512d work = _mm512_mul_pd(
+            _mm512_add_pd(_mm512_mul_pd(_mm512_mul_pd(cn, vn), vn), _mm512_mul_pd(_mm512_mul_pd(cs, vt), vt)), dt);
+        dissipated = _mm512_maskz_mov_pd(damped, work);
+    }
+    const __m512d nfn = neg8(fn), nfs = neg8(fs);
+    const __m512d fx = _mm512_add_pd(_mm512_mul_pd(nx, nfn), _mm512_mul_pd(tx, nfs));
+    const __m512d fy = _mm512_add_pd(_mm512_mul_pd(ny, nfn), _mm512_mul_pd(ty, nfs));
+    _mm512_storeu_pd(st.fx + q, fx);
+    _mm512_storeu_pd(st.fy + q, fy);
+    _mm512_storeu_pd(st.mi + q, _mm512_add_pd(_mm512_mul_pd(li, fs), moment));
+    _mm512_storeu_pd(st.mj + q, _mm512_sub_pd(_mm512_mul_pd(lj, fs), moment));
+    _mm512_storeu_pd(st.dissipated + q, dissipated);
+    const __m512d gx = neg8(fx), gy = neg8(fy);  // outer(b, -f)
+    _mm512_storeu_pd(st.sxx + q, _mm512_mul_pd(bx, gx));
+    _mm512_storeu_pd(st.sxy + q, _mm512_mul_pd(bx, gy));
+    _mm512_storeu_pd(st.syx + q, _mm512_mul_pd(by, gx));
+    _mm512_storeu_pd(st.syy + q, _mm512_mul_pd(by, gy));
+    return true;
+}
+
+}  // namespace dembond::kernels
+
+#endif  // DEMBOND_AVX512
