@@ -28,7 +28,6 @@ using namespace avx512;
 // full form (a zero component, see cell.hpp) the group of 8 is redone by the scalar code.
 // Only the force and sum accumulation stays scalar, in pair order (fast_path.hpp).
 
-
 struct ContactStage {
     static constexpr std::size_t kChunk = 256;
     // touching pairs of a chunk, compressed (8 lanes of slack for whole-vector stores)
