@@ -6,6 +6,8 @@
 // threads, then for the kernels whether the AVX-512 kernels run (1) or the scalar loops (0).
 #include <benchmark/benchmark.h>
 
+#include <utility>
+
 #include "bench/bench.hpp"
 #include "engine/fast_path.hpp"
 #include "engine/parallel.hpp"
@@ -103,42 +105,34 @@ void BM_Integrate(benchmark::State& state) {
 }
 BENCHMARK(BM_Integrate)->Args({150, 1, 0})->Args({150, 1, 1})->Args({150, 2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Whole steps: hex2d (args: cells, threads, reference, simd) and the bonded lattice.
-void BM_StepHex2d(benchmark::State& state) {
+// Whole steps: hex2d and the bonded lattice (args: size, threads, reference, simd), from a
+// settled world with the problem's skin.
+void run_steps(benchmark::State& state, World world, double skin_fraction) {
     SimulationOptions o;
-    o.skin_fraction = 0.2 / 0.535;
+    o.skin_fraction = skin_fraction;
     o.threads = static_cast<int>(state.range(1));
     o.reference = state.range(2) != 0;
     o.simd = state.range(3) != 0;
-    Simulation sim(settled_hex(static_cast<int>(state.range(0)), 100), o);
+    Simulation sim(std::move(world), o);
     for (auto _ : state) sim.step();
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.world().disks.size()));
 }
-BENCHMARK(BM_StepHex2d)
-    ->Args({150, 1, 1, 0})
-    ->Args({150, 1, 0, 0})
-    ->Args({150, 1, 0, 1})
-    ->Args({150, 2, 0, 1})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+
+// the reference path, the fast path's scalar loops, its AVX-512 kernels, and those on 2 threads
+void step_variants(benchmark::internal::Benchmark* b, int size) {
+    b->Args({size, 1, 1, 0})->Args({size, 1, 0, 0})->Args({size, 1, 0, 1})->Args({size, 2, 0, 1});
+    b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+void BM_StepHex2d(benchmark::State& state) {
+    run_steps(state, settled_hex(static_cast<int>(state.range(0)), 100), 0.2 / 0.535);
+}
+BENCHMARK(BM_StepHex2d)->Apply([](benchmark::internal::Benchmark* b) { step_variants(b, 150); });
 
 void BM_StepLattice(benchmark::State& state) {
-    SimulationOptions o;
-    o.skin_fraction = 0.2;
-    o.threads = static_cast<int>(state.range(1));
-    o.reference = state.range(2) != 0;
-    o.simd = state.range(3) != 0;
-    Simulation sim(settled_lattice(static_cast<int>(state.range(0)), 10), o);
-    for (auto _ : state) sim.step();
-    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * sim.world().disks.size()));
+    run_steps(state, settled_lattice(static_cast<int>(state.range(0)), 10), 0.2);
 }
-BENCHMARK(BM_StepLattice)
-    ->Args({200, 1, 1, 0})
-    ->Args({200, 1, 0, 0})
-    ->Args({200, 1, 0, 1})
-    ->Args({200, 2, 0, 1})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK(BM_StepLattice)->Apply([](benchmark::internal::Benchmark* b) { step_variants(b, 200); });
 
 }  // namespace
 }  // namespace dembond

@@ -30,30 +30,14 @@
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
+#include "support/builders.hpp"
 
 namespace dembond {
 namespace {
 
 namespace fs = std::filesystem;
 
-/// Random non-overlapping disks in a periodic cell (the engine's own generator).
-World random_packing(int count, double rmin, double rmax, double solid_fraction, std::uint64_t seed) {
-    World w;
-    w.disk_material.density = 2650.0;
-    w.disk_material.kn = 1e8;
-    w.disk_material.ks = 5e7;
-    w.disk_material.friction = 0.5;
-    PackingSpec spec;
-    spec.kind = PackingSpec::Kind::random;
-    spec.count = count;
-    spec.radius = {rmin, rmax};
-    spec.solid_fraction = solid_fraction;
-    spec.periodic = true;
-    Random rng(seed);
-    generate_random(w, spec, w.disk_material.density, rng);
-    w.h_reference = w.cell.h();
-    return w;
-}
+using testing::random_packing;
 
 void randomize_velocities(World& w, double v, double omega, std::uint64_t seed) {
     Random rng(seed);
