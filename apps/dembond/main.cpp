@@ -79,8 +79,10 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     const bool tty = stderr_is_terminal();
     if (tty) o.on_progress = [](const Progress& p) { fmt::print(stderr, "\r\033[K{}", format_progress(p)); };
     install_interrupt_handler();
-    const RunResult r = run_scenario(s, o);
+    // a sweep or a table runs as `dembond paper` would run it (one folder per case)
+    const RunResult r = s.experiment.kind == ExperimentSpec::Kind::run ? run_scenario(s, o) : run_experiment(file, sets, o);
     if (tty) fmt::print(stderr, "\r\033[K");
+    for (const std::string& warning : r.warnings) fmt::print(stderr, "warning: {}\n", warning);
     if (r.status == "failed") {
         fmt::print(stderr, "error: {}\n", r.error);
         return 1;

@@ -37,7 +37,7 @@ void generate_deposition(World& world, const PackingSpec& spec, const DiskMateri
 
 /// Bonds every pair whose surface gap is below gap_ratio times the pair radius, with
 /// alpha and the initial crack drawn per bond (physics.md §3; eq. 1 for the stiffness).
-/// Returns the number of bonds made.
+/// Pairs already bonded are left as they are. Returns the number of bonds made.
 std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng);
 
 /// The whole initial World of a scenario: packing, material, groups, walls, bonds.

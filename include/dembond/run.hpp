@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "dembond/scenario.hpp"
 
@@ -29,6 +30,7 @@ struct RunOptions {
 struct RunResult {
     std::string status = "ok";  ///< ok, failed or interrupted
     std::string error;
+    std::vector<std::string> warnings;  ///< e.g. a servo that sat at its cap (also in summary.json)
     double wall_seconds = 0.0;
 };
 

@@ -87,6 +87,7 @@ struct StageSpec {
     std::vector<std::string> wall_names;        ///< parallel to controls.walls
     std::vector<std::string> prescribed_groups; ///< parallel to controls.prescribed
     StageEnd end;
+    bool bond = false;                          ///< apply the [bonding] rule at the stage's start
     int line = 0;
 };
 
@@ -116,6 +117,7 @@ struct ExperimentSpec {
     int points = 51;
     // sweep: run the scenario once per value, with `set` = value applied like --set
     std::string sweep_key;               ///< "a.b.c" (set to the value) or "a.b.c=TEMPLATE" ({} replaced by the value)
+    std::vector<std::string> sweep_more_keys;  ///< further keys set to the same value, in the same form
     std::string sweep_scale;             ///< optional scenario number the value is multiplied by, e.g. "bonding.crack_speed"
     std::string sweep_column;            ///< name of the column that holds the value (stack mode)
     std::vector<double> sweep_values;

@@ -7,18 +7,28 @@
 // See src/engine/simulation.cpp for the order inside one step and why.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "dembond/controls.hpp"
 #include "dembond/measure.hpp"
 #include "dembond/world.hpp"
+#include "dembond/servo.hpp"
 
 namespace dembond {
 
 class NeighborList;
 class FastPath;
+
+/// How often one servo loop of the present stage ran and how often its output sat at its cap.
+struct ServoReport {
+    std::string loop;            ///< "cell.xx", "cell.yy", "cell.xy", "cell.pressure" or "wall.NAME"
+    std::int64_t steps = 0;
+    std::int64_t capped_steps = 0;
+};
 
 struct SimulationOptions {
     double skin_fraction = 0.3;  ///< Verlet skin as a fraction of the smallest radius
@@ -42,7 +52,7 @@ public:
     World& world() { return world_; }
     const World& world() const { return world_; }
 
-    /// The controls of the current stage. Resets the servo's memory.
+    /// The controls of the current stage. Resets the servos' memory (integrals and counts).
     void set_controls(const Controls& controls);
     const Controls& controls() const { return controls_; }
 
@@ -60,6 +70,11 @@ public:
     Mat2 average_contact_stress() const;
     Mat2 average_bond_stress() const;
     std::size_t touching_pairs() const { return touching_; }
+    /// The servo loops of the present stage: steps run and steps at the cap.
+    std::vector<ServoReport> servo_reports() const;
+    /// Length along each controlled wall (parallel to Controls::walls) of the disks touching
+    /// it at the last control step, m (0 for walls without a stress servo).
+    const std::vector<double>& wall_contact_lengths() const { return wall_lengths_; }
 
     /// Re-evaluates forces at the current state without advancing (after set-up or edits).
     void refresh_forces();
@@ -73,6 +88,7 @@ private:
     void body_forces();
     void integrate();
     void control_cell();
+    void control_walls(double dt);
     void rebuild_if_needed();
 
     World world_;
@@ -85,6 +101,9 @@ private:
     std::size_t touching_ = 0;
     std::vector<std::uint8_t> prescribed_;     ///< per disk: index+1 of its prescribed-velocity control, 0 if free
     std::vector<std::uint8_t> bond_broken_;    ///< scratch flags for this step's breaks
+    std::array<ServoLoop, 4> cell_loops_;      ///< xx, yy, xy, pressure
+    std::vector<ServoLoop> wall_loops_;        ///< parallel to controls_.walls
+    std::vector<double> wall_lengths_;         ///< parallel to controls_.walls
 };
 
 }  // namespace dembond

@@ -67,6 +67,9 @@ void Simulation::set_controls(const Controls& controls) {
             if (world_.disks.groups[k] & bit) prescribed_[k] = static_cast<std::uint8_t>(c + 1);
     }
     if (!controls_.cell.active()) world_.velocity_gradient = Mat2{};
+    for (ServoLoop& loop : cell_loops_) loop.reset();
+    wall_loops_.assign(controls_.walls.size(), ServoLoop{});
+    wall_lengths_.assign(controls_.walls.size(), 0.0);
     control_cell();
 }
 
@@ -408,13 +411,15 @@ void Simulation::wall_forces() {
 // ---- 4. loading controls --------------------------------------------------------------
 
 void Simulation::control_cell() {
+    const double dt = world_.dt > 0.0 ? world_.dt : 1.0;
+    control_walls(dt);
     const CellControl& c = controls_.cell;
     if (!c.active()) return;
     const double V = measurement_volume(world_);
     const Mat2 s = average_stress();
     // Stiffness of the assembly against an isotropic strain rate: d(s11 + s22)/dt = K e with
-    // K = sum of k l^2 / V over touching contacts and bonds (physics.md §6: a gain chosen from
-    // the assembly's stiffness, so that the servo closes the gap in about servo_relax_steps).
+    // K = sum of k l^2 / V over touching contacts and bonds (their present, damaged stiffness),
+    // the plant of every cell servo loop (include/dembond/servo.hpp).
     double K = 0.0;
     {
         const auto& d = world_.disks;
@@ -431,36 +436,72 @@ void Simulation::control_cell() {
         }
         K /= V;
     }
-    const double dt = world_.dt > 0.0 ? world_.dt : 1.0;
-    auto gain = [&](double modulus) {
-        if (c.servo_gain > 0.0) return c.servo_gain;
-        if (modulus <= 0.0) return 1e300;
-        return 1.0 / (modulus * c.servo_relax_steps * dt);
-    };
-    auto cap = [&](double rate) {
-        if (c.max_rate > 0.0) return std::clamp(rate, -c.max_rate, c.max_rate);
-        return rate;
-    };
-    auto component = [&](const StrainControl& sc, double measured) {
+    ServoTuning tuning{c.servo_gain, c.servo_relax_steps, c.servo_integral * c.servo_relax_steps, c.max_rate};
+    auto component = [&](const StrainControl& sc, double measured, ServoLoop& loop) {
         switch (sc.mode) {
             case StrainControl::Mode::rate: return sc.rate;
-            // measured more tensile than the target: compress (negative rate)
-            case StrainControl::Mode::stress: return cap(gain(K) * (sc.stress - measured));
+            // measured more tensile than the target: compress (negative rate); ds/dt = K L
+            case StrainControl::Mode::stress: return loop.update(sc.stress - measured, K, dt, tuning);
             default: return 0.0;
         }
     };
     Mat2 L;
-    L.xx = component(c.xx, s.xx);
-    L.yy = component(c.yy, s.yy);
-    L.xy = L.yx = component(c.xy, 0.5 * (s.xy + s.yx));
+    L.xx = component(c.xx, s.xx, cell_loops_[0]);
+    L.yy = component(c.yy, s.yy, cell_loops_[1]);
+    L.xy = L.yx = component(c.xy, 0.5 * (s.xy + s.yx), cell_loops_[2]);
     if (c.pressure) {
         const double p = -0.5 * (s.xx + s.yy);
-        // dp/dt = -K e / 2 under an isotropic rate e: gain 2/(K N dt) relaxes in N steps
-        const double e = cap(2.0 * gain(K) * (p - *c.pressure));
+        // dp/dt = -K e / 2 under an isotropic rate e: the loop drives -p with stiffness K / 2
+        // (an explicit gain is per unit of p, as in the proportional servo it replaces)
+        ServoTuning pt = tuning;
+        pt.gain = 2.0 * c.servo_gain;
+        const double e = cell_loops_[3].update(p - *c.pressure, 0.5 * K, dt, pt);
         L.xx += e;
         L.yy += e;
     }
     world_.velocity_gradient = L;
+}
+
+void Simulation::control_walls(double dt) {
+    const auto& d = world_.disks;
+    const auto& mat = world_.disk_material;
+    const double kw = mat.wall_kn > 0.0 ? mat.wall_kn : mat.kn;
+    for (std::size_t c = 0; c < controls_.walls.size(); ++c) {
+        const WallControl& wc = controls_.walls[c];
+        if (!wc.servo() || !wc.active) continue;
+        Wall& wall = world_.walls[wc.wall];
+        // the disks touching the wall: their springs are the plant's stiffness, their extent
+        // along the wall the length that carries the stress
+        const Vec2 t = perp(wall.normal);
+        double stiffness = 0.0, lo = 1e300, hi = -1e300;
+        for (std::size_t k = 0; k < d.size(); ++k) {
+            if (dot(d.position[k] - wall.point, wall.normal) >= d.radius[k]) continue;
+            stiffness += kw;
+            const double along = dot(d.position[k] - wall.point, t);
+            lo = std::min(lo, along - d.radius[k]);
+            hi = std::max(hi, along + d.radius[k]);
+        }
+        wall_lengths_[c] = hi > lo ? hi - lo : 0.0;
+        const double pushed = -dot(wall.force, wall.normal);  // compressive force on the disks, N/m
+        double target = wc.force.value_or(0.0);
+        if (wc.stress) target = *wc.stress * wall_lengths_[c];
+        const ServoTuning tuning{0.0, wc.servo_relax_steps, wc.servo_integral * wc.servo_relax_steps, wc.max_speed};
+        // d(pushed)/dt = stiffness * (normal speed into the disks)
+        const double speed = wall_loops_[c].update(target - pushed, stiffness, dt, tuning);
+        wall.velocity = wc.velocity + wall.normal * speed;
+    }
+}
+
+std::vector<ServoReport> Simulation::servo_reports() const {
+    std::vector<ServoReport> out;
+    const char* names[] = {"cell.xx", "cell.yy", "cell.xy", "cell.pressure"};
+    for (int k = 0; k < 4; ++k)
+        if (cell_loops_[k].steps() > 0) out.push_back({names[k], cell_loops_[k].steps(), cell_loops_[k].capped_steps()});
+    for (std::size_t c = 0; c < wall_loops_.size(); ++c)
+        if (wall_loops_[c].steps() > 0)
+            out.push_back({"wall." + world_.walls[controls_.walls[c].wall].name, wall_loops_[c].steps(),
+                           wall_loops_[c].capped_steps()});
+    return out;
 }
 
 // ---- measurements of the last force evaluation -------------------------------------------

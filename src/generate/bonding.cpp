@@ -2,6 +2,8 @@
 // intact stiffness of each bond (eq. 1 and its shear and bending analogues).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <unordered_set>
 
 #include "dembond/generate.hpp"
 #include "dembond/trent_bond.hpp"
@@ -23,9 +25,17 @@ std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng)
     list.update(probe, true);
     auto& d = world.disks;
     auto& b = world.bonds;
+    // a sample cemented again (a later stage's `bond = true`) keeps its bonds and gains only
+    // the pairs not yet bonded
+    auto key = [](std::int32_t i, std::int32_t j) {
+        return (static_cast<std::uint64_t>(std::min(i, j)) << 32) | static_cast<std::uint32_t>(std::max(i, j));
+    };
+    std::unordered_set<std::uint64_t> bonded;
+    for (std::size_t k = 0; k < b.size(); ++k) bonded.insert(key(b.i[k], b.j[k]));
     std::size_t made = 0;
     for (std::size_t k = 0; k < probe.pairs.size(); ++k) {
         const int i = probe.pairs.i[k], j = probe.pairs.j[k];
+        if (!bonded.empty() && bonded.count(key(i, j))) continue;
         const double ri = d.radius[i], rj = d.radius[j];
         const double R = 2.0 * ri * rj / (ri + rj);  // [choice] harmonic mean radius of the pair
         const double dist = norm(world.cell.minimum_image(d.position[j] - d.position[i]));

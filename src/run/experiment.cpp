@@ -79,14 +79,18 @@ RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides,
         else if (e.sweep_scale == "bonding.E") value *= base.bonding.material.E;
         else if (e.sweep_scale == "bonding.T") value *= base.bonding.material.T;
         // "key=TEMPLATE": the value replaces {} in the template (e.g. a vector component)
-        std::string key = e.sweep_key, text = format_number(value);
-        if (const auto eq = key.find('='); eq != std::string::npos) {
-            std::string tmpl = key.substr(eq + 1);
-            key = key.substr(0, eq);
-            if (const auto brace = tmpl.find("{}"); brace != std::string::npos) tmpl.replace(brace, 2, text);
-            text = tmpl;
+        std::vector<std::string> keys{e.sweep_key};
+        keys.insert(keys.end(), e.sweep_more_keys.begin(), e.sweep_more_keys.end());
+        for (std::string key : keys) {
+            std::string text = format_number(value);
+            if (const auto eq = key.find('='); eq != std::string::npos) {
+                std::string tmpl = key.substr(eq + 1);
+                key = key.substr(0, eq);
+                if (const auto brace = tmpl.find("{}"); brace != std::string::npos) tmpl.replace(brace, 2, text);
+                text = tmpl;
+            }
+            ov.push_back(key + "=" + text);
         }
-        ov.push_back(key + "=" + text);
         const auto dir = o.out_dir / label;
         RunOptions sub = o;
         sub.out_dir = dir;

@@ -92,6 +92,64 @@ nlohmann::json scenario_parameters(const Scenario& s) {
     return p;
 }
 
+/// A stage's stop conditions (StageEnd::conditions) over the sampled columns: the values
+/// at the stage's start (for relative crossings) and each crossing's peak so far.
+class StopWatch {
+public:
+    StopWatch(const StageEnd& end, const SeriesSampler& sampler, const std::string& file, const StageSpec& st)
+        : end_(end) {
+        for (const StopCondition& c : end.conditions) {
+            std::vector<int> cols;
+            for (const Crossing& x : c.all) {
+                cols.push_back(sampler.index(x.quantity));
+                if (cols.back() < 0)
+                    throw ScenarioError(file, st.line, fmt::format("stage.{}.until.quantity", st.name),
+                                        fmt::format("no measured quantity \"{}\" (see docs/output-format.md)", x.quantity));
+            }
+            columns_.push_back(cols);
+            peaks_.emplace_back(c.all.size(), -INFINITY);
+        }
+    }
+    bool needs_samples() const { return !end_.conditions.empty(); }
+    void start(std::vector<double> values) { start_ = std::move(values); }
+
+    /// The reason the stage ends now ("p above 1e+05 and ev above 0.01"), or empty.
+    std::string check(const std::vector<double>& now) {
+        for (std::size_t c = 0; c < end_.conditions.size(); ++c) {
+            const std::vector<Crossing>& all = end_.conditions[c].all;
+            bool holds = true;
+            std::string reason;
+            for (std::size_t k = 0; k < all.size(); ++k) {  // every peak is kept up to date
+                const Crossing& x = all[k];
+                const int col = columns_[c][k];
+                const double v = now[col] - (x.relative ? start_[col] : 0.0);
+                double& peak = peaks_[c][k];
+                peak = std::max(peak, v);
+                bool met = false;
+                std::string what;
+                switch (x.test) {
+                    case Crossing::Test::above: met = v >= x.value; what = " above " + format_number(x.value); break;
+                    case Crossing::Test::below: met = v <= x.value; what = " below " + format_number(x.value); break;
+                    case Crossing::Test::below_fraction_of_peak:
+                        met = peak > 0.0 && peak > x.min_peak && v <= x.value * peak;
+                        what = fmt::format(" below {} of its peak {}", format_number(x.value), format_number(peak));
+                        break;
+                }
+                holds = holds && met;
+                reason += (k ? " and " : "") + x.quantity + (x.relative ? " (change in stage)" : "") + what;
+            }
+            if (holds) return reason;
+        }
+        return {};
+    }
+
+private:
+    const StageEnd& end_;
+    std::vector<std::vector<int>> columns_;
+    std::vector<std::vector<double>> peaks_;
+    std::vector<double> start_;
+};
+
 class Run {
 public:
     Run(const Scenario& s, const RunOptions& o) : s_(s), o_(o) {}
@@ -116,6 +174,8 @@ public:
         summary_["error"] = result.error;
         summary_["wall_seconds"] = result.wall_seconds;
         summary_["stages"] = stages_;
+        summary_["warnings"] = warnings_;
+        result.warnings = warnings_;
         write_summary();
         return result;
     }
@@ -164,6 +224,8 @@ private:
 
         for (std::size_t si = 0; si < s_.stages.size() && !interrupted_; ++si) {
             const StageSpec& st = s_.stages[si];
+            std::size_t bonds_made = 0;
+            if (st.bond) bonds_made = cement(sim, si);
             sim.set_controls(st.controls);
             const bool recording = si >= first_recorded;
             if (si == first_recorded && si > 0) {  // the clock starts with the recording
@@ -173,13 +235,8 @@ private:
             if (si == first_recorded && !s_.experiment.wave_group.empty()) record_wave(sim, st);
             const double t_start = w.time;
             const std::int64_t step_start = w.step;
-            std::vector<int> qi;
-            for (const Crossing& c : st.end.crossings) {
-                qi.push_back(sampler.index(c.quantity));
-                if (qi.back() < 0)
-                    throw ScenarioError(s_.path.string(), st.line, fmt::format("stage.{}.until.quantity", st.name),
-                                        fmt::format("no measured quantity \"{}\" (see docs/output-format.md)", c.quantity));
-            }
+            StopWatch stop(st.end, sampler, s_.path.string(), st);
+            if (stop.needs_samples()) stop.start(sampler.sample(sim));
             if (si == first_recorded) {
                 series.row(w.step, w.time, st.name, sampler.sample(sim));
                 if (snaps) snaps->write(w);
@@ -193,13 +250,8 @@ private:
                 const std::int64_t steps = w.step - step_start;
                 if (st.end.duration && elapsed >= *st.end.duration * (1.0 - 1e-12)) { reason = "duration"; break; }
                 if (st.end.steps && steps >= *st.end.steps) { reason = "steps"; break; }
-                if (!qi.empty() && steps > 0 && steps % check_every == 0) {
-                    const std::vector<double> now = sampler.sample(sim);
-                    for (std::size_t c = 0; c < qi.size() && reason.empty(); ++c) {
-                        const Crossing& x = st.end.crossings[c];
-                        if (x.above ? now[qi[c]] >= x.value : now[qi[c]] <= x.value)
-                            reason = x.quantity + (x.above ? " above " : " below ") + format_number(x.value);
-                    }
+                if (stop.needs_samples() && steps > 0 && steps % check_every == 0) {
+                    reason = stop.check(sampler.sample(sim));
                     if (!reason.empty()) break;
                 }
                 if (stop_requested()) { interrupted_ = true; reason = "interrupted"; break; }
@@ -234,8 +286,11 @@ private:
                 series.row(w.step, w.time, st.name, last = sampler.sample(sim));
             if (recording && snaps && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps->write(w);
             if (st.name == s_.output.cluster_report && reason != "interrupted") write_cluster_report(w);
-            stages_.push_back({{"name", st.name}, {"steps", w.step - step_start}, {"time", w.time - t_start},
-                               {"end_reason", reason}, {"ke", kinetic_energy(w)}});
+            nlohmann::json stage = {{"name", st.name}, {"steps", w.step - step_start}, {"time", w.time - t_start},
+                                    {"end_reason", reason}, {"ke", kinetic_energy(w)}};
+            if (st.bond) stage["bonds_made"] = bonds_made;
+            report_servos(sim, st, stage);
+            stages_.push_back(stage);
             summary_["stages"] = stages_;
             write_summary();
         }
@@ -248,6 +303,35 @@ private:
         summary_["simulated_time"] = w.time;
         summary_["neighbor_rebuilds"] = sim.neighbor_rebuilds();
         summary_["run_seconds"] = seconds_since(run_start);
+    }
+
+    /// [[stage]] bond = true: the [bonding] rule applied to the sample as it is now; the new
+    /// bonds start unstressed (their rest length is the present distance).
+    std::size_t cement(Simulation& sim, std::size_t stage_index) {
+        BondingSpec rule = s_.bonding;
+        rule.enabled = true;
+        // a stream of its own per stage, so that cementing later does not change earlier draws
+        Random rng(s_.seed ^ (0xCE3E47ull * (stage_index + 1)));
+        const std::size_t made = bond_close_pairs(sim.world(), rule, rng);
+        sim.refresh_forces();
+        return made;
+    }
+
+    /// The stage's servo loops in its summary, and a warning when a cap bound: a servo at
+    /// its cap does not hold its target, and the rows written meanwhile show it.
+    void report_servos(const Simulation& sim, const StageSpec& st, nlohmann::json& stage) {
+        nlohmann::json loops = nlohmann::json::array();
+        for (const ServoReport& r : sim.servo_reports()) {
+            loops.push_back({{"loop", r.loop}, {"steps", r.steps}, {"capped_steps", r.capped_steps}});
+            if (r.capped_steps == 0) continue;
+            const std::string cap = r.loop.rfind("wall.", 0) == 0 ? "max_speed" : "max_rate";
+            warnings_.push_back(fmt::format("stage {}: the {} servo sat at its cap ({}) in {} of {} steps ({:.1f} %); "
+                                            "the controlled stress lagged its target meanwhile: raise {} or slow the loading",
+                                            st.name, r.loop, cap, r.capped_steps, r.steps,
+                                            100.0 * double(r.capped_steps) / double(std::max<std::int64_t>(r.steps, 1)), cap));
+        }
+        if (!loops.empty()) stage["servo"] = loops;
+        summary_["warnings"] = warnings_;
     }
 
     /// [output] cluster_report: one row per cluster of two or more bonded disks at the end of
@@ -312,6 +396,7 @@ private:
     const RunOptions& o_;
     nlohmann::json summary_;
     nlohmann::json stages_ = nlohmann::json::array();
+    std::vector<std::string> warnings_;
     bool interrupted_ = false;
 };
 

@@ -137,8 +137,10 @@ void read_material(TableReader& t, DiskMaterial& m) {
     t.finish();
 }
 
-void read_bonding(TableReader& t, BondingSpec& b) {
-    b.enabled = t.boolean("enabled", true);
+/// `cement_later`: some stage has `bond = true`; the sample is then bonded at that stage
+/// only, unless `enabled = true` asks for bonds at set-up as well.
+void read_bonding(TableReader& t, BondingSpec& b, bool cement_later) {
+    b.enabled = t.boolean("enabled", !cement_later);
     BondMaterial& m = b.material;
     const std::string model = t.string("model", "trent", {"trent", "linear"});
     m.model = model == "linear" ? BondModel::linear : BondModel::trent;
@@ -197,11 +199,10 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
     c.viscous_damping = t.optional_number("viscous_damping", Range::half_open(0.0, 1.0, "(fraction of critical)"));
     st.end.duration = t.optional_number("duration", Range::positive("s"));
     st.end.steps = t.optional_integer("steps", 1, INT64_MAX);
-    // until = {quantity, above|below}, or an array of them: the first one met ends the stage
-    std::vector<TableReader> untils;
-    if (t.is_array("until")) untils = t.array_of_tables("until");
-    else if (auto u = t.table("until")) untils.push_back(*u);
-    for (auto& u : untils) {
+    // until = a condition or an array of them, the first one met ending the stage; a condition
+    // is {quantity, above | below | below_fraction_of_peak, relative, min_peak}, or
+    // {all = [conditions]}: every one at the same step
+    auto read_crossing = [&](TableReader& u) {
         Crossing c;
         c.quantity = u.string("quantity", "");
         if (c.quantity.empty()) u.fail("quantity", "missing: expected a series column name, e.g. \"ev\"");
@@ -210,14 +211,35 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
                                            "e.g. \"ev\", \"p\", \"ke\"", c.quantity));
         const auto above = u.optional_number("above", Range::any(""));
         const auto below = u.optional_number("below", Range::any(""));
-        if (above.has_value() == below.has_value()) u.fail("above", "expected exactly one of above or below");
-        c.above = above.has_value();
-        c.value = above ? *above : *below;
+        const auto fraction = u.optional_number("below_fraction_of_peak", Range::half_open(0.0, 1.0, "(fraction of the peak)"));
+        if (above.has_value() + below.has_value() + fraction.has_value() != 1)
+            u.fail("above", "expected exactly one of above, below or below_fraction_of_peak");
+        c.test = above ? Crossing::Test::above : below ? Crossing::Test::below : Crossing::Test::below_fraction_of_peak;
+        c.value = above ? *above : below ? *below : *fraction;
+        c.relative = u.boolean("relative", false);
+        if (u.has("min_peak") && !fraction) u.fail("min_peak", "only with below_fraction_of_peak");
+        c.min_peak = u.number("min_peak", 0.0, Range::any("(the quantity's unit)"));
         u.finish();
-        st.end.crossings.push_back(c);
+        return c;
+    };
+    std::vector<TableReader> untils;
+    if (t.is_array("until")) untils = t.array_of_tables("until");
+    else if (auto u = t.table("until")) untils.push_back(*u);
+    for (auto& u : untils) {
+        StopCondition condition;
+        if (u.has("all")) {
+            for (auto& part : u.array_of_tables("all")) condition.all.push_back(read_crossing(part));
+            if (condition.all.empty()) u.fail("all", "expected a non-empty array of {quantity, above|below} tables");
+            u.finish();
+        } else {
+            condition.all.push_back(read_crossing(u));
+        }
+        st.end.conditions.push_back(condition);
     }
-    if (!st.end.duration && !st.end.steps && st.end.crossings.empty())
+    if (!st.end.duration && !st.end.steps && st.end.conditions.empty())
         t.fail("duration", "a stage must end: give duration (s), steps, or until = {quantity, above|below}");
+    // cement the sample as it is when this stage begins, with the [bonding] rule
+    st.bond = t.boolean("bond", false);
     if (auto cell = t.table("cell")) {
         CellControl& cc = c.cell;
         cc.xx = read_strain(*cell, "xx");
@@ -226,6 +248,7 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
         cc.pressure = cell->optional_number("pressure", Range::any("Pa"));
         cc.servo_gain = cell->number("servo_gain", 0.0, Range::non_negative("1/(Pa s)"));
         cc.servo_relax_steps = cell->number("servo_relax_steps", 2000.0, Range::positive("steps"));
+        cc.servo_integral = cell->number("servo_integral", 4.0, Range::non_negative("(units of servo_relax_steps)"));
         cc.max_rate = cell->number("max_rate", 0.0, Range::non_negative("1/s"));
         const bool servo = cc.pressure || cc.xx.mode == StrainControl::Mode::stress ||
                            cc.yy.mode == StrainControl::Mode::stress || cc.xy.mode == StrainControl::Mode::stress;
@@ -241,6 +264,14 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
         if (st.wall_names.back().empty()) w.fail("name", "missing: the name of a [[wall]]");
         wc.velocity = w.vec2("velocity", {0.0, 0.0}, "m/s");
         wc.active = w.boolean("active", true);
+        wc.force = w.optional_number("force", Range::any("N/m (compression on the disks positive)"));
+        wc.stress = w.optional_number("stress", Range::any("Pa (compression on the disks positive)"));
+        if (wc.force && wc.stress) w.fail("stress", "give either force or stress, not both");
+        wc.max_speed = w.number("max_speed", 0.0, Range::non_negative("m/s"));
+        if (wc.servo() && !(wc.max_speed > 0.0))
+            w.fail("max_speed", "a wall servo needs max_speed > 0 m/s (the cap on its normal speed)");
+        wc.servo_relax_steps = w.number("servo_relax_steps", 2000.0, Range::positive("steps"));
+        wc.servo_integral = w.number("servo_integral", 4.0, Range::non_negative("(units of servo_relax_steps)"));
         c.walls.push_back(wc);
         w.finish();
     }
@@ -291,7 +322,14 @@ void read_experiment(TableReader& t, ExperimentSpec& e) {
     e.alphas = t.numbers("alphas", {0.0, 1.0, true, false, ""});
     e.deltas = t.numbers("deltas", Range::positive(""));
     e.points = static_cast<int>(t.integer("points", 51, 2, 100000));
-    e.sweep_key = t.string("key", "");
+    // one key, or several set to the same value (e.g. a confining stress in two stages)
+    if (t.is_array("key")) {
+        const std::vector<std::string> keys = t.strings("key");
+        if (!keys.empty()) e.sweep_key = keys[0];
+        e.sweep_more_keys.assign(keys.begin() + std::min<std::size_t>(1, keys.size()), keys.end());
+    } else {
+        e.sweep_key = t.string("key", "");
+    }
     e.sweep_scale = t.string("scale", "", {"", "bonding.crack_speed", "bonding.E", "bonding.T"});
     e.sweep_column = t.string("column", "");
     e.sweep_values = t.numbers("values", Range::any(""));
@@ -380,7 +418,13 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
     else if (s.experiment.kind != ExperimentSpec::Kind::bond_stiffness)
         top.fail("packing", "missing: a [packing] table (generator = random, hex, file or deposition)");
     if (auto t = top.table("material")) read_material(*t, s.material);
-    if (auto t = top.table("bonding")) read_bonding(*t, s.bonding);
+    bool cement_later = false;
+    if (const toml::array* stages = root["stage"].as_array())
+        for (const toml::node& st : *stages)
+            if (const toml::table* tt = st.as_table()) cement_later = cement_later || (*tt)["bond"].value_or(false);
+    if (auto t = top.table("bonding")) read_bonding(*t, s.bonding, cement_later);
+    else if (cement_later)
+        top.fail("stage", "a stage with bond = true needs a [bonding] table (the rule and the cement applied then)");
     for (auto& g : top.array_of_tables("group")) {
         GroupSpec gs;
         gs.name = g.string("name", "");

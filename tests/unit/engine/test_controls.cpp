@@ -116,7 +116,9 @@ TEST(Walls, MovingWallPushesADisk) {
         w.dt = dt;
         Simulation sim(std::move(w));
         Controls c;
-        c.walls = {WallControl{0, {V, 0.0}, true}};
+        WallControl moving;
+        moving.velocity = {V, 0.0};
+        c.walls = {moving};
         sim.set_controls(c);
         double peak_wall_force = 0.0;
         const int n = 5000;
@@ -178,7 +180,9 @@ TEST(Walls, InactiveWallIsIgnored) {
     // active: kn u = 1e8 * 5e-4 = 5e4 N/m along +x on the disk
     EXPECT_NEAR(sim.world().disks.force[0].x, 5e4, 5e4 * 1e-12);
     Controls c;
-    c.walls = {WallControl{0, {0.0, 0.0}, false}};
+    WallControl off;
+    off.active = false;
+    c.walls = {off};
     sim.set_controls(c);
     sim.refresh_forces();
     EXPECT_DOUBLE_EQ(sim.world().disks.force[0].x, 0.0);

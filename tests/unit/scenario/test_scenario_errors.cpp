@@ -318,13 +318,13 @@ TEST_F(ScenarioErrors, UnknownUntilQuantity) {
     l.push_back("[[region]]");
     l.push_back("name = \"top\"");
     l.push_back("ymin = 0.0");
-    EXPECT_EQ(load_scenario(write(l)).stages[0].end.crossings[0].quantity, "vx_top");
+    EXPECT_EQ(load_scenario(write(l)).stages[0].end.conditions[0].all[0].quantity, "vx_top");
     l = base_lines();
     l[11] = "until = [{ quantity = \"ke\", below = 1.0 }, { quantity = \"force\", above = 1.0 }]";
     expect_message(expect_error(write(l)), p, 12, "stage[0].until[1].quantity", "no measured quantity \"force\"");
     l.insert(l.begin() + 9, "[output]");
     l.insert(l.begin() + 10, "probe = [0, 1]");
-    EXPECT_EQ(load_scenario(write(l)).stages[0].end.crossings.size(), 2u);
+    EXPECT_EQ(load_scenario(write(l)).stages[0].end.conditions.size(), 2u);
 }
 
 TEST_F(ScenarioErrors, UnknownOutputColumn) {
