@@ -51,6 +51,17 @@ struct PackingSpec {
     bool periodic = true;
     // file: CSV with columns x, y, r (m)
     std::filesystem::path file;
+    std::optional<Vec2> cell;          ///< file: the periodic cell [Lx, Ly], m (default: spanned by the disks)
+    Vec2 origin;                       ///< file: the cell's lower-left corner, m (subtracted from positions)
+    /// A specimen cut out of the packing: the disks whose centre lies inside; the cut
+    /// specimen is not periodic.
+    struct Crop {
+        enum class Shape { none, rectangle, disk } shape = Shape::none;
+        double xmin = 0.0, xmax = 0.0, ymin = 0.0, ymax = 0.0;  ///< rectangle, m
+        Vec2 centre;                                            ///< disk, m
+        double radius = 0.0;                                    ///< disk, m
+        int line = 0;
+    } crop;
     // deposition: disks dropped into a box of this width, settled under gravity
     double width = 0.0;                ///< m
     double gravity = 9.81;             ///< m/s^2
@@ -78,6 +89,18 @@ struct WallSpec {
     std::string name;
     Vec2 point;
     Vec2 normal;
+    bool snap = false;   ///< moved along its normal at set-up until it touches the outermost disk
+    int line = 0;
+};
+
+/// A laboratory test (docs/lab.md): which specimen measures the series and properties.json
+/// report, in rock mechanics' sign convention (compression positive).
+struct LabSpec {
+    enum class Test { none, biaxial, ucs, brazilian } test = Test::none;
+    std::string loading_stage;          ///< strains and platen displacement count from this stage's start
+    std::string top = "top";            ///< ucs, brazilian: the platen walls (normals -y and +y)
+    std::string bottom = "bottom";
+    int line = 0;
 };
 
 /// A stage's controls, with walls and groups still by name.
@@ -150,6 +173,7 @@ struct Scenario {
     std::vector<StageSpec> stages;
     OutputSpec output;
     ExperimentSpec experiment;
+    LabSpec lab;
     std::vector<std::string> overrides;  ///< the --set lines applied
 };
 

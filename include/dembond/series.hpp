@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "dembond/columns.hpp"
 #include "dembond/measure.hpp"
 #include "dembond/simulation.hpp"
 
@@ -14,22 +15,39 @@ namespace dembond {
 
 class SeriesSampler {
 public:
-    SeriesSampler(const World& world, std::vector<Region> regions, std::optional<std::pair<int, int>> probe);
+    /// The columns of series_column_names (columns.hpp) for this world's regions, probe,
+    /// walls and laboratory test. Throws ScenarioError for a lab platen that is not a wall.
+    SeriesSampler(const World& world, std::vector<Region> regions, std::optional<std::pair<int, int>> probe,
+                  LabSpec lab = {});
 
     /// Numeric column names, in output order (without step, time, stage).
     const std::vector<std::string>& names() const { return names_; }
-    /// The same names without a World: what a scenario's stage ends may refer to.
-    static std::vector<std::string> column_names(const std::vector<Region>& regions, bool probe);
     /// Values of every column for the simulation's present state.
     std::vector<double> sample(const Simulation& sim) const;
     /// Index of a column, or -1.
     int index(const std::string& name) const;
+    /// The laboratory columns' strains and platen displacement count from now (the start of
+    /// the loading stage).
+    void start_loading(const World& world);
+    /// ucs, brazilian: the specimen's width across the middle of its height at the start of
+    /// loading (a Brazilian disk's diameter), m.
+    double loading_width() const { return width0_; }
 
 private:
+    /// The laboratory specimen's measures: platen separation and specimen width, m.
+    double platen_separation(const World& world) const;
+    double specimen_width(const World& world) const;
+    /// Mean compressive normal force of the two platens on the specimen, N/m.
+    double platen_force(const World& world) const;
+
     std::vector<std::string> names_;
     std::vector<Region> regions_;
     std::optional<std::pair<int, int>> probe_;
     double probe_rest_ = 0.0;
+    LabSpec lab_;
+    int top_ = -1, bottom_ = -1;                 ///< lab platens: indices into World::walls
+    Mat2 strain0_;                               ///< cell strain at the start of loading
+    double separation0_ = 0.0, width0_ = 0.0;    ///< platen separation and width at the start of loading
 };
 
 }  // namespace dembond

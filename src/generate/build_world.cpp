@@ -1,5 +1,7 @@
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "dembond/generate.hpp"
 
 namespace dembond {
@@ -16,7 +18,17 @@ World build_world(const Scenario& s) {
         case PackingSpec::Kind::deposition: generate_deposition(world, p, s.material, rng); break;
     }
     world.h_reference = world.cell.h();
-    for (const WallSpec& w : s.walls) world.walls.push_back(Wall{w.name, w.point, w.normal, {}, true, {}});
+    for (const WallSpec& w : s.walls) {
+        Wall wall{w.name, w.point, w.normal, {}, true, {}};
+        if (w.snap && world.disks.size() > 0) {
+            // moved along its normal until it touches the outermost disk: a platen set on a specimen
+            double gap = INFINITY;
+            for (std::size_t k = 0; k < world.disks.size(); ++k)
+                gap = std::min(gap, dot(world.disks.position[k] - wall.point, wall.normal) - world.disks.radius[k]);
+            wall.point += wall.normal * gap;
+        }
+        world.walls.push_back(wall);
+    }
     for (const GroupSpec& g : s.groups) {
         const std::uint32_t bit = 1u << world.add_group(g.name);
         // the listed disks, plus those inside the box if one is given; all disks if neither

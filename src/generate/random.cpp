@@ -93,13 +93,25 @@ void generate_hex(World& world, const PackingSpec& spec, double density) {
         }
 }
 
+namespace {
+/// packing.crop: a disk is kept when its centre lies inside the shape.
+bool crop_keeps(const PackingSpec::Crop& c, Vec2 p) {
+    switch (c.shape) {
+        case PackingSpec::Crop::Shape::rectangle: return p.x >= c.xmin && p.x <= c.xmax && p.y >= c.ymin && p.y <= c.ymax;
+        case PackingSpec::Crop::Shape::disk: return norm2(p - c.centre) <= c.radius * c.radius;
+        default: return true;
+    }
+}
+}  // namespace
+
 void generate_from_file(World& world, const PackingSpec& spec, double density) {
     std::ifstream in(spec.file);
     const std::string name = spec.file.string();
     if (!in) throw ScenarioError(name, 0, "", "cannot open the packing file");
     std::string line;
     int lineno = 0, cx = -1, cy = -1, cr = -1;
-    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;     // disk extents
+    double cxmin = 1e300, cxmax = -1e300, cymin = 1e300, cymax = -1e300;  // centres
     while (std::getline(in, line)) {
         ++lineno;
         if (line.empty() || line[0] == '#') continue;
@@ -134,15 +146,37 @@ void generate_from_file(World& world, const PackingSpec& spec, double density) {
             }
         }
         if (!(v[2] > 0.0)) throw ScenarioError(name, lineno, "r", fmt::format("expected a radius > 0 m, got {:g}", v[2]));
-        world.add_disk({v[0], v[1]}, v[2], density);
-        xmin = std::min(xmin, v[0] - v[2]); xmax = std::max(xmax, v[0] + v[2]);
-        ymin = std::min(ymin, v[1] - v[2]); ymax = std::max(ymax, v[1] + v[2]);
+        const Vec2 at = Vec2{v[0], v[1]} - spec.origin;
+        if (!crop_keeps(spec.crop, at + spec.origin)) continue;
+        world.add_disk(at, v[2], density);
+        xmin = std::min(xmin, at.x - v[2]); xmax = std::max(xmax, at.x + v[2]);
+        ymin = std::min(ymin, at.y - v[2]); ymax = std::max(ymax, at.y + v[2]);
+        cxmin = std::min(cxmin, at.x); cxmax = std::max(cxmax, at.x);
+        cymin = std::min(cymin, at.y); cymax = std::max(cymax, at.y);
     }
-    if (world.disks.size() == 0) throw ScenarioError(name, lineno, "", "no disks in the packing file");
-    // the cell spans the disks from the origin; periodic only if asked
+    if (world.disks.size() == 0)
+        throw ScenarioError(name, lineno, "", spec.crop.shape == PackingSpec::Crop::Shape::none
+                                                   ? "no disks in the packing file"
+                                                   : "no disk centre lies inside packing.crop");
+    if (spec.cell) {
+        // an explicit cell: the disk centres must lie in it (a disk may overhang its edge)
+        const Vec2 L = *spec.cell;
+        if (cxmin < 0.0 || cymin < 0.0 || cxmax >= L.x || cymax >= L.y)
+            throw ScenarioError(name, 0, "packing.cell",
+                                fmt::format("every disk centre (x, y) - origin must lie in [0, Lx) x [0, Ly) = [0, {:g}) x [0, {:g}) m; "
+                                            "the centres span [{:g}, {:g}] x [{:g}, {:g}] m",
+                                            L.x, L.y, cxmin, cxmax, cymin, cymax));
+        world.cell = Cell::rectangle(L.x, L.y, spec.periodic, spec.periodic);
+        return;
+    }
+    // no cell given: it spans the disks from the origin; periodic only if asked (and then the
+    // cell's edge is the outermost disk surface, which leaves a seam: give cell = [Lx, Ly])
     world.cell = Cell::rectangle(std::max(xmax, 1e-300), std::max(ymax, 1e-300), spec.periodic, spec.periodic);
     if (spec.periodic && (xmin < 0.0 || ymin < 0.0))
-        throw ScenarioError(name, 0, "", "a periodic packing file must have all disks at x, y >= 0 (m)");
+        throw ScenarioError(name, 0, "", fmt::format("a periodic packing file without packing.cell must have every disk "
+                                                     "inside x - r >= 0 and y - r >= 0 (m); the disks reach down to "
+                                                     "x = {:g}, y = {:g} m. Give cell = [Lx, Ly] (and origin)",
+                                                     xmin, ymin));
 }
 
 }  // namespace dembond

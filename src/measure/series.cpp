@@ -10,26 +10,99 @@ const char* const kBaseColumns[] = {"ev", "e11", "e22", "e12", "gamma", "p", "p_
                                     "s11", "s22", "s12", "tau", "volume", "ke", "e_contact", "e_bond",
                                     "w_fracture", "w_surface", "w_damping", "w_friction", "w_boundary",
                                     "bonds_intact", "bonds_broken", "clusters", "contacts"};
-}
+const char* const kWallColumns[] = {"force_x", "force_y", "position_x", "position_y"};
+const char* const kSpecimenColumns[] = {"axial_strain", "lateral_strain", "axial_stress", "lateral_stress", "deviator"};
+const char* const kBrazilianColumns[] = {"platen_force", "platen_displacement"};
+}  // namespace
 
-std::vector<std::string> SeriesSampler::column_names(const std::vector<Region>& regions, bool probe) {
+std::vector<std::string> series_column_names(const ColumnSet& set) {
     std::vector<std::string> names;
     for (const char* c : kBaseColumns) names.emplace_back(c);
-    for (const Region& r : regions) {
+    for (const Region& r : set.regions) {
         names.push_back("vx_" + r.name);
         names.push_back("vy_" + r.name);
     }
-    if (probe)
+    if (set.probe)
         for (const char* c : {"displacement", "force", "beta_over_alpha", "shear_force", "moment"}) names.emplace_back(c);
+    for (const std::string& w : set.walls)
+        for (const char* c : kWallColumns) names.push_back("wall_" + w + "_" + c);
+    if (set.lab == LabSpec::Test::biaxial || set.lab == LabSpec::Test::ucs)
+        for (const char* c : kSpecimenColumns) names.emplace_back(c);
+    if (set.lab == LabSpec::Test::brazilian)
+        for (const char* c : kBrazilianColumns) names.emplace_back(c);
     return names;
 }
 
-SeriesSampler::SeriesSampler(const World& world, std::vector<Region> regions, std::optional<std::pair<int, int>> probe)
-    : names_(column_names(regions, probe.has_value())), regions_(std::move(regions)), probe_(probe) {
+std::vector<std::string> scenario_wall_names(const PackingSpec& packing, const std::vector<WallSpec>& walls) {
+    std::vector<std::string> names;
+    if (packing.kind == PackingSpec::Kind::deposition) names = {"floor", "left", "right"};
+    for (const WallSpec& w : walls) names.push_back(w.name);
+    return names;
+}
+
+namespace {
+std::vector<std::string> wall_names(const World& world) {
+    std::vector<std::string> names;
+    for (const Wall& w : world.walls) names.push_back(w.name);
+    return names;
+}
+}  // namespace
+
+SeriesSampler::SeriesSampler(const World& world, std::vector<Region> regions, std::optional<std::pair<int, int>> probe,
+                             LabSpec lab)
+    : names_(series_column_names({regions, probe.has_value(), wall_names(world), lab.test})),
+      regions_(std::move(regions)),
+      probe_(probe),
+      lab_(std::move(lab)) {
     if (probe_) {
         const auto& d = world.disks;
         probe_rest_ = norm(world.cell.minimum_image(d.position[probe_->second] - d.position[probe_->first]));
     }
+    if (lab_.test == LabSpec::Test::ucs || lab_.test == LabSpec::Test::brazilian) {
+        for (std::size_t k = 0; k < world.walls.size(); ++k) {
+            if (world.walls[k].name == lab_.top) top_ = static_cast<int>(k);
+            if (world.walls[k].name == lab_.bottom) bottom_ = static_cast<int>(k);
+        }
+        if (top_ < 0 || bottom_ < 0) throw std::invalid_argument("lab: the platens are not walls of the world");
+    }
+    start_loading(world);
+}
+
+void SeriesSampler::start_loading(const World& world) {
+    strain0_ = world.strain;
+    if (top_ >= 0) {
+        separation0_ = platen_separation(world);
+        width0_ = specimen_width(world);
+    }
+}
+
+double SeriesSampler::platen_separation(const World& world) const {
+    const Wall& bottom = world.walls[bottom_];
+    return dot(world.walls[top_].point - bottom.point, bottom.normal);
+}
+
+double SeriesSampler::specimen_width(const World& world) const {
+    // across the middle half of the height, where the platens' friction does not hold the sides
+    const Wall& bottom = world.walls[bottom_];
+    const Vec2 up = bottom.normal, across = perp(up);
+    const double h = platen_separation(world);
+    double lo = INFINITY, hi = -INFINITY;
+    const auto& d = world.disks;
+    for (std::size_t k = 0; k < d.size(); ++k) {
+        const double height = dot(d.position[k] - bottom.point, up);
+        if (height < 0.25 * h || height > 0.75 * h) continue;
+        const double x = dot(d.position[k] - bottom.point, across);
+        lo = std::min(lo, x - d.radius[k]);
+        hi = std::max(hi, x + d.radius[k]);
+    }
+    return hi > lo ? hi - lo : 0.0;
+}
+
+double SeriesSampler::platen_force(const World& world) const {
+    const Wall& top = world.walls[top_];
+    const Wall& bottom = world.walls[bottom_];
+    // Wall::force is the disks' force on the wall; the platen pushes back along its normal
+    return 0.5 * (-dot(top.force, top.normal) - dot(bottom.force, bottom.normal));
 }
 
 int SeriesSampler::index(const std::string& name) const {
@@ -109,6 +182,33 @@ std::vector<double> SeriesSampler::sample(const Simulation& sim) const {
         v.push_back(beta_over_alpha);
         v.push_back(fs);
         v.push_back(moment);
+    }
+    for (const Wall& wall : w.walls) {
+        v.push_back(wall.force.x);
+        v.push_back(wall.force.y);
+        v.push_back(wall.point.x);
+        v.push_back(wall.point.y);
+    }
+    // laboratory columns: compression positive, as rock mechanics reports them
+    if (lab_.test == LabSpec::Test::biaxial) {
+        const double axial = -s.yy, lateral = -s.xx;
+        v.push_back(-(e.yy - strain0_.yy));
+        v.push_back(-(e.xx - strain0_.xx));
+        v.push_back(axial);
+        v.push_back(lateral);
+        v.push_back(axial - lateral);
+    } else if (lab_.test == LabSpec::Test::ucs) {
+        // engineering measures: the load over the width, and the changes over the lengths,
+        // at the start of loading
+        const double axial = width0_ > 0.0 ? platen_force(w) / width0_ : 0.0;
+        v.push_back(separation0_ > 0.0 ? (separation0_ - platen_separation(w)) / separation0_ : 0.0);
+        v.push_back(width0_ > 0.0 ? -(specimen_width(w) - width0_) / width0_ : 0.0);
+        v.push_back(axial);
+        v.push_back(0.0);
+        v.push_back(axial);
+    } else if (lab_.test == LabSpec::Test::brazilian) {
+        v.push_back(platen_force(w));
+        v.push_back(separation0_ - platen_separation(w));
     }
     return v;
 }

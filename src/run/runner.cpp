@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dembond/generate.hpp"
+#include "dembond/lab.hpp"
 #include "dembond/output.hpp"
 #include "dembond/run.hpp"
 #include "dembond/series.hpp"
@@ -150,6 +151,68 @@ private:
     std::vector<double> start_;
 };
 
+/// The laboratory test's curves over its loading stage, and their properties
+/// (include/dembond/lab.hpp): what properties.json holds.
+class LabRecorder {
+public:
+    LabRecorder(const LabSpec& lab, const SeriesSampler& sampler) : lab_(lab) {
+        if (lab.test == LabSpec::Test::none) return;
+        const bool brazilian = lab.test == LabSpec::Test::brazilian;
+        for (const char* name : brazilian ? std::vector<const char*>{"platen_force", "platen_displacement"}
+                                          : std::vector<const char*>{"axial_strain", "lateral_strain", "axial_stress",
+                                                                     "lateral_stress", "deviator"})
+            columns_.push_back(sampler.index(name));
+    }
+    void start(const StageSpec& loading, const SeriesSampler& sampler) {
+        // biaxial: the confining stress is the target of the loading stage's lateral servo
+        const StrainControl& xx = loading.controls.cell.xx;
+        if (xx.mode == StrainControl::Mode::stress) confining_ = -xx.stress;
+        diameter_ = sampler.loading_width();
+        started_ = true;
+    }
+    void add(const std::vector<double>& values) {
+        rows_.emplace_back();
+        for (int c : columns_) rows_.back().push_back(values[c]);
+    }
+
+    nlohmann::json properties() const {
+        const char* names[] = {"", "biaxial", "ucs", "brazilian"};
+        nlohmann::json j = {{"test", names[static_cast<int>(lab_.test)]}, {"loading_stage", lab_.loading_stage},
+                            {"rows", rows_.size()}};
+        if (!started_) throw std::runtime_error(fmt::format("lab: the loading stage \"{}\" did not run", lab_.loading_stage));
+        auto column = [&](std::size_t c) {
+            std::vector<double> v;
+            for (const auto& r : rows_) v.push_back(r[c]);
+            return v;
+        };
+        if (lab_.test == LabSpec::Test::brazilian) {
+            const lab::BrazilianProperties p = lab::brazilian_properties(column(0), column(1), diameter_);
+            j.update({{"tensile_strength", p.tensile_strength}, {"peak_force", p.peak_force}, {"diameter", p.diameter},
+                      {"platen_displacement_at_peak", p.displacement_at_peak}});
+            return j;
+        }
+        const lab::SpecimenCurve curve{column(0), column(1), column(2), column(3), column(4)};
+        const lab::CompressionProperties p = lab::compression_properties(curve, confining_);
+        j.update({{"E50", p.E50}, {"nu", p.nu}, {"axial_strain_at_peak", p.axial_strain_at_peak}});
+        if (lab_.test == LabSpec::Test::ucs) {
+            j["ucs"] = p.peak_deviator;
+            j["residual_stress"] = p.residual_deviator;
+        } else {
+            j.update({{"confining_stress", confining_}, {"mean_confining_stress", p.mean_lateral_stress},
+                      {"confining_stress_error", p.lateral_stress_error}, {"peak_deviator", p.peak_deviator},
+                      {"residual_deviator", p.residual_deviator}, {"dilatancy_angle_deg", p.dilatancy_angle_deg}});
+        }
+        return j;
+    }
+
+private:
+    const LabSpec& lab_;
+    std::vector<int> columns_;
+    std::vector<std::vector<double>> rows_;
+    double confining_ = 0.0, diameter_ = 0.0;
+    bool started_ = false;
+};
+
 class Run {
 public:
     Run(const Scenario& s, const RunOptions& o) : s_(s), o_(o) {}
@@ -209,8 +272,14 @@ private:
         write_summary();
 
         if (s_.output.probe) describe_probe_bond(w);
-        SeriesSampler sampler(w, s_.regions, s_.output.probe);
-        SeriesWriter series(o_.out_dir / "series.csv", sampler.names(), s_.output.columns);
+        SeriesSampler sampler(w, s_.regions, s_.output.probe, s_.lab);
+        SeriesWriter series_file(o_.out_dir / "series.csv", sampler.names(), s_.output.columns);
+        LabRecorder lab(s_.lab, sampler);
+        bool loading = false;  // in the lab's loading stage: its rows make the curves of properties.json
+        auto row = [&](const std::string& stage, const std::vector<double>& values) {
+            series_file.row(w.step, w.time, stage, values);
+            if (loading) lab.add(values);
+        };
         BreaksWriter breaks(o_.out_dir / "breaks.csv");
         std::unique_ptr<SnapshotWriter> snaps;
         if (s_.output.snapshots) snaps = std::make_unique<SnapshotWriter>(o_.out_dir);
@@ -227,6 +296,11 @@ private:
             std::size_t bonds_made = 0;
             if (st.bond) bonds_made = cement(sim, si);
             sim.set_controls(st.controls);
+            loading = s_.lab.test != LabSpec::Test::none && st.name == s_.lab.loading_stage;
+            if (loading) {
+                sampler.start_loading(w);
+                lab.start(st, sampler);
+            }
             const bool recording = si >= first_recorded;
             if (si == first_recorded && si > 0) {  // the clock starts with the recording
                 w.time = 0.0;
@@ -238,7 +312,7 @@ private:
             StopWatch stop(st.end, sampler, s_.path.string(), st);
             if (stop.needs_samples()) stop.start(sampler.sample(sim));
             if (si == first_recorded) {
-                series.row(w.step, w.time, st.name, sampler.sample(sim));
+                row(st.name, sampler.sample(sim));
                 if (snaps) snaps->write(w);
             }
             std::string reason;
@@ -263,7 +337,7 @@ private:
                     breaks.write(w.breaks);
                     w.breaks.clear();
                 }
-                if (recording && w.step % s_.output.series_every == 0) series.row(w.step, w.time, st.name, sampler.sample(sim));
+                if (recording && w.step % s_.output.series_every == 0) row(st.name, sampler.sample(sim));
                 if (recording && snaps && s_.output.snapshot_every > 0 && w.step % s_.output.snapshot_every == 0) snaps->write(w);
                 if (o_.on_progress && seconds_since(last_progress) > 0.2) {
                     last_progress = Clock::now();
@@ -283,7 +357,7 @@ private:
             // interruption included: a second row for the same step would break "one row per
             // output step")
             if (recording && w.step % s_.output.series_every != 0)
-                series.row(w.step, w.time, st.name, last = sampler.sample(sim));
+                row(st.name, last = sampler.sample(sim));
             if (recording && snaps && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps->write(w);
             if (st.name == s_.output.cluster_report && reason != "interrupted") write_cluster_report(w);
             nlohmann::json stage = {{"name", st.name}, {"steps", w.step - step_start}, {"time", w.time - t_start},
@@ -302,7 +376,36 @@ private:
         summary_["steps"] = w.step;
         summary_["simulated_time"] = w.time;
         summary_["neighbor_rebuilds"] = sim.neighbor_rebuilds();
+        write_final_packing(w);
+        if (s_.lab.test != LabSpec::Test::none && !interrupted_) {
+            nlohmann::json props;
+            try {
+                props = lab.properties();
+            } catch (const std::exception& e) {  // e.g. no peak: the run stands, its properties do not
+                props = {{"error", e.what()}};
+                warnings_.push_back(fmt::format("properties.json: {}", e.what()));
+            }
+            write_file_atomically(o_.out_dir / "properties.json", props.dump(2) + "\n");
+            summary_["properties"] = props;
+        }
         summary_["run_seconds"] = seconds_since(run_start);
+    }
+
+    /// final_packing.csv: the disks at the end of the run as a packing file (x, y, r), so
+    /// that a prepared sample can be loaded again, or cut into a specimen (docs/lab.md).
+    void write_final_packing(const World& w) {
+        const auto& d = w.disks;
+        std::string text = fmt::format("# final state of {} at step {}, t = {} s\n", s_.name, w.step, format_number(w.time));
+        if (w.cell.any_periodic()) {
+            const Mat2 h = w.cell.h();
+            text += fmt::format("# periodic cell [{}, {}] (cell = [Lx, Ly] in [packing] to load it periodic{})\n",
+                                format_number(h.xx), format_number(h.yy),
+                                h.xy != 0.0 || h.yx != 0.0 ? "; the cell is sheared: only its diagonal is given" : "");
+        }
+        text += "x,y,r\n";
+        for (std::size_t k = 0; k < d.size(); ++k)
+            text += format_number(d.position[k].x) + "," + format_number(d.position[k].y) + "," + format_number(d.radius[k]) + "\n";
+        write_file_atomically(o_.out_dir / "final_packing.csv", text);
     }
 
     /// [[stage]] bond = true: the [bonding] rule applied to the sample as it is now; the new

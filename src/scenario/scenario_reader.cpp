@@ -117,6 +117,37 @@ void read_packing(TableReader& t, Scenario& s) {
         if (p.periodic && p.ny % 2) t.fail("ny", fmt::format("a periodic hexagonal lattice needs an even number of rows, got {}", p.ny));
     }
     if (kind == "deposition" && p.width <= 0.0) t.fail("width", "missing: expected a number > 0 m (box width)");
+    if (t.has("cell") && kind != "file") t.fail("cell", "only with generator = \"file\" (the other generators make their cell)");
+    if (t.has("origin") && kind != "file") t.fail("origin", "only with generator = \"file\"");
+    if (t.has("cell")) {
+        const Vec2 cell = t.vec2("cell", {0.0, 0.0}, "m");
+        if (!(cell.x > 0.0 && cell.y > 0.0) || !std::isfinite(cell.x) || !std::isfinite(cell.y))
+            t.fail("cell", fmt::format("expected [Lx, Ly] with both > 0 m, got [{:g}, {:g}]", cell.x, cell.y));
+        p.cell = cell;
+    }
+    p.origin = t.vec2("origin", {0.0, 0.0}, "m");
+    if (auto c = t.table("crop")) {
+        auto& crop = p.crop;
+        crop.line = c->line();
+        const std::string shape = c->string("shape", "", {"rectangle", "disk"});
+        if (shape == "rectangle") {
+            crop.shape = PackingSpec::Crop::Shape::rectangle;
+            crop.xmin = c->required_number("xmin", Range::any("m"));
+            crop.xmax = c->required_number("xmax", Range::any("m"));
+            crop.ymin = c->required_number("ymin", Range::any("m"));
+            crop.ymax = c->required_number("ymax", Range::any("m"));
+            if (!(crop.xmax > crop.xmin)) c->fail("xmax", "expected xmax > xmin (m)");
+            if (!(crop.ymax > crop.ymin)) c->fail("ymax", "expected ymax > ymin (m)");
+        } else if (shape == "disk") {
+            crop.shape = PackingSpec::Crop::Shape::disk;
+            crop.centre = c->vec2("centre", {0.0, 0.0}, "m");
+            crop.radius = c->required_number("radius", Range::positive("m"));
+        } else {
+            c->fail("shape", "missing: expected \"rectangle\" (xmin, xmax, ymin, ymax) or \"disk\" (centre, radius)");
+        }
+        c->finish();
+        p.periodic = false;  // a cut specimen has free sides
+    }
     if (kind == "file") {
         if (file.empty()) t.fail("file", "missing: expected the path of a CSV file with columns x, y, r (m)");
         p.file = s.path.parent_path() / file;
@@ -289,7 +320,7 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
 
 /// `regions`: the scenario's regions, whose columns `columns` may name (checked here, with the
 /// file and line, rather than when the run opens series.csv).
-void read_output(TableReader& t, OutputSpec& o, const std::vector<Region>& regions) {
+void read_output(TableReader& t, OutputSpec& o, ColumnSet columns) {
     o.series_every = t.integer("every", 100, 1, INT64_MAX);
     o.snapshot_every = t.integer("snapshot_every", 0, 0, INT64_MAX);
     o.snapshots = t.boolean("snapshots", true);
@@ -299,7 +330,8 @@ void read_output(TableReader& t, OutputSpec& o, const std::vector<Region>& regio
         o.probe = std::pair<int, int>{static_cast<int>(probe[0]), static_cast<int>(probe[1])};
     }
     o.columns = t.strings("columns");
-    const auto known = SeriesSampler::column_names(regions, o.probe.has_value());
+    columns.probe = o.probe.has_value();
+    const auto known = series_column_names(columns);
     for (const std::string& sel : o.columns)
         if (const std::string in = SeriesWriter::source_of_selection(sel); !SeriesWriter::has_column(known, in))
             t.fail("columns", fmt::format("no column named \"{}\": expected a series.csv column (docs/output-format.md), "
@@ -444,6 +476,8 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         const double len = norm(ws.normal);
         if (len <= 0.0) w.fail("normal", "expected a non-zero vector into the domain");
         ws.normal = ws.normal / len;
+        ws.snap = w.boolean("snap", false);
+        ws.line = w.line();
         w.finish();
         s.walls.push_back(ws);
     }
@@ -455,10 +489,32 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         r.finish();
         s.regions.push_back(reg);
     }
-    if (auto t = top.table("output")) read_output(*t, s.output, s.regions);
+    if (auto t = top.table("lab")) {
+        LabSpec& lab = s.lab;
+        lab.line = t->line();
+        const std::string test = t->string("test", "", {"biaxial", "ucs", "brazilian"});
+        if (test.empty()) t->fail("test", "missing: expected \"biaxial\", \"ucs\" or \"brazilian\"");
+        lab.test = test == "biaxial" ? LabSpec::Test::biaxial : test == "ucs" ? LabSpec::Test::ucs : LabSpec::Test::brazilian;
+        lab.loading_stage = t->string("loading_stage", "");
+        if (lab.loading_stage.empty()) t->fail("loading_stage", "missing: the name of the [[stage]] that loads the specimen");
+        lab.top = t->string("top", "top");
+        lab.bottom = t->string("bottom", "bottom");
+        if (lab.test != LabSpec::Test::biaxial)
+            for (const std::string& platen : {lab.top, lab.bottom})
+                if (std::none_of(s.walls.begin(), s.walls.end(), [&](const WallSpec& w) { return w.name == platen; }))
+                    t->fail(platen == lab.top ? "top" : "bottom",
+                            fmt::format("no [[wall]] named \"{}\": a {} test needs two platens, top and bottom", platen, test));
+        if (lab.test == LabSpec::Test::biaxial && !s.packing.periodic)
+            t->fail("test", "a biaxial test runs in a periodic cell (the lateral stress held by the cell's servo)");
+        t->finish();
+    }
+    ColumnSet columns{s.regions, false, scenario_wall_names(s.packing, s.walls), s.lab.test};
+    if (auto t = top.table("output")) read_output(*t, s.output, columns);
+    columns.probe = s.output.probe.has_value();
+    const std::vector<std::string> column_names = series_column_names(columns);
     for (auto& st : top.array_of_tables("stage")) {
         StageSpec spec;
-        read_stage(st, spec, SeriesSampler::column_names(s.regions, s.output.probe.has_value()));
+        read_stage(st, spec, column_names);
         s.stages.push_back(spec);
     }
     top.finish();
@@ -468,10 +524,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
     for (std::size_t k = 0; k < s.stages.size(); ++k) {
         StageSpec& st = s.stages[k];
         for (std::size_t w = 0; w < st.wall_names.size(); ++w) {
-            // walls made by the generator come first in the World, then the [[wall]]s
-            std::vector<std::string> names;
-            if (s.packing.kind == PackingSpec::Kind::deposition) names = {"floor", "left", "right"};
-            for (const auto& ws : s.walls) names.push_back(ws.name);
+            const std::vector<std::string> names = scenario_wall_names(s.packing, s.walls);
             int idx = -1;
             for (std::size_t q = 0; q < names.size(); ++q)
                 if (names[q] == st.wall_names[w]) idx = static_cast<int>(q);
@@ -502,6 +555,18 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         std::none_of(s.stages.begin(), s.stages.end(), [&](const StageSpec& st) { return st.name == s.output.record_from; }))
         throw ScenarioError(fname, find_line("output"), "output.record_from",
                             fmt::format("no [[stage]] named \"{}\"", s.output.record_from));
+    if (s.lab.test != LabSpec::Test::none) {
+        const auto loading = std::find_if(s.stages.begin(), s.stages.end(),
+                                          [&](const StageSpec& st) { return st.name == s.lab.loading_stage; });
+        if (loading == s.stages.end())
+            throw ScenarioError(fname, s.lab.line, "lab.loading_stage", fmt::format("no [[stage]] named \"{}\"", s.lab.loading_stage));
+        const auto recorded = std::find_if(s.stages.begin(), s.stages.end(),
+                                           [&](const StageSpec& st) { return st.name == s.output.record_from; });
+        if (!s.output.record_from.empty() && recorded > loading)
+            throw ScenarioError(fname, s.lab.line, "lab.loading_stage",
+                                fmt::format("the loading stage \"{}\" must be recorded: output.record_from = \"{}\" comes after it",
+                                            s.lab.loading_stage, s.output.record_from));
+    }
     if (!s.experiment.wave_group.empty() &&
         std::none_of(s.groups.begin(), s.groups.end(), [&](const GroupSpec& g) { return g.name == s.experiment.wave_group; }))
         throw ScenarioError(fname, find_line("experiment"), "experiment.wave_group",
