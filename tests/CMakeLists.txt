@@ -9,7 +9,7 @@ add_dependencies(dembond_tests dembond)
 gtest_discover_tests(dembond_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The same tests again on the plain serial reference path and on the threaded path with two
-# threads (architecture rule 7, docs/performance.md): the environment picks the path of every
+# threads (docs/design.md, principle 7; docs/performance.md): the environment picks the path of every
 # Simulation the tests build, the CLI's included. (Not under the sanitizers: too slow there.)
 if(NOT DEMBOND_SANITIZE)
   add_test(NAME paths.reference COMMAND dembond_tests --gtest_brief=1)

@@ -1,7 +1,7 @@
 // The simulation cell: a parallelogram spanned by the columns of h, periodic along
 // none, one or both of its vectors, that deforms with a velocity gradient L (hdot = L h).
 //
-// The minimum-image rule lives here and only here (architecture rule 5): contacts,
+// The minimum-image rule lives here and only here (docs/design.md, principle 5): contacts,
 // bonds, neighbour search and measurements all call Cell::minimum_image.
 #pragma once
 

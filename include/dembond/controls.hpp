@@ -1,6 +1,6 @@
 // What a stage of a run prescribes: the loading of the periodic cell, walls, gravity,
-// damping and prescribed velocities (physics.md §1, §6). The engine reads these at named
-// points of the step (src/engine/step.cpp); src/loading/ implements them.
+// damping and prescribed velocities (docs/model.md §3, §11-§12). The engine reads these at named
+// points of the step (src/engine/simulation.cpp: integrate, wall_forces, control_cell).
 #pragma once
 
 #include <cstdint>

@@ -36,7 +36,7 @@ void generate_from_file(World& world, const PackingSpec& spec, double density);
 void generate_deposition(World& world, const PackingSpec& spec, const DiskMaterial& material, Random& rng);
 
 /// Bonds every pair whose surface gap is below gap_ratio times the pair radius, with
-/// alpha and the initial crack drawn per bond (physics.md §3; eq. 1 for the stiffness).
+/// alpha and the initial crack drawn per bond (docs/model.md §5; eq. 1 for the stiffness).
 /// Returns the number of bonds made.
 std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng);
 

@@ -8,7 +8,7 @@
 
 namespace dembond {
 
-/// Disks and the linear contact law between them (physics.md §1-§2). Plane strain,
+/// Disks and the linear contact law between them (docs/model.md §2-§4). Plane strain,
 /// per unit thickness: stiffness in N/m per m of thickness = N/m^2, density in kg/m^3.
 struct DiskMaterial {
     double density = 2650.0;        ///< kg/m^3, > 0
@@ -25,15 +25,15 @@ enum class BondModel : std::uint8_t {
     trent,   ///< the Trent bond: fibre-integral stiffness (eq. 1), Griffith fracture (eq. 5), finite crack speed (eqs. 2-4)
 };
 
-/// How the bond stiffness falls with the crack half-length beta (physics.md §5).
+/// How the bond stiffness falls with the crack half-length beta (docs/model.md §7).
 enum class DamageLaw : std::uint8_t {
     linear,  ///< the paper's eq. 2: factor 1 - beta/alpha on kn, ks and kr
     exact,   ///< the exact fibre-integral ratio K(alpha, beta, delta)/K(alpha, 0, delta) from eq. 1
 };
 
-/// Which stress the Griffith criterion compares with the strength (physics.md §4).
+/// Which stress the Griffith criterion compares with the strength (docs/model.md §8).
 enum class BondStressMeasure : std::uint8_t {
-    nominal,   ///< force over the whole cemented width 2 alpha R (physics.md's choice, the default)
+    nominal,   ///< force over the whole cemented width 2 alpha R (the engine's choice, the default)
     ligament,  ///< force over the intact ligament 2 (alpha - beta) R (an option; see docs/bond-model.md)
 };
 
@@ -44,7 +44,7 @@ const char* to_string(BreakMode mode);
 /// lives in the bond arrays of the World.
 struct BondMaterial {
     BondModel model = BondModel::trent;
-    // Trent bond (physics.md §3-§5)
+    // Trent bond (docs/model.md §5-§9)
     double E = 1.0e9;                ///< cement (constrained) modulus, Pa, > 0
     double nu = 0.25;                ///< cement Poisson ratio, in [0, 0.5)
     double T = 1.0;                  ///< surface energy, J/m^2, > 0

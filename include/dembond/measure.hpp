@@ -1,4 +1,4 @@
-// Measurements of the assembly (physics.md §7-§8): the average stress of eq. 6 with its
+// Measurements of the assembly (docs/model.md §10, §13): the average stress of eq. 6 with its
 // contact and bond parts, strains, energies, region velocities and clusters.
 #pragma once
 
@@ -25,7 +25,7 @@ struct StressSums {
     Mat2 bond;
 };
 
-/// Connected components of the intact-bond graph (physics.md §8).
+/// Connected components of the intact-bond graph (docs/model.md §13).
 struct Clusters {
     std::vector<std::int32_t> id;      ///< per disk: cluster number, or -1 if in no cluster of >= 2 disks
     std::vector<std::int32_t> sizes;   ///< per cluster number

@@ -1,6 +1,6 @@
 // Scenario files (TOML): what to simulate, read and validated into typed definitions.
 // The keys, their units and ranges are documented in docs/scenario.md; every error names
-// the file, line, key, what was expected and its unit (architecture rule 6).
+// the file, line, key, what was expected and its unit (docs/design.md, principle 6).
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// The time step as a named pipeline (architecture rule 4), over one World.
+// The time step as a named pipeline (docs/design.md, principle 4), over one World.
 //
 //   integrate (leapfrog) -> deform cell, wrap, update neighbours -> clear forces
 //   -> contacts -> bonds (with crack growth and breakage) -> walls and body forces
@@ -23,7 +23,7 @@ class FastPath;
 struct SimulationOptions {
     double skin_fraction = 0.3;  ///< Verlet skin as a fraction of the smallest radius
     int threads = 1;             ///< force evaluation threads; results are bit-identical for any count
-    /// Run the plain serial reference loops (architecture rule 7) instead of the optimised,
+    /// Run the plain serial reference loops (docs/design.md, principle 7) instead of the optimised,
     /// threaded path. Both give bit-identical results (tests/regression/test_determinism.cpp).
     bool reference = false;
     /// On the optimised path, use the AVX-512 kernels where the build targets a processor
@@ -47,7 +47,7 @@ public:
     const Controls& controls() const { return controls_; }
 
     /// Largest stable time step: sqrt(m/k) over the stiffest spring of each disk, for
-    /// translation and rotation, contacts and bonds (physics.md §1), times `safety`.
+    /// translation and rotation, contacts and bonds (docs/model.md §2), times `safety`.
     double stable_time_step(double safety) const;
 
     /// Advances the world by one step of world().dt.

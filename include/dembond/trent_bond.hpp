@@ -1,4 +1,4 @@
-// The Trent bond (paper §2, physics.md §3-§5): elastic stiffness from integrating cement
+// The Trent bond (paper §2, docs/model.md §6-§9): elastic stiffness from integrating cement
 // fibres between two disks (eq. 1 and its shear and bending analogues), the modified
 // Griffith criterion (eq. 5) and crack growth at a finite speed with exact compatibility
 // inside a time step (eqs. 2-4). Pure functions of parameters, geometry and state:
@@ -73,7 +73,7 @@ double griffith_strength(const BondMaterial& m, double c);
 /// of it, shear when sigma_s^2 / (2 (1 + nu)) is, mixed otherwise (tension for a zero stress).
 BreakMode dominant_mode(const BondMaterial& m, const BondStress& s);
 
-// ---- one time step of one bond (physics.md §5) -----------------------------------------
+// ---- one time step of one bond (docs/model.md §9) -----------------------------------------
 
 struct Geometry {
     double R = 0.0;      ///< pair radius, m

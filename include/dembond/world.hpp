@@ -1,4 +1,4 @@
-// The state of a simulation as plain structure-of-arrays (architecture rules 2 and 7).
+// The state of a simulation as plain structure-of-arrays (docs/design.md, principles 2 and 7).
 //
 // Hot per-step data (position, velocity, force, moment) is kept apart from per-disk
 // parameters (radius, mass) and bookkeeping (ids, groups). Every array is a flat
@@ -51,7 +51,7 @@ struct PairArrays {
 struct BondArrays {
     std::vector<std::int32_t> i, j;
     std::vector<std::int32_t> material;  ///< index into World::bond_materials
-    // geometry (physics.md §3), relative to the pair radius R
+    // geometry (docs/model.md §5), relative to the pair radius R
     std::vector<double> radius;          ///< R: harmonic mean of the two radii, m
     std::vector<double> alpha;           ///< half-width of the cement / R
     std::vector<double> delta;           ///< half-gap / R at bonding
@@ -116,7 +116,7 @@ struct World {
     std::int64_t step = 0;
     double dt = 0.0;
 
-    // bookkeeping of bond fracture (physics.md §5, step 4)
+    // bookkeeping of bond fracture (docs/model.md §9, step 4)
     std::int64_t bonds_broken = 0;
     double fracture_work = 0.0;       ///< energy released by crack growth and rupture, J/m
     double surface_work = 0.0;        ///< nominal surface energy of new crack, 4 T R dbeta, J/m

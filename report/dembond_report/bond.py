@@ -25,7 +25,7 @@ FAST_FACTOR = 1.5  # "far above": fastest peak at least 1.5 x the slowest
 BROKEN_FRACTION = 0.05  # a broken bond keeps less than 5 % of its peak force
 GROWTH_TOL = 1e-6  # change of beta/alpha counted as no growth
 
-# Eq. 1 at beta/alpha = 0.5 for alpha = 0.5 (physics.md), the reference of the check below.
+# Eq. 1 at beta/alpha = 0.5 for alpha = 0.5 (docs/bond-model.md §2), the reference of the check below.
 PHYSICS_MD_HALF = {0.01: 0.18, 0.05: 0.33, 0.5: 0.47}
 
 

@@ -107,7 +107,7 @@ World make_hex2d(int n, std::uint64_t seed) {
 
 World make_bonded_lattice(int nx, std::uint64_t seed) {
     if (nx < 2) throw std::invalid_argument("lattice-bonded: at least 2 disks per row");
-    // ../shared/bench/bonded/lattice.py: radius 0.5, spacing 1, rows of nx disks, odd rows
+    // bench/peers/lattice.py: radius 0.5, spacing 1, rows of nx disks, odd rows
     // shifted by half a spacing, uniform velocities in [-0.01, 0.01], density 1
     const int ny = nx;
     const double spacing = 1.0, r = 0.5, h = std::sqrt(3.0) / 2.0 * spacing, v0 = 0.01, density = 1.0;

@@ -1,9 +1,9 @@
 // Throughput benchmarks against peer codes (issue 7; docs/performance.md):
 //
-//   hex2d           the LAMMPS problem of ../shared/bench/lammps-hex2d.in: 316 x 316 hexagonal cells
+//   hex2d           the LAMMPS problem of bench/peers/lammps-hex2d.in: 316 x 316 hexagonal cells
 //                   of 2 disks (199,712), periodic, Hookean contacts with history, viscous normal
 //                   damping on the reduced mass, temperature 0.5, dt 0.001
-//   lattice-bonded  the bonded problem of ../shared/bench/bonded/README.md: a 200 x 200 triangular
+//   lattice-bonded  the bonded problem of bench/peers/README.md: a 200 x 200 triangular
 //                   lattice of touching disks (40,000) with 119,201 unbreakable Trent bonds, free
 //                   boundaries, kn = 1000, ks = 500, dt 0.002
 //

@@ -1,5 +1,5 @@
 // The bond laws the engine can plug into its bond loop, selected per bond material by a
-// switch outside any virtual call (architecture rule 3): the Trent bond (trent_*.cpp) and
+// switch outside any virtual call (docs/design.md, principle 3): the Trent bond (trent_*.cpp) and
 // a linear bond with constant springs (for testing the plumbing and for peer benchmarks).
 #pragma once
 

@@ -1,6 +1,6 @@
 // Fracture of the Trent bond: stresses in the cement, the modified Griffith criterion
 // (paper eq. 5) and crack growth at the finite tip speed d with exact compatibility inside a
-// time step (paper §2.2, eqs. 2-4; physics.md §4-§5). See docs/bond-model.md.
+// time step (paper §2.2, eqs. 2-4; docs/model.md §8-§9). See docs/bond-model.md.
 #include "dembond/trent_bond.hpp"
 
 #include <algorithm>
@@ -137,8 +137,8 @@ StepResult result_from(const Trial& t, const Displacements& u, Growth growth,
 
 }  // namespace
 
-// Stresses over the loaded width 2 h (physics.md §4): nominal h = alpha R (the whole cemented
-// width, [choice] of physics.md), or ligament h = (alpha - beta) R (the intact cement only).
+// Stresses over the loaded width 2 h (docs/model.md §8): nominal h = alpha R (the whole cemented
+// width, the engine's [choice]), or ligament h = (alpha - beta) R (the intact cement only).
 // The bending term is the extreme-fibre stress M h / I of a rectangle of width 2 h,
 // I = (2 h)^3 / 12, i.e. 3 |M| / (2 h^2); its sign is dropped because one edge is always
 // in tension, whichever way the bond is bent.
@@ -186,7 +186,7 @@ BreakMode dominant_mode(const BondMaterial& m, const BondStress& s) {
     return BreakMode::mixed;
 }
 
-// One step of one bond (physics.md §5, paper eqs. 2-4).
+// One step of one bond (docs/model.md §9, paper eqs. 2-4).
 StepResult advance(const BondMaterial& m, const Geometry& g, const Stiffness& intact,
                    double beta, const Displacements& u, double dt, bool breakable) {
     if (beta >= g.alpha) {  // already broken (the engine should have removed it): inert

@@ -1,5 +1,5 @@
-// Elastic stiffness of the Trent bond (paper §2.1, Fig. 3, eq. 1; physics.md §3) and its loss
-// with the crack (eq. 2 and the exact fibre-integral ratio; physics.md §5).
+// Elastic stiffness of the Trent bond (paper §2.1, Fig. 3, eq. 1; docs/model.md §6) and its loss
+// with the crack (eq. 2 and the exact fibre-integral ratio; docs/model.md §7).
 //
 // Geometry: two disks of radius R, centre distance 2 a R with a = 1 + delta. A cement fibre at
 // height y = R sin w runs between the two surfaces and has length L(w) = 2 R (a - cos w); the

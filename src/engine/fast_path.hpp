@@ -1,6 +1,6 @@
 // The optimised, threaded implementation of the step's heavy stages (integration, contacts,
 // bonds). It computes exactly what the plain serial loops of simulation.cpp compute, to the
-// bit, for any number of threads (architecture rule 7; tests/regression/test_determinism.cpp):
+// bit, for any number of threads (docs/design.md, principle 7; tests/regression/test_determinism.cpp):
 //
 //  - every disk receives its force contributions in the serial order: contacts in increasing
 //    pair index, then bonds in increasing bond index;

@@ -1,4 +1,4 @@
-// The time step (architecture rule 4). One step, from t to t + dt:
+// The time step (docs/design.md, principle 4). One step, from t to t + dt:
 //
 //   1. integrate   v(t+dt/2) = v(t-dt/2) + dt F(t)/m (with damping), x(t+dt) = x(t) + dt (v + L x),
 //                  the same for rotation; prescribed disks and walls move at their velocity
@@ -303,7 +303,7 @@ void Simulation::bond_forces() {
         const Vec2 b = cell.minimum_image(d.position[j] - d.position[i]);
         const double dist = norm(b);
         const Vec2 n = b / dist, t = perp(n);
-        // lever arms to the middle of the gap (physics.md §3: d_i + d_j = centre distance,
+        // lever arms to the middle of the gap (docs/model.md §5: d_i + d_j = centre distance,
         // so a rigid rotation of the pair produces no shear)
         const double gap_half = 0.5 * (dist - d.radius[i] - d.radius[j]);
         const double li = d.radius[i] + gap_half, lj = d.radius[j] + gap_half;
@@ -413,7 +413,7 @@ void Simulation::control_cell() {
     const double V = measurement_volume(world_);
     const Mat2 s = average_stress();
     // Stiffness of the assembly against an isotropic strain rate: d(s11 + s22)/dt = K e with
-    // K = sum of k l^2 / V over touching contacts and bonds (physics.md §6: a gain chosen from
+    // K = sum of k l^2 / V over touching contacts and bonds (docs/model.md §11: a gain chosen from
     // the assembly's stiffness, so that the servo closes the gap in about servo_relax_steps).
     double K = 0.0;
     {

@@ -1,4 +1,4 @@
-// Measurements of physics.md §7-§8 that need no force evaluation.
+// Measurements of docs/model.md §10, §13 that need no force evaluation.
 #include "dembond/measure.hpp"
 
 #include <algorithm>

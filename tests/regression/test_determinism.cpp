@@ -1,5 +1,5 @@
 // Determinism across thread counts, and the fast path against the plain serial reference
-// (issue 7; architecture rules 7 and 9; docs/performance.md "Determinism").
+// (issue 7; docs/design.md, principles 7 and 9; docs/performance.md "Determinism").
 //
 //  - Engine level: worlds that exercise every branch of the step (periodic cell deformed
 //    by a servo and a shear rate, polydisperse damped contacts with friction, local damping,

@@ -118,7 +118,7 @@ def unit_checks(fixtures: Path):
     check("shear: too short a shear stage gives None, not NaN",
           shear.shear_numbers({k: v[:2] for k, v in ramp.items()})["residual"] is None)
     check("fmt never prints nan", common.fmt(float("nan")) == "–" and common.fmt(None) == "–")
-    check("eq. 1 at beta/alpha = 0.5, delta = 0.01 (physics.md: 0.18)",
+    check("eq. 1 at beta/alpha = 0.5, delta = 0.01 (docs/bond-model.md: 0.18)",
           abs(float(bond.eq1_relative(0.5, 0.5, 0.01)) - 0.18) < 0.005)
 
 

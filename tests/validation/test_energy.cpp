@@ -1,4 +1,4 @@
-// Energy conservation without damping (physics.md §1: the central-difference scheme).
+// Energy conservation without damping (docs/model.md §2: the central-difference scheme).
 //
 // The leapfrog is the velocity-Verlet scheme in disguise: with x(t), F(t) and the stored
 // half-step velocity v(t - dt/2), the on-step velocity is v(t) = v(t - dt/2) + dt F(t)/(2m).

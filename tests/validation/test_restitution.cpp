@@ -1,4 +1,4 @@
-// Two-disk collisions against the analytic linear spring-dashpot (physics.md §1-§2).
+// Two-disk collisions against the analytic linear spring-dashpot (docs/model.md §3-§4).
 //
 // A linear normal spring kn with a dashpot c = 2 zeta sqrt(m* kn) (m* = m1 m2 / (m1 + m2))
 // is a damped oscillator during contact; the contact ends when the overlap returns to zero

@@ -1,4 +1,4 @@
-// The periodic cell's stress servo (physics.md §6): a loose random packing compacted by the
+// The periodic cell's stress servo (docs/model.md §11): a loose random packing compacted by the
 // pressure servo reaches and holds the target mean stress; pure shear at constant mean
 // stress (rate_xx = -rate_yy plus the pressure servo) keeps p while the deviatoric strain
 // grows exactly as prescribed. tests/data/servo.toml holds the scenario.

@@ -1,4 +1,4 @@
-// The periodic cell (physics.md §6): the minimum image in a sheared (non-rectangular)
+// The periodic cell (docs/model.md §11): the minimum image in a sheared (non-rectangular)
 // cell against a brute-force search over images, wrapping, deformation, and a contact
 // across the boundary of a sheared cell.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The linear contact law (physics.md §2) by hand: one overlapping pair with given
+// The linear contact law (docs/model.md §4) by hand: one overlapping pair with given
 // velocities, evaluated directly, through Simulation::refresh_forces and through one
 // Simulation::step; the Coulomb cap; Newton's third law; and the conservation of total
 // linear and angular momentum through frictional collisions without damping.

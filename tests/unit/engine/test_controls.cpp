@@ -1,4 +1,4 @@
-// What a stage prescribes (physics.md §1, §6): gravity (leapfrog exact for a constant
+// What a stage prescribes (docs/model.md §2, §11-§12): gravity (leapfrog exact for a constant
 // force), Cundall's local damping, prescribed-velocity groups, walls moving at their
 // velocity, the stable time step, and the three kinds of stage end through a run.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The average stress of eq. 6 (physics.md §7) on small configurations worked by hand,
+// The average stress of eq. 6 (docs/model.md §10) on small configurations worked by hand,
 // contact and bond parts separately, through Simulation and through the series columns.
 //
 // Convention (include/dembond/measure.hpp): sum over pairs of l (x) F, with l the branch
