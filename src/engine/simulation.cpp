@@ -1,4 +1,4 @@
-// The time step (architecture rule 4). One step, from t to t + dt:
+// The time step (docs/design.md, principle 4). One step, from t to t + dt:
 //
 //   1. integrate   v(t+dt/2) = v(t-dt/2) + dt F(t)/m (with damping), x(t+dt) = x(t) + dt (v + L x),
 //                  the same for rotation; prescribed disks and walls move at their velocity
@@ -306,7 +306,7 @@ void Simulation::bond_forces() {
         const Vec2 b = cell.minimum_image(d.position[j] - d.position[i]);
         const double dist = norm(b);
         const Vec2 n = b / dist, t = perp(n);
-        // lever arms to the middle of the gap (physics.md §3: d_i + d_j = centre distance,
+        // lever arms to the middle of the gap (docs/model.md §5: d_i + d_j = centre distance,
         // so a rigid rotation of the pair produces no shear)
         const double gap_half = 0.5 * (dist - d.radius[i] - d.radius[j]);
         const double li = d.radius[i] + gap_half, lj = d.radius[j] + gap_half;
@@ -419,7 +419,7 @@ void Simulation::control_cell() {
     const Mat2 s = average_stress();
     // Stiffness of the assembly against an isotropic strain rate: d(s11 + s22)/dt = K e with
     // K = sum of k l^2 / V over touching contacts and bonds (their present, damaged stiffness),
-    // the plant of every cell servo loop (include/dembond/servo.hpp).
+    // the plant of every cell servo loop (include/dembond/servo.hpp; docs/model.md §11).
     double K = 0.0;
     {
         const auto& d = world_.disks;
