@@ -37,7 +37,7 @@ void generate_deposition(World& world, const PackingSpec& spec, const DiskMateri
 
 /// Bonds every pair whose surface gap is below gap_ratio times the pair radius, with
 <<<<<<< HEAD
-/// alpha and the initial crack drawn per bond (physics.md §3; eq. 1 for the stiffness).
+/// alpha and the initial crack drawn per bond (docs/model.md §5; eq. 1 for the stiffness).
 /// Pairs already bonded are left as they are. Returns the number of bonds made.
 =======
 /// alpha and the initial crack drawn per bond (docs/model.md §5; eq. 1 for the stiffness).
