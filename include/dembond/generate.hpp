@@ -36,13 +36,8 @@ void generate_from_file(World& world, const PackingSpec& spec, double density);
 void generate_deposition(World& world, const PackingSpec& spec, const DiskMaterial& material, Random& rng);
 
 /// Bonds every pair whose surface gap is below gap_ratio times the pair radius, with
-<<<<<<< HEAD
 /// alpha and the initial crack drawn per bond (docs/model.md §5; eq. 1 for the stiffness).
 /// Pairs already bonded are left as they are. Returns the number of bonds made.
-=======
-/// alpha and the initial crack drawn per bond (docs/model.md §5; eq. 1 for the stiffness).
-/// Returns the number of bonds made.
->>>>>>> self-contained
 std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng);
 
 /// The whole initial World of a scenario: packing, material, groups, walls, bonds.

@@ -43,11 +43,15 @@ public:
         double u = g * error;
         if (integral_time > 0.0) u += g * integral_ / integral_time;
         ++steps_;
+        // settled: the measured value has reached its target once (the gap changed sign)
+        if (!settled_ && steps_ > 1 && (error == 0.0 || (error > 0.0) != (first_error_ > 0.0))) settled_ = true;
+        if (steps_ == 1) first_error_ = error;
         bool capped = false;
         if (t.cap > 0.0 && std::abs(u) > t.cap) {
             u = std::copysign(t.cap, u);
             capped = true;
             ++capped_steps_;
+            if (settled_) ++capped_after_settle_;
         } else if (!std::isfinite(u)) {
             u = 0.0;  // no stiffness and no cap: nothing sensible to do (the reader requires a cap)
         }
@@ -59,11 +63,17 @@ public:
     void reset() { *this = ServoLoop{}; }
     std::int64_t steps() const { return steps_; }
     std::int64_t capped_steps() const { return capped_steps_; }
+    /// Steps at the cap after the target was first reached: a servo that lost its hold (the
+    /// approach to a distant target at the cap is expected, and not counted here).
+    std::int64_t capped_after_settle() const { return capped_after_settle_; }
 
 private:
     double integral_ = 0.0;
+    double first_error_ = 0.0;
+    bool settled_ = false;
     std::int64_t steps_ = 0;
     std::int64_t capped_steps_ = 0;
+    std::int64_t capped_after_settle_ = 0;
 };
 
 }  // namespace dembond

@@ -28,6 +28,7 @@ struct ServoReport {
     std::string loop;            ///< "cell.xx", "cell.yy", "cell.xy", "cell.pressure" or "wall.NAME"
     std::int64_t steps = 0;
     std::int64_t capped_steps = 0;
+    std::int64_t capped_after_settle = 0;  ///< of those, after the target was first reached
 };
 
 struct SimulationOptions {

@@ -496,11 +496,12 @@ std::vector<ServoReport> Simulation::servo_reports() const {
     std::vector<ServoReport> out;
     const char* names[] = {"cell.xx", "cell.yy", "cell.xy", "cell.pressure"};
     for (int k = 0; k < 4; ++k)
-        if (cell_loops_[k].steps() > 0) out.push_back({names[k], cell_loops_[k].steps(), cell_loops_[k].capped_steps()});
+        if (cell_loops_[k].steps() > 0)
+            out.push_back({names[k], cell_loops_[k].steps(), cell_loops_[k].capped_steps(), cell_loops_[k].capped_after_settle()});
     for (std::size_t c = 0; c < wall_loops_.size(); ++c)
         if (wall_loops_[c].steps() > 0)
             out.push_back({"wall." + world_.walls[controls_.walls[c].wall].name, wall_loops_[c].steps(),
-                           wall_loops_[c].capped_steps()});
+                           wall_loops_[c].capped_steps(), wall_loops_[c].capped_after_settle()});
     return out;
 }
 

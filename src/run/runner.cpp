@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <nlohmann/json.hpp>
 
 #include "dembond/generate.hpp"
@@ -163,7 +164,13 @@ public:
                                                                      "lateral_stress", "deviator"})
             columns_.push_back(sampler.index(name));
     }
-    void start(const StageSpec& loading, const SeriesSampler& sampler) {
+    void start(const StageSpec& loading, const SeriesSampler& sampler, const World& w) {
+        // the specimen as loading begins: how dense and how cemented it is
+        double solid = 0.0;
+        for (double r : w.disks.radius) solid += std::numbers::pi * r * r;
+        sample_ = {{"disks", w.disks.size()}, {"bonds", w.bonds.size()},
+                   {"bonds_per_disk", w.disks.size() ? 2.0 * double(w.bonds.size()) / double(w.disks.size()) : 0.0},
+                   {"solid_fraction", solid / measurement_volume(w)}};
         // biaxial: the confining stress is the target of the loading stage's lateral servo
         const StrainControl& xx = loading.controls.cell.xx;
         if (xx.mode == StrainControl::Mode::stress) confining_ = -xx.stress;
@@ -178,7 +185,7 @@ public:
     nlohmann::json properties() const {
         const char* names[] = {"", "biaxial", "ucs", "brazilian"};
         nlohmann::json j = {{"test", names[static_cast<int>(lab_.test)]}, {"loading_stage", lab_.loading_stage},
-                            {"rows", rows_.size()}};
+                            {"rows", rows_.size()}, {"specimen_at_loading", sample_}};
         if (!started_) throw std::runtime_error(fmt::format("lab: the loading stage \"{}\" did not run", lab_.loading_stage));
         auto column = [&](std::size_t c) {
             std::vector<double> v;
@@ -211,6 +218,7 @@ private:
     std::vector<std::vector<double>> rows_;
     double confining_ = 0.0, diameter_ = 0.0;
     bool started_ = false;
+    nlohmann::json sample_;
 };
 
 class Run {
@@ -299,7 +307,7 @@ private:
             loading = s_.lab.test != LabSpec::Test::none && st.name == s_.lab.loading_stage;
             if (loading) {
                 sampler.start_loading(w);
-                lab.start(st, sampler);
+                lab.start(st, sampler, w);
             }
             const bool recording = si >= first_recorded;
             if (si == first_recorded && si > 0) {  // the clock starts with the recording
@@ -425,13 +433,15 @@ private:
     void report_servos(const Simulation& sim, const StageSpec& st, nlohmann::json& stage) {
         nlohmann::json loops = nlohmann::json::array();
         for (const ServoReport& r : sim.servo_reports()) {
-            loops.push_back({{"loop", r.loop}, {"steps", r.steps}, {"capped_steps", r.capped_steps}});
-            if (r.capped_steps == 0) continue;
+            loops.push_back({{"loop", r.loop}, {"steps", r.steps}, {"capped_steps", r.capped_steps},
+                             {"capped_after_settle", r.capped_after_settle}});
+            if (r.capped_after_settle == 0) continue;
             const std::string cap = r.loop.rfind("wall.", 0) == 0 ? "max_speed" : "max_rate";
-            warnings_.push_back(fmt::format("stage {}: the {} servo sat at its cap ({}) in {} of {} steps ({:.1f} %); "
-                                            "the controlled stress lagged its target meanwhile: raise {} or slow the loading",
-                                            st.name, r.loop, cap, r.capped_steps, r.steps,
-                                            100.0 * double(r.capped_steps) / double(std::max<std::int64_t>(r.steps, 1)), cap));
+            warnings_.push_back(fmt::format("stage {}: the {} servo sat at its cap ({}) in {} of {} steps ({:.1f} %) after "
+                                            "reaching its target; the controlled stress lagged meanwhile: raise {} or "
+                                            "slow the loading",
+                                            st.name, r.loop, cap, r.capped_after_settle, r.steps,
+                                            100.0 * double(r.capped_after_settle) / double(std::max<std::int64_t>(r.steps, 1)), cap));
         }
         if (!loops.empty()) stage["servo"] = loops;
         summary_["warnings"] = warnings_;
