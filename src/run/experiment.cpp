@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "dembond/lab.hpp"
 #include "dembond/output.hpp"
 #include "dembond/trent_bond.hpp"
 
@@ -63,6 +64,43 @@ RunResult bond_stiffness_table(const Scenario& s, const RunOptions& o) {
     return r;
 }
 
+/// A laboratory sweep's properties.json: each case's properties, and for biaxial tests at
+/// several confining stresses the Mohr-Coulomb envelope of their peaks (and of their
+/// residual strengths).
+void lab_sweep_properties(const Scenario& base, const std::vector<std::filesystem::path>& dirs,
+                          const std::vector<std::string>& labels, const std::filesystem::path& out, nlohmann::json& summary) {
+    nlohmann::json props = {{"test", base.lab.test == LabSpec::Test::biaxial ? "biaxial"
+                                     : base.lab.test == LabSpec::Test::ucs   ? "ucs"
+                                                                             : "brazilian"},
+                            {"tests", nlohmann::json::array()}};
+    std::vector<double> s3, s1_peak, s1_residual;
+    for (std::size_t k = 0; k < dirs.size(); ++k) {
+        nlohmann::json p = read_json(dirs[k] / "properties.json");
+        p["label"] = labels[k];
+        props["tests"].push_back(p);
+        if (p.contains("confining_stress") && p.contains("peak_deviator")) {
+            const double c = p["confining_stress"].get<double>();
+            s3.push_back(c);
+            s1_peak.push_back(c + p["peak_deviator"].get<double>());
+            s1_residual.push_back(c + p.value("residual_deviator", 0.0));
+        }
+    }
+    if (base.lab.test == LabSpec::Test::biaxial) {
+        try {
+            const lab::MohrCoulomb peak = lab::fit_mohr_coulomb(s3, s1_peak);
+            props.update({{"cohesion", peak.cohesion}, {"friction_angle_deg", peak.friction_angle_deg},
+                          {"fit_residual", peak.residual}});
+            const lab::MohrCoulomb residual = lab::fit_mohr_coulomb(s3, s1_residual);
+            props["residual_envelope"] = {{"cohesion", residual.cohesion}, {"friction_angle_deg", residual.friction_angle_deg},
+                                          {"fit_residual", residual.residual}};
+        } catch (const std::exception& e) {
+            props["fit_error"] = e.what();
+        }
+    }
+    write_file_atomically(out / "properties.json", props.dump(2) + "\n");
+    summary["properties"] = props;
+}
+
 /// A sweep: the scenario run once per value into sub-folders, then joined into series.csv.
 RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides, const RunOptions& o,
                 nlohmann::json& summary) {
@@ -109,6 +147,7 @@ RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides,
         summary["runs"].push_back({{"label", label}, {"value", v}, {"folder", label},
                                    {"final", run.value("final", nlohmann::json::object())}});
     }
+    if (base.lab.test != LabSpec::Test::none) lab_sweep_properties(base, dirs, labels, o.out_dir, summary);
     // join the runs' series
     if (e.join == ExperimentSpec::Join::stack) {
         std::unique_ptr<CsvWriter> out;
