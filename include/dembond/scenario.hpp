@@ -72,6 +72,8 @@ struct GroupSpec {
     Region box;                        ///< disks whose centre lies inside at set-up
     bool has_box = false;              ///< any of xmin, xmax, ymin, ymax given
     std::vector<int> disks;            ///< or explicit disk indices
+    std::string disks_file;            ///< where `disks` is set, for an index past the packing
+    int disks_line = 0;
 };
 
 struct WallSpec {
@@ -95,6 +97,8 @@ struct OutputSpec {
     std::int64_t snapshot_every = 0;     ///< steps between snapshots (0: first and last frame of each stage)
     bool snapshots = true;
     std::optional<std::pair<int, int>> probe;  ///< pair probe columns
+    std::string probe_file;              ///< where `probe` is set, for an index past the packing
+    int probe_line = 0;
     std::vector<std::string> columns;    ///< pick/rename series columns ("new=old" or "name"); empty: all
     /// Stage at whose start recording begins: the stages before it prepare the sample (e.g.
     /// bring it to rest) and write no series rows or snapshots, and at its start the clock

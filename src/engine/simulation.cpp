@@ -17,6 +17,7 @@
 
 #include "bond/bond_law.hpp"
 #include "contact/linear_contact.hpp"
+#include "engine/environment.hpp"
 #include "engine/fast_path.hpp"
 #include "engine/parallel.hpp"
 #include "neighbors/neighbor_list.hpp"
@@ -28,7 +29,7 @@ Simulation::Simulation(World world, SimulationOptions options)
     // Test hooks: the whole suite can be run on the reference path, or with more threads, by
     // the environment (tests/CMakeLists.txt runs it three ways; docs/performance.md).
     if (const char* e = std::getenv("DEMBOND_REFERENCE_PATH"); e && *e == '1') options_.reference = true;
-    if (const char* e = std::getenv("DEMBOND_THREADS"); e && std::atoi(e) > 0) options_.threads = std::atoi(e);
+    if (const auto t = threads_from_environment()) options_.threads = *t;
     if (const char* e = std::getenv("DEMBOND_SIMD"); e && *e == '0') options_.simd = false;
     double rmin = 1e300;
     for (double r : world_.disks.radius) rmin = std::min(rmin, r);

@@ -25,11 +25,21 @@ World build_world(const Scenario& s) {
                 if (g.box.contains(world.disks.position[k])) world.disks.groups[k] |= bit;
         for (int k : g.disks) {
             if (k < 0 || static_cast<std::size_t>(k) >= world.disks.size())
-                throw ScenarioError(s.path.string(), 0, fmt::format("group.{}.disks", g.name),
+                throw ScenarioError(g.disks_file.empty() ? s.path.string() : g.disks_file, g.disks_line,
+                                    fmt::format("group.{}.disks", g.name),
                                     fmt::format("disk index {} out of range: the packing has {} disks", k,
                                                 world.disks.size()));
             world.disks.groups[k] |= bit;
         }
+    }
+    if (s.output.probe) {  // the series sampler reads both disks: an index past the packing crashed it
+        const auto [pi, pj] = *s.output.probe;
+        for (int k : {pi, pj})
+            if (k < 0 || static_cast<std::size_t>(k) >= world.disks.size())
+                throw ScenarioError(s.output.probe_file.empty() ? s.path.string() : s.output.probe_file,
+                                    s.output.probe_line, "output.probe",
+                                    fmt::format("disk index {} out of range: the packing has {} disks (0 to {})", k,
+                                                world.disks.size(), static_cast<long long>(world.disks.size()) - 1));
     }
     bond_close_pairs(world, s.bonding, rng);
     return world;

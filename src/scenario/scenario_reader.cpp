@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -82,6 +83,18 @@ void apply_override(toml::table& root, const std::string& line, const std::strin
 }
 
 // ---- sections ------------------------------------------------------------------------
+
+/// An array of disk indices: whole numbers in [0, 2^31), checked before the cast to int (a
+/// probe of 1e20 once became index -2147483648). Whether they are below the packing's disk
+/// count is checked once it is built (build_world).
+std::vector<int> disk_indices(TableReader& t, const std::string& key) {
+    std::vector<int> out;
+    for (double v : t.numbers(key, Range::closed(0.0, 2147483647.0, "(disk index)"))) {
+        if (v != std::floor(v)) t.fail(key, fmt::format("expected whole disk indices, got {:g}", v));
+        out.push_back(static_cast<int>(v));
+    }
+    return out;
+}
 
 void read_packing(TableReader& t, Scenario& s) {
     PackingSpec& p = s.packing;
@@ -262,10 +275,12 @@ void read_output(TableReader& t, OutputSpec& o, const std::vector<Region>& regio
     o.series_every = t.integer("every", 100, 1, INT64_MAX);
     o.snapshot_every = t.integer("snapshot_every", 0, 0, INT64_MAX);
     o.snapshots = t.boolean("snapshots", true);
-    const auto probe = t.numbers("probe", Range::non_negative("(disk index)"));
+    const auto probe = disk_indices(t, "probe");
     if (!probe.empty()) {
         if (probe.size() != 2) t.fail("probe", "expected two disk indices [i, j]");
-        o.probe = std::pair<int, int>{static_cast<int>(probe[0]), static_cast<int>(probe[1])};
+        o.probe = std::pair<int, int>{probe[0], probe[1]};
+        o.probe_file = t.file_of("probe");
+        o.probe_line = t.line_of("probe");
     }
     o.columns = t.strings("columns");
     const auto known = SeriesSampler::column_names(regions, o.probe.has_value());
@@ -387,7 +402,9 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         if (gs.name.empty()) g.fail("name", "missing: every [[group]] needs a name");
         gs.has_box = g.has("xmin") || g.has("xmax") || g.has("ymin") || g.has("ymax");
         gs.box = read_box(g);
-        for (double v : g.numbers("disks", Range::non_negative("(disk index)"))) gs.disks.push_back(static_cast<int>(v));
+        gs.disks = disk_indices(g, "disks");
+        gs.disks_file = g.file_of("disks");
+        gs.disks_line = g.line_of("disks");
         g.finish();
         s.groups.push_back(gs);
     }
