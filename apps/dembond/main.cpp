@@ -83,7 +83,7 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     if (tty) fmt::print(stderr, "\r\033[K");
     if (r.status == "failed") {
         fmt::print(stderr, "error: {}\n", r.error);
-        return 1;
+        return r.scenario_error ? 2 : 1;
     }
     fmt::print("{}: {} in {:.2f} s, outputs in {}\n", s.name, r.status, r.wall_seconds, dir.string());
     return r.status == "ok" ? 0 : 130;

@@ -29,6 +29,7 @@ struct RunOptions {
 struct RunResult {
     std::string status = "ok";  ///< ok, failed or interrupted
     std::string error;
+    bool scenario_error = false;  ///< the failure is the scenario's (a ScenarioError): `dembond run` exits 2
     double wall_seconds = 0.0;
 };
 

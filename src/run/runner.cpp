@@ -14,6 +14,7 @@
 #include "dembond/simulation.hpp"
 #include "dembond/trent_bond.hpp"
 #include "dembond/wave_speed.hpp"
+#include "run/health.hpp"
 
 namespace dembond {
 
@@ -107,6 +108,10 @@ public:
         try {
             simulate();
             result.status = interrupted_ ? "interrupted" : "ok";
+        } catch (const ScenarioError& e) {
+            result.status = "failed";
+            result.error = e.what();
+            result.scenario_error = true;
         } catch (const std::exception& e) {
             result.status = "failed";
             result.error = e.what();
@@ -152,6 +157,12 @@ private:
         SeriesSampler sampler(w, s_.regions, s_.output.probe);
         SeriesWriter series(o_.out_dir / "series.csv", sampler.names(), s_.output.columns);
         BreaksWriter breaks(o_.out_dir / "breaks.csv");
+        const HealthMonitor health(w);
+        // a series row, then the check of its energies (the offending row stays in the file)
+        auto record = [&](const std::string& stage, const std::vector<double>& row) {
+            series.row(w.step, w.time, stage, row);
+            health.check_row(w, sampler.names(), row);
+        };
         std::unique_ptr<SnapshotWriter> snaps;
         if (s_.output.snapshots) snaps = std::make_unique<SnapshotWriter>(o_.out_dir);
         const auto run_start = Clock::now();
@@ -181,7 +192,7 @@ private:
                                         fmt::format("no measured quantity \"{}\" (see docs/output-format.md)", c.quantity));
             }
             if (si == first_recorded) {
-                series.row(w.step, w.time, st.name, sampler.sample(sim));
+                record(st.name, sampler.sample(sim));
                 if (snaps) snaps->write(w);
             }
             std::string reason;
@@ -204,14 +215,12 @@ private:
                 }
                 if (stop_requested()) { interrupted_ = true; reason = "interrupted"; break; }
                 sim.step();
-                if (!std::isfinite(w.disks.size() ? w.disks.position[0].x : 0.0))
-                    throw std::runtime_error(fmt::format("the run diverged at step {} (positions not finite): lower time.dt "
-                                                         "or time.safety", w.step));
+                health.check_step(w);
                 if (!w.breaks.empty()) {
                     breaks.write(w.breaks);
                     w.breaks.clear();
                 }
-                if (recording && w.step % s_.output.series_every == 0) series.row(w.step, w.time, st.name, sampler.sample(sim));
+                if (recording && w.step % s_.output.series_every == 0) record(st.name, sampler.sample(sim));
                 if (recording && snaps && s_.output.snapshot_every > 0 && w.step % s_.output.snapshot_every == 0) snaps->write(w);
                 if (o_.on_progress && seconds_since(last_progress) > 0.2) {
                     last_progress = Clock::now();
@@ -231,7 +240,7 @@ private:
             // interruption included: a second row for the same step would break "one row per
             // output step")
             if (recording && w.step % s_.output.series_every != 0)
-                series.row(w.step, w.time, st.name, last = sampler.sample(sim));
+                record(st.name, last = sampler.sample(sim));
             if (recording && snaps && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps->write(w);
             if (st.name == s_.output.cluster_report && reason != "interrupted") write_cluster_report(w);
             stages_.push_back({{"name", st.name}, {"steps", w.step - step_start}, {"time", w.time - t_start},

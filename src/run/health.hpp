@@ -1,0 +1,54 @@
+// Blow-up detection (docs/reliability.md): after every step, one pass over the disk arrays
+// that stops a diverging run at the step where it goes wrong, naming the disk, the quantity
+// and its value, instead of letting infinities and NaNs fill series.csv.
+#pragma once
+
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dembond/world.hpp"
+
+namespace dembond {
+
+struct HealthLimits {
+    /// The most a disk may move in one step relative to the mean field (|v| dt), as a
+    /// fraction of its radius. An explicit step that moves a disk by half its radius has
+    /// left the range where the contact and bond springs are integrated stably.
+    double max_step_fraction = 0.5;
+    /// Along an axis that is not periodic, a disk farther than this many times the initial
+    /// extent of the packing (bounding box of the disks, at least the cell) from its centre
+    /// has left the domain.
+    double domain_factor = 1000.0;
+};
+
+/// Thrown when a check fails; the message names the step, the disk, the quantity and its value.
+struct RunDiverged : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+class HealthMonitor {
+public:
+    /// Takes the domain bound from the world as it is before the first step.
+    explicit HealthMonitor(const World& w, HealthLimits limits = {});
+
+    /// Every disk's position, velocity, angular velocity, force and moment finite, its step
+    /// |v| dt within the limit, and its position inside the bound of an open axis; else
+    /// throws RunDiverged. One vectorisable pass; the slow search for the culprit only
+    /// runs when the pass fails.
+    void check_step(const World& w) const;
+
+    /// The energy columns of a series row (ke, e_*, w_*) finite; else throws RunDiverged.
+    void check_row(const World& w, const std::vector<std::string>& names, const std::vector<double>& values) const;
+
+    /// Whether `name` is one of the energy columns check_row reads.
+    static bool is_energy_column(const std::string& name);
+
+private:
+    [[noreturn]] void report(const World& w) const;
+    HealthLimits limits_;
+    double lo_[2], hi_[2];  ///< bound per axis; +-infinity along a periodic one
+};
+
+}  // namespace dembond

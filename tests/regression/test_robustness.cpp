@@ -1,0 +1,237 @@
+// Robustness of the CLI (docs/reliability.md): bad indices and environment values are errors
+// with a message, not crashes; a diverging run stops at the step where it goes wrong with a
+// message naming the disk and the quantity, exit 1 and summary.json "failed"; write errors
+// are errors; the output folder is locked and cleaned; names are plain; inputs are regular
+// files; signals stop the run cleanly.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "run/health.hpp"
+#include "support/builders.hpp"
+
+namespace dembond {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::data_file;
+using testing::shell_quote;
+
+testing::CommandResult dembond(const std::string& args, const std::string& env = "") {
+    return testing::run_command(env + (env.empty() ? "" : " ") + shell_quote(testing::dembond_binary()) + " " + args);
+}
+
+void expect_contains(const std::string& text, const std::string& part) {
+    EXPECT_NE(text.find(part), std::string::npos) << "'" << text << "' should contain '" << part << "'";
+}
+
+nlohmann::json read_summary(const fs::path& dir) { return nlohmann::json::parse(testing::read_text(dir / "summary.json")); }
+
+/// No "*.tmp" left anywhere under dir.
+void expect_no_tmp_files(const fs::path& dir) {
+    if (!fs::exists(dir)) return;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        EXPECT_NE(e.path().extension(), ".tmp") << e.path() << " left behind";
+}
+
+class Robustness : public ::testing::Test {
+protected:
+    void SetUp() override { dir_ = testing::fresh_dir("robust"); }
+    void TearDown() override { fs::remove_all(dir_); }
+    std::string scenario() const { return shell_quote(data_file("two_stage.toml").string()); }
+    std::string out(const std::string& name) const { return " --out " + shell_quote((dir_ / name).string()); }
+    fs::path dir_;
+};
+
+// ---- 1. indices and the environment --------------------------------------------------------
+
+TEST_F(Robustness, ProbeIndexPastTheDiskCountIsAnError) {
+    // 60 disks: 60 and 99999 are past the end (99999 crashed the series sampler, 60 read past it)
+    for (const char* probe : {"[0, 99999]", "[0, 60]", "[60, 0]"}) {
+        const std::string set = std::string(" --set 'output.probe=") + probe + "'";
+        for (const char* cmd : {"check ", "run "}) {
+            const auto r = dembond(cmd + scenario() + set + (cmd[0] == 'r' ? out("o") : ""));
+            EXPECT_EQ(r.exit_code, 2) << cmd << probe << ": " << r.output;
+            expect_contains(r.output, "output.probe: disk index");
+            expect_contains(r.output, "out of range: the packing has 60 disks");
+        }
+        EXPECT_FALSE(fs::exists(dir_ / "o" / "series.csv")) << "nothing ran";
+    }
+    // the last disk is a valid probe
+    const auto r = dembond("check " + scenario() + " --set 'output.probe=[0, 59]'");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+TEST_F(Robustness, ProbeIndexInTheFileNamesFileAndLine) {
+    const fs::path file = dir_ / "probe.toml";
+    std::string text = testing::read_text(data_file("two_stage.toml"));
+    const auto at = text.find("[output]\n");
+    ASSERT_NE(at, std::string::npos);
+    text.insert(at + 9, "probe = [0, 99999]\n");
+    testing::write_text(file, text);
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at) + 9, '\n'));
+    const auto r = dembond("check " + shell_quote(file.string()));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    expect_contains(r.output, file.string() + ":" + std::to_string(line) + ": output.probe: disk index 99999 out of range");
+}
+
+TEST_F(Robustness, HugeOrFractionalIndicesAreRefusedBeforeTheCast) {
+    // 1e20 was cast to int (undefined behaviour: "index -2147483648")
+    struct Case {
+        std::string set, expected;
+    };
+    const Case cases[] = {
+        {"output.probe=[0, 1e20]", "output.probe: expected an array of numbers, each a number in [0, 2.14748e+09]"},
+        {"output.probe=[0, 1.5]", "output.probe: expected whole disk indices, got 1.5"},
+        {"output.probe=[0, inf]", "output.probe: expected an array of numbers"},
+    };
+    for (const Case& c : cases) {
+        const auto r = dembond("check " + scenario() + " --set '" + c.set + "'");
+        EXPECT_EQ(r.exit_code, 2) << c.set << ": " << r.output;
+        expect_contains(r.output, c.expected);
+        EXPECT_EQ(r.output.find("-2147483648"), std::string::npos) << r.output;
+    }
+    // a group's disks: the same checks, and the index against the packing
+    const fs::path file = dir_ / "group.toml";
+    for (const char* disks : {"[1e20]", "[60]"}) {
+        testing::write_text(file, testing::read_text(data_file("two_stage.toml")) + "\n[[group]]\nname = \"g\"\ndisks = " +
+                                      disks + "\n");
+        const auto r = dembond("check " + shell_quote(file.string()));
+        EXPECT_EQ(r.exit_code, 2) << disks << ": " << r.output;
+        expect_contains(r.output, file.string() + ":");
+        expect_contains(r.output, "disks");
+        EXPECT_EQ(r.output.find("-2147483648"), std::string::npos) << r.output;
+    }
+}
+
+TEST_F(Robustness, ThreadsFromTheEnvironmentAreChecked) {
+    for (const char* value : {"100000", "0", "-3", "two", "4x"}) {
+        for (const char* cmd : {"check ", "run "}) {
+            const auto r = dembond(cmd + scenario() + (cmd[0] == 'r' ? out("o") : ""),
+                                   std::string("DEMBOND_THREADS=") + value);
+            EXPECT_NE(r.exit_code, 0) << value << ": " << r.output;
+            EXPECT_LT(r.exit_code, 128) << value << " crashed: " << r.output;
+            expect_contains(r.output, std::string("DEMBOND_THREADS=") + value + ": expected an integer in [1, 256]");
+        }
+    }
+    const auto r = dembond("check " + scenario(), "DEMBOND_THREADS=2");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+// ---- 2. blow-up detection -------------------------------------------------------------------
+
+/// A run that must fail with exit 1, a message, and summary.json "failed" with the same message.
+void expect_diverged(const testing::CommandResult& r, const fs::path& dir, const std::string& part) {
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    expect_contains(r.output, "error: the run diverged at step ");
+    expect_contains(r.output, part);
+    const auto s = read_summary(dir);
+    EXPECT_EQ(s["status"], "failed");
+    const std::string error = s["error"];
+    expect_contains(r.output, error);
+    expect_contains(error, part);
+    expect_no_tmp_files(dir);
+}
+
+TEST_F(Robustness, HugeGravityStopsAtTheFirstStep) {
+    const auto r = dembond("run " + scenario() + out("o") + " --set 'stage.compact.gravity=[0, 1e300]'");
+    expect_diverged(r, dir_ / "o", "disk ");
+    expect_contains(r.output, "at step 1 ");
+    expect_contains(r.output, "of its radius in one step");
+}
+
+TEST_F(Robustness, HugeBondStiffnessIsCaughtInTheSeriesOrTheStep) {
+    // the stable step shrinks with kn, so the state stays finite for a while; the energies in
+    // the series row are what goes first (w_damping = nan, ke = inf)
+    const auto r = dembond("run " + scenario() + out("o") + " --set bonding.kn=1e300");
+    expect_diverged(r, dir_ / "o", "not finite");
+}
+
+TEST_F(Robustness, TrentBondWithHugeModulusIsCaught) {
+    const auto r = dembond("run " + scenario() + out("o") + " --set bonding.model=trent --set bonding.E=1e300");
+    expect_diverged(r, dir_ / "o", "");
+}
+
+TEST_F(Robustness, DiskGivenAHugeVelocity) {
+    const fs::path file = dir_ / "fast.toml";
+    testing::write_text(file, testing::read_text(data_file("two_stage.toml")) +
+                                  "\n[[stage.prescribed]]\ngroup = \"g\"\nvelocity = [1e300, 0]\n"
+                                  "\n[[group]]\nname = \"g\"\ndisks = [7]\n");
+    const auto r = dembond("run " + shell_quote(file.string()) + out("o"));
+    expect_diverged(r, dir_ / "o", "disk 7: ");
+}
+
+TEST_F(Robustness, TimeStepFarAboveTheStableOneIsCaught) {
+    // ten times the stable step (1.6432e-6 s), forced: the undamped sample blows up within a
+    // few steps and the per-step displacement check stops it long before anything is infinite
+    const auto r = dembond("run " + scenario() + out("o") +
+                           " --set time.dt=1.6432e-5 --set time.force=true --set stage.compact.local_damping=0"
+                           " --set stage.shear.local_damping=0");
+    expect_diverged(r, dir_ / "o", "of its radius in one step");
+    const auto csv = testing::read_csv(dir_ / "o" / "series.csv");
+    for (std::size_t k = 0; k < csv.rows.size(); ++k) EXPECT_TRUE(std::isfinite(csv.number(k, "ke"))) << k;
+}
+
+TEST_F(Robustness, TheDefaultStepDoesNotTripTheChecks) {
+    const auto r = dembond("run " + scenario() + out("o") + " --set stage.compact.local_damping=0 --set stage.shear.local_damping=0");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(read_summary(dir_ / "o")["status"], "ok");
+}
+
+TEST(HealthMonitor, NamesTheDiskTheQuantityAndTheValue) {
+    World w = testing::make_world(Cell::rectangle(1.0, 1.0, false, false));
+    w.dt = 1e-3;
+    for (int k = 0; k < 5; ++k) testing::add_disk(w, {0.1 + 0.2 * k, 0.5}, 0.05);
+    const HealthMonitor h(w);
+    h.check_step(w);  // at rest: fine
+    auto message = [&](World& bad) -> std::string {
+        try {
+            h.check_step(bad);
+        } catch (const RunDiverged& e) {
+            return e.what();
+        }
+        return "";
+    };
+    {
+        World b = w;
+        b.disks.force[3].y = NAN;
+        expect_contains(message(b), "disk 3: force.y = nan (not finite)");
+    }
+    {
+        World b = w;
+        b.disks.moment[2] = INFINITY;
+        expect_contains(message(b), "disk 2: moment = inf (not finite)");
+    }
+    {
+        World b = w;
+        b.disks.velocity[4] = {30.0, 0.0};  // 0.03 m in one step, 0.6 of the radius
+        expect_contains(message(b), "disk 4: moved 0.6 of its radius in one step");
+        b.disks.velocity[4] = {20.0, 0.0};  // 0.4 of the radius: fine
+        EXPECT_EQ(message(b), "");
+    }
+    {
+        World b = w;
+        b.disks.position[1].x = 5000.0;  // the packing spans 1 m: far outside the open domain
+        expect_contains(message(b), "disk 1: position.x = 5000 m left the domain");
+    }
+    {
+        World p = testing::make_world(Cell::rectangle(1.0, 1.0, true, true));
+        p.dt = 1e-3;
+        testing::add_disk(p, {0.5, 0.5}, 0.05);
+        const HealthMonitor hp(p);
+        p.disks.position[0].x = 5000.0;  // no bound along a periodic axis
+        EXPECT_NO_THROW(hp.check_step(p));
+    }
+    const std::vector<std::string> names = {"p", "ke", "w_damping", "e_bond"};
+    EXPECT_NO_THROW(h.check_row(w, names, {NAN, 1.0, 2.0, 3.0})) << "only energies are checked";
+    EXPECT_THROW(h.check_row(w, names, {0.0, 1.0, NAN, 3.0}), RunDiverged);
+    EXPECT_THROW(h.check_row(w, names, {0.0, INFINITY, 0.0, 3.0}), RunDiverged);
+}
+
+}  // namespace
+}  // namespace dembond
