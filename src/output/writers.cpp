@@ -1,7 +1,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 
@@ -10,14 +12,22 @@
 namespace dembond {
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+    // every failure is an exception naming the file and the system's reason, and leaves no
+    // .tmp behind (a full disk once aborted the run with summary.json.tmp left over)
     const auto tmp = path.string() + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp));
-        out << text;
-        if (!out.flush()) throw std::runtime_error(fmt::format("cannot write {}", tmp));
-    }
-    std::filesystem::rename(tmp, path);
+    auto fail = [&](int err) {
+        std::error_code ec;
+        std::filesystem::remove(tmp, ec);
+        throw std::runtime_error(fmt::format("cannot write {}: {}", path.string(), std::strerror(err)));
+    };
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) fail(errno);
+    const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+    const int err = errno;
+    if (std::fclose(f) != 0 || !written) fail(written ? errno : err);
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) fail(ec.value());
 }
 
 std::string format_number(double v) {
@@ -28,7 +38,7 @@ std::string format_number(double v) {
 
 CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header) : path_(path) {
     file_ = std::fopen(path.string().c_str(), "w");
-    if (!file_) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
+    if (!file_) throw std::runtime_error(fmt::format("cannot write {}: {}", path.string(), std::strerror(errno)));
     row(header);
 }
 
@@ -44,7 +54,7 @@ void CsvWriter::row(const std::vector<std::string>& cells) {
     }
     line += '\n';
     if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
-        throw std::runtime_error(fmt::format("cannot write {}", path_.string()));
+        throw std::runtime_error(fmt::format("cannot write {}: {}", path_.string(), std::strerror(errno)));
 }
 
 std::string SeriesWriter::source_of_selection(const std::string& selection) {

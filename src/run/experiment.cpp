@@ -156,12 +156,12 @@ RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides,
 RunResult run_experiment(const std::filesystem::path& file, const std::vector<std::string>& overrides,
                          const RunOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
-    check_output_dir(o.out_dir);
     nlohmann::json summary;
     summary["name"] = file.stem().string();
     summary["scenario"] = std::filesystem::absolute(file).string();
     RunResult r;
     try {
+        check_output_dir(o.out_dir);
         std::filesystem::copy_file(file, o.out_dir / file.filename(), std::filesystem::copy_options::overwrite_existing);
         const Scenario s = load_scenario(file, overrides);
         summary["title"] = s.experiment.title;
@@ -191,7 +191,12 @@ RunResult run_experiment(const std::filesystem::path& file, const std::vector<st
     summary["status"] = r.status;
     summary["error"] = r.error;
     summary["wall_seconds"] = r.wall_seconds;
-    write_file_atomically(o.out_dir / "summary.json", summary.dump(2) + "\n");
+    try {
+        write_file_atomically(o.out_dir / "summary.json", summary.dump(2) + "\n");
+    } catch (const std::exception& e) {  // in a `dembond paper` worker thread an escape would abort
+        r.error = r.status == "failed" ? r.error + "; then " + e.what() : std::string(e.what());
+        r.status = "failed";
+    }
     return r;
 }
 

@@ -49,7 +49,12 @@ void check_output_dir(const std::filesystem::path& dir) {
     const auto probe = dir / ".dembond-write-test";
     {
         std::ofstream out(probe);
-        if (!(out << "ok")) throw std::runtime_error(fmt::format("cannot write into the output folder {}", dir.string()));
+        const bool ok = (out << "ok") && out.flush();
+        out.close();
+        if (!ok || out.fail()) {
+            std::filesystem::remove(probe, ec);
+            throw std::runtime_error(fmt::format("cannot write into the output folder {}", dir.string()));
+        }
     }
     std::filesystem::remove(probe, ec);
 }
@@ -104,7 +109,14 @@ public:
         summary_["scenario"] = std::filesystem::absolute(s_.path).string();
         summary_["parameters"] = scenario_parameters(s_);
         summary_["status"] = "running";
-        write_summary();
+        try {
+            write_summary();
+        } catch (const std::exception& e) {  // nothing ran, and there is no summary to say so
+            result.status = "failed";
+            result.error = e.what();
+            result.wall_seconds = seconds_since(t0);
+            return result;
+        }
         try {
             simulate();
             result.status = interrupted_ ? "interrupted" : "ok";
@@ -121,7 +133,18 @@ public:
         summary_["error"] = result.error;
         summary_["wall_seconds"] = result.wall_seconds;
         summary_["stages"] = stages_;
-        write_summary();
+        try {
+            write_summary();
+        } catch (const std::exception& e) {  // a write error is the run's failure, never an abort
+            result.error = result.status == "failed" ? result.error + "; then " + e.what() : std::string(e.what());
+            result.status = "failed";
+            summary_["status"] = result.status;
+            summary_["error"] = result.error;
+            try {
+                write_summary();  // a smaller file may still fit
+            } catch (const std::exception&) {
+            }
+        }
         return result;
     }
 

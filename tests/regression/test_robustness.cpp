@@ -12,6 +12,7 @@
 
 #include <cmath>
 
+#include "dembond/output.hpp"
 #include "run/health.hpp"
 #include "support/builders.hpp"
 
@@ -231,6 +232,74 @@ TEST(HealthMonitor, NamesTheDiskTheQuantityAndTheValue) {
     EXPECT_NO_THROW(h.check_row(w, names, {NAN, 1.0, 2.0, 3.0})) << "only energies are checked";
     EXPECT_THROW(h.check_row(w, names, {0.0, 1.0, NAN, 3.0}), RunDiverged);
     EXPECT_THROW(h.check_row(w, names, {0.0, INFINITY, 0.0, 3.0}), RunDiverged);
+}
+
+// ---- 3. write errors ------------------------------------------------------------------------
+// /dev/full fails every write with ENOSPC: a symlink to it planted where dembond writes stands
+// for a full disk, without root or a mount.
+
+bool have_dev_full() { return fs::exists("/dev/full"); }
+
+TEST(Writers, FailuresAreErrorsAndLeaveNoTemporaryFile) {
+    const fs::path dir = testing::fresh_dir("writers");
+    // the target is a non-empty folder: the rename fails
+    fs::create_directories(dir / "busy" / "x");
+    try {
+        write_file_atomically(dir / "busy", "text");
+        ADD_FAILURE() << "no error";
+    } catch (const std::runtime_error& e) {
+        expect_contains(e.what(), "cannot write " + (dir / "busy").string() + ": ");
+    }
+    EXPECT_FALSE(fs::exists(dir / "busy.tmp"));
+    // a folder that does not exist
+    EXPECT_THROW(write_file_atomically(dir / "nowhere" / "f.json", "text"), std::runtime_error);
+    if (have_dev_full()) {
+        fs::create_symlink("/dev/full", dir / "full.json.tmp");
+        try {
+            write_file_atomically(dir / "full.json", "text");
+            ADD_FAILURE() << "no error";
+        } catch (const std::runtime_error& e) {
+            expect_contains(e.what(), "No space left on device");
+        }
+        EXPECT_FALSE(fs::exists(fs::symlink_status(dir / "full.json.tmp"))) << "the .tmp is removed";
+        EXPECT_FALSE(fs::exists(dir / "full.json"));
+        try {
+            CsvWriter csv("/dev/full", {"a", "b"});  // the header row is written and flushed at once
+            ADD_FAILURE() << "no error";
+        } catch (const std::runtime_error& e) {
+            expect_contains(e.what(), "cannot write /dev/full: No space left on device");
+        }
+    }
+    fs::remove_all(dir);
+}
+
+TEST_F(Robustness, FullDiskMidRunIsAnErrorAndSummarySaysFailed) {
+    if (!have_dev_full()) GTEST_SKIP() << "no /dev/full";
+    // the second snapshot frame cannot be written: the run stops, summary.json says why
+    const fs::path o = dir_ / "o";
+    fs::create_directories(o / "snapshots");
+    fs::create_symlink("/dev/full", o / "snapshots" / "frame_00001.vtp.tmp");
+    const auto r = dembond("run " + scenario() + " --out " + shell_quote(o.string()));
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    const std::string expected = "cannot write " + (o / "snapshots" / "frame_00001.vtp").string() + ": No space left on device";
+    expect_contains(r.output, "error: " + expected);
+    const auto s = read_summary(o);
+    EXPECT_EQ(s["status"], "failed");
+    EXPECT_EQ(s["error"], expected);
+    expect_no_tmp_files(o);
+    EXPECT_TRUE(fs::exists(o / "snapshots" / "frame_00000.vtp"));
+}
+
+TEST_F(Robustness, SummaryThatCannotBeWrittenIsAnErrorNotAnAbort) {
+    if (!have_dev_full()) GTEST_SKIP() << "no /dev/full";
+    const fs::path o = dir_ / "o";
+    fs::create_directories(o);
+    fs::create_symlink("/dev/full", o / "summary.json.tmp");
+    const auto r = dembond("run " + scenario() + " --out " + shell_quote(o.string()));
+    EXPECT_EQ(r.exit_code, 1) << r.output;  // was SIGABRT (134)
+    expect_contains(r.output, "error: cannot write " + (o / "summary.json").string() + ": No space left on device");
+    expect_no_tmp_files(o);
+    EXPECT_FALSE(fs::exists(o / "summary.json"));
 }
 
 }  // namespace
