@@ -20,6 +20,7 @@
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
+#include "run/output_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace dembond;
@@ -67,8 +68,10 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
         return 2;
     }
     const fs::path dir = out.empty() ? fs::path("out") / s.name : fs::path(out);
+    std::optional<OutputDirLock> lock;  // a second run into this folder is refused
     try {
         check_output_dir(dir);
+        lock.emplace(dir);
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return 2;
@@ -83,7 +86,7 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     if (tty) fmt::print(stderr, "\r\033[K");
     if (r.status == "failed") {
         fmt::print(stderr, "error: {}\n", r.error);
-        return r.scenario_error ? 2 : 1;
+        return r.scenario_error || r.folder_refused ? 2 : 1;
     }
     fmt::print("{}: {} in {:.2f} s, outputs in {}\n", s.name, r.status, r.wall_seconds, dir.string());
     return r.status == "ok" ? 0 : 130;
@@ -110,8 +113,10 @@ int cmd_paper(const std::string& only, const std::string& out, int threads, int 
         return 2;
     }
     const fs::path dir = out.empty() ? fs::path("out/paper") : fs::path(out);
+    std::optional<OutputDirLock> lock;  // a second `dembond paper` into this folder is refused
     try {
         check_output_dir(dir);
+        lock.emplace(dir);
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return 2;

@@ -30,6 +30,7 @@ struct RunResult {
     std::string status = "ok";  ///< ok, failed or interrupted
     std::string error;
     bool scenario_error = false;  ///< the failure is the scenario's (a ScenarioError): `dembond run` exits 2
+    bool folder_refused = false;  ///< the output folder is in use (locked) or cannot be cleared: nothing ran, exit 2
     double wall_seconds = 0.0;
 };
 
@@ -37,7 +38,7 @@ struct RunResult {
 void check_output_dir(const std::filesystem::path& dir);
 
 /// Runs the scenario; writes series.csv, snapshots, breaks.csv and summary.json into
-/// options.out_dir. Errors in the scenario or the run are reported in the result (and in
+/// options.out_dir, which it locks for the run and clears of an earlier run's outputs first. Errors in the scenario or the run are reported in the result (and in
 /// summary.json), never thrown, except a bad output folder (std::runtime_error).
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 

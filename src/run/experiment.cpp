@@ -11,6 +11,7 @@
 
 #include "dembond/output.hpp"
 #include "dembond/trent_bond.hpp"
+#include "run/output_dir.hpp"
 
 namespace dembond {
 
@@ -157,11 +158,21 @@ RunResult run_experiment(const std::filesystem::path& file, const std::vector<st
                          const RunOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
     nlohmann::json summary;
+    std::optional<OutputDirLock> lock;  // held until the experiment's summary is written
     summary["name"] = file.stem().string();
     summary["scenario"] = std::filesystem::absolute(file).string();
     RunResult r;
-    try {
+    try {  // a folder in use is left alone: no summary.json is written into it
         check_output_dir(o.out_dir);
+        lock.emplace(o.out_dir);
+        clear_previous_outputs(o.out_dir, "");
+    } catch (const std::exception& e) {
+        r.status = "failed";
+        r.error = e.what();
+        r.folder_refused = true;
+        return r;
+    }
+    try {
         std::filesystem::copy_file(file, o.out_dir / file.filename(), std::filesystem::copy_options::overwrite_existing);
         const Scenario s = load_scenario(file, overrides);
         summary["title"] = s.experiment.title;

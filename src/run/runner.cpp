@@ -15,6 +15,7 @@
 #include "dembond/trent_bond.hpp"
 #include "dembond/wave_speed.hpp"
 #include "run/health.hpp"
+#include "run/output_dir.hpp"
 
 namespace dembond {
 
@@ -351,6 +352,17 @@ private:
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     check_output_dir(options.out_dir);
+    std::optional<OutputDirLock> lock;  // held until the run's last write (src/run/output_dir.cpp)
+    try {
+        lock.emplace(options.out_dir);
+        clear_previous_outputs(options.out_dir, scenario.output.cluster_file);
+    } catch (const std::exception& e) {
+        RunResult refused;
+        refused.status = "failed";
+        refused.error = e.what();
+        refused.folder_refused = true;
+        return refused;
+    }
     return Run(scenario, options).execute();
 }
 

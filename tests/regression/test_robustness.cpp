@@ -10,7 +10,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cmath>
+#include <fcntl.h>
+#include <thread>
 
 #include "dembond/output.hpp"
 #include "run/health.hpp"
@@ -300,6 +303,114 @@ TEST_F(Robustness, SummaryThatCannotBeWrittenIsAnErrorNotAnAbort) {
     expect_contains(r.output, "error: cannot write " + (o / "summary.json").string() + ": No space left on device");
     expect_no_tmp_files(o);
     EXPECT_FALSE(fs::exists(o / "summary.json"));
+}
+
+// ---- 4. the output folder ---------------------------------------------------------------------
+
+/// `dembond run FILE --out DIR [extra...]` in the background, its output in a log file.
+class Background {
+public:
+    Background(const fs::path& file, const fs::path& out, const fs::path& log, std::vector<std::string> extra = {})
+        : log_(log), t0_(std::chrono::steady_clock::now()) {
+        const std::string bin = testing::dembond_binary();
+        std::vector<std::string> args = {bin, "run", file.string(), "--out", out.string()};
+        args.insert(args.end(), extra.begin(), extra.end());
+        pid_ = fork();
+        if (pid_ == 0) {
+            const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+            if (fd >= 0) {
+                ::dup2(fd, 1);
+                ::dup2(fd, 2);
+            }
+            std::vector<char*> argv;
+            for (auto& a : args) argv.push_back(a.data());
+            argv.push_back(nullptr);
+            ::execv(bin.c_str(), argv.data());
+            ::_exit(127);
+        }
+    }
+    ~Background() {
+        if (pid_ > 0 && !done_) {
+            ::kill(pid_, SIGKILL);
+            ::waitpid(pid_, nullptr, 0);
+        }
+    }
+    double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+    /// Waits (at most 30 s) until series.csv in `out` has `rows` rows.
+    bool wait_rows(const fs::path& out, std::size_t rows) const {
+        while (elapsed() < 30.0) {
+            if (fs::exists(out / "series.csv") && testing::read_csv(out / "series.csv").rows.size() >= rows) return true;
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+        return false;
+    }
+    void signal(int sig) const { ::kill(pid_, sig); }
+    /// Waits at most `seconds` for the exit; the exit code, 128 + signal, or -1 if still running.
+    int wait(double seconds) {
+        const double until = elapsed() + seconds;
+        int status = 0;
+        while (elapsed() < until) {
+            if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+                done_ = true;
+                return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        return -1;
+    }
+    std::string output() const { return fs::exists(log_) ? testing::read_text(log_) : std::string(); }
+    pid_t pid() const { return pid_; }
+
+private:
+    fs::path log_;
+    std::chrono::steady_clock::time_point t0_;
+    pid_t pid_ = -1;
+    bool done_ = false;
+};
+
+TEST_F(Robustness, ASecondRunIntoAFolderInUseIsRefused) {
+    const fs::path o = dir_ / "o";
+    Background first(data_file("long_run.toml"), o, dir_ / "log.txt");
+    ASSERT_TRUE(first.wait_rows(o, 2)) << first.output();
+    const std::string before = testing::read_text(o / "summary.json");
+    const auto r = dembond("run " + scenario() + " --out " + shell_quote(o.string()));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    expect_contains(r.output, "error: the output folder " + o.string() + " is in use by another dembond run (process " +
+                                  std::to_string(first.pid()) + ")");
+    EXPECT_EQ(read_summary(o)["status"], "running") << "the running run's files are left alone";
+    EXPECT_EQ(read_summary(o)["name"], "long-run");
+    first.signal(SIGINT);
+    EXPECT_EQ(first.wait(60.0), 130) << first.output();
+    // the lock went with the process: the folder can be used again
+    const auto again = dembond("run " + scenario() + " --out " + shell_quote(o.string()));
+    EXPECT_EQ(again.exit_code, 0) << again.output;
+    EXPECT_EQ(read_summary(o)["name"], "two-stage");
+}
+
+TEST_F(Robustness, ANewRunRemovesTheEarlierRunsOutputsOnly) {
+    const fs::path o = dir_ / "o";
+    auto r = dembond("run " + scenario() + " --out " + shell_quote(o.string()) +
+                     " --set output.snapshot_every=50 --set output.cluster_report=shear");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ASSERT_TRUE(fs::exists(o / "snapshots" / "frame_00012.vtp"));
+    ASSERT_TRUE(fs::exists(o / "clusters.csv"));
+    testing::write_text(o / "notes.txt", "mine");
+    testing::write_text(o / "snapshots" / "frame_notes.txt", "mine too");
+    r = dembond("run " + scenario() + " --out " + shell_quote(o.string()) + " --set output.snapshots=false");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_FALSE(fs::exists(o / "snapshots" / "frame_00000.vtp")) << "no stale frames";
+    EXPECT_FALSE(fs::exists(o / "snapshots.pvd"));
+    EXPECT_FALSE(fs::exists(o / "clusters.csv"));
+    EXPECT_TRUE(fs::exists(o / "series.csv"));
+    EXPECT_TRUE(fs::exists(o / "notes.txt")) << "not dembond's: kept";
+    EXPECT_TRUE(fs::exists(o / "snapshots" / "frame_notes.txt")) << "not dembond's: kept";
+    // without other files the snapshots folder goes too
+    fs::remove(o / "snapshots" / "frame_notes.txt");
+    r = dembond("run " + scenario() + " --out " + shell_quote(o.string()) + " --set output.snapshot_every=100");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    r = dembond("run " + scenario() + " --out " + shell_quote(o.string()) + " --set output.snapshots=false");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_FALSE(fs::exists(o / "snapshots"));
 }
 
 }  // namespace

@@ -1,0 +1,115 @@
+#include "run/output_dir.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+namespace dembond {
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Held {
+    int fd = -1;
+    int count = 0;
+};
+std::mutex g_mutex;
+std::map<std::string, Held> g_held;  // canonical folder -> the lock this process holds on it
+
+bool is_frame_name(const std::string& name) {  // frame_NNNNN.vtp, as SnapshotWriter names them
+    if (name.size() < 11 || name.rfind("frame_", 0) != 0 || name.substr(name.size() - 4) != ".vtp") return false;
+    const std::string digits = name.substr(6, name.size() - 10);
+    return !digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos;
+}
+bool is_plain_name(const std::string& name) {
+    return !name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos;
+}
+}  // namespace
+
+OutputDirLock::OutputDirLock(const fs::path& dir) {
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(dir, ec);
+    key_ = (ec ? fs::absolute(dir) : canonical).string();
+    std::lock_guard lock(g_mutex);
+    if (auto it = g_held.find(key_); it != g_held.end()) {
+        ++it->second.count;
+        return;
+    }
+    const fs::path file = dir / ".dembond.lock";
+    const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw std::runtime_error(fmt::format("cannot lock the output folder {}: {}: {}", dir.string(), file.string(),
+                                                     std::strerror(errno)));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        const int err = errno;
+        char buf[64] = {};
+        const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+        ::close(fd);
+        std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+        while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+        if (err == EWOULDBLOCK)
+            throw OutputDirBusy(fmt::format("the output folder {} is in use by another dembond run{}; wait for it, "
+                                            "or give another folder with --out",
+                                            dir.string(), holder.empty() ? "" : " (process " + holder + ")"));
+        throw std::runtime_error(fmt::format("cannot lock the output folder {}: {}", dir.string(), std::strerror(err)));
+    }
+    // the holder's process id, for the message of a refused run (best effort)
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+    }
+    g_held[key_] = {fd, 1};
+}
+
+OutputDirLock::~OutputDirLock() {
+    std::lock_guard lock(g_mutex);
+    auto it = g_held.find(key_);
+    if (it == g_held.end() || --it->second.count > 0) return;
+    ::close(it->second.fd);  // releases the flock
+    g_held.erase(it);
+}
+
+void clear_previous_outputs(const fs::path& dir, const std::string& cluster_file) {
+    std::error_code ec;
+    if (!fs::exists(fs::symlink_status(dir / "summary.json", ec))) return;  // not a run's folder
+    std::vector<std::string> names = {"series.csv", "breaks.csv", "snapshots.pvd"};
+    if (is_plain_name(cluster_file)) names.push_back(cluster_file);
+    try {  // the old run's cluster report, if it named one
+        std::ifstream in(dir / "summary.json");
+        const nlohmann::json old = nlohmann::json::parse(in);
+        if (old.contains("cluster_report") && old["cluster_report"].contains("file") &&
+            old["cluster_report"]["file"].is_string() && is_plain_name(old["cluster_report"]["file"]))
+            names.push_back(old["cluster_report"]["file"]);
+    } catch (const std::exception&) {  // an unreadable summary: only the fixed names
+    }
+    names.push_back("summary.json");  // last: an interrupted clean-up is still found next time
+    auto remove = [&](const fs::path& p) {
+        std::error_code e;
+        fs::remove(p, e);
+        if (e) throw std::runtime_error(fmt::format("cannot remove the earlier run's {}: {}", p.string(), e.message()));
+    };
+    const fs::path snaps = dir / "snapshots";
+    if (fs::is_directory(fs::symlink_status(snaps, ec))) {
+        std::vector<fs::path> frames;
+        for (const auto& e : fs::directory_iterator(snaps, ec)) {
+            std::string name = e.path().filename().string();
+            if (name.size() > 4 && name.substr(name.size() - 4) == ".tmp") name.resize(name.size() - 4);
+            if (is_frame_name(name)) frames.push_back(e.path());
+        }
+        for (const auto& f : frames) remove(f);
+        if (fs::is_empty(snaps, ec)) remove(snaps);
+    }
+    for (const auto& n : names) {
+        remove(dir / (n + ".tmp"));
+        remove(dir / n);
+    }
+}
+
+}  // namespace dembond
