@@ -21,6 +21,7 @@
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
 #include "run/output_dir.hpp"
+#include "run/spawn.hpp"
 
 namespace fs = std::filesystem;
 using namespace dembond;
@@ -176,11 +177,21 @@ int cmd_paper(const std::string& only, const std::string& out, int threads, int 
     }
     // the report: figures, verdicts and index.html (report/make_report.py)
     const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string cmd = fmt::format("{} '{}' '{}' --source-dir '{}'", python, (src / "report/make_report.py").string(),
-                                        dir.string(), src.string());
-    const int rc = fs::exists(src / "report/make_report.py") ? std::system(cmd.c_str()) : -1;
-    if (rc != 0) {
-        fmt::print(stderr, "error: the report could not be made ({})\n", rc == -1 ? "report/make_report.py missing" : cmd);
+    // started without a shell (src/run/spawn.cpp): any folder name is passed as it is
+    const std::vector<std::string> cmd = {python, (src / "report/make_report.py").string(), dir.string(), "--source-dir",
+                                          src.string()};
+    std::string why;
+    if (!fs::exists(src / "report/make_report.py")) {
+        why = "report/make_report.py missing";
+    } else {
+        try {
+            if (const int rc = run_program(cmd); rc != 0) why = fmt::format("{} {} exited with {}", cmd[0], cmd[1], rc);
+        } catch (const std::exception& e) {
+            why = e.what();
+        }
+    }
+    if (!why.empty()) {
+        fmt::print(stderr, "error: the report could not be made ({})\n", why);
         ++failed;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "dembond/generate.hpp"
 #include "dembond/output.hpp"
@@ -21,7 +22,12 @@ namespace dembond {
 
 namespace {
 std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) { g_stop.store(true); }
+// the first SIGINT, SIGTERM or SIGHUP asks for a stop at the end of the step; a second SIGINT
+// (Ctrl-C again: the user will not wait) ends the process at once, with the status of Ctrl-C
+extern "C" void on_interrupt(int sig) {
+    if (sig == SIGINT && g_stop.exchange(true)) ::_exit(130);
+    g_stop.store(true);
+}
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
@@ -31,6 +37,7 @@ bool stop_requested() { return g_stop.load(); }
 void install_interrupt_handler() {
     std::signal(SIGINT, on_interrupt);
     std::signal(SIGTERM, on_interrupt);
+    std::signal(SIGHUP, on_interrupt);  // the terminal closed: stop cleanly too
 }
 
 std::string format_progress(const Progress& p) {

@@ -84,6 +84,18 @@ void apply_override(toml::table& root, const std::string& line, const std::strin
 
 // ---- sections ------------------------------------------------------------------------
 
+/// A name that becomes a folder (out/NAME, a sweep's DIR/LABEL): one plain path component.
+void require_plain_name(TableReader& t, const std::string& key, const std::string& name) {
+    const char* why = name.empty()                            ? "it is empty"
+                      : name == "." || name == ".."           ? "it is . or .."
+                      : name.find('/') != std::string::npos   ? "it contains /"
+                      : name.find('\0') != std::string::npos ? "it contains a NUL character"
+                                                              : nullptr;
+    if (why)
+        t.fail(key, fmt::format("expected a plain name (a folder name: no /, not . or .., not empty), got \"{}\": {}", name,
+                                why));
+}
+
 /// An array of disk indices: whole numbers in [0, 2^31), checked before the cast to int (a
 /// probe of 1e20 once became index -2147483648). Whether they are below the packing's disk
 /// count is checked once it is built (build_world).
@@ -311,6 +323,7 @@ void read_experiment(TableReader& t, ExperimentSpec& e) {
     e.sweep_column = t.string("column", "");
     e.sweep_values = t.numbers("values", Range::any(""));
     e.sweep_labels = t.strings("labels");
+    for (const std::string& label : e.sweep_labels) require_plain_name(t, "labels", label);
     e.join = t.string("join", "stack", {"stack", "columns"}) == "columns" ? ExperimentSpec::Join::columns
                                                                           : ExperimentSpec::Join::stack;
     e.join_columns = t.strings("join_columns");
@@ -379,6 +392,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
 
     TableReader top(root, "", fname);
     s.name = top.string("name", file.stem().string());
+    if (top.has("name")) require_plain_name(top, "name", s.name);
     s.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, INT64_MAX));
     if (auto t = top.table("time")) {
         s.dt = t->number("dt", 0.0, Range::non_negative("s"));

@@ -413,5 +413,66 @@ TEST_F(Robustness, ANewRunRemovesTheEarlierRunsOutputsOnly) {
     EXPECT_FALSE(fs::exists(o / "snapshots"));
 }
 
+// ---- 5. names and processes -------------------------------------------------------------------
+
+TEST_F(Robustness, NamesThatBecomeFoldersArePlain) {
+    for (const char* name : {"", "/tmp/x", "../up", "a/b", ".."}) {
+        const auto r = dembond("check " + scenario() + " --set 'name=\"" + name + "\"'");
+        EXPECT_EQ(r.exit_code, 2) << name << ": " << r.output;
+        expect_contains(r.output, "name: expected a plain name");
+    }
+    // in the file: file and line
+    const fs::path file = dir_ / "named.toml";
+    std::string text = testing::read_text(data_file("two_stage.toml"));
+    text.replace(text.find("name = \"two-stage\""), 18, "name = \"../escape\"");
+    testing::write_text(file, text);
+    auto r = dembond("check " + shell_quote(file.string()));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    expect_contains(r.output, file.string() + ":4: name: expected a plain name");
+    // a sweep's labels become sub-folders
+    const fs::path sweep = dir_ / "sweep.toml";
+    testing::write_text(sweep, testing::read_text(data_file("two_stage.toml")) +
+                                   "\n[experiment]\nkind = \"sweep\"\nkey = \"material.friction\"\nvalues = [0.1, 0.2]\n"
+                                   "labels = [\"low\", \"../../high\"]\n");
+    r = dembond("check " + shell_quote(sweep.string()));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    expect_contains(r.output, "experiment.labels: expected a plain name");
+    expect_contains(r.output, "../../high");
+}
+
+TEST_F(Robustness, PaperOutputFolderIsNotInterpretedByAShell) {
+    // the report was started through std::system with the folder in single quotes
+    const fs::path pwned = dir_ / "pwned";
+    const std::string out = (dir_ / "x").string() + "'; touch " + pwned.string() + "; echo '";
+    const auto r = dembond("paper --only bond-stiffness --out " + shell_quote(out));
+    EXPECT_LT(r.exit_code, 128) << r.output;
+    EXPECT_FALSE(fs::exists(pwned)) << "a shell ran the folder name: " << r.output;
+    EXPECT_TRUE(fs::exists(fs::path(out) / "bond-stiffness" / "summary.json")) << r.output;
+}
+
+// ---- 7. signals ----------------------------------------------------------------------------------
+
+TEST_F(Robustness, HangupStopsTheRunCleanly) {
+    const fs::path o = dir_ / "o";
+    Background run(data_file("long_run.toml"), o, dir_ / "log.txt");
+    ASSERT_TRUE(run.wait_rows(o, 3)) << run.output();
+    run.signal(SIGHUP);
+    EXPECT_EQ(run.wait(60.0), 130) << run.output();
+    const auto s = read_summary(o);
+    EXPECT_EQ(s["status"], "interrupted");
+    EXPECT_EQ(s["stages"][0]["end_reason"], "interrupted");
+    EXPECT_TRUE(testing::read_csv(o / "series.csv").ends_with_newline);
+    expect_no_tmp_files(o);
+}
+
+TEST_F(Robustness, SecondInterruptExitsAtOnce) {
+    const fs::path o = dir_ / "o";
+    Background run(data_file("long_run.toml"), o, dir_ / "log.txt");
+    ASSERT_TRUE(run.wait_rows(o, 3)) << run.output();
+    run.signal(SIGINT);
+    run.signal(SIGINT);
+    EXPECT_EQ(run.wait(60.0), 130) << "Ctrl-C's status, not a crash: " << run.output();
+}
+
 }  // namespace
 }  // namespace dembond
