@@ -191,10 +191,10 @@ void read_bonding(TableReader& t, BondingSpec& b) {
 
 Region read_box(TableReader& t) {
     Region r;
-    r.xmin = t.number("xmin", -INFINITY, Range::any("m"));
-    r.xmax = t.number("xmax", INFINITY, Range::any("m"));
-    r.ymin = t.number("ymin", -INFINITY, Range::any("m"));
-    r.ymax = t.number("ymax", INFINITY, Range::any("m"));
+    r.xmin = t.number("xmin", -INFINITY, Range::unbounded("m"));
+    r.xmax = t.number("xmax", INFINITY, Range::unbounded("m"));
+    r.ymin = t.number("ymin", -INFINITY, Range::unbounded("m"));
+    r.ymax = t.number("ymax", INFINITY, Range::unbounded("m"));
     if (r.xmax <= r.xmin) t.fail("xmax", fmt::format("expected xmax > xmin = {:g} m", r.xmin));
     if (r.ymax <= r.ymin) t.fail("ymax", fmt::format("expected ymax > ymin = {:g} m", r.ymin));
     return r;

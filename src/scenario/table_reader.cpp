@@ -34,6 +34,7 @@ std::string with_unit(double v, const char* unit) {
 
 bool Range::contains(double v) const {
     if (std::isnan(v)) return false;
+    if (std::isinf(v) && !infinite_ok) return false;
     if (lo_open ? !(v > lo) : !(v >= lo)) return false;
     if (hi_open ? !(v < hi) : !(v <= hi)) return false;
     return true;

@@ -24,10 +24,14 @@ struct Range {
     double hi = std::numeric_limits<double>::infinity();
     bool lo_open = false, hi_open = false;
     const char* unit = "";
+    /// inf and -inf are refused unless this is set: a physical value is finite (kn = inf passed).
+    bool infinite_ok = false;
 
     static Range positive(const char* unit) { return {0.0, INFINITY, true, false, unit}; }
     static Range non_negative(const char* unit) { return {0.0, INFINITY, false, false, unit}; }
     static Range any(const char* unit) { return {-INFINITY, INFINITY, false, false, unit}; }
+    /// Any number, -inf and inf included (an unbounded side of a box).
+    static Range unbounded(const char* unit) { return {-INFINITY, INFINITY, false, false, unit, true}; }
     static Range closed(double lo, double hi, const char* unit) { return {lo, hi, false, false, unit}; }
     static Range half_open(double lo, double hi, const char* unit) { return {lo, hi, false, true, unit}; }
     bool contains(double v) const;

@@ -450,6 +450,22 @@ TEST_F(Robustness, PaperOutputFolderIsNotInterpretedByAShell) {
     EXPECT_TRUE(fs::exists(fs::path(out) / "bond-stiffness" / "summary.json")) << r.output;
 }
 
+// ---- 6. input files ----------------------------------------------------------------------------
+
+TEST_F(Robustness, NonFiniteNumbersAreRefusedForPhysicalKeys) {
+    for (const char* key : {"material.kn", "material.density", "bonding.E", "bonding.T", "packing.radius",
+                            "stage.compact.cell.rate_xx", "stage.compact.duration"}) {
+        for (const char* value : {"inf", "-inf", "nan"}) {
+            const auto r = dembond("check " + scenario() + " --set " + key + "=" + value);
+            EXPECT_EQ(r.exit_code, 2) << key << "=" << value << ": " << r.output;
+            expect_contains(r.output, "expected a number");
+        }
+    }
+    // an unbounded side of a region stays allowed
+    const auto r = dembond("check " + scenario() + " --set region.left.ymax=inf");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
 // ---- 7. signals ----------------------------------------------------------------------------------
 
 TEST_F(Robustness, HangupStopsTheRunCleanly) {
