@@ -20,6 +20,8 @@
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
+#include "run/output_dir.hpp"
+#include "run/spawn.hpp"
 
 namespace fs = std::filesystem;
 using namespace dembond;
@@ -67,8 +69,10 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
         return 2;
     }
     const fs::path dir = out.empty() ? fs::path("out") / s.name : fs::path(out);
+    std::optional<OutputDirLock> lock;  // a second run into this folder is refused
     try {
         check_output_dir(dir);
+        lock.emplace(dir);
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return 2;
@@ -85,7 +89,7 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     for (const std::string& warning : r.warnings) fmt::print(stderr, "warning: {}\n", warning);
     if (r.status == "failed") {
         fmt::print(stderr, "error: {}\n", r.error);
-        return 1;
+        return r.scenario_error || r.folder_refused ? 2 : 1;
     }
     fmt::print("{}: {} in {:.2f} s, outputs in {}\n", s.name, r.status, r.wall_seconds, dir.string());
     return r.status == "ok" ? 0 : 130;
@@ -112,8 +116,10 @@ int cmd_paper(const std::string& only, const std::string& out, int threads, int 
         return 2;
     }
     const fs::path dir = out.empty() ? fs::path("out/paper") : fs::path(out);
+    std::optional<OutputDirLock> lock;  // a second `dembond paper` into this folder is refused
     try {
         check_output_dir(dir);
+        lock.emplace(dir);
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return 2;
@@ -173,11 +179,21 @@ int cmd_paper(const std::string& only, const std::string& out, int threads, int 
     }
     // the report: figures, verdicts and index.html (report/make_report.py)
     const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string cmd = fmt::format("{} '{}' '{}' --source-dir '{}'", python, (src / "report/make_report.py").string(),
-                                        dir.string(), src.string());
-    const int rc = fs::exists(src / "report/make_report.py") ? std::system(cmd.c_str()) : -1;
-    if (rc != 0) {
-        fmt::print(stderr, "error: the report could not be made ({})\n", rc == -1 ? "report/make_report.py missing" : cmd);
+    // started without a shell (src/run/spawn.cpp): any folder name is passed as it is
+    const std::vector<std::string> cmd = {python, (src / "report/make_report.py").string(), dir.string(), "--source-dir",
+                                          src.string()};
+    std::string why;
+    if (!fs::exists(src / "report/make_report.py")) {
+        why = "report/make_report.py missing";
+    } else {
+        try {
+            if (const int rc = run_program(cmd); rc != 0) why = fmt::format("{} {} exited with {}", cmd[0], cmd[1], rc);
+        } catch (const std::exception& e) {
+            why = e.what();
+        }
+    }
+    if (!why.empty()) {
+        fmt::print(stderr, "error: the report could not be made ({})\n", why);
         ++failed;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

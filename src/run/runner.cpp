@@ -7,6 +7,7 @@
 #include <fstream>
 #include <numbers>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "dembond/generate.hpp"
 #include "dembond/lab.hpp"
@@ -16,12 +17,19 @@
 #include "dembond/simulation.hpp"
 #include "dembond/trent_bond.hpp"
 #include "dembond/wave_speed.hpp"
+#include "run/health.hpp"
+#include "run/output_dir.hpp"
 
 namespace dembond {
 
 namespace {
 std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) { g_stop.store(true); }
+// the first SIGINT, SIGTERM or SIGHUP asks for a stop at the end of the step; a second SIGINT
+// (Ctrl-C again: the user will not wait) ends the process at once, with the status of Ctrl-C
+extern "C" void on_interrupt(int sig) {
+    if (sig == SIGINT && g_stop.exchange(true)) ::_exit(130);
+    g_stop.store(true);
+}
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
@@ -31,6 +39,7 @@ bool stop_requested() { return g_stop.load(); }
 void install_interrupt_handler() {
     std::signal(SIGINT, on_interrupt);
     std::signal(SIGTERM, on_interrupt);
+    std::signal(SIGHUP, on_interrupt);  // the terminal closed: stop cleanly too
 }
 
 std::string format_progress(const Progress& p) {
@@ -50,7 +59,12 @@ void check_output_dir(const std::filesystem::path& dir) {
     const auto probe = dir / ".dembond-write-test";
     {
         std::ofstream out(probe);
-        if (!(out << "ok")) throw std::runtime_error(fmt::format("cannot write into the output folder {}", dir.string()));
+        const bool ok = (out << "ok") && out.flush();
+        out.close();
+        if (!ok || out.fail()) {
+            std::filesystem::remove(probe, ec);
+            throw std::runtime_error(fmt::format("cannot write into the output folder {}", dir.string()));
+        }
     }
     std::filesystem::remove(probe, ec);
 }
@@ -232,10 +246,21 @@ public:
         summary_["scenario"] = std::filesystem::absolute(s_.path).string();
         summary_["parameters"] = scenario_parameters(s_);
         summary_["status"] = "running";
-        write_summary();
+        try {
+            write_summary();
+        } catch (const std::exception& e) {  // nothing ran, and there is no summary to say so
+            result.status = "failed";
+            result.error = e.what();
+            result.wall_seconds = seconds_since(t0);
+            return result;
+        }
         try {
             simulate();
             result.status = interrupted_ ? "interrupted" : "ok";
+        } catch (const ScenarioError& e) {
+            result.status = "failed";
+            result.error = e.what();
+            result.scenario_error = true;
         } catch (const std::exception& e) {
             result.status = "failed";
             result.error = e.what();
@@ -247,7 +272,18 @@ public:
         summary_["stages"] = stages_;
         summary_["warnings"] = warnings_;
         result.warnings = warnings_;
-        write_summary();
+        try {
+            write_summary();
+        } catch (const std::exception& e) {  // a write error is the run's failure, never an abort
+            result.error = result.status == "failed" ? result.error + "; then " + e.what() : std::string(e.what());
+            result.status = "failed";
+            summary_["status"] = result.status;
+            summary_["error"] = result.error;
+            try {
+                write_summary();  // a smaller file may still fit
+            } catch (const std::exception&) {
+            }
+        }
         return result;
     }
 
@@ -284,11 +320,14 @@ private:
         SeriesWriter series_file(o_.out_dir / "series.csv", sampler.names(), s_.output.columns);
         LabRecorder lab(s_.lab, sampler);
         bool loading = false;  // in the lab's loading stage: its rows make the curves of properties.json
+        BreaksWriter breaks(o_.out_dir / "breaks.csv");
+        const HealthMonitor health(w);
+        // a series row, then the check of its energies (the offending row stays in the file)
         auto row = [&](const std::string& stage, const std::vector<double>& values) {
             series_file.row(w.step, w.time, stage, values);
+            health.check_row(w, sampler.names(), values);
             if (loading) lab.add(values);
         };
-        BreaksWriter breaks(o_.out_dir / "breaks.csv");
         std::unique_ptr<SnapshotWriter> snaps;
         if (s_.output.snapshots) snaps = std::make_unique<SnapshotWriter>(o_.out_dir);
         const auto run_start = Clock::now();
@@ -338,9 +377,7 @@ private:
                 }
                 if (stop_requested()) { interrupted_ = true; reason = "interrupted"; break; }
                 sim.step();
-                if (!std::isfinite(w.disks.size() ? w.disks.position[0].x : 0.0))
-                    throw std::runtime_error(fmt::format("the run diverged at step {} (positions not finite): lower time.dt "
-                                                         "or time.safety", w.step));
+                health.check_step(w);
                 if (!w.breaks.empty()) {
                     breaks.write(w.breaks);
                     w.breaks.clear();
@@ -517,6 +554,17 @@ private:
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     check_output_dir(options.out_dir);
+    std::optional<OutputDirLock> lock;  // held until the run's last write (src/run/output_dir.cpp)
+    try {
+        lock.emplace(options.out_dir);
+        clear_previous_outputs(options.out_dir, scenario.output.cluster_file);
+    } catch (const std::exception& e) {
+        RunResult refused;
+        refused.status = "failed";
+        refused.error = e.what();
+        refused.folder_refused = true;
+        return refused;
+    }
     return Run(scenario, options).execute();
 }
 

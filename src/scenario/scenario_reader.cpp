@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -82,6 +83,30 @@ void apply_override(toml::table& root, const std::string& line, const std::strin
 }
 
 // ---- sections ------------------------------------------------------------------------
+
+/// A name that becomes a folder (out/NAME, a sweep's DIR/LABEL): one plain path component.
+void require_plain_name(TableReader& t, const std::string& key, const std::string& name) {
+    const char* why = name.empty()                            ? "it is empty"
+                      : name == "." || name == ".."           ? "it is . or .."
+                      : name.find('/') != std::string::npos   ? "it contains /"
+                      : name.find('\0') != std::string::npos ? "it contains a NUL character"
+                                                              : nullptr;
+    if (why)
+        t.fail(key, fmt::format("expected a plain name (a folder name: no /, not . or .., not empty), got \"{}\": {}", name,
+                                why));
+}
+
+/// An array of disk indices: whole numbers in [0, 2^31), checked before the cast to int (a
+/// probe of 1e20 once became index -2147483648). Whether they are below the packing's disk
+/// count is checked once it is built (build_world).
+std::vector<int> disk_indices(TableReader& t, const std::string& key) {
+    std::vector<int> out;
+    for (double v : t.numbers(key, Range::closed(0.0, 2147483647.0, "(disk index)"))) {
+        if (v != std::floor(v)) t.fail(key, fmt::format("expected whole disk indices, got {:g}", v));
+        out.push_back(static_cast<int>(v));
+    }
+    return out;
+}
 
 void read_packing(TableReader& t, Scenario& s) {
     PackingSpec& p = s.packing;
@@ -199,10 +224,10 @@ void read_bonding(TableReader& t, BondingSpec& b, bool cement_later) {
 
 Region read_box(TableReader& t) {
     Region r;
-    r.xmin = t.number("xmin", -INFINITY, Range::any("m"));
-    r.xmax = t.number("xmax", INFINITY, Range::any("m"));
-    r.ymin = t.number("ymin", -INFINITY, Range::any("m"));
-    r.ymax = t.number("ymax", INFINITY, Range::any("m"));
+    r.xmin = t.number("xmin", -INFINITY, Range::unbounded("m"));
+    r.xmax = t.number("xmax", INFINITY, Range::unbounded("m"));
+    r.ymin = t.number("ymin", -INFINITY, Range::unbounded("m"));
+    r.ymax = t.number("ymax", INFINITY, Range::unbounded("m"));
     if (r.xmax <= r.xmin) t.fail("xmax", fmt::format("expected xmax > xmin = {:g} m", r.xmin));
     if (r.ymax <= r.ymin) t.fail("ymax", fmt::format("expected ymax > ymin = {:g} m", r.ymin));
     return r;
@@ -324,10 +349,12 @@ void read_output(TableReader& t, OutputSpec& o, ColumnSet columns) {
     o.series_every = t.integer("every", 100, 1, INT64_MAX);
     o.snapshot_every = t.integer("snapshot_every", 0, 0, INT64_MAX);
     o.snapshots = t.boolean("snapshots", true);
-    const auto probe = t.numbers("probe", Range::non_negative("(disk index)"));
+    const auto probe = disk_indices(t, "probe");
     if (!probe.empty()) {
         if (probe.size() != 2) t.fail("probe", "expected two disk indices [i, j]");
-        o.probe = std::pair<int, int>{static_cast<int>(probe[0]), static_cast<int>(probe[1])};
+        o.probe = std::pair<int, int>{probe[0], probe[1]};
+        o.probe_file = t.file_of("probe");
+        o.probe_line = t.line_of("probe");
     }
     o.columns = t.strings("columns");
     columns.probe = o.probe.has_value();
@@ -366,6 +393,7 @@ void read_experiment(TableReader& t, ExperimentSpec& e) {
     e.sweep_column = t.string("column", "");
     e.sweep_values = t.numbers("values", Range::any(""));
     e.sweep_labels = t.strings("labels");
+    for (const std::string& label : e.sweep_labels) require_plain_name(t, "labels", label);
     e.join = t.string("join", "stack", {"stack", "columns"}) == "columns" ? ExperimentSpec::Join::columns
                                                                           : ExperimentSpec::Join::stack;
     e.join_columns = t.strings("join_columns");
@@ -434,6 +462,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
 
     TableReader top(root, "", fname);
     s.name = top.string("name", file.stem().string());
+    if (top.has("name")) require_plain_name(top, "name", s.name);
     s.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, INT64_MAX));
     if (auto t = top.table("time")) {
         s.dt = t->number("dt", 0.0, Range::non_negative("s"));
@@ -463,7 +492,9 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         if (gs.name.empty()) g.fail("name", "missing: every [[group]] needs a name");
         gs.has_box = g.has("xmin") || g.has("xmax") || g.has("ymin") || g.has("ymax");
         gs.box = read_box(g);
-        for (double v : g.numbers("disks", Range::non_negative("(disk index)"))) gs.disks.push_back(static_cast<int>(v));
+        gs.disks = disk_indices(g, "disks");
+        gs.disks_file = g.file_of("disks");
+        gs.disks_line = g.line_of("disks");
         g.finish();
         s.groups.push_back(gs);
     }
