@@ -2,19 +2,18 @@
 //   dembond run FILE.toml [--out DIR] [--set key.path=value ...] [--threads N]
 //   dembond check FILE.toml [--set ...]
 //   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
+//   dembond lab [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
 //   dembond bench hex2d|lattice-bonded [--steps S] [--threads N] [--cells N] [--reference] [--no-simd]
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
-#include <mutex>
-#include <thread>
 
 #include "bench/bench.hpp"
+#include "dembond/batch.hpp"
 #include "dembond/experiment.hpp"
 #include "dembond/generate.hpp"
 #include "dembond/run.hpp"
@@ -95,28 +94,29 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     return r.status == "ok" ? 0 : 130;
 }
 
-int cmd_paper(const std::string& only, const std::string& out, int threads, int jobs) {
+/// `dembond paper` and `dembond lab`: a batch of experiment files, then its report.
+struct Batch {
+    std::string command;                  ///< "paper" or "lab"
+    std::vector<fs::path> files;
+    fs::path folder;                      ///< where the files live (for messages)
+    fs::path report;                      ///< the report script, relative to the source folder
+};
+
+int cmd_batch(const Batch& batch, const std::string& only, const std::string& out, int threads, int jobs) {
     const fs::path src = source_dir();
-    std::vector<fs::path> files = paper_experiments(src);
-    if (!only.empty()) {
-        std::vector<fs::path> picked;
-        std::stringstream ss(only);
-        for (std::string name; std::getline(ss, name, ',');) {
-            const auto it = std::find_if(files.begin(), files.end(), [&](const fs::path& p) { return p.stem() == name; });
-            if (it == files.end()) {
-                fmt::print(stderr, "error: --only: no experiment \"{}\" in {}\n", name, (src / "experiments/paper").string());
-                return 2;
-            }
-            picked.push_back(*it);
-        }
-        files = picked;
-    }
-    if (files.empty()) {
-        fmt::print(stderr, "error: no experiments under {}\n", (src / "experiments/paper").string());
+    std::vector<fs::path> files;
+    try {
+        files = pick_experiments(batch.files, only);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {} (in {})\n", e.what(), batch.folder.string());
         return 2;
     }
-    const fs::path dir = out.empty() ? fs::path("out/paper") : fs::path(out);
-    std::optional<OutputDirLock> lock;  // a second `dembond paper` into this folder is refused
+    if (files.empty()) {
+        fmt::print(stderr, "error: no experiments under {}\n", batch.folder.string());
+        return 2;
+    }
+    const fs::path dir = out.empty() ? fs::path("out") / batch.command : fs::path(out);
+    std::optional<OutputDirLock> lock;  // a second batch into this folder is refused
     try {
         check_output_dir(dir);
         lock.emplace(dir);
@@ -125,66 +125,25 @@ int cmd_paper(const std::string& only, const std::string& out, int threads, int 
         return 2;
     }
     install_interrupt_handler();
-    if (jobs <= 0) jobs = std::max(1u, std::thread::hardware_concurrency());
     const bool tty = stderr_is_terminal();
-    std::mutex mutex;
-    std::vector<std::string> status(files.size(), "waiting");
-    std::vector<RunResult> results(files.size());
-    auto show = [&] {
-        if (!tty) return;
-        std::string line;
-        for (std::size_t k = 0; k < files.size(); ++k)
-            if (status[k] != "waiting" && status[k].rfind("done", 0) != 0)
-                line += fmt::format("{}: {}  ", files[k].stem().string(), status[k]);
-        std::size_t done = 0;
-        for (const auto& st : status) done += st.rfind("done", 0) == 0;
-        fmt::print(stderr, "\r\033[K[{}/{}] {}", done, files.size(), line.substr(0, 200));
-    };
-    std::atomic<std::size_t> next{0};
     const auto t0 = std::chrono::steady_clock::now();
-    auto worker = [&] {
-        for (std::size_t k; (k = next++) < files.size();) {
-            RunOptions o;
-            o.out_dir = dir / files[k].stem();
-            o.threads = threads;
-            o.on_progress = [&, k](const Progress& p) {
-                std::lock_guard lock(mutex);
-                status[k] = fmt::format("{} {:.0f}%", p.stage, p.fraction >= 0 ? 100 * p.fraction : 0.0);
-                show();
-            };
-            {
-                std::lock_guard lock(mutex);
-                status[k] = "starting";
-                show();
-            }
-            results[k] = run_experiment(files[k], {}, o);
-            std::lock_guard lock(mutex);
-            status[k] = "done";
-            if (!tty)
-                fmt::print(stderr, "{}: {} ({:.1f} s){}\n", files[k].stem().string(), results[k].status,
-                           results[k].wall_seconds, results[k].error.empty() ? "" : ": " + results[k].error);
-            show();
-        }
-    };
-    std::vector<std::thread> pool;
-    for (int k = 0; k < std::min<int>(jobs, static_cast<int>(files.size())); ++k) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-    if (tty) fmt::print(stderr, "\r\033[K");
+    const std::vector<RunResult> results = run_batch(files, dir, {threads, jobs, tty});
     int failed = 0;
     for (std::size_t k = 0; k < files.size(); ++k) {
         if (tty || results[k].status != "ok")
             fmt::print("{:<20} {:<12} {:6.1f} s {}\n", files[k].stem().string(), results[k].status,
                        results[k].wall_seconds, results[k].error);
+        for (const std::string& warning : results[k].warnings)
+            fmt::print(stderr, "warning: {}: {}\n", files[k].stem().string(), warning);
         failed += results[k].status != "ok";
     }
-    // the report: figures, verdicts and index.html (report/make_report.py)
+    // the report: figures and index.html, started without a shell (src/run/spawn.cpp): any
+    // folder name is passed as it is
     const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    // started without a shell (src/run/spawn.cpp): any folder name is passed as it is
-    const std::vector<std::string> cmd = {python, (src / "report/make_report.py").string(), dir.string(), "--source-dir",
-                                          src.string()};
+    const std::vector<std::string> cmd = {python, (src / batch.report).string(), dir.string(), "--source-dir", src.string()};
     std::string why;
-    if (!fs::exists(src / "report/make_report.py")) {
-        why = "report/make_report.py missing";
+    if (!fs::exists(src / batch.report)) {
+        why = batch.report.string() + " missing";
     } else {
         try {
             if (const int rc = run_program(cmd); rc != 0) why = fmt::format("{} {} exited with {}", cmd[0], cmd[1], rc);
@@ -197,7 +156,7 @@ int cmd_paper(const std::string& only, const std::string& out, int threads, int 
         ++failed;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    fmt::print("paper: {} experiments, {} failed, {:.1f} s; report: {}\n", files.size(), failed, wall,
+    fmt::print("{}: {} experiments, {} failed, {:.1f} s; report: {}\n", batch.command, files.size(), failed, wall,
                (dir / "index.html").string());
     if (stop_requested()) return 130;
     return failed ? 1 : 0;
@@ -228,6 +187,12 @@ int main(int argc, char** argv) {
     paper->add_option("--out", out, "output folder (default out/paper)");
     paper->add_option("--threads", threads, "threads per experiment")->check(CLI::Range(1, 256));
     paper->add_option("--jobs", jobs, "experiments run at once (default: the number of cores)")->check(CLI::Range(0, 256));
+
+    auto* lab = app.add_subcommand("lab", "run the laboratory tests (biaxial, ucs, brazilian) and write their report");
+    lab->add_option("--only", only, "comma-separated test names (biaxial, ucs, brazilian)");
+    lab->add_option("--out", out, "output folder (default out/lab)");
+    lab->add_option("--threads", threads, "threads per test")->check(CLI::Range(1, 256));
+    lab->add_option("--jobs", jobs, "tests run at once (default: the number of cores)")->check(CLI::Range(0, 256));
 
     bench::BenchOptions bo;
     auto* benchmark = app.add_subcommand("bench", "throughput benchmark against peer codes (docs/performance.md)");
@@ -260,6 +225,15 @@ int main(int argc, char** argv) {
     }
     if (*run) return cmd_run(file, out, sets, threads);
     if (*check) return cmd_check(file, sets);
-    if (*paper) return cmd_paper(only, out, threads, jobs);
+    if (*paper) {
+        const fs::path src = source_dir();
+        return cmd_batch({"paper", paper_experiments(src), src / "experiments/paper", "report/make_report.py"}, only, out,
+                         threads, jobs);
+    }
+    if (*lab) {
+        const fs::path src = source_dir();
+        return cmd_batch({"lab", lab_experiments(src), src / "experiments/lab", "report/make_lab_report.py"}, only, out,
+                         threads, jobs);
+    }
     return 2;
 }

@@ -22,8 +22,10 @@ public:
 
     /// Numeric column names, in output order (without step, time, stage).
     const std::vector<std::string>& names() const { return names_; }
-    /// Values of every column for the simulation's present state.
-    std::vector<double> sample(const Simulation& sim) const;
+    /// Values of every column for the simulation's present state. With `only` (column
+    /// indices), the costly columns not in it (ke, e_contact, e_bond, clusters) are NaN: what
+    /// a stop condition tested every step reads.
+    std::vector<double> sample(const Simulation& sim, const std::vector<int>& only = {}) const;
     /// Index of a column, or -1.
     int index(const std::string& name) const;
     /// The laboratory columns' strains and platen displacement count from now (the start of

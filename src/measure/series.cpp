@@ -110,7 +110,13 @@ int SeriesSampler::index(const std::string& name) const {
     return it == names_.end() ? -1 : static_cast<int>(it - names_.begin());
 }
 
-std::vector<double> SeriesSampler::sample(const Simulation& sim) const {
+std::vector<double> SeriesSampler::sample(const Simulation& sim, const std::vector<int>& only) const {
+    // the costly columns (loops over every pair or bond, the cluster search) only when wanted
+    auto wanted = [&](const char* name) {
+        if (only.empty()) return true;
+        const int k = index(name);
+        return std::find(only.begin(), only.end(), k) != only.end();
+    };
     const World& w = sim.world();
     std::vector<double> v;
     v.reserve(names_.size());
@@ -119,8 +125,9 @@ std::vector<double> SeriesSampler::sample(const Simulation& sim) const {
     const Mat2 s = sim.average_stress(), sc = sim.average_contact_stress(), sb = sim.average_bond_stress();
     const double s12 = 0.5 * (s.xy + s.yx);
     // contact strain energy: normal spring from the overlap, shear spring from its history
-    double e_contact = 0.0;
-    {
+    double e_contact = NAN;
+    if (wanted("e_contact")) {
+        e_contact = 0.0;
         const auto& d = w.disks;
         const auto& m = w.disk_material;
         for (std::size_t k = 0; k < w.pairs.size(); ++k) {
@@ -131,7 +138,7 @@ std::vector<double> SeriesSampler::sample(const Simulation& sim) const {
             if (m.ks > 0.0) e_contact += 0.5 * w.pairs.shear_force[k] * w.pairs.shear_force[k] / m.ks;
         }
     }
-    const Clusters clusters = find_clusters(w);
+    const double clusters = wanted("clusters") ? static_cast<double>(find_clusters(w).count()) : NAN;
     v.push_back(-(e.xx + e.yy));
     v.push_back(e.xx);
     v.push_back(e.yy);
@@ -145,9 +152,9 @@ std::vector<double> SeriesSampler::sample(const Simulation& sim) const {
     v.push_back(s12);
     v.push_back(std::sqrt(0.25 * (s.xx - s.yy) * (s.xx - s.yy) + s12 * s12));
     v.push_back(measurement_volume(w));
-    v.push_back(kinetic_energy(w));
+    v.push_back(wanted("ke") ? kinetic_energy(w) : NAN);
     v.push_back(e_contact);
-    v.push_back(bond_energy(w));
+    v.push_back(wanted("e_bond") ? bond_energy(w) : NAN);
     v.push_back(w.fracture_work);
     v.push_back(w.surface_work);
     v.push_back(w.damping_work);
@@ -155,7 +162,7 @@ std::vector<double> SeriesSampler::sample(const Simulation& sim) const {
     v.push_back(w.boundary_work);
     v.push_back(static_cast<double>(w.bonds.size()));
     v.push_back(static_cast<double>(w.bonds_broken));
-    v.push_back(static_cast<double>(clusters.count()));
+    v.push_back(clusters);
     v.push_back(static_cast<double>(sim.touching_pairs()));
     for (const Region& r : regions_) {
         const Vec2 u = region_mean_velocity(w, r);

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "dembond/batch.hpp"
 #include "dembond/lab.hpp"
 #include "dembond/output.hpp"
 #include "dembond/trent_bond.hpp"
@@ -256,22 +257,9 @@ RunResult run_experiment(const std::filesystem::path& file, const std::vector<st
 
 std::vector<std::filesystem::path> paper_experiments(const std::filesystem::path& source_dir) {
     // the paper's order; files not listed here follow in name order
-    const std::vector<std::string> order = {"bond-stiffness", "bond-rate", "bond-cycle", "compaction", "shear-nc",
-                                            "shear-oc", "shear-nc-unbonded", "shear-oc-unbonded", "wave-soft",
-                                            "wave-stiff", "wave-breakable"};
-    std::vector<std::filesystem::path> files;
-    const auto dir = source_dir / "experiments" / "paper";
-    if (std::filesystem::is_directory(dir))
-        for (const auto& e : std::filesystem::directory_iterator(dir))
-            if (e.path().extension() == ".toml") files.push_back(e.path());
-    auto rank = [&](const std::filesystem::path& p) {
-        const auto it = std::find(order.begin(), order.end(), p.stem().string());
-        return it == order.end() ? order.size() : static_cast<std::size_t>(it - order.begin());
-    };
-    std::sort(files.begin(), files.end(), [&](const auto& a, const auto& b) {
-        return rank(a) != rank(b) ? rank(a) < rank(b) : a.stem() < b.stem();
-    });
-    return files;
+    return experiment_files(source_dir / "experiments" / "paper",
+                            {"bond-stiffness", "bond-rate", "bond-cycle", "compaction", "shear-nc", "shear-oc",
+                             "shear-nc-unbonded", "shear-oc-unbonded", "wave-soft", "wave-stiff", "wave-breakable"});
 }
 
 }  // namespace dembond

@@ -127,6 +127,12 @@ public:
         }
     }
     bool needs_samples() const { return !end_.conditions.empty(); }
+    /// The columns the conditions read (SeriesSampler::sample's `only`).
+    std::vector<int> columns() const {
+        std::vector<int> all;
+        for (const auto& c : columns_) all.insert(all.end(), c.begin(), c.end());
+        return all;
+    }
     void start(std::vector<double> values) { start_ = std::move(values); }
 
     /// The reason the stage ends now ("p above 1e+05 and ev above 0.01"), or empty.
@@ -357,7 +363,8 @@ private:
             const double t_start = w.time;
             const std::int64_t step_start = w.step;
             StopWatch stop(st.end, sampler, s_.path.string(), st);
-            if (stop.needs_samples()) stop.start(sampler.sample(sim));
+            const std::vector<int> stop_columns = stop.columns();
+            if (stop.needs_samples()) stop.start(sampler.sample(sim, stop_columns));
             if (si == first_recorded) {
                 row(st.name, sampler.sample(sim));
                 if (snaps) snaps->write(w);
@@ -372,7 +379,7 @@ private:
                 if (st.end.duration && elapsed >= *st.end.duration * (1.0 - 1e-12)) { reason = "duration"; break; }
                 if (st.end.steps && steps >= *st.end.steps) { reason = "steps"; break; }
                 if (stop.needs_samples() && steps > 0 && steps % check_every == 0) {
-                    reason = stop.check(sampler.sample(sim));
+                    reason = stop.check(sampler.sample(sim, stop_columns));
                     if (!reason.empty()) break;
                 }
                 if (stop_requested()) { interrupted_ = true; reason = "interrupted"; break; }

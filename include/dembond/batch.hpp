@@ -1,0 +1,38 @@
+// A batch of experiment files run side by side: what `dembond paper` and `dembond lab` do
+// before their reports (the scheduler of the run layer; the CLI only parses and prints).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dembond/run.hpp"
+
+namespace dembond {
+
+struct BatchOptions {
+    int threads = 1;        ///< force threads per experiment
+    int jobs = 0;           ///< experiments at once; 0: the number of cores
+    bool terminal = false;  ///< progress on one rewritten stderr line; otherwise one line per finished experiment
+};
+
+/// Runs each file (run_experiment) into dir/STEM, `jobs` at a time. Never throws for a
+/// failing experiment: its result says why.
+std::vector<RunResult> run_batch(const std::vector<std::filesystem::path>& files, const std::filesystem::path& dir,
+                                 const BatchOptions& options);
+
+/// The experiment files of a folder (experiments/paper, experiments/lab) in the given order,
+/// the ones not named following in name order; `skip` names files that are not experiments
+/// of the batch (e.g. the lab's sample preparation).
+std::vector<std::filesystem::path> experiment_files(const std::filesystem::path& folder, const std::vector<std::string>& order,
+                                                    const std::vector<std::string>& skip = {});
+
+/// `--only a,b`: the files with those stems, in that order; throws std::invalid_argument
+/// naming an unknown one.
+std::vector<std::filesystem::path> pick_experiments(const std::vector<std::filesystem::path>& files, const std::string& only);
+
+/// The laboratory tests: experiments/lab/{biaxial,ucs,brazilian}.toml (prepare.toml, which
+/// makes the stored samples, is not one of them).
+std::vector<std::filesystem::path> lab_experiments(const std::filesystem::path& source_dir);
+
+}  // namespace dembond
