@@ -60,6 +60,9 @@ struct PackingSpec {
         double xmin = 0.0, xmax = 0.0, ymin = 0.0, ymax = 0.0;  ///< rectangle, m
         Vec2 centre;                                            ///< disk, m
         double radius = 0.0;                                    ///< disk, m
+        /// disk: two flats across y, each this fraction of the diameter wide (a flattened
+        /// Brazilian disk: the platens then bear on a face, not on one or two grains); 0: none
+        double flats = 0.0;
         int line = 0;
     } crop;
     // deposition: disks dropped into a box of this width, settled under gravity

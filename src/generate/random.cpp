@@ -98,7 +98,12 @@ namespace {
 bool crop_keeps(const PackingSpec::Crop& c, Vec2 p) {
     switch (c.shape) {
         case PackingSpec::Crop::Shape::rectangle: return p.x >= c.xmin && p.x <= c.xmax && p.y >= c.ymin && p.y <= c.ymax;
-        case PackingSpec::Crop::Shape::disk: return norm2(p - c.centre) <= c.radius * c.radius;
+        case PackingSpec::Crop::Shape::disk: {
+            // a flat of width w = flats * 2R lies where the chord is w wide: |y - yc| <= sqrt(R^2 - (w/2)^2)
+            const double half_flat = c.flats * c.radius;
+            const double reach = std::sqrt(c.radius * c.radius - half_flat * half_flat);
+            return norm2(p - c.centre) <= c.radius * c.radius && std::abs(p.y - c.centre.y) <= reach;
+        }
         default: return true;
     }
 }

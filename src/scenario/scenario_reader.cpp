@@ -167,6 +167,7 @@ void read_packing(TableReader& t, Scenario& s) {
             crop.shape = PackingSpec::Crop::Shape::disk;
             crop.centre = c->vec2("centre", {0.0, 0.0}, "m");
             crop.radius = c->required_number("radius", Range::positive("m"));
+            crop.flats = c->number("flats", 0.0, Range::half_open(0.0, 1.0, "(fraction of the diameter)"));
         } else {
             c->fail("shape", "missing: expected \"rectangle\" (xmin, xmax, ymin, ymax) or \"disk\" (centre, radius)");
         }
