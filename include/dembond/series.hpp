@@ -38,7 +38,12 @@ public:
 private:
     /// The laboratory specimen's measures: platen separation and specimen width, m.
     double platen_separation(const World& world) const;
-    double specimen_width(const World& world) const;
+    /// Across the middle half of the specimen's height: its width (outer disk surfaces) and
+    /// the standard deviation of the disk centres' lateral coordinate, m.
+    struct Spread {
+        double width = 0.0, deviation = 0.0;
+    };
+    Spread specimen_spread(const World& world) const;
     /// Mean compressive normal force of the two platens on the specimen, N/m.
     double platen_force(const World& world) const;
 
@@ -50,6 +55,7 @@ private:
     int top_ = -1, bottom_ = -1;                 ///< lab platens: indices into World::walls
     Mat2 strain0_;                               ///< cell strain at the start of loading
     double separation0_ = 0.0, width0_ = 0.0;    ///< platen separation and width at the start of loading
+    double deviation0_ = 0.0;                    ///< the centres' lateral spread at the start of loading
 };
 
 }  // namespace dembond

@@ -442,7 +442,7 @@ void Simulation::control_cell() {
         switch (sc.mode) {
             case StrainControl::Mode::rate: return sc.rate;
             // measured more tensile than the target: compress (negative rate); ds/dt = K L
-            case StrainControl::Mode::stress: return loop.update(sc.stress - measured, K, dt, tuning);
+            case StrainControl::Mode::stress: return loop.update(sc.stress, measured, K, dt, tuning);
             default: return 0.0;
         }
     };
@@ -456,7 +456,7 @@ void Simulation::control_cell() {
         // (an explicit gain is per unit of p, as in the proportional servo it replaces)
         ServoTuning pt = tuning;
         pt.gain = 2.0 * c.servo_gain;
-        const double e = cell_loops_[3].update(p - *c.pressure, 0.5 * K, dt, pt);
+        const double e = cell_loops_[3].update(-*c.pressure, -p, 0.5 * K, dt, pt);
         L.xx += e;
         L.yy += e;
     }
@@ -488,7 +488,7 @@ void Simulation::control_walls(double dt) {
         if (wc.stress) target = *wc.stress * wall_lengths_[c];
         const ServoTuning tuning{0.0, wc.servo_relax_steps, wc.servo_integral * wc.servo_relax_steps, wc.max_speed};
         // d(pushed)/dt = stiffness * (normal speed into the disks)
-        const double speed = wall_loops_[c].update(target - pushed, stiffness, dt, tuning);
+        const double speed = wall_loops_[c].update(target, pushed, stiffness, dt, tuning);
         wall.velocity = wc.velocity + wall.normal * speed;
     }
 }

@@ -72,7 +72,9 @@ void SeriesSampler::start_loading(const World& world) {
     strain0_ = world.strain;
     if (top_ >= 0) {
         separation0_ = platen_separation(world);
-        width0_ = specimen_width(world);
+        const Spread spread = specimen_spread(world);
+        width0_ = spread.width;
+        deviation0_ = spread.deviation;
     }
 }
 
@@ -81,12 +83,13 @@ double SeriesSampler::platen_separation(const World& world) const {
     return dot(world.walls[top_].point - bottom.point, bottom.normal);
 }
 
-double SeriesSampler::specimen_width(const World& world) const {
+SeriesSampler::Spread SeriesSampler::specimen_spread(const World& world) const {
     // across the middle half of the height, where the platens' friction does not hold the sides
     const Wall& bottom = world.walls[bottom_];
     const Vec2 up = bottom.normal, across = perp(up);
     const double h = platen_separation(world);
-    double lo = INFINITY, hi = -INFINITY;
+    double lo = INFINITY, hi = -INFINITY, sum = 0.0, sum2 = 0.0;
+    std::size_t n = 0;
     const auto& d = world.disks;
     for (std::size_t k = 0; k < d.size(); ++k) {
         const double height = dot(d.position[k] - bottom.point, up);
@@ -94,8 +97,16 @@ double SeriesSampler::specimen_width(const World& world) const {
         const double x = dot(d.position[k] - bottom.point, across);
         lo = std::min(lo, x - d.radius[k]);
         hi = std::max(hi, x + d.radius[k]);
+        sum += x;
+        sum2 += x * x;
+        ++n;
     }
-    return hi > lo ? hi - lo : 0.0;
+    Spread s;
+    if (n == 0) return s;
+    s.width = hi - lo;
+    const double mean = sum / static_cast<double>(n);
+    s.deviation = std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean));
+    return s;
 }
 
 double SeriesSampler::platen_force(const World& world) const {
@@ -209,7 +220,9 @@ std::vector<double> SeriesSampler::sample(const Simulation& sim, const std::vect
         // at the start of loading
         const double axial = width0_ > 0.0 ? platen_force(w) / width0_ : 0.0;
         v.push_back(separation0_ > 0.0 ? (separation0_ - platen_separation(w)) / separation0_ : 0.0);
-        v.push_back(width0_ > 0.0 ? -(specimen_width(w) - width0_) / width0_ : 0.0);
+        // lateral strain from the spread of all the disk centres across the middle of the
+        // specimen (a bulk measure: the outermost grains of a ragged free side barely follow it)
+        v.push_back(deviation0_ > 0.0 ? -(specimen_spread(w).deviation - deviation0_) / deviation0_ : 0.0);
         v.push_back(axial);
         v.push_back(0.0);
         v.push_back(axial);

@@ -52,7 +52,7 @@ TEST_F(Cli, CheckAcceptsEveryShippedScenario) {
     // every experiment and example in the repository is a valid file: `dembond check` must
     // neither crash (bond-stiffness.toml, which has no packing, once did) nor refuse it
     std::vector<fs::path> files;
-    for (const char* folder : {"experiments/paper", "examples"}) {
+    for (const char* folder : {"experiments/paper", "experiments/lab", "examples"}) {
         const fs::path dir = fs::path(DEMBOND_SOURCE_DIR) / folder;
         if (!fs::exists(dir)) continue;
         for (const auto& e : fs::directory_iterator(dir))
