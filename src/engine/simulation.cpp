@@ -418,38 +418,66 @@ void Simulation::control_cell() {
     if (!c.active()) return;
     const double V = measurement_volume(world_);
     const Mat2 s = average_stress();
-    // Stiffness of the assembly against an isotropic strain rate: d(s11 + s22)/dt = K e with
-    // K = sum of k l^2 / V over touching contacts and bonds (their present, damaged stiffness),
-    // the plant of every cell servo loop (include/dembond/servo.hpp; docs/model.md §11).
+    // The affine stiffness of the assembly, from the normal springs of the touching contacts
+    // and the bonds (their present, damaged stiffness): ds_ij/dt = C_ijkl L_kl with C_ijkl =
+    // sum of k l^2 n_i n_j n_k n_l / V. Against an isotropic rate e, d(s11 + s22)/dt = K e with
+    // K = sum of k l^2 / V: the plant of the pressure servo; a component servo's plant is its
+    // diagonal term (C_xxxx for s11), and the components prescribed as rates are fed forward
+    // through the cross terms (a biaxial test's axial rate loads s11 by C_xxyy L_yy: the
+    // servo supplies -C_xxyy L_yy / C_xxxx at once instead of waiting for the error).
+    // (include/dembond/servo.hpp; docs/model.md §11)
     double K = 0.0;
+    double c_xxxx = 0.0, c_yyyy = 0.0, c_xxyy = 0.0, c_xxxy = 0.0, c_yyxy = 0.0;
+    auto add_spring = [&](double k_l2, Vec2 n) {  // k l^2 and the unit normal
+        const double xx = n.x * n.x, yy = n.y * n.y, xy = n.x * n.y;
+        c_xxxx += k_l2 * xx * xx;
+        c_yyyy += k_l2 * yy * yy;
+        c_xxyy += k_l2 * xx * yy;
+        c_xxxy += k_l2 * xx * xy;
+        c_yyxy += k_l2 * yy * xy;
+    };
+    const bool components = c.xx.mode == StrainControl::Mode::stress || c.yy.mode == StrainControl::Mode::stress;
     {
         const auto& d = world_.disks;
         const auto& pr = world_.pairs;
         for (std::size_t k = 0; k < pr.size(); ++k) {
             const Vec2 b = world_.cell.minimum_image(d.position[pr.j[k]] - d.position[pr.i[k]]);
             const double rs = d.radius[pr.i[k]] + d.radius[pr.j[k]];
-            if (norm2(b) < rs * rs) K += world_.disk_material.kn * norm2(b);
+            if (norm2(b) < rs * rs) {
+                K += world_.disk_material.kn * norm2(b);
+                if (components) add_spring(world_.disk_material.kn * norm2(b), b / norm(b));
+            }
         }
         const auto& bd = world_.bonds;
         for (std::size_t k = 0; k < bd.size(); ++k) {
             const double factor = bd.alpha[k] > 0.0 ? std::max(0.0, 1.0 - bd.beta[k] / bd.alpha[k]) : 1.0;
             K += bd.kn0[k] * factor * bd.rest_length[k] * bd.rest_length[k];
+            if (components) {
+                const Vec2 b = world_.cell.minimum_image(d.position[bd.j[k]] - d.position[bd.i[k]]);
+                if (norm2(b) > 0.0) add_spring(bd.kn0[k] * factor * bd.rest_length[k] * bd.rest_length[k], b / norm(b));
+            }
         }
         K /= V;
+        for (double* x : {&c_xxxx, &c_yyyy, &c_xxyy, &c_xxxy, &c_yyxy}) *x /= V;
     }
     ServoTuning tuning{c.servo_gain, c.servo_relax_steps, c.servo_integral * c.servo_relax_steps, c.max_rate};
-    auto component = [&](const StrainControl& sc, double measured, ServoLoop& loop) {
-        switch (sc.mode) {
-            case StrainControl::Mode::rate: return sc.rate;
-            // measured more tensile than the target: compress (negative rate); ds/dt = K L
-            case StrainControl::Mode::stress: return loop.update(sc.stress, measured, K, dt, tuning);
-            default: return 0.0;
-        }
-    };
+    auto rate_of = [](const StrainControl& sc) { return sc.mode == StrainControl::Mode::rate ? sc.rate : 0.0; };
+    const double rate_xx = rate_of(c.xx), rate_yy = rate_of(c.yy), rate_xy = rate_of(c.xy);
     Mat2 L;
-    L.xx = component(c.xx, s.xx, cell_loops_[0]);
-    L.yy = component(c.yy, s.yy, cell_loops_[1]);
-    L.xy = L.yx = component(c.xy, 0.5 * (s.xy + s.yx), cell_loops_[2]);
+    L.xx = rate_xx;
+    L.yy = rate_yy;
+    L.xy = L.yx = rate_xy;
+    // measured more tensile than the target: compress (a negative rate); with nothing touching
+    // yet (no stiffness) the loop runs at its cap and there is nothing to feed forward
+    auto feed_forward = [](double cross, double diagonal) { return diagonal > 0.0 ? cross / diagonal : 0.0; };
+    if (c.xx.mode == StrainControl::Mode::stress)
+        L.xx = cell_loops_[0].update(c.xx.stress, s.xx, c_xxxx, dt, tuning) -
+               feed_forward(c_xxyy * rate_yy + 2.0 * c_xxxy * rate_xy, c_xxxx);
+    if (c.yy.mode == StrainControl::Mode::stress)
+        L.yy = cell_loops_[1].update(c.yy.stress, s.yy, c_yyyy, dt, tuning) -
+               feed_forward(c_xxyy * rate_xx + 2.0 * c_yyxy * rate_xy, c_yyyy);
+    if (c.xy.mode == StrainControl::Mode::stress)
+        L.xy = L.yx = cell_loops_[2].update(c.xy.stress, 0.5 * (s.xy + s.yx), K, dt, tuning);
     if (c.pressure) {
         const double p = -0.5 * (s.xx + s.yy);
         // dp/dt = -K e / 2 under an isotropic rate e: the loop drives -p with stiffness K / 2
