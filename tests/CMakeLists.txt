@@ -28,6 +28,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_lab_report.py)
   add_test(NAME report.lab COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_lab_report.py)
   set_tests_properties(report.lab PROPERTIES TIMEOUT 300)
 endif()
+# `dembond lab --only brazilian` on the stored sample: the disk splits along its diameter
+# (not under the sanitizers: a two-minute run there)
+if(NOT DEMBOND_SANITIZE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_lab_e2e.py)
+  add_test(NAME report.lab_e2e COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_lab_e2e.py
+           $<TARGET_FILE:dembond>)
+  set_tests_properties(report.lab_e2e PROPERTIES TIMEOUT 900)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_paper_e2e.py)
   add_test(NAME report.paper_e2e COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_paper_e2e.py
            $<TARGET_FILE:dembond>)

@@ -51,6 +51,7 @@ struct PackingSpec {
     bool periodic = true;
     // file: CSV with columns x, y, r (m)
     std::filesystem::path file;
+    std::string scenario_file;         ///< file: the scenario that names it (for errors in its keys)
     std::optional<Vec2> cell;          ///< file: the periodic cell [Lx, Ly], m (default: spanned by the disks)
     Vec2 origin;                       ///< file: the cell's lower-left corner, m (subtracted from positions)
     /// A specimen cut out of the packing: the disks whose centre lies inside; the cut

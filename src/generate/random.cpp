@@ -117,6 +117,7 @@ void generate_from_file(World& world, const PackingSpec& spec, double density) {
     int lineno = 0, cx = -1, cy = -1, cr = -1;
     double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;     // disk extents
     double cxmin = 1e300, cxmax = -1e300, cymin = 1e300, cymax = -1e300;  // centres
+    double sxmin = 1e300, sxmax = -1e300, symin = 1e300, symax = -1e300;  // the whole sample, before a crop
     while (std::getline(in, line)) {
         ++lineno;
         if (line.empty() || line[0] == '#') continue;
@@ -152,12 +153,28 @@ void generate_from_file(World& world, const PackingSpec& spec, double density) {
         }
         if (!(v[2] > 0.0)) throw ScenarioError(name, lineno, "r", fmt::format("expected a radius > 0 m, got {:g}", v[2]));
         const Vec2 at = Vec2{v[0], v[1]} - spec.origin;
+        sxmin = std::min(sxmin, v[0] - v[2]); sxmax = std::max(sxmax, v[0] + v[2]);
+        symin = std::min(symin, v[1] - v[2]); symax = std::max(symax, v[1] + v[2]);
         if (!crop_keeps(spec.crop, at + spec.origin)) continue;
         world.add_disk(at, v[2], density);
         xmin = std::min(xmin, at.x - v[2]); xmax = std::max(xmax, at.x + v[2]);
         ymin = std::min(ymin, at.y - v[2]); ymax = std::max(ymax, at.y + v[2]);
         cxmin = std::min(cxmin, at.x); cxmax = std::max(cxmax, at.x);
         cymin = std::min(cymin, at.y); cymax = std::max(cymax, at.y);
+    }
+    {  // a specimen cut larger than the sample would have a straight edge of nothing
+        const auto& c = spec.crop;
+        double lo[2] = {c.xmin, c.ymin}, hi[2] = {c.xmax, c.ymax};
+        if (c.shape == PackingSpec::Crop::Shape::disk) {
+            lo[0] = c.centre.x - c.radius; hi[0] = c.centre.x + c.radius;
+            lo[1] = c.centre.y - c.radius; hi[1] = c.centre.y + c.radius;
+        }
+        if (c.shape != PackingSpec::Crop::Shape::none &&
+            (lo[0] < sxmin || hi[0] > sxmax || lo[1] < symin || hi[1] > symax))
+            throw ScenarioError(spec.scenario_file, c.line, "packing.crop",
+                                fmt::format("the specimen [{:g}, {:g}] x [{:g}, {:g}] m is larger than the sample in {}, "
+                                            "which spans [{:g}, {:g}] x [{:g}, {:g}] m",
+                                            lo[0], hi[0], lo[1], hi[1], name, sxmin, sxmax, symin, symax));
     }
     if (world.disks.size() == 0)
         throw ScenarioError(name, lineno, "", spec.crop.shape == PackingSpec::Crop::Shape::none

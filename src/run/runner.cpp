@@ -351,6 +351,7 @@ private:
             sim.set_controls(st.controls);
             loading = s_.lab.test != LabSpec::Test::none && st.name == s_.lab.loading_stage;
             if (loading) {
+                check_platens(w);
                 sampler.start_loading(w);
                 lab.start(st, sampler, w);
             }
@@ -441,6 +442,27 @@ private:
             summary_["properties"] = props;
         }
         summary_["run_seconds"] = seconds_since(run_start);
+    }
+
+    /// ucs, brazilian: each platen must bear on the specimen when loading starts (a platen far
+    /// from it would load nothing until it arrives, and the strains would count from a gap).
+    void check_platens(const World& w) const {
+        if (s_.lab.test != LabSpec::Test::ucs && s_.lab.test != LabSpec::Test::brazilian) return;
+        for (const std::string* name : {&s_.lab.top, &s_.lab.bottom}) {
+            for (const Wall& wall : w.walls) {
+                if (wall.name != *name) continue;
+                double gap = INFINITY, rmax = 0.0;
+                for (std::size_t k = 0; k < w.disks.size(); ++k) {
+                    gap = std::min(gap, dot(w.disks.position[k] - wall.point, wall.normal) - w.disks.radius[k]);
+                    rmax = std::max(rmax, w.disks.radius[k]);
+                }
+                if (gap > 0.5 * rmax)
+                    throw ScenarioError(s_.path.string(), s_.lab.line, name == &s_.lab.top ? "lab.top" : "lab.bottom",
+                                        fmt::format("the platen \"{}\" touches no disk when loading starts: the nearest "
+                                                    "disk is {:g} m away; move its point or give the [[wall]] snap = true",
+                                                    *name, gap));
+            }
+        }
     }
 
     /// final_packing.csv: the disks at the end of the run as a packing file (x, y, r), so

@@ -174,7 +174,25 @@ void read_packing(TableReader& t, Scenario& s) {
         c->finish();
         p.periodic = false;  // a cut specimen has free sides
     }
+    // keys of another generator are refused, not silently ignored
+    {
+        const std::vector<std::pair<const char*, std::vector<std::string>>> owners = {
+            {"count", {"random", "deposition"}}, {"radius", {"random", "deposition", "hex"}},
+            {"solid_fraction", {"random"}},      {"aspect", {"random"}},
+            {"nx", {"hex"}},                     {"ny", {"hex"}},
+            {"spacing", {"hex"}},                {"file", {"file"}},
+            {"width", {"deposition"}},           {"gravity", {"deposition"}},
+            {"batch", {"deposition"}},           {"settle_damping", {"deposition"}},
+            {"crop", {"file"}}};
+        for (const auto& [key, generators] : owners)
+            if (t.has(key) && std::find(generators.begin(), generators.end(), kind) == generators.end()) {
+                std::string list;
+                for (const auto& g : generators) list += (list.empty() ? "" : ", ") + g;
+                t.fail(key, fmt::format("not a key of generator = \"{}\" (it belongs to: {})", kind, list));
+            }
+    }
     if (kind == "file") {
+        p.scenario_file = t.file_of("file");
         if (file.empty()) t.fail("file", "missing: expected the path of a CSV file with columns x, y, r (m)");
         p.file = s.path.parent_path() / file;
         if (!std::filesystem::exists(p.file))
@@ -592,6 +610,11 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
                                           [&](const StageSpec& st) { return st.name == s.lab.loading_stage; });
         if (loading == s.stages.end())
             throw ScenarioError(fname, s.lab.line, "lab.loading_stage", fmt::format("no [[stage]] named \"{}\"", s.lab.loading_stage));
+        const CellControl& cell = loading->controls.cell;
+        if (s.lab.test == LabSpec::Test::biaxial && cell.xx.mode == StrainControl::Mode::stress && !(cell.xx.stress < 0.0))
+            throw ScenarioError(fname, loading->line, fmt::format("stage.{}.cell.stress_xx", loading->name),
+                                fmt::format("the confining stress of a biaxial test is compressive: expected stress_xx < 0 Pa "
+                                            "(tension positive), got {:g} Pa", cell.xx.stress));
         const auto recorded = std::find_if(s.stages.begin(), s.stages.end(),
                                            [&](const StageSpec& st) { return st.name == s.output.record_from; });
         if (!s.output.record_from.empty() && recorded > loading)

@@ -155,8 +155,8 @@ TEST_F(Lab, FilePackingWithCellOriginAndCrop) {
             write("rect.toml", base + "crop = { shape = \"rectangle\", xmin = 1.0, xmax = 4.0, ymin = 1.0, ymax = 2.0 }\n"));
         EXPECT_EQ(build_world(r).disks.size(), 2u);
         EXPECT_FALSE(r.packing.periodic);
-        const Scenario d = load_scenario(write("disk.toml", base + "crop = { shape = \"disk\", centre = [1.5, 1.5], radius = 2.1 }\n"));
-        EXPECT_EQ(build_world(d).disks.size(), 3u);  // the far corner lies 2.83 m away
+        const Scenario d = load_scenario(write("disk.toml", base + "crop = { shape = \"disk\", centre = [2.0, 2.0], radius = 1.0 }\n"));
+        EXPECT_EQ(build_world(d).disks.size(), 1u);  // the others lie 1.58 m and more away
         const Scenario none = load_scenario(
             write("none.toml", base + "crop = { shape = \"disk\", centre = [10.0, 10.0], radius = 1.0 }\n"));
         EXPECT_THROW(build_world(none), ScenarioError);
@@ -330,6 +330,32 @@ TEST_F(Lab, ScenarioErrorsNameTheKey) {
                            "[[stage]]\nname = \"c\"\nsteps = 1\nbond = true\n");
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.output.find("needs a [bonding] table"), std::string::npos) << r.output;
+    r = check("foreign.toml", "[packing]\ngenerator = \"file\"\nfile = \"foreign.toml\"\ncount = 10\n"
+                              "[[stage]]\nname = \"a\"\nsteps = 1\n");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("packing.count: not a key of generator = \"file\""), std::string::npos) << r.output;
+    r = check("sign.toml", periodic + "[stage.cell]\nstress_xx = 1e6\nmax_rate = 1.0\n"
+                           "[lab]\ntest = \"biaxial\"\nloading_stage = \"load\"\n");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("expected stress_xx < 0 Pa"), std::string::npos) << r.output;
+    write("disks.csv", "x,y,r\n1.5,1.5,0.5\n3.5,1.5,0.5\n");
+    r = check("cut.toml", "[packing]\ngenerator = \"file\"\nfile = \"disks.csv\"\n"
+                          "crop = { shape = \"rectangle\", xmin = 0.0, xmax = 10.0, ymin = 1.0, ymax = 2.0 }\n"
+                          "[[stage]]\nname = \"a\"\nsteps = 1\n");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("cut.toml:4: packing.crop: the specimen [0, 10] x [1, 2] m is larger than the sample"),
+              std::string::npos) << r.output;
+    {  // a platen away from the specimen: refused when loading starts, naming the [lab] key
+        std::string far = kPlatenScenario;
+        far.replace(far.find("point = [0.0, 1.0]\nnormal = [0.0, -1.0]\nsnap = true"),
+                    std::string("point = [0.0, 1.0]\nnormal = [0.0, -1.0]\nsnap = true").size(),
+                    "point = [0.0, 1.0]\nnormal = [0.0, -1.0]");
+        const auto run = dembond("run " + shell_quote(write("far.toml", far).string()) + " --out " +
+                                 shell_quote((dir_ / "far").string()));
+        EXPECT_NE(run.exit_code, 0);
+        EXPECT_NE(run.output.find("lab.top: the platen \"top\" touches no disk when loading starts"), std::string::npos)
+            << run.output;
+    }
     r = check("peak.toml", periodic.substr(0, periodic.size()) +
                                "until = { quantity = \"p\", above = 1.0, below_fraction_of_peak = 0.5 }\n");
     EXPECT_EQ(r.exit_code, 2);
