@@ -19,7 +19,14 @@ public:
     /// Uniform in [0, 1).
     double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
     double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-    double draw(const Distribution& d) { return d.constant() ? d.min : uniform(d.min, d.max); }
+    double draw(const Distribution& d) {
+        if (d.constant()) return d.min;
+        if (d.values.empty()) return uniform(d.min, d.max);
+        const double u = uniform();  // the first class whose cumulative probability exceeds u
+        for (std::size_t k = 0; k + 1 < d.values.size(); ++k)
+            if (u < d.cumulative[k]) return d.values[k];
+        return d.values.back();
+    }
 
 private:
     std::uint64_t state_;

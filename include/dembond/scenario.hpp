@@ -32,8 +32,14 @@ private:
 
 /// A number drawn per disk or per bond: a constant, or uniform between min and max.
 struct Distribution {
+    Distribution() = default;
+    Distribution(double lo, double hi) : min(lo), max(hi) {}
     double min = 0.0;
     double max = 0.0;
+    /// A table of classes instead of a uniform range: each of `values` drawn with the
+    /// probability in `cumulative` (increasing, the last one 1); min and max are the smallest
+    /// and largest value. Empty: uniform between min and max.
+    std::vector<double> values, cumulative;
     bool constant() const { return min == max; }
 };
 

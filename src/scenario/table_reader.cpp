@@ -198,9 +198,30 @@ Distribution TableReader::distribution(const std::string& key, Distribution fall
         used_.insert(key);
         TableReader sub(*t, key_path(key), file_);
         Distribution d;
+        if (sub.string("distribution", "uniform", {"uniform", "table"}) == "table") {
+            // classes: values with their weights, by number or by mass (a disk's mass goes as
+            // r^2 in 2D, so a mass fraction f of radius r is a number weight f / r^2)
+            d.values = sub.numbers("values", range);
+            const std::vector<double> weights = sub.numbers("weights", Range::non_negative("(fraction)"));
+            const bool by_mass = sub.string("weights_by", "number", {"number", "mass"}) == "mass";
+            if (d.values.empty()) sub.fail("values", "missing: the class values (an array of numbers)");
+            if (weights.size() != d.values.size())
+                sub.fail("weights", fmt::format("expected {} weights, one per value", d.values.size()));
+            double total = 0.0;
+            for (std::size_t k = 0; k < weights.size(); ++k) {
+                if (by_mass && !(d.values[k] > 0.0)) sub.fail("values", "weights_by = \"mass\" needs values > 0 (radii)");
+                total += by_mass ? weights[k] / (d.values[k] * d.values[k]) : weights[k];
+                d.cumulative.push_back(total);
+            }
+            if (!(total > 0.0)) sub.fail("weights", "expected weights that are not all zero");
+            for (double& c : d.cumulative) c /= total;
+            d.min = *std::min_element(d.values.begin(), d.values.end());
+            d.max = *std::max_element(d.values.begin(), d.values.end());
+            sub.finish();
+            return d;
+        }
         d.min = sub.required_number("min", range);
         d.max = sub.required_number("max", range);
-        sub.string("distribution", "uniform", {"uniform"});
         sub.finish();
         if (d.max < d.min) sub.fail("max", fmt::format("expected max >= min = {:g}, got {:g}", d.min, d.max));
         return d;

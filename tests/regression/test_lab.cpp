@@ -163,6 +163,45 @@ TEST_F(Lab, FilePackingWithCellOriginAndCrop) {
     }
 }
 
+TEST_F(Lab, RadiiFromATableOfMassFractions) {
+    // two classes with equal mass: the small disks (r = 1 mm) are four times as many as the
+    // large ones (r = 2 mm), since a disk's mass goes as r^2
+    const Scenario sc = load_scenario(write("table.toml", R"(
+[packing]
+generator = "random"
+count = 4000
+radius = { distribution = "table", values = [1.0e-3, 2.0e-3], weights = [0.5, 0.5], weights_by = "mass" }
+solid_fraction = 0.3
+[[stage]]
+name = "a"
+steps = 1
+)"));
+    EXPECT_DOUBLE_EQ(sc.packing.radius.min, 1.0e-3);
+    EXPECT_DOUBLE_EQ(sc.packing.radius.max, 2.0e-3);
+    const World w = build_world(sc);
+    double small = 0.0, large = 0.0, mass_small = 0.0, mass_large = 0.0;
+    for (std::size_t k = 0; k < w.disks.size(); ++k) {
+        const double r = w.disks.radius[k];
+        ASSERT_TRUE(r == 1.0e-3 || r == 2.0e-3) << r;
+        (r == 1.0e-3 ? small : large) += 1.0;
+        (r == 1.0e-3 ? mass_small : mass_large) += w.disks.mass(k);
+    }
+    // 4000 draws with p = 0.8: the count's standard deviation is 25, so 3 % holds by far
+    EXPECT_NEAR(small / (small + large), 0.8, 0.03);
+    EXPECT_NEAR(mass_small / (mass_small + mass_large), 0.5, 0.05);
+    const auto bad = dembond("check " + shell_quote(write("bad.toml", R"(
+[packing]
+generator = "random"
+count = 10
+radius = { distribution = "table", values = [1.0e-3, 2.0e-3], weights = [0.5] }
+[[stage]]
+name = "a"
+steps = 1
+)").string()));
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.output.find("packing.radius.weights: expected 2 weights, one per value"), std::string::npos) << bad.output;
+}
+
 /// A small loose periodic sample: compacted by rate, then cemented, then loaded.
 const char* kStagesScenario = R"(
 name = "stages"
