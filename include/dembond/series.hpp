@@ -34,6 +34,8 @@ public:
     /// ucs, brazilian: the specimen's width across the middle of its height at the start of
     /// loading (a Brazilian disk's diameter), m.
     double loading_width() const { return width0_; }
+    /// ucs, brazilian: the platens' separation at the start of loading, m.
+    double loading_separation() const { return separation0_; }
 
 private:
     /// The laboratory specimen's measures: platen separation and specimen width, m.

@@ -190,13 +190,23 @@ public:
         for (double r : w.disks.radius) solid += std::numbers::pi * r * r;
         sample_ = {{"disks", w.disks.size()}, {"bonds", w.bonds.size()},
                    {"bonds_per_disk", w.disks.size() ? 2.0 * double(w.bonds.size()) / double(w.disks.size()) : 0.0},
-                   {"solid_fraction", solid / measurement_volume(w)}};
+                   {"solid_fraction", solid / specimen_area(sampler, w)}};
         // biaxial: the confining stress is the target of the loading stage's lateral servo
         const StrainControl& xx = loading.controls.cell.xx;
         if (xx.mode == StrainControl::Mode::stress) confining_ = -xx.stress;
         diameter_ = sampler.loading_width();
         started_ = true;
     }
+    /// The specimen's area: the cell (biaxial), the platens' separation times the width (ucs),
+    /// the disk of the measured diameter (brazilian, flats neglected).
+    double specimen_area(const SeriesSampler& sampler, const World& w) const {
+        switch (lab_.test) {
+            case LabSpec::Test::ucs: return sampler.loading_width() * sampler.loading_separation();
+            case LabSpec::Test::brazilian: return 0.25 * std::numbers::pi * sampler.loading_width() * sampler.loading_width();
+            default: return measurement_volume(w);
+        }
+    }
+
     void add(const std::vector<double>& values) {
         rows_.emplace_back();
         for (int c : columns_) rows_.back().push_back(values[c]);
