@@ -39,12 +39,12 @@ void BM_Contacts(benchmark::State& state) {
     World w = settled_hex(static_cast<int>(state.range(0)), 100);
     FastPath fast(static_cast<int>(state.range(1)), state.range(2) != 0);
     Controls c;
-    StressSums stress;
     std::size_t touching = 0;
     std::vector<std::uint8_t> broken;
     for (auto _ : state) {
-        fast.forces(w, c, stress, touching, broken, 1);
-        benchmark::DoNotOptimize(stress);
+        const ForceSums sums = fast.forces(w, c, ForcePass{w.dt, w.dt > 0.0}, broken, 1);
+        touching = sums.touching;
+        benchmark::DoNotOptimize(sums);
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
     state.counters["pairs_per_disk"] = double(w.pairs.size()) / double(w.disks.size());
@@ -57,12 +57,10 @@ void BM_Bonds(benchmark::State& state) {
     FastPath fast(static_cast<int>(state.range(1)), state.range(2) != 0);
     w.pairs.clear();  // the bonds alone
     Controls c;
-    StressSums stress;
-    std::size_t touching = 0;
     std::vector<std::uint8_t> broken;
     for (auto _ : state) {
-        fast.forces(w, c, stress, touching, broken, 1);
-        benchmark::DoNotOptimize(stress);
+        const ForceSums sums = fast.forces(w, c, ForcePass{w.dt, w.dt > 0.0}, broken, 1);
+        benchmark::DoNotOptimize(sums);
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
     state.counters["bonds_per_disk"] = double(w.bonds.size()) / double(w.disks.size());
@@ -100,7 +98,7 @@ void BM_Integrate(benchmark::State& state) {
     FastPath fast(static_cast<int>(state.range(1)), state.range(2) != 0);
     Controls c;
     std::vector<std::uint8_t> prescribed(w.disks.size(), 0);
-    for (auto _ : state) benchmark::DoNotOptimize(fast.integrate(w, c, prescribed, list));
+    for (auto _ : state) benchmark::DoNotOptimize(fast.integrate_disks(w, c, prescribed, list));
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * w.disks.size()));
 }
 BENCHMARK(BM_Integrate)->Args({150, 1, 0})->Args({150, 1, 1})->Args({150, 2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();

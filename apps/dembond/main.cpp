@@ -35,7 +35,7 @@ fs::path source_dir() {
 
 bool stderr_is_terminal() { return isatty(STDERR_FILENO) != 0; }
 
-int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
+int cmd_check(const std::string& file, const std::vector<std::string>& sets, const SimulationOptions& engine) {
     try {
         const Scenario s = load_scenario(file, sets);
         if (s.experiment.kind == ExperimentSpec::Kind::bond_stiffness) {
@@ -45,7 +45,7 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
             return 0;
         }
         World w = build_world(s);
-        Simulation sim(std::move(w));
+        Simulation sim(std::move(w), engine);
         const double stable = sim.stable_time_step(s.dt_safety);
         if (s.dt > stable && !s.dt_force)  // named where time.dt is set, like the run's refusal
             throw ScenarioError(s.dt_file.empty() ? file : s.dt_file, s.dt_line, "time.dt",
@@ -60,7 +60,8 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
     }
 }
 
-int cmd_run(const std::string& file, const std::string& out, const std::vector<std::string>& sets, int threads) {
+int cmd_run(const std::string& file, const std::string& out, const std::vector<std::string>& sets,
+            const SimulationOptions& engine) {
     Scenario s;
     try {
         s = load_scenario(file, sets);
@@ -79,7 +80,7 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     }
     RunOptions o;
     o.out_dir = dir;
-    o.threads = threads;
+    o.simulation = engine;
     const bool tty = stderr_is_terminal();
     if (tty) o.on_progress = [](const Progress& p) { fmt::print(stderr, "\r\033[K{}", format_progress(p)); };
     install_interrupt_handler();
@@ -95,7 +96,7 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     return r.status == "ok" ? 0 : 130;
 }
 
-int cmd_paper(const std::string& only, const std::string& out, int threads, int jobs) {
+int cmd_paper(const std::string& only, const std::string& out, const SimulationOptions& engine, int jobs) {
     const fs::path src = source_dir();
     std::vector<fs::path> files = paper_experiments(src);
     if (!only.empty()) {
@@ -146,7 +147,7 @@ int cmd_paper(const std::string& only, const std::string& out, int threads, int 
         for (std::size_t k; (k = next++) < files.size();) {
             RunOptions o;
             o.out_dir = dir / files[k].stem();
-            o.threads = threads;
+            o.simulation = engine;
             o.on_progress = [&, k](const Progress& p) {
                 std::lock_guard lock(mutex);
                 status[k] = fmt::format("{} {:.0f}%", p.stage, p.fraction >= 0 ? 100 * p.fraction : 0.0);
@@ -258,8 +259,17 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if (*run) return cmd_run(file, out, sets, threads);
-    if (*check) return cmd_check(file, sets);
-    if (*paper) return cmd_paper(only, out, threads, jobs);
+    // the engine's options: --threads, then the test hooks of the environment (DEMBOND_THREADS, ...)
+    SimulationOptions engine;
+    engine.threads = threads;
+    try {
+        engine = SimulationOptions::from_environment(engine);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+    if (*run) return cmd_run(file, out, sets, engine);
+    if (*check) return cmd_check(file, sets, engine);
+    if (*paper) return cmd_paper(only, out, engine, jobs);
     return 2;
 }

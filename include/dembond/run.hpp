@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dembond/scenario.hpp"
+#include "dembond/simulation.hpp"
 
 namespace dembond {
 
@@ -22,7 +23,9 @@ struct Progress {
 
 struct RunOptions {
     std::filesystem::path out_dir;
-    int threads = 1;
+    /// The engine's options (threads, the reference path, SIMD). The caller applies the
+    /// environment's test hooks (SimulationOptions::from_environment) if it wants them.
+    SimulationOptions simulation;
     /// Called about five times a second while running.
     std::function<void(const Progress&)> on_progress;
 };

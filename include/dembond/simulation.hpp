@@ -21,7 +21,7 @@
 namespace dembond {
 
 class NeighborList;
-class FastPath;
+class StepPath;
 
 /// How often one servo loop of the present stage ran and how often its output sat at its cap.
 struct ServoReport {
@@ -41,6 +41,14 @@ struct SimulationOptions {
     /// with them (-march=native): the same bits as the scalar loops, 8 pairs or 4 disks at a
     /// time. Off: the optimised scalar loops (tests run both).
     bool simd = true;
+
+    /// `base` with the test hooks of the environment applied (tests/CMakeLists.txt runs the
+    /// suite three ways with them): DEMBOND_REFERENCE_PATH=1 sets `reference`, DEMBOND_THREADS=N
+    /// sets `threads` (an integer in [1, 256], else std::invalid_argument naming the variable),
+    /// DEMBOND_SIMD=0 clears `simd`. The only place the library reads them; the CLI and the
+    /// tests call it, a Simulation never does.
+    static SimulationOptions from_environment(SimulationOptions base);
+    static SimulationOptions from_environment();  ///< the defaults with the hooks applied
 };
 
 class Simulation {
@@ -82,22 +90,19 @@ public:
     std::int64_t neighbor_rebuilds() const;
 
 private:
-    void compute_forces();
-    void contact_forces();
-    void bond_forces();
-    void wall_forces();
-    void body_forces();
-    void integrate();
+    /// Stage 3: the path's contacts and bonds, then the walls. `advance`: a step's force
+    /// evaluation (displacement increments dt v, dissipated energies counted); else the forces
+    /// of the present configuration (no increments, no energies).
+    void compute_forces(bool advance);
+    void wall_forces(double dt);
     void control_cell();
     void control_walls(double dt);
-    void rebuild_if_needed();
 
     World world_;
     SimulationOptions options_;
     Controls controls_;
     std::unique_ptr<NeighborList> neighbors_;
-    std::unique_ptr<FastPath> fast_;           ///< the threaded path (null: the serial reference loops)
-    double max_move2_ = -1.0;                  ///< from the fast integration, for the neighbour update
+    std::unique_ptr<StepPath> path_;           ///< the reference loops or the fast path, chosen once
     StressSums stress_;
     std::size_t touching_ = 0;
     std::vector<std::uint8_t> prescribed_;     ///< per disk: index+1 of its prescribed-velocity control, 0 if free

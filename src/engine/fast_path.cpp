@@ -198,7 +198,7 @@ bool FastPath::masses_uniform(const World& world) const {
 
 namespace {
 
-// Simulation::integrate for the disks [k0, k1), which start at a block boundary. kPlain: no
+// ReferencePath::integrate for the disks [k0, k1), which start at a block boundary. kPlain: no
 // prescribed disk, no local damping, no gravity (the common case, without their branches).
 template <bool kPlain, CellKind K, bool kTrack>
 IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::size_t k1) {
@@ -297,7 +297,7 @@ IntegrateOut integrate_kind(const IntegrateArgs& a, bool track, std::size_t k0, 
 }
 
 // The cell's kind after this step's deformation decides the wrap and the images; an open
-// cell is not wrapped (Simulation::integrate wraps only periodic cells).
+// cell is not wrapped (ReferencePath::integrate wraps only periodic cells).
 template <bool kPlain>
 IntegrateOut integrate_dispatch(const IntegrateArgs& a, bool track, std::size_t k0, std::size_t k1) {
     switch (a.cell.kind()) {
@@ -309,8 +309,15 @@ IntegrateOut integrate_dispatch(const IntegrateArgs& a, bool track, std::size_t 
 
 }  // namespace
 
-double FastPath::integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
-                           const NeighborList& neighbors) {
+void FastPath::integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
+                         NeighborList& neighbors) {
+    const double max_move2 = integrate_disks(world, controls, prescribed, neighbors);
+    if (max_move2 >= 0.0) neighbors.update_with(world, max_move2);
+    else neighbors.update(world);
+}
+
+double FastPath::integrate_disks(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
+                                 const NeighborList& neighbors) {
     auto& d = world.disks;
     const std::size_t n = d.size();
     IntegrateArgs a{};
@@ -426,11 +433,11 @@ void FastPath::prepare_contacts(const World& world, std::int64_t list_version) {
     ++partition_;
 }
 
-// ---- 3. bonds: one bond, as Simulation::bond_forces evaluates it ---------------------------
+// ---- 3. bonds: one bond, as ReferencePath::bond_forces evaluates it ---------------------------
 
 namespace {
 
-// The bond sums' blocks (simulation.cpp): a new partial sum where the first disk's block
+// The bond sums' blocks (reference_path.cpp): a new partial sum where the first disk's block
 // changes or the bond index reaches a multiple of kReductionBlock.
 struct BondPartials {
     std::vector<FastPath::BondPartial>* out = nullptr;
@@ -553,8 +560,8 @@ void FastPath::prepare_bonds(const World& world) {
     prepared_bond_partition_ = partition_;
 }
 
-void FastPath::forces(World& world, const Controls& controls, StressSums& stress, std::size_t& touching,
-                      std::vector<std::uint8_t>& broken, std::int64_t list_version) {
+ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePass& pass,
+                           std::vector<std::uint8_t>& broken, std::int64_t list_version) {
     auto& d = world.disks;
     auto& P = world.pairs;
     auto& bd = world.bonds;
@@ -570,7 +577,7 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
     s.law = LinearContactLaw{mat.kn, mat.ks, mat.friction};
     s.zeta_n = controls.viscous_damping.value_or(mat.damping_ratio);
     s.zeta_s = controls.viscous_damping.value_or(mat.shear_damping_ratio);
-    s.dt = world.dt;
+    s.dt = pass.dt;
     s.L = world.velocity_gradient;
     s.zero_L = is_zero(s.L);
     s.cell = world.cell;
@@ -751,7 +758,7 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
         }
     });
     // Phase B: each range's own pairs in order, then the bonds reaching in, then its own bonds.
-    const bool energy = s.dt > 0.0;
+    const bool energy = pass.energy;
     parallel_ranges(pool_.get(), R, [&](int r) {
         const std::size_t k0 = pair_first_[r], k1 = pair_first_[r + 1], e = disk_first_[r + 1];
         auto run = [&]<bool kEnergy, CellKind K>() {
@@ -822,8 +829,9 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
     }
     std::size_t count = 0;
     for (std::size_t c : range_count_) count += c;
-    stress.contact = sum;
-    touching = count;
+    ForceSums out;
+    out.stress.contact = sum;
+    out.touching = count;
     world.damping_work += dissipated;
     world.friction_work += friction;
     Mat2 bond_sum;
@@ -841,12 +849,13 @@ void FastPath::forces(World& world, const Controls& controls, StressSums& stress
         world.breaks.insert(world.breaks.end(), range_breaks_[r].begin(), range_breaks_[r].end());
         nbroken += range_broken_[r];
     }
-    stress.bond = bond_sum;
+    out.stress.bond = bond_sum;
     world.damping_work += bond_dissipated;
     if (nbroken > 0) {
         world.bonds_broken += static_cast<std::int64_t>(nbroken);
         bd.erase_flagged(broken);
     }
+    return out;
 }
 
 }  // namespace dembond

@@ -1,5 +1,5 @@
 // The optimised, threaded implementation of the step's heavy stages (integration, contacts,
-// bonds). It computes exactly what the plain serial loops of simulation.cpp compute, to the
+// bonds). It computes exactly what the plain serial loops of reference_path.cpp compute, to the
 // bit, for any number of threads (docs/design.md, principle 7; tests/regression/test_determinism.cpp):
 //
 //  - every disk receives its force contributions in the serial order: contacts in increasing
@@ -26,35 +26,37 @@
 #include "dembond/controls.hpp"
 #include "dembond/measure.hpp"
 #include "dembond/world.hpp"
+#include "engine/step_path.hpp"
 
 namespace dembond {
 
-class NeighborList;
-class ThreadPool;
-
-class FastPath {
+class FastPath final : public StepPath {
 public:
     /// `simd`: use the AVX-512 kernels where this build has them (available()).
     explicit FastPath(int threads, bool simd = true);
     /// Whether this build has the AVX-512 kernels (compiled for a processor with AVX-512F,
     /// VL and DQ).
     static bool simd_available();
-    ~FastPath();
+    ~FastPath() override;
     /// The threads (null with one), shared with the neighbour list.
-    ThreadPool* pool() { return pool_.get(); }
+    ThreadPool* pool() override { return pool_.get(); }
 
+    /// Stages 1 and 2 (StepPath::integrate): integrate_disks, then the neighbour update from
+    /// its displacement test.
+    void integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
+                   NeighborList& neighbors) override;
     /// Stages 1 and 2 up to the neighbour update: leapfrog, walls, cell deformation, wrap.
     /// Returns the largest squared displacement since the neighbour list's build (for
     /// NeighborList::update_with), or -1 if the list does not track these disks.
-    double integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
-                     const NeighborList& neighbors);
-    /// Stage 3's contacts and bonds (Simulation::contact_forces, then bond_forces): clears
-    /// the forces, adds the contacts' and the bonds', grows cracks, removes broken bonds.
-    void forces(World& world, const Controls& controls, StressSums& stress, std::size_t& touching,
-                std::vector<std::uint8_t>& broken, std::int64_t list_version);
+    double integrate_disks(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
+                           const NeighborList& neighbors);
+    /// Stage 3's contacts and bonds (StepPath::forces; ReferencePath::contact_forces, then
+    /// bond_forces): clears the forces, adds the contacts' and the bonds', grows cracks,
+    /// removes broken bonds.
+    ForceSums forces(World& world, const Controls& controls, const ForcePass& pass, std::vector<std::uint8_t>& broken,
+                     std::int64_t list_version) override;
 
-    /// Forget what was derived from the pair list and the bonds (after they were edited).
-    void invalidate();
+    void invalidate() override;
 
 private:
     void prepare_contacts(const World& world, std::int64_t list_version);

@@ -1,5 +1,5 @@
 // The fast path's per-item arithmetic, scalar (src/engine/fast_path.cpp runs it over ranges of
-// disks, pairs and bonds): what Simulation's serial loops compute for one touching pair, one
+// disks, pairs and bonds): what the reference loops (reference_path.cpp) compute for one touching pair, one
 // disk's integration inputs and one bond, operation for operation, so that the results are the
 // same bits (the library is built with -ffp-contract=off). kernels_avx512.hpp does the same
 // 8 items at a time.
@@ -69,7 +69,7 @@ struct PairForce {
     double history;     // the shear spring after the step
 };
 
-// One touching pair, as Simulation::contact_forces evaluates it. With kEnergy it also adds
+// One touching pair, as ReferencePath::contact_forces evaluates it. With kEnergy it also adds
 // the pair's dissipation and friction work to the running sums, in the serial loop's order.
 template <bool kEnergy>
 inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
@@ -184,7 +184,7 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
     const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
     const double dist = norm(b);
     const Vec2 n = b / dist, t = perp(n);
-    // lever arms to the middle of the gap (simulation.cpp)
+    // lever arms to the middle of the gap (reference_path.cpp)
     const double gap_half = 0.5 * (dist - s.rad[i] - s.rad[j]);
     const double li = s.rad[i] + gap_half, lj = s.rad[j] + gap_half;
     const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);

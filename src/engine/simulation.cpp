@@ -8,37 +8,29 @@
 //   4. controls    the cell's velocity gradient for the next step (servo on the new stress)
 //
 // so that after a step the positions, forces and stresses all belong to the same time.
+// Stages 1-2 and the contacts and bonds of 3 run on the path chosen when the Simulation is
+// built (step_path.hpp: the reference loops or the fast path); the walls and the controls
+// are here.
 #include "dembond/simulation.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <stdexcept>
 
-#include "bond/bond_law.hpp"
 #include "contact/linear_contact.hpp"
-#include "engine/environment.hpp"
-#include "engine/fast_path.hpp"
-#include "engine/parallel.hpp"
+#include "engine/step_path.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {
 
 Simulation::Simulation(World world, SimulationOptions options)
     : world_(std::move(world)), options_(options) {
-    // Test hooks: the whole suite can be run on the reference path, or with more threads, by
-    // the environment (tests/CMakeLists.txt runs it three ways; docs/performance.md).
-    if (const char* e = std::getenv("DEMBOND_REFERENCE_PATH"); e && *e == '1') options_.reference = true;
-    if (const auto t = threads_from_environment()) options_.threads = *t;
-    if (const char* e = std::getenv("DEMBOND_SIMD"); e && *e == '0') options_.simd = false;
     double rmin = 1e300;
     for (double r : world_.disks.radius) rmin = std::min(rmin, r);
     if (world_.disks.size() == 0) rmin = 1.0;
     neighbors_ = std::make_unique<NeighborList>(options_.skin_fraction * rmin);
-    if (!options_.reference) {
-        fast_ = std::make_unique<FastPath>(options_.threads, options_.simd);
-        neighbors_->set_pool(fast_->pool());
-    }
+    path_ = make_step_path(options_);
+    neighbors_->set_pool(path_->pool());
     world_.wall_shear.assign(world_.walls.size() * world_.disks.size(), 0.0);
     bond_broken_.assign(world_.bonds.size(), 0);
     prescribed_.assign(world_.disks.size(), 0);
@@ -96,278 +88,36 @@ double Simulation::stable_time_step(double safety) const {
 }
 
 void Simulation::refresh_forces() {
-    const double saved = world_.dt;
-    world_.dt = 0.0;  // no displacement increments: forces of the present configuration only
-    if (fast_) fast_->invalidate();  // the pairs or bonds may have been edited
-    compute_forces();
-    world_.dt = saved;
+    path_->invalidate();  // the pairs or bonds may have been edited
+    compute_forces(false);
 }
 
 void Simulation::step() {
     if (!(world_.dt > 0.0)) throw std::logic_error("time step not set");
-    integrate();
-    rebuild_if_needed();
-    compute_forces();
-    control_cell();
+    path_->integrate(world_, controls_, prescribed_, *neighbors_);  // 1, 2
+    compute_forces(true);                                           // 3
+    control_cell();                                                 // 4
     world_.time += world_.dt;
     ++world_.step;
 }
 
-void Simulation::rebuild_if_needed() {
-    if (fast_ && max_move2_ >= 0.0) neighbors_->update_with(world_, max_move2_);
-    else neighbors_->update(world_);
-    max_move2_ = -1.0;
-}
-
-// ---- 1. integration ----------------------------------------------------------------------
-
-void Simulation::integrate() {
-    if (fast_) {  // the same, threaded, with the wrap and the neighbour list's displacement test
-        max_move2_ = fast_->integrate(world_, controls_, prescribed_, *neighbors_);
-        return;
-    }
-    auto& d = world_.disks;
-    const double dt = world_.dt;
-    const Mat2& L = world_.velocity_gradient;
-    const double alpha = controls_.local_damping;
-    const Vec2 g = controls_.gravity;
-    // the energy sums per block of kReductionBlock disks, then over the blocks (parallel.hpp)
-    double damping = 0.0, boundary = 0.0, block_damping = 0.0, block_boundary = 0.0;
-    for (std::size_t k = 0; k < d.size(); ++k) {
-        if (k % kReductionBlock == 0) {
-            damping += block_damping;
-            boundary += block_boundary;
-            block_damping = block_boundary = 0.0;
-        }
-        const double m = 1.0 / d.inv_mass[k];
-        Vec2 f = d.force[k] + g * m;
-        double mom = d.moment[k];
-        if (prescribed_[k]) {
-            const auto& pv = controls_.prescribed[prescribed_[k] - 1];
-            d.velocity[k] = pv.velocity;
-            d.omega[k] = pv.omega;
-            // the agent holding the velocity supplies -f: its work on the assembly
-            block_boundary -= (dot(f, pv.velocity) + mom * pv.omega) * dt;
-        } else {
-            if (alpha > 0.0) {
-                // Cundall's local non-viscous damping, per degree of freedom
-                const Vec2 fd{-alpha * std::abs(f.x) * (d.velocity[k].x > 0 ? 1.0 : d.velocity[k].x < 0 ? -1.0 : 0.0),
-                              -alpha * std::abs(f.y) * (d.velocity[k].y > 0 ? 1.0 : d.velocity[k].y < 0 ? -1.0 : 0.0)};
-                const double md = -alpha * std::abs(mom) * (d.omega[k] > 0 ? 1.0 : d.omega[k] < 0 ? -1.0 : 0.0);
-                f += fd;
-                mom += md;
-                const Vec2 v_new = d.velocity[k] + f * (dt * d.inv_mass[k]);
-                const double w_new = d.omega[k] + mom * dt * d.inv_inertia[k];
-                // power of the damping force with the mid-step velocity (trapezoid in time)
-                block_damping -= (dot(fd, (d.velocity[k] + v_new) * 0.5) + md * 0.5 * (d.omega[k] + w_new)) * dt;
-                d.velocity[k] = v_new;
-                d.omega[k] = w_new;
-            } else {
-                d.velocity[k] += f * (dt * d.inv_mass[k]);
-                d.omega[k] += mom * dt * d.inv_inertia[k];
-            }
-        }
-        d.position[k] += (d.velocity[k] + L * d.position[k]) * dt;
-        d.theta[k] += d.omega[k] * dt;
-    }
-    damping += block_damping;
-    boundary += block_boundary;
-    world_.damping_work += damping;
-    world_.boundary_work += boundary;
-    for (auto& w : world_.walls) {
-        if (!w.active) continue;
-        // work done by the wall on the disks: minus the disks' force on it, times its motion
-        world_.boundary_work -= dot(w.force, w.velocity) * dt;
-        w.point += w.velocity * dt;
-    }
-    // 2. the cell moves with the same velocity gradient, and positions are wrapped
-    if (world_.cell.any_periodic() || L.xx != 0.0 || L.xy != 0.0 || L.yx != 0.0 || L.yy != 0.0) {
-        world_.cell.deform(L, dt);
-        const Mat2 sym{L.xx, 0.5 * (L.xy + L.yx), 0.5 * (L.xy + L.yx), L.yy};
-        world_.strain += sym * dt;
-        if (world_.cell.any_periodic())
-            for (auto& p : d.position) p = world_.cell.wrap(p);
-    }
-}
-
 // ---- 3. forces ----------------------------------------------------------------------------
 
-void Simulation::compute_forces() {
-    if (fast_) {
-        stress_ = StressSums{};
-        fast_->forces(world_, controls_, stress_, touching_, bond_broken_, neighbors_->rebuilds());
-        wall_forces();
-        return;
-    }
-    auto& d = world_.disks;
-    std::fill(d.force.begin(), d.force.end(), Vec2{});
-    std::fill(d.moment.begin(), d.moment.end(), 0.0);
-    stress_ = StressSums{};
-    contact_forces();
-    bond_forces();
-    wall_forces();
+void Simulation::compute_forces(bool advance) {
+    // a refresh has no displacement increments: the forces of the present configuration only
+    const ForcePass pass{advance ? world_.dt : 0.0, advance};
+    const ForceSums sums = path_->forces(world_, controls_, pass, bond_broken_, neighbors_->rebuilds());
+    stress_ = sums.stress;
+    touching_ = sums.touching;
+    wall_forces(pass.dt);
 }
 
-void Simulation::contact_forces() {
-    auto& d = world_.disks;
-    auto& pr = world_.pairs;
-    const auto& mat = world_.disk_material;
-    const LinearContactLaw law{mat.kn, mat.ks, mat.friction};
-    const double zeta_n = controls_.viscous_damping.value_or(mat.damping_ratio);
-    const double zeta_s = controls_.viscous_damping.value_or(mat.shear_damping_ratio);
-    const double dt = world_.dt;
-    const Mat2& L = world_.velocity_gradient;
-    const Cell& cell = world_.cell;
-    // stress and energy sums per block of kReductionBlock first disks, then over the blocks
-    Mat2 sum, block_sum;
-    double dissipated = 0.0, friction = 0.0, block_dissipated = 0.0, block_friction = 0.0;
-    std::size_t touching = 0, block_end = 0;
-    for (std::size_t k = 0; k < pr.size(); ++k) {
-        const std::int32_t i = pr.i[k], j = pr.j[k];
-        if (static_cast<std::size_t>(i) >= block_end) {
-            sum += block_sum;
-            dissipated += block_dissipated;
-            friction += block_friction;
-            block_sum = Mat2{};
-            block_dissipated = block_friction = 0.0;
-            block_end = (static_cast<std::size_t>(i) / kReductionBlock + 1) * kReductionBlock;
-        }
-        const Vec2 b = cell.minimum_image(d.position[j] - d.position[i]);
-        const double rsum = d.radius[i] + d.radius[j];
-        const double dist2 = norm2(b);
-        if (dist2 >= rsum * rsum) {
-            pr.shear_force[k] = 0.0;  // separated: the contact forgets its history
-            continue;
-        }
-        ++touching;
-        const double dist = std::sqrt(dist2);
-        const Vec2 n = b / dist, t = perp(n);
-        const double overlap = rsum - dist;
-        // contact point in the middle of the overlap
-        const double ai = d.radius[i] - 0.5 * overlap, aj = d.radius[j] - 0.5 * overlap;
-        const Vec2 vrel = d.velocity[j] - d.velocity[i] + L * b;
-        const double vn = dot(vrel, n);
-        const double vt = dot(vrel, t) - (d.omega[i] * ai + d.omega[j] * aj);
-        double cn = 0.0, cs = 0.0;
-        if (zeta_n > 0.0 || zeta_s > 0.0) {
-            const double meff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
-            cn = viscous_coefficient(zeta_n, meff, law.kn);
-            cs = viscous_coefficient(zeta_s, meff, law.ks);
-        }
-        const double before = pr.shear_force[k];
-        const ContactForce cf = evaluate_linear_contact(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k]);
-        if (dt > 0.0) {
-            block_dissipated += cn * vn * vn * dt;
-            const double trial = before - law.ks * vt * dt;
-            const double held = std::abs(pr.shear_force[k]);
-            if (std::abs(trial) > held)  // sliding: the Coulomb force times the plastic slip
-                block_friction += held * (std::abs(trial) - held) / law.ks;
-            else
-                block_dissipated += cs * vt * vt * dt;
-        }
-        const Vec2 fj = n * cf.normal + t * cf.shear;  // force on j
-        d.force[j] += fj;
-        d.force[i] -= fj;
-        d.moment[i] -= ai * cf.shear;
-        d.moment[j] -= aj * cf.shear;
-        block_sum += outer(b, -fj);
-    }
-    sum += block_sum;
-    dissipated += block_dissipated;
-    friction += block_friction;
-    stress_.contact = sum;
-    touching_ = touching;
-    world_.damping_work += dissipated;
-    world_.friction_work += friction;
-}
-
-void Simulation::bond_forces() {
-    auto& d = world_.disks;
-    auto& bd = world_.bonds;
-    const double dt = world_.dt;
-    const Mat2& L = world_.velocity_gradient;
-    const Cell& cell = world_.cell;
-    // stress and damping sums in blocks (parallel.hpp): a new block where the first disk's
-    // block of kReductionBlock disks changes or the bond index reaches a multiple of it
-    Mat2 sum, block_sum;
-    double dissipated = 0.0, block_dissipated = 0.0;
-    std::size_t block_disk = static_cast<std::size_t>(-1);
-    bool any_broken = false;
-    bond_broken_.assign(bd.size(), 0);
-    for (std::size_t k = 0; k < bd.size(); ++k) {
-        const std::int32_t i = bd.i[k], j = bd.j[k];
-        if (k % kReductionBlock == 0 || static_cast<std::size_t>(i) / kReductionBlock != block_disk) {
-            sum += block_sum;
-            dissipated += block_dissipated;
-            block_sum = Mat2{};
-            block_dissipated = 0.0;
-            block_disk = static_cast<std::size_t>(i) / kReductionBlock;
-        }
-        const BondMaterial& m = world_.bond_materials[bd.material[k]];
-        const Vec2 b = cell.minimum_image(d.position[j] - d.position[i]);
-        const double dist = norm(b);
-        const Vec2 n = b / dist, t = perp(n);
-        // lever arms to the middle of the gap (docs/model.md §5: d_i + d_j = centre distance,
-        // so a rigid rotation of the pair produces no shear)
-        const double gap_half = 0.5 * (dist - d.radius[i] - d.radius[j]);
-        const double li = d.radius[i] + gap_half, lj = d.radius[j] + gap_half;
-        const Vec2 vrel = d.velocity[j] - d.velocity[i] + L * b;
-        const double vn = dot(vrel, n);
-        const double vt = dot(vrel, t) - (d.omega[i] * li + d.omega[j] * lj);
-        bd.shear[k] += vt * dt;                              // shear: translation and shearing rotations
-        bd.rolling[k] += (d.omega[j] - d.omega[i]) * dt;     // bending: rolling
-        const BondInput in{bd.radius[k], bd.alpha[k], bd.delta[k], bd.kn0[k], bd.ks0[k], bd.kr0[k], bd.beta[k],
-                           dist - bd.rest_length[k], bd.shear[k], bd.rolling[k], dt,
-                           m.breakable && bd.breakable[k] != 0};
-        const BondUpdate u = update_bond(m, in);
-        world_.fracture_work += u.released;
-        world_.surface_work += u.surface;
-        if (u.broken) {
-            bond_broken_[k] = 1;
-            any_broken = true;
-            const Vec2 mid = d.position[i] + n * li;
-            world_.breaks.push_back(BreakRecord{world_.step + 1, world_.time + dt, i, j, cell.wrap(mid), u.mode});
-            continue;
-        }
-        bd.beta[k] = u.beta;
-        bd.fn[k] = u.fn;
-        bd.fs[k] = u.fs;
-        bd.moment[k] = u.moment;
-        double fn = u.fn, fs = u.fs;
-        const double zeta = controls_.viscous_damping.value_or(m.damping_ratio);
-        if (zeta > 0.0) {
-            const double meff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
-            const double cn = viscous_coefficient(zeta, meff, bd.kn0[k]);
-            const double cs = viscous_coefficient(zeta, meff, bd.ks0[k]);
-            fn += cn * vn;
-            fs += cs * vt;
-            block_dissipated += (cn * vn * vn + cs * vt * vt) * dt;
-        }
-        // force on j: the bond pulls j back along n when stretched, against its shear along t
-        const Vec2 fj = n * (-fn) + t * (-fs);
-        d.force[j] += fj;
-        d.force[i] -= fj;
-        d.moment[i] += li * fs + u.moment;
-        d.moment[j] += lj * fs - u.moment;
-        block_sum += outer(b, -fj);
-    }
-    sum += block_sum;
-    dissipated += block_dissipated;
-    stress_.bond = sum;
-    world_.damping_work += dissipated;
-    if (any_broken) {
-        world_.bonds_broken += std::count(bond_broken_.begin(), bond_broken_.end(), 1);
-        bd.erase_flagged(bond_broken_);
-    }
-}
-
-void Simulation::wall_forces() {
+void Simulation::wall_forces(double dt) {
     auto& d = world_.disks;
     const auto& mat = world_.disk_material;
     const LinearContactLaw law{mat.wall_kn > 0.0 ? mat.wall_kn : mat.kn, mat.ks, mat.friction};
     const double zeta_n = controls_.viscous_damping.value_or(mat.damping_ratio);
     const double zeta_s = controls_.viscous_damping.value_or(mat.shear_damping_ratio);
-    const double dt = world_.dt;
     const std::size_t n_disks = d.size();
     if (world_.wall_shear.size() != world_.walls.size() * n_disks)
         world_.wall_shear.assign(world_.walls.size() * n_disks, 0.0);

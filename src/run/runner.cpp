@@ -291,9 +291,7 @@ private:
     void write_summary() { write_file_atomically(o_.out_dir / "summary.json", summary_.dump(2) + "\n"); }
 
     void simulate() {
-        SimulationOptions so;
-        so.threads = o_.threads;
-        Simulation sim(build_world(s_), so);
+        Simulation sim(build_world(s_), o_.simulation);
         World& w = sim.world();
         const double stable = sim.stable_time_step(s_.dt_safety);
         if (s_.dt > 0.0) {

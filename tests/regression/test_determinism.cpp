@@ -54,26 +54,6 @@ std::string read_file(const fs::path& p) {
     return ss.str();
 }
 
-/// Clears the environment hooks (DEMBOND_REFERENCE_PATH, DEMBOND_THREADS, DEMBOND_SIMD) for the scope, so
-/// that this file compares the paths it names even when the suite runs under the hooks.
-class NoPathHooks {
-public:
-    NoPathHooks() {
-        for (int k = 0; k < 3; ++k)
-            if (const char* v = std::getenv(kNames[k])) saved_[k] = v, had_[k] = true;
-        for (const char* n : kNames) ::unsetenv(n);
-    }
-    ~NoPathHooks() {
-        for (int k = 0; k < 3; ++k)
-            if (had_[k]) ::setenv(kNames[k], saved_[k].c_str(), 1);
-    }
-
-private:
-    static constexpr const char* kNames[3] = {"DEMBOND_REFERENCE_PATH", "DEMBOND_THREADS", "DEMBOND_SIMD"};
-    std::string saved_[3];
-    bool had_[3] = {false, false, false};
-};
-
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
@@ -144,7 +124,6 @@ struct Case {
 /// runs use its kernels), and compares the state every `every` steps. Returns the reference
 /// simulation at the end.
 std::unique_ptr<Simulation> expect_same_on_every_path(const Case& c, int every = 10) {
-    NoPathHooks hooks;
     auto make = [&](bool reference, int threads, bool simd = true) {
         SimulationOptions o;
         o.reference = reference;
@@ -374,7 +353,6 @@ TEST(Determinism, BondedLatticeBenchmarkPhysics) {
 // ---- run level: series.csv and the snapshots, 1 and 2 threads and the reference ---------
 
 TEST(Determinism, ScenarioOutputsAreByteIdentical) {
-    NoPathHooks hooks;
     const fs::path root = fs::temp_directory_path() / ("dembond-determinism-" + std::to_string(::getpid()));
     fs::remove_all(root);
     fs::create_directories(root);
@@ -423,12 +401,11 @@ rate_yy = 200.0
     ASSERT_TRUE(fs::exists(file));
     const Scenario s = load_scenario(file, {});
     auto run = [&](const std::string& name, int threads, bool reference) {
-        if (reference) ::setenv("DEMBOND_REFERENCE_PATH", "1", 1);
         RunOptions o;
         o.out_dir = root / name;
-        o.threads = threads;
+        o.simulation.threads = threads;
+        o.simulation.reference = reference;
         const RunResult r = run_scenario(s, o);
-        ::unsetenv("DEMBOND_REFERENCE_PATH");
         EXPECT_EQ(r.status, "ok") << name << ": " << r.error;
         return o.out_dir;
     };

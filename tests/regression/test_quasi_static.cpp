@@ -94,6 +94,7 @@ RunOutput run_small(const std::string& name, std::vector<std::string> overrides)
     overrides.push_back("output.snapshots=false");
     const dembond::Scenario s = dembond::load_scenario(experiment(name), overrides);
     dembond::RunOptions o;
+    o.simulation = dembond::SimulationOptions::from_environment();
     o.out_dir = temp_dir(name);
     const dembond::RunResult r = dembond::run_scenario(s, o);
     EXPECT_EQ(r.status, "ok") << r.error;

@@ -126,6 +126,7 @@ struct WaveRun {
 
 WaveRun run_wave(const std::string& name, const fs::path& dir, const std::vector<std::string>& overrides) {
     RunOptions o;
+    o.simulation = SimulationOptions::from_environment();
     o.out_dir = dir / name;
     const RunResult r = run_experiment(kPaper / (name + ".toml"), overrides, o);
     EXPECT_EQ(r.status, "ok") << r.error;
@@ -221,6 +222,7 @@ TEST_F(Waves, StiffBondsGiveAFasterSharperWave) {
 
 TEST_F(Waves, BondStrengthGovernsTheSignal) {
     RunOptions o;
+    o.simulation = SimulationOptions::from_environment();
     o.out_dir = *dir_ / "wave-breakable";
     const RunResult r = run_experiment(kPaper / "wave-breakable.toml", *overrides_, o);
     ASSERT_EQ(r.status, "ok") << r.error;

@@ -47,7 +47,7 @@ TEST(BondInEngine, RigidRotationByALargeAngleCarriesNoForce) {
     // carries no force. (Lever arms equal to the radii instead of the gap's middle would
     // give a shear displacement of about gap * angle = 0.1 mm * 3 rad here: 1.4e-1 of the
     // centre distance.)
-    Simulation sim(bonded_pair(0.2, false));
+    Simulation sim(bonded_pair(0.2, false), SimulationOptions::from_environment());
     World& w = sim.world();
     w.dt = 1e-7;
     const double omega = 1e4;  // rad/s: omega dt = 1e-3 per step
@@ -80,7 +80,7 @@ TEST(BondInEngine, RigidRotationByALargeAngleCarriesNoForce) {
 // Pulls disk 1 away from the held disk 0 at speed v until the bond breaks; returns the
 // peak bond force and checks the energy balance on the way.
 double pull_to_failure(double v, double dt, bool check_energy) {
-    Simulation sim(bonded_pair());
+    Simulation sim(bonded_pair(), SimulationOptions::from_environment());
     World& w = sim.world();
     w.dt = dt;
     Controls ctl;

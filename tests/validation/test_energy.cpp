@@ -51,7 +51,7 @@ struct Drift {
 /// Runs `duration` seconds at time step dt and returns the largest energy deviation.
 Drift run_conservative(World world, double dt, double duration) {
     world.dt = dt;
-    Simulation sim(std::move(world));
+    Simulation sim(std::move(world), SimulationOptions::from_environment());
     const double e0 = total_energy(sim);
     Drift d;
     const auto steps = static_cast<std::int64_t>(std::llround(duration / dt));

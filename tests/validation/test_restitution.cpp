@@ -53,7 +53,7 @@ Collision collide(double zeta, double vn, double vt, double ks, double friction)
     add_disk(w, {0.0, 0.0}, kR);
     add_disk(w, {2.0 * kR + 1e-9, 0.0}, kR, {-vn, vt});
     w.dt = kDt;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     World& world = sim.world();
     const auto& d = world.disks;
     Collision c;

@@ -46,7 +46,7 @@ TEST(Servo, CompactsToAndHoldsTheTargetMeanStressThenShearsAtConstantP) {
     const Scenario sc = load_scenario(testing::data_file("servo.toml"));
     ASSERT_EQ(sc.stages.size(), 3u);
     const double target = *sc.stages[0].controls.cell.pressure;
-    Simulation sim(build_world(sc));
+    Simulation sim(build_world(sc), SimulationOptions::from_environment());
     World& w = sim.world();
     w.dt = sim.stable_time_step(sc.dt_safety);
     const double area0 = w.cell.area();
@@ -104,7 +104,7 @@ TEST(Servo, ComponentStressServoHoldsS11) {
     // the load ramps it lags by (the xx rate it must supply) / g: measured 1 % at 0.2 /s,
     // 3.5 % at 0.5 /s.
     const Scenario sc = load_scenario(testing::data_file("servo.toml"));
-    Simulation sim(build_world(sc));
+    Simulation sim(build_world(sc), SimulationOptions::from_environment());
     World& w = sim.world();
     w.dt = sim.stable_time_step(sc.dt_safety);
     run_stage(sim, sc.stages[0]);

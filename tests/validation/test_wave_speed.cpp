@@ -115,7 +115,7 @@ Fronts time_fronts(World w, int axis, double layer, double offset, double driven
         layers = std::max(layers, layer_of[k] + 1);
         if (s < driven_below) w.disks.groups[k] |= 1u << bottom;
     }
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     Controls c;
     PrescribedVelocity pv;
     pv.group = bottom;

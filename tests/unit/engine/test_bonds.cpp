@@ -25,7 +25,7 @@ Simulation pulled_pair(double v, double strength, double dt) {
     w.disks.groups[0] = 1u << anchor;
     w.disks.groups[1] = 1u << puller;
     w.dt = dt;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     Controls c;
     c.prescribed = {PrescribedVelocity{anchor, {0.0, 0.0}, 0.0}, PrescribedVelocity{puller, {v, 0.0}, 0.0}};
     sim.set_controls(c);
@@ -68,7 +68,7 @@ TEST(LinearBond, ShearAndBendingSprings) {
     w.disks.groups[0] = 1u << g0;
     w.disks.groups[1] = 1u << g1;
     w.dt = 1e-6;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     Controls c;
     c.prescribed = {PrescribedVelocity{g0, {0.0, 0.0}, 10.0}, PrescribedVelocity{g1, {0.0, 0.0}, 0.0}};
     sim.set_controls(c);
@@ -121,7 +121,7 @@ TEST(LinearBond, UnbreakableBondIgnoresTheStrength) {
     add_disk(w, {0.0, 0.0}, 1e-3);
     add_disk(w, {2.2e-3, 0.0}, 1e-3);
     testing::add_linear_bond(w, 0, 1, 1e8, 5e7, 0.0, 2.1e-3, 1.0, /*breakable=*/false);
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     EXPECT_EQ(sim.world().bonds.size(), 1u);
     EXPECT_NEAR(sim.world().bonds.fn[0], 1e4, 1e-6);  // far above the strength of 1 N/m
 }
@@ -132,6 +132,7 @@ TEST(LinearBond, BreaksCsvThroughARun) {
     const auto out = testing::fresh_dir("bond-pull");
     const Scenario s = load_scenario(testing::data_file("linear_bond_pull.toml"));
     RunOptions o;
+    o.simulation = SimulationOptions::from_environment();
     o.out_dir = out;
     const RunResult r = run_scenario(s, o);
     ASSERT_EQ(r.status, "ok") << r.error;

@@ -108,7 +108,7 @@ TEST(Cell, ContactAcrossTheBoundaryOfAShearedCell) {
     ASSERT_LT(x1.y, 2e-3) << "disk 1 should sit at the bottom of the cell";
     testing::add_disk(w, x0, 1e-3);
     testing::add_disk(w, x1, 1e-3);
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     ASSERT_EQ(sim.touching_pairs(), 1u);
     // overlap 2 - 1.9 = 0.1 mm, Fn = kn u = 1e8 * 1e-4 = 1e4 N/m on disk 1 along n = (0.6, 0.8)
     const auto& d = sim.world().disks;
@@ -136,7 +136,7 @@ TEST(Cell, ContactAcrossTheCornerOfAShearedCell) {
     ASSERT_LT(s1.y, 0.5);
     testing::add_disk(w, x0, 1e-3);
     testing::add_disk(w, x1, 1e-3);
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     ASSERT_EQ(sim.touching_pairs(), 1u);
     const auto& d = sim.world().disks;
     EXPECT_NEAR(d.force[1].x, 1e4 * 0.8, 1e4 * 1e-9);

@@ -116,7 +116,7 @@ TEST(ContactForces, HandComputedThroughRefreshForces) {
     const double mi = disk_mass(2650.0, 1.05e-3), mj = disk_mass(2650.0, 1.15e-3);
     const double meff = mi * mj / (mi + mj);
     const double cn = 2.0 * zn * std::sqrt(meff * 1e8), cs = 2.0 * zs * std::sqrt(meff * 5e7);
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     // refresh_forces: no displacement increment, so the shear spring stays 0 and only the dashpot acts
     //   fn = kn u - cn vn, fs = 0 - cs vt
     expect_pair_forces(sim.world(), {1e8 * kOverlap - cn * kVn, -cs * kVt});
@@ -135,7 +135,7 @@ TEST(ContactForces, HandComputedThroughStep) {
     const double mi = disk_mass(2650.0, 1.05e-3), mj = disk_mass(2650.0, 1.15e-3);
     const double meff = mi * mj / (mi + mj);
     const double cn = 2.0 * zn * std::sqrt(meff * 1e8), cs = 2.0 * zs * std::sqrt(meff * 5e7);
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     auto& d = sim.world().disks;
     for (std::size_t k = 0; k < 2; ++k) {
         d.force[k] = {};
@@ -161,7 +161,7 @@ TEST(ContactForces, ShearSpringAccumulatesAndSlides) {
     w.disks.groups[0] = 1u << anchor;
     w.disks.groups[1] = 1u << spinner;
     w.dt = 1e-7;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     World& world = sim.world();
     // disk 0 held still, disk 1 held in place but spinning at wj: the slip of j's surface
     // at the contact is vt = -wj aj along t = perp(+x) = +y
@@ -216,7 +216,7 @@ TEST(ContactForces, AngularMomentumConservedThroughFrictionalCollisions) {
     add_disk(w, {0.05, 0.02}, 1.0e-3, {1.0, 0.1}, 300.0);
     add_disk(w, {0.05 + 2.3e-3, 0.02 + 0.9e-3}, 1.2e-3, {-1.5, -0.2}, -500.0);
     add_disk(w, {0.05 + 1.0e-3, 0.02 - 2.6e-3}, 0.9e-3, {0.2, 1.8}, 50.0);
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     sim.world().dt = sim.stable_time_step(0.1);
     const Momenta before = momenta(sim.world());
     std::size_t touched = 0;
@@ -249,7 +249,7 @@ TEST(ContactForces, NewtonThirdLawInADensePacking) {
     for (auto& p : w.disks.position) p = squeeze * p;
     testing::randomize_velocities(w, 0.05, 20.0, 9);
     w.dt = 1e-7;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     for (int s = 0; s < 20; ++s) sim.step();
     ASSERT_GT(sim.touching_pairs(), 100u);
     const auto& d = sim.world().disks;

@@ -25,7 +25,7 @@ TEST(Gravity, FreeFallIsExactForAConstantForce) {
     add_disk(w, {0.0, 1.0}, 1e-3);
     const double dt = 1e-4, g = 9.81;
     w.dt = dt;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     Controls c;
     c.gravity = {0.0, -g};
     sim.set_controls(c);
@@ -50,7 +50,7 @@ TEST(Damping, LocalDampingOfAFallingDisk) {
     add_disk(w, {0.0, 0.0}, 1e-3);
     const double dt = 1e-4, g = 10.0, alpha = 0.7;
     w.dt = dt;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     Controls c;
     c.gravity = {0.0, -g};
     c.local_damping = alpha;
@@ -78,7 +78,7 @@ TEST(Prescribed, GroupMovesAtItsVelocityWhilePushingOthers) {
     const int g = w.add_group("driver");
     w.disks.groups[1] = 1u << g;
     w.dt = 1e-7;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     const Vec2 v{0.5, -0.2};
     const double omega = 30.0;
     Controls c;
@@ -114,7 +114,7 @@ TEST(Walls, MovingWallPushesADisk) {
         w.walls.push_back(Wall{"piston", {0.0, 0.0}, {1.0, 0.0}, {}, true, {}});
         const double dt = 1e-8, V = 0.1;
         w.dt = dt;
-        Simulation sim(std::move(w));
+        Simulation sim(std::move(w), SimulationOptions::from_environment());
         Controls c;
         WallControl moving;
         moving.velocity = {V, 0.0};
@@ -159,7 +159,7 @@ TEST(Walls, ADiskCarriedByTheMeanFieldSlidesOnAWall) {
         w.velocity_gradient = L;
         const double dt = 1e-8;
         w.dt = dt;
-        Simulation sim(std::move(w));
+        Simulation sim(std::move(w), SimulationOptions::from_environment());
         sim.step();
         const World& world = sim.world();
         const Vec2 x = world.disks.position[0], v = world.disks.velocity[0];
@@ -176,7 +176,7 @@ TEST(Walls, InactiveWallIsIgnored) {
     add_disk(w, {0.5e-3, 0.0}, 1e-3);  // overlapping the wall plane by 0.5 mm
     w.walls.push_back(Wall{"floor", {0.0, 0.0}, {1.0, 0.0}, {}, true, {}});
     w.dt = 1e-7;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     // active: kn u = 1e8 * 5e-4 = 5e4 N/m along +x on the disk
     EXPECT_NEAR(sim.world().disks.force[0].x, 5e4, 5e4 * 1e-12);
     Controls c;
@@ -197,12 +197,12 @@ TEST(TimeStep, StableTimeStepFromTheStiffestSpring) {
     add_disk(w, {5e-3, 0.0}, 2e-3);
     const double m = testing::disk_mass(2650.0, 1e-3);
     {
-        Simulation sim(w);
+        Simulation sim(w, SimulationOptions::from_environment());
         EXPECT_NEAR(sim.stable_time_step(0.2), 0.2 * std::sqrt(m / 4e8), 1e-20);
     }
     // a linear bond of kn0 = 1e10 N/m^2 on the small disk is stiffer still
     testing::add_linear_bond(w, 0, 1, 1e10, 1e6, 0.0);
-    Simulation sim(w);
+    Simulation sim(w, SimulationOptions::from_environment());
     EXPECT_NEAR(sim.stable_time_step(0.2), 0.2 * std::sqrt(m / 1e10), 1e-20);
 }
 
@@ -212,6 +212,7 @@ TEST(StageEnds, DurationStepsAndMeasuredCrossings) {
     const auto out = testing::fresh_dir("stage-ends");
     const Scenario s = load_scenario(testing::data_file("stage_ends.toml"));
     RunOptions o;
+    o.simulation = SimulationOptions::from_environment();
     o.out_dir = out;
     const RunResult r = run_scenario(s, o);
     ASSERT_EQ(r.status, "ok") << r.error;

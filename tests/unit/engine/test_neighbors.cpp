@@ -91,7 +91,7 @@ TEST(NeighborList, NoMissedContactsInADeformingCell) {
     const Mat2 squeeze = Mat2::diagonal(0.9, 0.9);
     reshape(w, squeeze * w.cell.h());
     testing::randomize_velocities(w, 2.0, 500.0, 3);
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     World& world = sim.world();
     world.dt = sim.stable_time_step(0.2);
     Controls c;
@@ -128,7 +128,7 @@ TEST(NeighborList, NoMissedContactsUnderPurelyAffineDeformation) {
     // of the rebuild criterion can bring new pairs into the list before they overlap.
     World w = testing::random_packing(200, 0.7e-3, 1.3e-3, 0.45, 41, /*kn=*/1.0, /*ks=*/0.0, /*friction=*/0.0);
     w.dt = 1e-5;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     World& world = sim.world();
     Controls c;
     c.cell.xx = {StrainControl::Mode::rate, -20.0, 0.0};

@@ -47,7 +47,7 @@ TEST(Stress, ContactPartByHand) {
     World w = make_world(Cell::rectangle(10e-3, 10e-3, true, true), 1e8, 5e7, 0.5);
     for (Vec2 p : {Vec2{1.0, 5.0}, Vec2{2.9, 5.0}, Vec2{1.0, 6.8}, Vec2{9.1, 5.0}, Vec2{4.04, 6.52}})
         add_disk(w, p * 1e-3, 1e-3);
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     EXPECT_EQ(sim.touching_pairs(), 4u);
     const Mat2 sc = sim.average_contact_stress(), sb = sim.average_bond_stress(), s = sim.average_stress();
     EXPECT_NEAR(sc.xx, -448400.0, 448400.0 * kTol);
@@ -96,7 +96,7 @@ TEST(Stress, BondPartByHandAndContactBetweenBondedDisks) {
     testing::add_linear_bond(w, 2, 3, 1e8, 5e7, 0.0, 2.5e-3);
     testing::add_linear_bond(w, 4, 5, 1e8, 5e7, 0.0, 2.0e-3);
     w.bonds.shear[a] = 1e-5;
-    Simulation sim(std::move(w));
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
     const World& world = sim.world();
     EXPECT_NEAR(world.bonds.fn[0], 1e4, 1e4 * kTol);
     EXPECT_NEAR(world.bonds.fs[0], 500.0, 500.0 * kTol);

@@ -287,6 +287,7 @@ TEST_F(ScenarioErrors, TimeStepAboveTheStableOneIsRefusedUnlessForced) {
     const Scenario s = load_scenario(p);
     const auto out = dir_ / "out";
     RunOptions o;
+    o.simulation = SimulationOptions::from_environment();
     o.out_dir = out;
     const RunResult r = run_scenario(s, o);
     EXPECT_EQ(r.status, "failed");
@@ -302,6 +303,7 @@ TEST_F(ScenarioErrors, TimeStepAboveTheStableOneIsRefusedUnlessForced) {
     const Scenario forced = load_scenario(write(l));
     EXPECT_TRUE(forced.dt_force);
     RunOptions o2;
+    o2.simulation = SimulationOptions::from_environment();
     o2.out_dir = dir_ / "out2";
     EXPECT_EQ(run_scenario(forced, o2).status, "ok");
 }
@@ -352,6 +354,7 @@ TEST_F(ScenarioErrors, OutputFolderThatCannotBeWritten) {
     testing::write_text(dir_ / "plain-file", "x");
     const Scenario s = load_scenario(write(base_lines()));
     RunOptions o;
+    o.simulation = SimulationOptions::from_environment();
     o.out_dir = dir_ / "plain-file" / "out";
     EXPECT_THROW(check_output_dir(o.out_dir), std::runtime_error);
     try {

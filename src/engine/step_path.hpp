@@ -1,0 +1,64 @@
+// The seam between the step (simulation.cpp) and the code that runs its heavy stages over
+// every disk, pair and bond. Two implementations give the same bits (docs/design.md, principle
+// 7; tests/regression/test_determinism.cpp):
+//
+//  - ReferencePath (reference_path.cpp): the plain serial loops, the definition;
+//  - FastPath (fast_path.cpp): the threaded, vectorised path.
+//
+// A Simulation picks one when it is built (SimulationOptions::reference) and never asks again.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "dembond/controls.hpp"
+#include "dembond/measure.hpp"
+#include "dembond/world.hpp"
+
+namespace dembond {
+
+class NeighborList;
+class ThreadPool;
+struct SimulationOptions;
+
+/// What one force evaluation is asked to do.
+struct ForcePass {
+    /// The displacement increments are dt v (the springs' history, crack growth, the time of a
+    /// break): the step's dt, or 0 for the forces of the present configuration only.
+    double dt = 0.0;
+    /// Count the energy dissipated by dashpots and by friction (a step; not a refresh).
+    bool energy = false;
+};
+
+/// What a force evaluation reports besides the forces on the disks.
+struct ForceSums {
+    StressSums stress;           ///< eq. 6's sums, contacts and bonds
+    std::size_t touching = 0;    ///< pairs in contact
+};
+
+class StepPath {
+public:
+    virtual ~StepPath() = default;
+
+    /// Stages 1 and 2: leapfrog (with damping, prescribed disks, gravity), walls moved, the
+    /// cell deformed, positions wrapped, the neighbour list updated.
+    virtual void integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
+                           NeighborList& neighbors) = 0;
+
+    /// Stage 3's contacts and bonds: clears the forces and moments, adds the contacts' and
+    /// the bonds', grows cracks, records and removes broken bonds (`broken`: scratch flags).
+    virtual ForceSums forces(World& world, const Controls& controls, const ForcePass& pass,
+                             std::vector<std::uint8_t>& broken, std::int64_t list_version) = 0;
+
+    /// Forget what was derived from the pair list and the bonds (after they were edited).
+    virtual void invalidate() {}
+
+    /// The threads the neighbour list may share (null: one thread).
+    virtual ThreadPool* pool() { return nullptr; }
+};
+
+/// The path `options` asks for.
+std::unique_ptr<StepPath> make_step_path(const SimulationOptions& options);
+
+}  // namespace dembond
