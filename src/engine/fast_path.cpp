@@ -334,11 +334,11 @@ double FastPath::integrate_disks(World& world, const Controls& controls, const s
     const bool plain = controls.prescribed.empty() && !(a.alpha > 0.0) && a.no_gravity;
 
     const std::size_t nb = blocks_of(n);
-    block_a_.assign(nb, 0.0);
-    block_b_.assign(nb, 0.0);
+    block_damping_.assign(nb, 0.0);
+    block_boundary_.assign(nb, 0.0);
     const int ranges = range_count(threads_, n);
     range_max_.assign(static_cast<std::size_t>(ranges), 0.0);
-    range_count_.assign(static_cast<std::size_t>(ranges), 0);
+    range_nonuniform_.assign(static_cast<std::size_t>(ranges), 0);
     a.x = d.position.data();
     a.v = d.velocity.data();
     a.w = d.omega.data();
@@ -352,25 +352,25 @@ double FastPath::integrate_disks(World& world, const Controls& controls, const s
     a.ref = neighbors.reference_fractional().data();
     a.im0 = n ? d.inv_mass[0] : 0.0;
     a.simd = simd_;
-    a.block_damping = block_a_.data();
-    a.block_boundary = block_b_.data();
+    a.block_damping = block_damping_.data();
+    a.block_boundary = block_boundary_.data();
 
     parallel_ranges(pool_.get(), ranges, [&](int r) {
         const std::size_t k0 = range_start(n, ranges, r, B), k1 = range_start(n, ranges, r + 1, B);
         const IntegrateOut o = plain ? integrate_dispatch<true>(a, track, k0, k1) : integrate_dispatch<false>(a, track, k0, k1);
         range_max_[r] = o.max_move2;
-        range_count_[r] = o.nonuniform;
+        range_nonuniform_[r] = o.nonuniform;
     });
 
     double damping = 0.0, boundary = 0.0;
     for (std::size_t b = 0; b < nb; ++b) {
-        damping += block_a_[b];
-        boundary += block_b_[b];
+        damping += block_damping_[b];
+        boundary += block_boundary_[b];
     }
     world.damping_work += damping;
     world.boundary_work += boundary;
     std::size_t nonuniform = 0;
-    for (std::size_t c : range_count_) nonuniform += c;
+    for (std::size_t c : range_nonuniform_) nonuniform += c;
     uniform_mass_ = nonuniform == 0 ? 1 : 0;
     for (auto& wall : world.walls) {
         if (!wall.active) continue;
@@ -560,20 +560,36 @@ void FastPath::prepare_bonds(const World& world) {
     prepared_bond_partition_ = partition_;
 }
 
-ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePass& pass,
-                           std::vector<std::uint8_t>& broken, std::int64_t list_version) {
+// One force evaluation's inputs, shared by its phases.
+struct FastPath::Pass {
+    ContactSetup contacts;
+    std::vector<MaterialFlags> flags;  // per bond material
+#if DEMBOND_AVX512
+    BondMaterialLanes bond_lanes;      // the same, as the AVX-512 bond kernel reads them
+#endif
+    BondSetup bonds;
+    Vec2* force;
+    double* moment;
+    double* history;        // the pairs' shear springs
+    std::uint8_t* broken;   // per bond: broke in this evaluation
+    std::int64_t step;
+    double time;
+    bool energy;
+    bool scatter_bonds;     // bonds sorted by first disk: the contact ranges own them
+    int bond_ranges;        // ranges of the bond evaluation (the contact ranges when scattered)
+};
+
+void FastPath::set_up(Pass& p, World& world, const Controls& controls, const ForcePass& pass,
+                      std::vector<std::uint8_t>& broken) {
     auto& d = world.disks;
     auto& P = world.pairs;
     auto& bd = world.bonds;
     const std::size_t n = d.size();
     const std::size_t nbonds = bd.size();
-    prepare_contacts(world, list_version);
-    if (nbonds > 0) prepare_bonds(world);
     broken.assign(nbonds, 0);
 
-    // contacts
     const auto& mat = world.disk_material;
-    ContactSetup s;
+    ContactSetup& s = p.contacts;
     s.law = LinearContactLaw{mat.kn, mat.ks, mat.friction};
     s.zeta_n = controls.viscous_damping.value_or(mat.damping_ratio);
     s.zeta_s = controls.viscous_damping.value_or(mat.shear_damping_ratio);
@@ -601,235 +617,241 @@ ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePa
     s.im = d.inv_mass.data();
     s.pi = P.i.data();
     s.pj = P.j.data();
-    Vec2* force = d.force.data();
-    double* moment = d.moment.data();
-    double* history = P.shear_force.data();
-    const int R = contact_ranges_;
-    const std::size_t nb = blocks_of(n);
-    block_stress_.assign(nb, Mat2{});
-    block_a_.assign(nb, 0.0);
-    block_b_.assign(nb, 0.0);
-    range_count_.assign(static_cast<std::size_t>(R), 0);
 
-    // bonds
     const auto& materials = world.bond_materials;
-    std::vector<MaterialFlags> flags(materials.size());
+    p.flags.resize(materials.size());
     for (std::size_t q = 0; q < materials.size(); ++q)
-        flags[q] = {materials[q].model == BondModel::trent, materials[q].breakable,
-                    controls.viscous_damping.value_or(materials[q].damping_ratio)};
+        p.flags[q] = {materials[q].model == BondModel::trent, materials[q].breakable,
+                      controls.viscous_damping.value_or(materials[q].damping_ratio)};
 #if DEMBOND_AVX512
-    BondMaterialLanes bond_lanes;
-    for (const MaterialFlags& f : flags) {
-        bond_lanes.trent.push_back(f.trent ? 1 : 0);
-        bond_lanes.breakable.push_back(f.breakable ? 1 : 0);
-        bond_lanes.zeta.push_back(f.zeta);
+    for (const MaterialFlags& f : p.flags) {
+        p.bond_lanes.trent.push_back(f.trent ? 1 : 0);
+        p.bond_lanes.breakable.push_back(f.breakable ? 1 : 0);
+        p.bond_lanes.zeta.push_back(f.zeta);
     }
 #endif
-    constexpr std::size_t kBondChunk = 256;
-    BondSetup bs{bd.i.data(), bd.j.data(), bd.material.data(), bd.breakable.data(), bd.radius.data(),
-                 bd.alpha.data(), bd.delta.data(), bd.rest_length.data(), bd.kn0.data(), bd.ks0.data(),
-                 bd.kr0.data(), bd.beta.data(), bd.shear.data(), bd.rolling.data(), bd.fn.data(),
-                 bd.fs.data(), bd.moment.data(), flags.data(), materials.data(), s.x, s.v, s.w, s.r, s.im,
-                 s.L, s.zero_L, s.cell, s.dt};
-    const bool scatter_bonds = nbonds > 0 && bonds_sorted_;
-    const int RB = nbonds == 0 ? 0 : scatter_bonds ? R : range_count(threads_, std::max(nbonds, n));
-    range_partials_.resize(static_cast<std::size_t>(std::max(RB, 1)));
-    range_released_.resize(static_cast<std::size_t>(std::max(RB, 1)));
-    range_breaks_.resize(static_cast<std::size_t>(std::max(RB, 1)));
-    range_incoming_.resize(static_cast<std::size_t>(R));
-    range_broken_.assign(static_cast<std::size_t>(std::max(RB, 1)), 0);
-    const std::int64_t step = world.step;
-    const double time = world.time;
-    std::uint8_t* gone = broken.data();
+    p.bonds = BondSetup{bd.i.data(), bd.j.data(), bd.material.data(), bd.breakable.data(), bd.radius.data(),
+                        bd.alpha.data(), bd.delta.data(), bd.rest_length.data(), bd.kn0.data(), bd.ks0.data(),
+                        bd.kr0.data(), bd.beta.data(), bd.shear.data(), bd.rolling.data(), bd.fn.data(),
+                        bd.fs.data(), bd.moment.data(), p.flags.data(), materials.data(), s.x, s.v, s.w, s.r, s.im,
+                        s.L, s.zero_L, s.cell, s.dt};
+    p.force = d.force.data();
+    p.moment = d.moment.data();
+    p.history = P.shear_force.data();
+    p.broken = broken.data();
+    p.step = world.step;
+    p.time = world.time;
+    p.energy = pass.energy;
+    p.scatter_bonds = nbonds > 0 && bonds_sorted_;
+    p.bond_ranges = nbonds == 0 ? 0 : p.scatter_bonds ? contact_ranges_ : range_count(threads_, std::max(nbonds, n));
 
-    // The bonds a range owns, in order, scattered to its disks (kScatter) or into the records
-    // that the disks gather (else); the sums in their blocks, releases and breaks in order.
-    auto own_bonds = [&](int r, std::size_t k0, std::size_t k1, std::size_t disk_end, bool scatter) {
-        BondSetup b = bs;
-        BondPartials partials;
-        partials.out = &range_partials_[r];
-        partials.out->clear();
-        auto& released = range_released_[r];
-        auto& breaks = range_breaks_[r];
-        released.clear();
-        breaks.clear();
-        std::size_t nbroken = 0;
+    const std::size_t nb = blocks_of(n);
+    block_stress_.assign(nb, Mat2{});
+    block_dissipated_.assign(nb, 0.0);
+    block_friction_.assign(nb, 0.0);
+    range_touching_.assign(static_cast<std::size_t>(contact_ranges_), 0);
+    const std::size_t rb = static_cast<std::size_t>(std::max(p.bond_ranges, 1));
+    range_partials_.resize(rb);
+    range_released_.resize(rb);
+    range_breaks_.resize(rb);
+    range_broken_.assign(rb, 0);
+    range_incoming_.resize(static_cast<std::size_t>(contact_ranges_));
+}
+
+// Phase 1: range r clears its disks and adds the pairs reaching in from earlier ranges (they
+// come first in its disks' serial order), from the histories before the step; and evaluates
+// the bonds reaching in, to add them after its contacts.
+void FastPath::incoming(const Pass& p, int r) {
+    const ContactSetup& s = p.contacts;
+    const std::size_t a = disk_first_[r], e = disk_first_[r + 1];
+    std::fill(p.force + a, p.force + e, Vec2{});
+    std::fill(p.moment + a, p.moment + e, 0.0);
+    double unused_dissipated = 0.0, unused_friction = 0.0;
+    for (const std::int32_t kk : incoming_[r]) {
+        const std::size_t k = static_cast<std::size_t>(kk);
+        const std::int32_t i = s.pi[k], j = s.pj[k];
+        const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
+        const double rsum = s.r[i] + s.r[j];
+        const double dist2 = norm2(b);
+        if (dist2 >= rsum * rsum) continue;
+        const PairForce f = touching_pair<false>(s, i, j, b, dist2, rsum, p.history[k], unused_dissipated, unused_friction);
+        p.force[j] += f.fj;
+        p.moment[j] -= f.mj;
+    }
+    auto& in = range_incoming_[r];
+    in.clear();
+    if (p.scatter_bonds) {
         BondOut o;
-        HeldDisk held;
-        auto apply = [&](std::size_t k, std::int32_t i, std::int32_t j, Vec2 fj, double mi, double mj) {
-            if (scatter) {
-                if (i != held.disk) {
-                    if (held.disk >= 0) {
-                        force[held.disk] = held.f;
-                        moment[held.disk] = held.m;
-                    }
-                    held = HeldDisk{i, force[i], moment[i]};
+        for (const std::int32_t kk : bond_incoming_[r]) {
+            const bool intact = evaluate_bond<false>(p.bonds, static_cast<std::size_t>(kk), o);
+            in.push_back(IncomingBond{intact ? o.fj : Vec2{}, intact ? o.mj : 0.0, p.bonds.j[kk], intact});
+        }
+    }
+}
+
+// Phase 2a: range r's own pairs in order (forces on both disks where it owns them, the
+// histories, the block sums).
+void FastPath::own_contacts(const Pass& p, int r) {
+    const ContactSetup& s = p.contacts;
+    const std::size_t k0 = pair_first_[r], k1 = pair_first_[r + 1], e = disk_first_[r + 1];
+    auto run = [&]<bool kEnergy, CellKind K>() {
+        return contact_range<kEnergy, K>(s, k0, k1, e, p.history, p.force, p.moment, block_stress_.data(),
+                                         block_dissipated_.data(), block_friction_.data());
+    };
+    std::size_t count;
+    switch (s.cell.kind()) {
+        case CellKind::open:
+            count = p.energy ? run.operator()<true, CellKind::open>() : run.operator()<false, CellKind::open>();
+            break;
+        case CellKind::periodic_box:
+            count = p.energy ? run.operator()<true, CellKind::periodic_box>()
+                             : run.operator()<false, CellKind::periodic_box>();
+            break;
+        default:
+            count = p.energy ? run.operator()<true, CellKind::general>() : run.operator()<false, CellKind::general>();
+    }
+    range_touching_[r] = count;
+}
+
+// Phase 2b: the bonds reaching into range r from earlier ranges, evaluated in phase 1 (after
+// its contacts, before its own bonds: the serial order of its disks' contributions).
+void FastPath::add_incoming_bonds(const Pass& p, int r) {
+    for (const IncomingBond& in : range_incoming_[r]) {
+        if (!in.intact) continue;
+        p.force[in.j] += in.fj;
+        p.moment[in.j] += in.mj;
+    }
+}
+
+// Phase 2c: the bonds [k0, k1) of range r, in order, scattered to its disks (`scatter`: the
+// range owns the disks below disk_end) or into the records that phase 3 gathers; the sums in
+// their blocks, the releases and the breaks in order.
+void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, std::size_t disk_end, bool scatter) {
+    constexpr std::size_t kBondChunk = 256;
+    const BondSetup b = p.bonds;  // a local copy: nothing the loop stores can alias it
+    Vec2* const force = p.force;
+    double* const moment = p.moment;
+    BondPartials partials;
+    partials.out = &range_partials_[r];
+    partials.out->clear();
+    auto& released = range_released_[r];
+    auto& breaks = range_breaks_[r];
+    released.clear();
+    breaks.clear();
+    std::size_t nbroken = 0;
+    BondOut o;
+    HeldDisk held;
+    auto apply = [&](std::size_t k, std::int32_t i, std::int32_t j, Vec2 fj, double mi, double mj) {
+        if (scatter) {
+            if (i != held.disk) {
+                if (held.disk >= 0) {
+                    force[held.disk] = held.f;
+                    moment[held.disk] = held.m;
                 }
-                if (static_cast<std::size_t>(j) < disk_end) {
-                    force[j] += fj;
-                    moment[j] += mj;
-                }
-                held.f -= fj;
-                held.m += mi;
-            } else {
-                bond_force_[k] = BondForce{fj, mi, mj};
+                held = HeldDisk{i, force[i], moment[i]};
             }
-        };
+            if (static_cast<std::size_t>(j) < disk_end) {
+                force[j] += fj;
+                moment[j] += mj;
+            }
+            held.f -= fj;
+            held.m += mi;
+        } else {
+            bond_force_[k] = BondForce{fj, mi, mj};
+        }
+    };
 #if DEMBOND_AVX512
-        BondStage st;
-        const CellKind kind = b.cell.kind();
-        const bool simd = simd_ && kind != CellKind::general;
+    BondStage st;
+    const CellKind kind = b.cell.kind();
+    const bool simd = simd_ && kind != CellKind::general;
+    const std::size_t n = p.contacts.n;
 #endif
-        for (std::size_t c0 = k0; c0 < k1; c0 += kBondChunk) {
-            const std::size_t c1 = std::min(k1, c0 + kBondChunk);
+    for (std::size_t c0 = k0; c0 < k1; c0 += kBondChunk) {
+        const std::size_t c1 = std::min(k1, c0 + kBondChunk);
 #if DEMBOND_AVX512
-            const std::size_t groups = simd ? (c1 - c0) / 8 : 0;
-            bool all_done = groups * 8 == c1 - c0;
-            for (std::size_t g = 0; g < groups; ++g) {
-                st.done[g] = kind == CellKind::open
-                                 ? bonds8_avx512<CellKind::open>(b, bond_lanes, n, c0 + 8 * g, st, 8 * g)
-                                 : bonds8_avx512<CellKind::periodic_box>(b, bond_lanes, n, c0 + 8 * g, st, 8 * g);
-                all_done = all_done && st.done[g];
-            }
-            if (all_done && groups > 0 && scatter) {
-                add_staged_bonds(b.bi, b.bj, c0, c1, st, disk_end, force, moment, held, partials);
+        const std::size_t groups = simd ? (c1 - c0) / 8 : 0;
+        bool all_done = groups * 8 == c1 - c0;
+        for (std::size_t g = 0; g < groups; ++g) {
+            st.done[g] = kind == CellKind::open
+                             ? bonds8_avx512<CellKind::open>(b, p.bond_lanes, n, c0 + 8 * g, st, 8 * g)
+                             : bonds8_avx512<CellKind::periodic_box>(b, p.bond_lanes, n, c0 + 8 * g, st, 8 * g);
+            all_done = all_done && st.done[g];
+        }
+        if (all_done && groups > 0 && scatter) {
+            add_staged_bonds(b.i, b.j, c0, c1, st, disk_end, force, moment, held, partials);
+            continue;
+        }
+#endif
+        for (std::size_t k = c0; k < c1; ++k) {
+            const std::int32_t i = b.i[k], j = b.j[k];
+            partials.at(k, i);
+#if DEMBOND_AVX512
+            if (const std::size_t q = k - c0; q / 8 < groups && st.done[q / 8]) {
+                partials.current.dissipated += st.dissipated[q];
+                partials.current.stress += Mat2{st.sxx[q], st.sxy[q], st.syx[q], st.syy[q]};
+                apply(k, i, j, Vec2{st.fx[q], st.fy[q]}, st.mi[q], st.mj[q]);
                 continue;
             }
 #endif
-            for (std::size_t k = c0; k < c1; ++k) {
-                const std::int32_t i = b.bi[k], j = b.bj[k];
-                partials.at(k, i);
-#if DEMBOND_AVX512
-                if (const std::size_t q = k - c0; q / 8 < groups && st.done[q / 8]) {
-                    partials.current.dissipated += st.dissipated[q];
-                    partials.current.stress += Mat2{st.sxx[q], st.sxy[q], st.syx[q], st.syy[q]};
-                    apply(k, i, j, Vec2{st.fx[q], st.fy[q]}, st.mi[q], st.mj[q]);
-                    continue;
-                }
-#endif
-                const bool intact = evaluate_bond<true>(b, k, o);
-                if (o.u.released != 0.0 || o.u.surface != 0.0) released.push_back({o.u.released, o.u.surface});
-                if (!intact) {
-                    gone[k] = 1;
-                    ++nbroken;
-                    breaks.push_back(BreakRecord{step + 1, time + b.dt, i, j, b.cell.wrap(o.mid), o.u.mode});
-                    continue;
-                }
-                partials.current.dissipated += o.dissipated;
-                partials.current.stress += outer(o.b, -o.fj);
-                apply(k, i, j, o.fj, o.mi, o.mj);
+            const bool intact = evaluate_bond<true>(b, k, o);
+            if (o.u.released != 0.0 || o.u.surface != 0.0) released.push_back({o.u.released, o.u.surface});
+            if (!intact) {
+                p.broken[k] = 1;
+                ++nbroken;
+                breaks.push_back(BreakRecord{p.step + 1, p.time + b.dt, i, j, b.cell.wrap(o.mid), o.u.mode});
+                continue;
             }
+            partials.current.dissipated += o.dissipated;
+            partials.current.stress += outer(o.b, -o.fj);
+            apply(k, i, j, o.fj, o.mi, o.mj);
         }
-        if (held.disk >= 0) {
-            force[held.disk] = held.f;
-            moment[held.disk] = held.m;
-        }
-        partials.finish();
-        range_broken_[r] = nbroken;
-    };
-
-    // Phase A: each range clears its disks and adds the pairs reaching in from earlier
-    // ranges (they come first in its disks' serial order), from the histories before the
-    // step; and evaluates the bonds reaching in, to add them after its contacts.
-    parallel_ranges(pool_.get(), R, [&](int r) {
-        const std::size_t a = disk_first_[r], e = disk_first_[r + 1];
-        std::fill(force + a, force + e, Vec2{});
-        std::fill(moment + a, moment + e, 0.0);
-        double unused_d = 0.0, unused_f = 0.0;
-        for (const std::int32_t kk : incoming_[r]) {
-            const std::size_t k = static_cast<std::size_t>(kk);
-            const std::int32_t i = s.pi[k], j = s.pj[k];
-            const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
-            const double rsum = s.r[i] + s.r[j];
-            const double dist2 = norm2(b);
-            if (dist2 >= rsum * rsum) continue;
-            const PairForce p = touching_pair<false>(s, i, j, b, dist2, rsum, history[k], unused_d, unused_f);
-            force[j] += p.fj;
-            moment[j] -= p.mj;
-        }
-        auto& in = range_incoming_[r];
-        in.clear();
-        if (scatter_bonds) {
-            BondOut o;
-            for (const std::int32_t kk : bond_incoming_[r]) {
-                const bool intact = evaluate_bond<false>(bs, static_cast<std::size_t>(kk), o);
-                in.push_back(IncomingBond{intact ? o.fj : Vec2{}, intact ? o.mj : 0.0, bs.bj[kk], intact});
-            }
-        }
-    });
-    // Phase B: each range's own pairs in order, then the bonds reaching in, then its own bonds.
-    const bool energy = pass.energy;
-    parallel_ranges(pool_.get(), R, [&](int r) {
-        const std::size_t k0 = pair_first_[r], k1 = pair_first_[r + 1], e = disk_first_[r + 1];
-        auto run = [&]<bool kEnergy, CellKind K>() {
-            return contact_range<kEnergy, K>(s, k0, k1, e, history, force, moment, block_stress_.data(),
-                                             block_a_.data(), block_b_.data());
-        };
-        std::size_t count;
-        switch (s.cell.kind()) {
-            case CellKind::open:
-                count = energy ? run.operator()<true, CellKind::open>() : run.operator()<false, CellKind::open>();
-                break;
-            case CellKind::periodic_box:
-                count = energy ? run.operator()<true, CellKind::periodic_box>()
-                               : run.operator()<false, CellKind::periodic_box>();
-                break;
-            default:
-                count = energy ? run.operator()<true, CellKind::general>() : run.operator()<false, CellKind::general>();
-        }
-        range_count_[r] = count;
-        if (scatter_bonds) {
-            for (const IncomingBond& in : range_incoming_[r]) {
-                if (!in.intact) continue;
-                force[in.j] += in.fj;
-                moment[in.j] += in.mj;
-            }
-            own_bonds(r, bond_first_[r], bond_first_[r + 1], e, true);
-        }
-    });
-    // Bonds in any order: evaluated by bond ranges into records, gathered per disk in bond order.
-    if (nbonds > 0 && !scatter_bonds) {
-        parallel_ranges(pool_.get(), RB, [&](int r) {
-            own_bonds(r, range_start(nbonds, RB, r, B), range_start(nbonds, RB, r + 1, B), 0, false);
-        });
-        const int Rd = range_count(threads_, n);
-        parallel_ranges(pool_.get(), Rd, [&](int r) {
-            const std::size_t a = range_start(n, Rd, r), e = range_start(n, Rd, r + 1);
-            for (std::size_t q = a; q < e; ++q) {
-                const std::int32_t o0 = bond_offset_[q], o1 = bond_offset_[q + 1];
-                if (o0 == o1) continue;
-                Vec2 f = force[q];
-                double m = moment[q];
-                for (std::int32_t o = o0; o < o1; ++o) {
-                    const std::int32_t entry = bond_entry_[o];
-                    const std::size_t k = static_cast<std::size_t>(entry >> 1);
-                    if (gone[k]) continue;
-                    const BondForce& bf = bond_force_[k];
-                    if (entry & 1) {
-                        f += bf.f;
-                        m += bf.mj;
-                    } else {
-                        f -= bf.f;
-                        m += bf.mi;
-                    }
-                }
-                force[q] = f;
-                moment[q] = m;
-            }
-        });
     }
+    if (held.disk >= 0) {
+        force[held.disk] = held.f;
+        moment[held.disk] = held.m;
+    }
+    partials.finish();
+    range_broken_[r] = nbroken;
+}
 
-    // the sums, in block order
+// Phase 3 (bonds not sorted by first disk): the disks [a, e) gather their bonds' records in
+// bond order.
+void FastPath::gather_bonds(const Pass& p, std::size_t a, std::size_t e) {
+    for (std::size_t q = a; q < e; ++q) {
+        const std::int32_t o0 = bond_offset_[q], o1 = bond_offset_[q + 1];
+        if (o0 == o1) continue;
+        Vec2 f = p.force[q];
+        double m = p.moment[q];
+        for (std::int32_t o = o0; o < o1; ++o) {
+            const std::int32_t entry = bond_entry_[o];
+            const std::size_t k = static_cast<std::size_t>(entry >> 1);
+            if (p.broken[k]) continue;
+            const BondForce& bf = bond_force_[k];
+            if (entry & 1) {
+                f += bf.f;
+                m += bf.mj;
+            } else {
+                f -= bf.f;
+                m += bf.mi;
+            }
+        }
+        p.force[q] = f;
+        p.moment[q] = m;
+    }
+}
+
+// Phase 4: the sums in block order, the releases and breaks in bond order; broken bonds removed.
+ForceSums FastPath::reduce(const Pass& p, World& world, const std::vector<std::uint8_t>& broken) {
+    ForceSums out;
     Mat2 sum;
     double dissipated = 0.0, friction = 0.0;
-    for (std::size_t b = 0; b < nb; ++b) {
+    for (std::size_t b = 0; b < block_stress_.size(); ++b) {
         sum += block_stress_[b];
-        dissipated += block_a_[b];
-        friction += block_b_[b];
+        dissipated += block_dissipated_[b];
+        friction += block_friction_[b];
     }
     std::size_t count = 0;
-    for (std::size_t c : range_count_) count += c;
-    ForceSums out;
+    for (std::size_t c : range_touching_) count += c;
     out.stress.contact = sum;
     out.touching = count;
     world.damping_work += dissipated;
@@ -837,10 +859,10 @@ ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePa
     Mat2 bond_sum;
     double bond_dissipated = 0.0;
     std::size_t nbroken = 0;
-    for (int r = 0; r < RB; ++r) {
-        for (const BondPartial& p : range_partials_[r]) {
-            bond_sum += p.stress;
-            bond_dissipated += p.dissipated;
+    for (int r = 0; r < p.bond_ranges; ++r) {
+        for (const BondPartial& partial : range_partials_[r]) {
+            bond_sum += partial.stress;
+            bond_dissipated += partial.dissipated;
         }
         for (const Released& e : range_released_[r]) {
             world.fracture_work += e.fracture;
@@ -853,9 +875,43 @@ ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePa
     world.damping_work += bond_dissipated;
     if (nbroken > 0) {
         world.bonds_broken += static_cast<std::int64_t>(nbroken);
-        bd.erase_flagged(broken);
+        world.bonds.erase_flagged(broken);
     }
     return out;
+}
+
+ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePass& pass,
+                           std::vector<std::uint8_t>& broken, std::int64_t list_version) {
+    const std::size_t n = world.disks.size(), nbonds = world.bonds.size();
+    // 0. the partition into disk ranges, and the pairs and bonds each owns (kept while the
+    //    neighbour list and the bonds stay the same)
+    prepare_contacts(world, list_version);
+    if (nbonds > 0) prepare_bonds(world);
+    Pass p;
+    set_up(p, world, controls, pass, broken);
+    const int ranges = contact_ranges_;
+    // 1. each range: clear its disks, add the pairs reaching in, evaluate the bonds reaching in
+    parallel_ranges(pool_.get(), ranges, [&](int r) { incoming(p, r); });
+    // 2. each range: its own pairs, then (bonds sorted by first disk) the bonds reaching in and its own
+    parallel_ranges(pool_.get(), ranges, [&](int r) {
+        own_contacts(p, r);
+        if (!p.scatter_bonds) return;
+        add_incoming_bonds(p, r);
+        own_bonds(p, r, bond_first_[r], bond_first_[r + 1], disk_first_[r + 1], true);
+    });
+    // 3. bonds in any order: evaluated by bond ranges into records, gathered per disk in bond order
+    if (nbonds > 0 && !p.scatter_bonds) {
+        const int bond_ranges = p.bond_ranges;
+        parallel_ranges(pool_.get(), bond_ranges, [&](int r) {
+            own_bonds(p, r, range_start(nbonds, bond_ranges, r, B), range_start(nbonds, bond_ranges, r + 1, B), 0, false);
+        });
+        const int gather_ranges = range_count(threads_, n);
+        parallel_ranges(pool_.get(), gather_ranges, [&](int r) {
+            gather_bonds(p, range_start(n, gather_ranges, r), range_start(n, gather_ranges, r + 1));
+        });
+    }
+    // 4. the sums
+    return reduce(p, world, broken);
 }
 
 }  // namespace dembond

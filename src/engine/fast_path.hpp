@@ -59,9 +59,19 @@ public:
     void invalidate() override;
 
 private:
+    struct Pass;  // one force evaluation's inputs (fast_path.cpp)
     void prepare_contacts(const World& world, std::int64_t list_version);
     void prepare_bonds(const World& world);
     bool masses_uniform(const World& world) const;
+    // the phases of forces(), in order
+    void set_up(Pass& p, World& world, const Controls& controls, const ForcePass& pass,
+                std::vector<std::uint8_t>& broken);
+    void incoming(const Pass& p, int r);
+    void own_contacts(const Pass& p, int r);
+    void add_incoming_bonds(const Pass& p, int r);
+    void own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, std::size_t disk_end, bool scatter);
+    void gather_bonds(const Pass& p, std::size_t a, std::size_t e);
+    ForceSums reduce(const Pass& p, World& world, const std::vector<std::uint8_t>& broken);
 
     int threads_;
     bool simd_;
@@ -72,11 +82,15 @@ private:
     std::vector<std::vector<std::int32_t>> incoming_;
     std::int64_t prepared_version_ = -1;
     std::size_t prepared_pairs_ = 0, prepared_disks_ = 0;
-    // per-block partial sums
+    // per-block partial sums: the integration's energies, the contacts' stress and energies
+    std::vector<double> block_damping_, block_boundary_;
     std::vector<Mat2> block_stress_;
-    std::vector<double> block_a_, block_b_;
-    std::vector<std::size_t> range_count_;
+    std::vector<double> block_dissipated_, block_friction_;
+    // per-range results: the integration's disks of another mass and largest displacement,
+    // the contacts' touching pairs
+    std::vector<std::size_t> range_nonuniform_;
     std::vector<double> range_max_;
+    std::vector<std::size_t> range_touching_;
     // mass uniformity seen by the last integration (-1: not known)
     int uniform_mass_ = -1;
     std::uint64_t partition_ = 0;  // bumped whenever the ranges change

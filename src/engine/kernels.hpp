@@ -147,19 +147,22 @@ struct MaterialFlags {
     double zeta;
 };
 
+// The bond arrays (BondArrays, by bond number) and the disks' state, for one evaluation.
 struct BondSetup {
-    const std::int32_t* bi;
-    const std::int32_t* bj;
-    const std::int32_t* bmat;
-    const std::uint8_t* bbrk;
-    const double *bR, *balpha, *bdelta, *brest, *bkn, *bks, *bkr;
-    double *bbeta, *bshear, *broll, *bfn, *bfs, *bmom;
-    const MaterialFlags* mf;
-    const BondMaterial* mats;
+    const std::int32_t* i;
+    const std::int32_t* j;
+    const std::int32_t* material;   // index into flags and materials
+    const std::uint8_t* breakable;  // per bond
+    const double *radius, *alpha, *delta, *rest_length, *kn0, *ks0, *kr0;  // geometry, intact stiffness
+    double *beta, *shear, *rolling;  // state
+    double *fn, *fs, *moment;        // last forces
+    const MaterialFlags* flags;
+    const BondMaterial* materials;
+    // disks
     const Vec2* x;
     const Vec2* v;
     const double* w;
-    const double* rad;
+    const double* disk_radius;
     const double* im;
     Mat2 L;
     bool zero_L;
@@ -179,55 +182,55 @@ struct BondOut {
 // evaluates it from the same inputs without writing anything. Returns false if it broke.
 template <bool kOwner>
 inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
-    const std::int32_t i = s.bi[k], j = s.bj[k];
-    const std::int32_t mat = s.bmat[k];
+    const std::int32_t i = s.i[k], j = s.j[k];
+    const std::int32_t mat = s.material[k];
     const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
     const double dist = norm(b);
     const Vec2 n = b / dist, t = perp(n);
     // lever arms to the middle of the gap (reference_path.cpp)
-    const double gap_half = 0.5 * (dist - s.rad[i] - s.rad[j]);
-    const double li = s.rad[i] + gap_half, lj = s.rad[j] + gap_half;
+    const double gap_half = 0.5 * (dist - s.disk_radius[i] - s.disk_radius[j]);
+    const double li = s.disk_radius[i] + gap_half, lj = s.disk_radius[j] + gap_half;
     const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
     const double vn = dot(vrel, n);
     const double vt = dot(vrel, t) - (s.w[i] * li + s.w[j] * lj);
-    const double us = s.bshear[k] + vt * s.dt;
-    const double theta_r = s.broll[k] + (s.w[j] - s.w[i]) * s.dt;
+    const double us = s.shear[k] + vt * s.dt;
+    const double theta_r = s.rolling[k] + (s.w[j] - s.w[i]) * s.dt;
     if constexpr (kOwner) {
-        s.bshear[k] = us;
-        s.broll[k] = theta_r;
+        s.shear[k] = us;
+        s.rolling[k] = theta_r;
     }
-    const double un = dist - s.brest[k];
-    const double beta = s.bbeta[k];
-    const MaterialFlags f = s.mf[mat];
-    const bool breakable = f.breakable && s.bbrk[k] != 0;
+    const double un = dist - s.rest_length[k];
+    const double beta = s.beta[k];
+    const MaterialFlags f = s.flags[mat];
+    const bool breakable = f.breakable && s.breakable[k] != 0;
     BondUpdate& u = o.u;
-    if (f.trent && !breakable && beta <= 0.0 && beta < s.balpha[k]) {
+    if (f.trent && !breakable && beta <= 0.0 && beta < s.alpha[k]) {
         // bond_fast.hpp's secant law with damage factors 1, inline; beta stays
         u = BondUpdate{};
-        u.fn = s.bkn[k] * un;
-        u.fs = s.bks[k] * us;
-        u.moment = s.bkr[k] * theta_r;
+        u.fn = s.kn0[k] * un;
+        u.fs = s.ks0[k] * us;
+        u.moment = s.kr0[k] * theta_r;
         u.beta = beta;
     } else {
-        u = update_bond_fast(s.mats[mat], BondInput{s.bR[k], s.balpha[k], s.bdelta[k], s.bkn[k], s.bks[k], s.bkr[k],
+        u = update_bond_fast(s.materials[mat], BondInput{s.radius[k], s.alpha[k], s.delta[k], s.kn0[k], s.ks0[k], s.kr0[k],
                                                     beta, un, us, theta_r, s.dt, breakable});
         if (u.broken) {
             o.mid = s.x[i] + n * li;
             return false;
         }
-        if constexpr (kOwner) s.bbeta[k] = u.beta;
+        if constexpr (kOwner) s.beta[k] = u.beta;
     }
     if constexpr (kOwner) {
-        s.bfn[k] = u.fn;
-        s.bfs[k] = u.fs;
-        s.bmom[k] = u.moment;
+        s.fn[k] = u.fn;
+        s.fs[k] = u.fs;
+        s.moment[k] = u.moment;
     }
     double fn = u.fn, fs = u.fs;
     o.dissipated = 0.0;
     if (f.zeta > 0.0) {
         const double meff = 1.0 / (s.im[i] + s.im[j]);
-        const double cn = viscous_coefficient(f.zeta, meff, s.bkn[k]);
-        const double cs = viscous_coefficient(f.zeta, meff, s.bks[k]);
+        const double cn = viscous_coefficient(f.zeta, meff, s.kn0[k]);
+        const double cs = viscous_coefficient(f.zeta, meff, s.ks0[k]);
         fn += cn * vn;
         fs += cs * vt;
         o.dissipated = (cn * vn * vn + cs * vt * vt) * s.dt;

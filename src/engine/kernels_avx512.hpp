@@ -314,7 +314,7 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
                    std::size_t q) {
     static_assert(K == CellKind::open || K == CellKind::periodic_box);
     const __m512d zero = _mm512_setzero_pd();
-    const __m256i mat = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bmat + k));
+    const __m256i mat = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.material + k));
     // with one material (the material indices are all 0) its flags need no lookup
     const bool single = ml.trent.size() == 1;
     const __m256i trent = single ? _mm256_set1_epi32(ml.trent[0])
@@ -323,19 +323,19 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     const __m256i brk_mat = single ? _mm256_set1_epi32(ml.breakable[0])
                                    : _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat,
                                                                   ml.breakable.data(), 4);
-    const __m256i brk_bond = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(s.bbrk + k)));
-    const __m512d beta = _mm512_loadu_pd(s.bbeta + k), alpha = _mm512_loadu_pd(s.balpha + k);
+    const __m256i brk_bond = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(s.breakable + k)));
+    const __m512d beta = _mm512_loadu_pd(s.beta + k), alpha = _mm512_loadu_pd(s.alpha + k);
     const __mmask8 breakable = _mm256_test_epi32_mask(brk_mat, brk_mat) & _mm256_test_epi32_mask(brk_bond, brk_bond);
     const __mmask8 inline_law = _mm256_test_epi32_mask(trent, trent) & static_cast<__mmask8>(~breakable) &
                                 _mm512_cmp_pd_mask(beta, zero, _CMP_LE_OQ) & _mm512_cmp_pd_mask(beta, alpha, _CMP_LT_OQ);
     if (inline_law != __mmask8(0xFF)) return false;
 
-    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bi + k));
-    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.bj + k));
+    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.i + k));
+    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.j + k));
     const FirstDisks8 first(vi, n);
     __m512d xi, yi, xj, yj;
     first(s.x, xi, yi);
-    load_positions8(s.x, s.bj + k, xj, yj);
+    load_positions8(s.x, s.j + k, xj, yj);
     __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
     if constexpr (K == CellKind::periodic_box) {
         const __m512d half = _mm512_set1_pd(0.5);
@@ -351,26 +351,26 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     const __m512d dist = sqrt8(_mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by)));
     const __m512d nx = _mm512_div_pd(bx, dist), ny = _mm512_div_pd(by, dist);
     const __m512d tx = neg8(ny), ty = nx;
-    const __m512d ri = first(s.rad), rj = gather8(vj, s.rad);
+    const __m512d ri = first(s.disk_radius), rj = gather8(vj, s.disk_radius);
     const __m512d gap_half = _mm512_mul_pd(_mm512_set1_pd(0.5), _mm512_sub_pd(_mm512_sub_pd(dist, ri), rj));
     const __m512d li = _mm512_add_pd(ri, gap_half), lj = _mm512_add_pd(rj, gap_half);
     __m512d vix, viy, vjx, vjy;
     first(s.v, vix, viy);
-    load_positions8(s.v, s.bj + k, vjx, vjy);
+    load_positions8(s.v, s.j + k, vjx, vjy);
     const __m512d wi = first(s.w), wj = gather8(vj, s.w);
     __m512d vn, vt;
     relative_velocity8(s.zero_L, s.L, vix, viy, vjx, vjy, bx, by, nx, ny, wi, li, wj, lj, vn, vt);
-    const __m512d us = _mm512_add_pd(_mm512_loadu_pd(s.bshear + k), _mm512_mul_pd(vt, dt));
-    const __m512d theta_r = _mm512_add_pd(_mm512_loadu_pd(s.broll + k), _mm512_mul_pd(_mm512_sub_pd(wj, wi), dt));
-    const __m512d kn = _mm512_loadu_pd(s.bkn + k), ks = _mm512_loadu_pd(s.bks + k);
-    const __m512d un = _mm512_sub_pd(dist, _mm512_loadu_pd(s.brest + k));
+    const __m512d us = _mm512_add_pd(_mm512_loadu_pd(s.shear + k), _mm512_mul_pd(vt, dt));
+    const __m512d theta_r = _mm512_add_pd(_mm512_loadu_pd(s.rolling + k), _mm512_mul_pd(_mm512_sub_pd(wj, wi), dt));
+    const __m512d kn = _mm512_loadu_pd(s.kn0 + k), ks = _mm512_loadu_pd(s.ks0 + k);
+    const __m512d un = _mm512_sub_pd(dist, _mm512_loadu_pd(s.rest_length + k));
     const __m512d fn0 = _mm512_mul_pd(kn, un), fs0 = _mm512_mul_pd(ks, us);
-    const __m512d moment = _mm512_mul_pd(_mm512_loadu_pd(s.bkr + k), theta_r);
-    _mm512_storeu_pd(s.bshear + k, us);
-    _mm512_storeu_pd(s.broll + k, theta_r);
-    _mm512_storeu_pd(s.bfn + k, fn0);
-    _mm512_storeu_pd(s.bfs + k, fs0);
-    _mm512_storeu_pd(s.bmom + k, moment);
+    const __m512d moment = _mm512_mul_pd(_mm512_loadu_pd(s.kr0 + k), theta_r);
+    _mm512_storeu_pd(s.shear + k, us);
+    _mm512_storeu_pd(s.rolling + k, theta_r);
+    _mm512_storeu_pd(s.fn + k, fn0);
+    _mm512_storeu_pd(s.fs + k, fs0);
+    _mm512_storeu_pd(s.moment + k, moment);
     __m512d fn = fn0, fs = fs0, dissipated = zero;
     const __m512d zeta =
         single ? _mm512_set1_pd(ml.zeta[0]) : _mm512_mask_i32gather_pd(zero, __mmask8(0xFF), mat, ml.zeta.data(), 8);
