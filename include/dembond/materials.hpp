@@ -8,16 +8,28 @@
 
 namespace dembond {
 
-/// Disks and the linear contact law between them (docs/model.md §2-§4). Plane strain,
-/// per unit thickness: stiffness in N/m per m of thickness = N/m^2, density in kg/m^3.
+/// The contact law between disks, and between a disk and a wall (docs/model.md §4).
+enum class ContactModel : std::uint8_t {
+    linear,         ///< constant springs kn, ks (Cundall & Strack 1979)
+    hertz_mindlin,  ///< Hertz normal force, Mindlin's tangential stiffness, from E and nu (docs/model.md §4b)
+};
+
+/// Disks and the contact law between them (docs/model.md §2-§4). Plane strain, per unit
+/// thickness: stiffness in N/m per m of thickness = N/m^2, density in kg/m^3.
 struct DiskMaterial {
     double density = 2650.0;        ///< kg/m^3, > 0
+    ContactModel contact_model = ContactModel::linear;
+    // linear contact
     double kn = 1.0e9;              ///< contact normal stiffness, N/m^2, > 0
     double ks = 0.5e9;              ///< contact shear stiffness, N/m^2, >= 0
+    double wall_kn = 0.0;           ///< disk-wall normal stiffness, N/m^2 (0: same as kn)
+    // Hertz-Mindlin contact
+    double E = 70.0e9;              ///< Young's modulus of the disks (and walls), Pa, > 0
+    double nu = 0.25;               ///< Poisson ratio of the disks (and walls), in [0, 0.5)
+    // both
     double friction = 0.5;          ///< Coulomb coefficient mu, >= 0
     double damping_ratio = 0.0;     ///< viscous normal damping of a contact, fraction of critical, in [0, 1)
     double shear_damping_ratio = 0.0;  ///< viscous shear damping of a contact, fraction of critical, in [0, 1)
-    double wall_kn = 0.0;           ///< disk-wall normal stiffness, N/m^2 (0: same as kn)
 };
 
 enum class BondModel : std::uint8_t {

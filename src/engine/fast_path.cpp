@@ -85,8 +85,10 @@ struct PairAccumulator {
 };
 
 // The pairs [k0, k1) owned by a range whose disks end at disk_end: forces on both disks (on
-// the second only if the range owns it), histories, and the block sums.
-template <bool kEnergy, CellKind K>
+// the second only if the range owns it), histories, and the block sums. The AVX-512 kernels
+// are the linear law's; a Hertz-Mindlin contact takes the scalar loop (its law has a square
+// root and a power per pair, and no vector form yet: docs/adding-a-law.md).
+template <bool kEnergy, CellKind K, ContactModel M>
 std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t k1, std::size_t disk_end,
                           double* __restrict history, Vec2* __restrict force, double* __restrict moment,
                           Mat2* block_stress, double* block_dissipated, double* block_friction) {
@@ -94,7 +96,7 @@ std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t
     PairAccumulator acc(force, moment, block_stress, block_dissipated, block_friction);
     std::size_t touching = 0;
 #if DEMBOND_AVX512
-    if constexpr (K != CellKind::general) {
+    if constexpr (K != CellKind::general && M == ContactModel::linear) {
         if (s.simd) {
             ContactStage st;
             for (std::size_t c0 = k0; c0 < k1; c0 += ContactStage::kChunk) {
@@ -155,8 +157,12 @@ std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t
             const std::size_t k = static_cast<std::size_t>(idx[q]);
             const std::int32_t i = s.pi[k], j = s.pj[k];
             acc.first_disk(i);
-            const PairForce p = touching_pair<kEnergy>(s, i, j, bs[q], d2s[q], rss[q], history[k], acc.sums.dissipated,
-                                                       acc.sums.friction);
+            const PairForce p =
+                M == ContactModel::linear
+                    ? touching_pair<kEnergy>(s, i, j, bs[q], d2s[q], rss[q], history[k], acc.sums.dissipated,
+                                             acc.sums.friction)
+                    : touching_pair_hertz<kEnergy>(s, i, j, bs[q], d2s[q], rss[q], history[k], acc.sums.dissipated,
+                                                   acc.sums.friction);
             history[k] = p.history;
             if (static_cast<std::size_t>(j) < disk_end) {
                 force[j] += p.fj;
@@ -590,7 +596,9 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
 
     const auto& mat = world.disk_material;
     ContactSetup& s = p.contacts;
+    s.model = mat.contact_model;
     s.law = LinearContactLaw{mat.kn, mat.ks, mat.friction};
+    s.hertz = hertz_mindlin_law(mat);
     s.zeta_n = controls.viscous_damping.value_or(mat.damping_ratio);
     s.zeta_s = controls.viscous_damping.value_or(mat.shear_damping_ratio);
     s.dt = pass.dt;
@@ -603,7 +611,7 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
     if (s.damped && n > 0) {
         if (uniform_mass_ < 0) uniform_mass_ = masses_uniform(world) ? 1 : 0;
         s.uniform = uniform_mass_ == 1;
-        if (s.uniform) {
+        if (s.uniform && s.model == ContactModel::linear) {
             const double meff = 1.0 / (d.inv_mass[0] + d.inv_mass[0]);
             s.cn = viscous_coefficient(s.zeta_n, meff, s.law.kn);
             s.cs = viscous_coefficient(s.zeta_s, meff, s.law.ks);
@@ -674,7 +682,8 @@ void FastPath::incoming(const Pass& p, int r) {
         const double rsum = s.r[i] + s.r[j];
         const double dist2 = norm2(b);
         if (dist2 >= rsum * rsum) continue;
-        const PairForce f = touching_pair<false>(s, i, j, b, dist2, rsum, p.history[k], unused_dissipated, unused_friction);
+        const PairForce f =
+            touching_pair_of<false>(s, i, j, b, dist2, rsum, p.history[k], unused_dissipated, unused_friction);
         p.force[j] += f.fj;
         p.moment[j] -= f.mj;
     }
@@ -694,21 +703,25 @@ void FastPath::incoming(const Pass& p, int r) {
 void FastPath::own_contacts(const Pass& p, int r) {
     const ContactSetup& s = p.contacts;
     const std::size_t k0 = pair_first_[r], k1 = pair_first_[r + 1], e = disk_first_[r + 1];
-    auto run = [&]<bool kEnergy, CellKind K>() {
-        return contact_range<kEnergy, K>(s, k0, k1, e, p.history, p.force, p.moment, block_stress_.data(),
-                                         block_dissipated_.data(), block_friction_.data());
+    auto law = [&]<bool kEnergy, CellKind K>() {
+        auto run = [&]<ContactModel M>() {
+            return contact_range<kEnergy, K, M>(s, k0, k1, e, p.history, p.force, p.moment, block_stress_.data(),
+                                                block_dissipated_.data(), block_friction_.data());
+        };
+        return s.model == ContactModel::linear ? run.template operator()<ContactModel::linear>()
+                                               : run.template operator()<ContactModel::hertz_mindlin>();
     };
     std::size_t count;
     switch (s.cell.kind()) {
         case CellKind::open:
-            count = p.energy ? run.operator()<true, CellKind::open>() : run.operator()<false, CellKind::open>();
+            count = p.energy ? law.operator()<true, CellKind::open>() : law.operator()<false, CellKind::open>();
             break;
         case CellKind::periodic_box:
-            count = p.energy ? run.operator()<true, CellKind::periodic_box>()
-                             : run.operator()<false, CellKind::periodic_box>();
+            count = p.energy ? law.operator()<true, CellKind::periodic_box>()
+                             : law.operator()<false, CellKind::periodic_box>();
             break;
         default:
-            count = p.energy ? run.operator()<true, CellKind::general>() : run.operator()<false, CellKind::general>();
+            count = p.energy ? law.operator()<true, CellKind::general>() : law.operator()<false, CellKind::general>();
     }
     range_touching_[r] = count;
 }

@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "bond/bond_fast.hpp"
+#include "contact/hertz_mindlin.hpp"
 #include "contact/linear_contact.hpp"
 #include "dembond/cell.hpp"
 #include "dembond/controls.hpp"
@@ -43,7 +44,9 @@ inline double select(bool c, double a, double b) {
 // ---- contacts -----------------------------------------------------------------------------
 
 struct ContactSetup {
-    LinearContactLaw law;
+    ContactModel model = ContactModel::linear;
+    LinearContactLaw law;      // model linear
+    HertzMindlinLaw hertz;     // model hertz_mindlin
     double zeta_n = 0.0, zeta_s = 0.0, dt = 0.0;
     Mat2 L;
     bool zero_L = false;
@@ -69,18 +72,37 @@ struct PairForce {
     double history;     // the shear spring after the step
 };
 
-// One touching pair, as ReferencePath::contact_forces evaluates it. With kEnergy it also adds
-// the pair's dissipation and friction work to the running sums, in the serial loop's order.
+// The kinematics of one touching pair, as ReferencePath::contact_forces computes them.
+struct PairKinematics {
+    Vec2 n, t;
+    double overlap, ai, aj;  // lever arms to the middle of the overlap
+    double vn, vt;
+};
+
+inline PairKinematics pair_kinematics(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
+                                      double rsum) {
+    PairKinematics q;
+    const double dist = std::sqrt(dist2);
+    q.n = b / dist;
+    q.t = perp(q.n);
+    q.overlap = rsum - dist;
+    q.ai = s.r[i] - 0.5 * q.overlap;
+    q.aj = s.r[j] - 0.5 * q.overlap;
+    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
+    q.vn = dot(vrel, q.n);
+    q.vt = dot(vrel, q.t) - (s.w[i] * q.ai + s.w[j] * q.aj);
+    return q;
+}
+
+// One touching pair of the linear law, as ReferencePath::contact_forces evaluates it. With
+// kEnergy it also adds the pair's dissipation and friction work to the running sums, in the
+// serial loop's order.
 template <bool kEnergy>
 inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
                                double rsum, double history, double& dissipated, double& friction) {
-    const double dist = std::sqrt(dist2);
-    const Vec2 n = b / dist, t = perp(n);
-    const double overlap = rsum - dist;
-    const double ai = s.r[i] - 0.5 * overlap, aj = s.r[j] - 0.5 * overlap;
-    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
-    const double vn = dot(vrel, n);
-    const double vt = dot(vrel, t) - (s.w[i] * ai + s.w[j] * aj);
+    const PairKinematics q = pair_kinematics(s, i, j, b, dist2, rsum);
+    const Vec2 n = q.n, t = q.t;
+    const double overlap = q.overlap, ai = q.ai, aj = q.aj, vn = q.vn, vt = q.vt;
     double cn = 0.0, cs = 0.0;
     if (s.damped) {
         if (s.uniform) {
@@ -112,6 +134,32 @@ inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32
     p.mi = ai * shear;
     p.mj = aj * shear;
     return p;
+}
+
+// One touching pair of the Hertz-Mindlin law: evaluate_hertz_mindlin, the one definition the
+// reference loops use too (src/contact/hertz_mindlin.hpp).
+template <bool kEnergy>
+inline PairForce touching_pair_hertz(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
+                                     double rsum, double history, double& dissipated, double& friction) {
+    const PairKinematics q = pair_kinematics(s, i, j, b, dist2, rsum);
+    PairForce p;
+    p.history = history;
+    const ContactForce cf =
+        evaluate_hertz_mindlin<kEnergy>(s.hertz, q.overlap, effective_radius(s.r[i], s.r[j]), s.im[i] + s.im[j], q.vn,
+                                        q.vt, s.zeta_n, s.zeta_s, s.dt, p.history, dissipated, friction);
+    p.fj = q.n * cf.normal + q.t * cf.shear;
+    p.mi = q.ai * cf.shear;
+    p.mj = q.aj * cf.shear;
+    return p;
+}
+
+// The pair of either law (s.model), for the few pairs a range evaluates outside its loop.
+template <bool kEnergy>
+inline PairForce touching_pair_of(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
+                                  double rsum, double history, double& dissipated, double& friction) {
+    if (s.model == ContactModel::hertz_mindlin)
+        return touching_pair_hertz<kEnergy>(s, i, j, b, dist2, rsum, history, dissipated, friction);
+    return touching_pair<kEnergy>(s, i, j, b, dist2, rsum, history, dissipated, friction);
 }
 
 struct IntegrateArgs {

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "bond/bond_law.hpp"
+#include "contact/hertz_mindlin.hpp"
 #include "contact/linear_contact.hpp"
 #include "engine/parallel.hpp"
 #include "neighbors/neighbor_list.hpp"
@@ -103,6 +104,8 @@ void ReferencePath::contact_forces(World& world, const Controls& controls, const
     auto& pr = world.pairs;
     const auto& mat = world.disk_material;
     const LinearContactLaw law{mat.kn, mat.ks, mat.friction};
+    const bool hertz = mat.contact_model == ContactModel::hertz_mindlin;
+    const HertzMindlinLaw hertz_law = hertz_mindlin_law(mat);
     const double zeta_n = controls.viscous_damping.value_or(mat.damping_ratio);
     const double zeta_s = controls.viscous_damping.value_or(mat.shear_damping_ratio);
     const double dt = pass.dt;
@@ -138,22 +141,32 @@ void ReferencePath::contact_forces(World& world, const Controls& controls, const
         const Vec2 vrel = d.velocity[j] - d.velocity[i] + L * b;
         const double vn = dot(vrel, n);
         const double vt = dot(vrel, t) - (d.omega[i] * ai + d.omega[j] * aj);
-        double cn = 0.0, cs = 0.0;
-        if (zeta_n > 0.0 || zeta_s > 0.0) {
-            const double meff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
-            cn = viscous_coefficient(zeta_n, meff, law.kn);
-            cs = viscous_coefficient(zeta_s, meff, law.ks);
-        }
-        const double before = pr.shear_force[k];
-        const ContactForce cf = evaluate_linear_contact(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k]);
-        if (pass.energy) {
-            block_dissipated += cn * vn * vn * dt;
-            const double trial = before - law.ks * vt * dt;
-            const double held = std::abs(pr.shear_force[k]);
-            if (std::abs(trial) > held)  // sliding: the Coulomb force times the plastic slip
-                block_friction += held * (std::abs(trial) - held) / law.ks;
-            else
-                block_dissipated += cs * vt * vt * dt;
+        ContactForce cf;
+        if (hertz) {
+            const double R = effective_radius(d.radius[i], d.radius[j]);
+            const double im_sum = d.inv_mass[i] + d.inv_mass[j];
+            cf = pass.energy ? evaluate_hertz_mindlin<true>(hertz_law, overlap, R, im_sum, vn, vt, zeta_n, zeta_s, dt,
+                                                             pr.shear_force[k], block_dissipated, block_friction)
+                             : evaluate_hertz_mindlin<false>(hertz_law, overlap, R, im_sum, vn, vt, zeta_n, zeta_s, dt,
+                                                              pr.shear_force[k], block_dissipated, block_friction);
+        } else {
+            double cn = 0.0, cs = 0.0;
+            if (zeta_n > 0.0 || zeta_s > 0.0) {
+                const double meff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
+                cn = viscous_coefficient(zeta_n, meff, law.kn);
+                cs = viscous_coefficient(zeta_s, meff, law.ks);
+            }
+            const double before = pr.shear_force[k];
+            cf = evaluate_linear_contact(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k]);
+            if (pass.energy) {
+                block_dissipated += cn * vn * vn * dt;
+                const double trial = before - law.ks * vt * dt;
+                const double held = std::abs(pr.shear_force[k]);
+                if (std::abs(trial) > held)  // sliding: the Coulomb force times the plastic slip
+                    block_friction += held * (std::abs(trial) - held) / law.ks;
+                else
+                    block_dissipated += cs * vt * vt * dt;
+            }
         }
         const Vec2 fj = n * cf.normal + t * cf.shear;  // force on j
         d.force[j] += fj;

@@ -17,11 +17,28 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "contact/hertz_mindlin.hpp"
 #include "contact/linear_contact.hpp"
 #include "engine/step_path.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {
+
+namespace {
+
+// The normal stiffness of a touching contact, dF/d(overlap) (the plant of the servos): kn,
+// or the Hertz contact's at its present overlap. dist2: the squared centre distance.
+double contact_stiffness(const DiskMaterial& m, double ri, double rj, double dist2) {
+    if (m.contact_model == ContactModel::linear) return m.kn;
+    return hertz_normal_stiffness(hertz_mindlin_law(m), effective_radius(ri, rj), ri + rj - std::sqrt(dist2));
+}
+
+double wall_contact_stiffness(const DiskMaterial& m, double r, double overlap) {
+    if (m.contact_model == ContactModel::linear) return m.wall_kn > 0.0 ? m.wall_kn : m.kn;
+    return hertz_normal_stiffness(hertz_mindlin_law(m), r, overlap);
+}
+
+}  // namespace
 
 Simulation::Simulation(World world, SimulationOptions options)
     : world_(std::move(world)), options_(options) {
@@ -72,7 +89,18 @@ double Simulation::stable_time_step(double safety) const {
     // Largest spring on each disk: the contact springs, and each bond's intact springs.
     std::vector<double> kt(d.size(), std::max(mat.kn, mat.wall_kn));
     std::vector<double> kr(d.size(), 0.0);
-    for (std::size_t k = 0; k < d.size(); ++k) kr[k] = mat.ks * d.radius[k] * d.radius[k];
+    if (mat.contact_model == ContactModel::hertz_mindlin) {
+        // Hertz-Mindlin: the stiffnesses grow as sqrt(R* overlap); bounded at the overlap
+        // kHertzOverlapBound R*, with R* at most the disk's radius (its contact with a wall)
+        const HertzMindlinLaw law = hertz_mindlin_law(mat);
+        for (std::size_t k = 0; k < d.size(); ++k) {
+            const double root = d.radius[k] * std::sqrt(kHertzOverlapBound);
+            kt[k] = std::max(2.0 * law.E_star, 8.0 * law.G_star) * root;
+            kr[k] = 8.0 * law.G_star * root * d.radius[k] * d.radius[k];
+        }
+    } else {
+        for (std::size_t k = 0; k < d.size(); ++k) kr[k] = mat.ks * d.radius[k] * d.radius[k];
+    }
     const auto& b = world_.bonds;
     for (std::size_t k = 0; k < b.size(); ++k)
         for (std::int32_t p : {b.i[k], b.j[k]}) {
@@ -116,6 +144,8 @@ void Simulation::wall_forces(double dt) {
     auto& d = world_.disks;
     const auto& mat = world_.disk_material;
     const LinearContactLaw law{mat.wall_kn > 0.0 ? mat.wall_kn : mat.kn, mat.ks, mat.friction};
+    const bool hertz = mat.contact_model == ContactModel::hertz_mindlin;
+    const HertzMindlinLaw hertz_law = hertz_mindlin_law(mat);
     const double zeta_n = controls_.viscous_damping.value_or(mat.damping_ratio);
     const double zeta_s = controls_.viscous_damping.value_or(mat.shear_damping_ratio);
     const std::size_t n_disks = d.size();
@@ -148,9 +178,16 @@ void Simulation::wall_forces(double dt) {
             const Vec2 vrel = wall.velocity - v_disk;
             const double vn = dot(vrel, n);
             const double vt = dot(vrel, t) - d.omega[k] * a;
-            const double m = 1.0 / d.inv_mass[k];
-            const ContactForce cf = evaluate_linear_contact(law, overlap, vn, vt, viscous_coefficient(zeta_n, m, law.kn),
-                                                            viscous_coefficient(zeta_s, m, law.ks), dt, hist[k]);
+            ContactForce cf;
+            if (hertz) {  // the wall: a half-plane of the disks' material
+                double unused_dissipated = 0.0, unused_friction = 0.0;
+                cf = evaluate_hertz_mindlin<false>(hertz_law, overlap, d.radius[k], d.inv_mass[k], vn, vt, zeta_n, zeta_s,
+                                                   dt, hist[k], unused_dissipated, unused_friction);
+            } else {
+                const double m = 1.0 / d.inv_mass[k];
+                cf = evaluate_linear_contact(law, overlap, vn, vt, viscous_coefficient(zeta_n, m, law.kn),
+                                             viscous_coefficient(zeta_s, m, law.ks), dt, hist[k]);
+            }
             const Vec2 f_wall = n * cf.normal + t * cf.shear;
             d.force[k] -= f_wall;
             d.moment[k] -= a * cf.shear;
@@ -178,7 +215,7 @@ void Simulation::control_cell() {
         for (std::size_t k = 0; k < pr.size(); ++k) {
             const Vec2 b = world_.cell.minimum_image(d.position[pr.j[k]] - d.position[pr.i[k]]);
             const double rs = d.radius[pr.i[k]] + d.radius[pr.j[k]];
-            if (norm2(b) < rs * rs) K += world_.disk_material.kn * norm2(b);
+            if (norm2(b) < rs * rs) K += contact_stiffness(world_.disk_material, d.radius[pr.i[k]], d.radius[pr.j[k]], norm2(b)) * norm2(b);
         }
         const auto& bd = world_.bonds;
         for (std::size_t k = 0; k < bd.size(); ++k) {
@@ -215,8 +252,6 @@ void Simulation::control_cell() {
 
 void Simulation::control_walls(double dt) {
     const auto& d = world_.disks;
-    const auto& mat = world_.disk_material;
-    const double kw = mat.wall_kn > 0.0 ? mat.wall_kn : mat.kn;
     for (std::size_t c = 0; c < controls_.walls.size(); ++c) {
         const WallControl& wc = controls_.walls[c];
         if (!wc.servo() || !wc.active) continue;
@@ -226,8 +261,9 @@ void Simulation::control_walls(double dt) {
         const Vec2 t = perp(wall.normal);
         double stiffness = 0.0, lo = 1e300, hi = -1e300;
         for (std::size_t k = 0; k < d.size(); ++k) {
-            if (dot(d.position[k] - wall.point, wall.normal) >= d.radius[k]) continue;
-            stiffness += kw;
+            const double dist = dot(d.position[k] - wall.point, wall.normal);
+            if (dist >= d.radius[k]) continue;
+            stiffness += wall_contact_stiffness(world_.disk_material, d.radius[k], d.radius[k] - dist);
             const double along = dot(d.position[k] - wall.point, t);
             lo = std::min(lo, along - d.radius[k]);
             hi = std::max(hi, along + d.radius[k]);

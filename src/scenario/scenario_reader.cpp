@@ -184,6 +184,10 @@ void read_packing(TableReader& t, Scenario& s) {
 
 void read_material(TableReader& t, DiskMaterial& m) {
     m.density = t.number("density", m.density, Range::positive("kg/m^3"));
+    const std::string model = t.string("contact_model", "linear", {"linear", "hertz-mindlin"});
+    m.contact_model = model == "hertz-mindlin" ? ContactModel::hertz_mindlin : ContactModel::linear;
+    m.E = t.number("E", m.E, Range::positive("Pa"));
+    m.nu = t.number("nu", m.nu, Range::half_open(0.0, 0.5, ""));
     m.kn = t.number("kn", m.kn, Range::positive("N/m^2"));
     m.ks = t.number("ks", m.kn * 0.5, Range::non_negative("N/m^2"));
     m.friction = t.number("friction", m.friction, Range::non_negative(""));

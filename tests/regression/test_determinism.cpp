@@ -207,6 +207,27 @@ TEST(Determinism, CompressedDampedPolydisperseBox) {
     EXPECT_GT(ref->world().damping_work, 0.0);
 }
 
+TEST(Determinism, HertzMindlinContacts) {
+    // the Hertz-Mindlin law (docs/model.md §4b), damped, frictional, polydisperse: in a sheared
+    // periodic cell and in a compressed periodic rectangle (the fast path's scalar loop for
+    // this law, its incoming pairs across ranges, the per-pair dashpots)
+    for (const bool sheared : {true, false}) {
+        World w = damped_polydisperse(sheared ? 0.5 : 0.55, sheared ? 21 : 23, 4);
+        w.disk_material.contact_model = ContactModel::hertz_mindlin;
+        w.disk_material.E = 5e10;
+        w.disk_material.nu = 0.2;
+        Case c{sheared ? "hertz sheared" : "hertz compressed", std::move(w), {}, 0.0, 150};
+        c.controls.cell.xx = {StrainControl::Mode::rate, -500.0, 0.0};
+        c.controls.cell.yy = {StrainControl::Mode::rate, -400.0, 0.0};
+        if (sheared) c.controls.cell.xy = {StrainControl::Mode::rate, 300.0, 0.0};
+        c.dt = stable_dt(c.world);
+        const auto ref = expect_same_on_every_path(c);
+        EXPECT_GT(ref->touching_pairs(), 2000u) << c.name;
+        EXPECT_GT(ref->world().friction_work, 0.0) << c.name;
+        EXPECT_GT(ref->world().damping_work, 0.0) << c.name;
+    }
+}
+
 TEST(Determinism, RestingDisksOnAGridOpenCell) {
     // a square grid of touching equal disks in an open cell, most at rest and a few moving
     // along an axis: exact zeros in the branch vectors and the relative velocities (the cases

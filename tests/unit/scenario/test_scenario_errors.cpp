@@ -81,6 +81,24 @@ TEST_F(ScenarioErrors, TheBaseScenarioIsValid) {
     EXPECT_EQ(s.stages[0].end.steps, 10);
 }
 
+TEST_F(ScenarioErrors, ContactModelAndItsParameters) {
+    const auto p = write(base_lines());
+    EXPECT_EQ(load_scenario(p).material.contact_model, ContactModel::linear);
+    const Scenario s = load_scenario(p, {"material.contact_model=\"hertz-mindlin\"", "material.E=7e10", "material.nu=0.3"});
+    EXPECT_EQ(s.material.contact_model, ContactModel::hertz_mindlin);
+    EXPECT_DOUBLE_EQ(s.material.E, 7e10);
+    EXPECT_DOUBLE_EQ(s.material.nu, 0.3);
+    EXPECT_EQ(expect_error(p, {"material.contact_model=\"hertz\""}).key(), "material.contact_model");
+    EXPECT_EQ(expect_error(p, {"material.nu=0.5"}).key(), "material.nu");
+    EXPECT_EQ(expect_error(p, {"material.E=0"}).key(), "material.E");
+    // a Hertz-Mindlin scenario runs
+    RunOptions o;
+    o.simulation = SimulationOptions::from_environment();
+    o.out_dir = dir_ / "hertz";
+    const RunResult r = run_scenario(s, o);
+    EXPECT_EQ(r.status, "ok") << r.error;
+}
+
 TEST_F(ScenarioErrors, OutOfRangeValue) {
     auto l = base_lines();
     l[7] = "kn = -3";

@@ -1,0 +1,81 @@
+// The Hertz-Mindlin contact law (docs/model.md §4b): the Hertz normal force of two elastic
+// spheres, applied per metre of thickness, and Mindlin's tangential stiffness carried
+// incrementally with Coulomb friction (the "no-slip" Hertz-Mindlin model of DEM codes, Di
+// Renzo & Di Maio 2004, without Thornton's rescaling of the stored shear force). A pure function of the contact's geometry and rates plus its shear history,
+// used by the reference loops, the fast path and the walls alike (one definition).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "contact/linear_contact.hpp"
+#include "dembond/materials.hpp"
+
+namespace dembond {
+
+struct HertzMindlinLaw {
+    double E_star = 0.0;    ///< 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2, Pa
+    double G_star = 0.0;    ///< 1/G* = (2 - nu1)/G1 + (2 - nu2)/G2, Pa
+    double friction = 0.0;  ///< Coulomb mu
+};
+
+/// Two bodies of the disk material (a wall is a half-plane of the same material).
+inline HertzMindlinLaw hertz_mindlin_law(const DiskMaterial& m) {
+    const double G = m.E / (2.0 * (1.0 + m.nu));
+    return HertzMindlinLaw{m.E / (2.0 * (1.0 - m.nu * m.nu)), G / (2.0 * (2.0 - m.nu)), m.friction};
+}
+
+/// R* = R1 R2 / (R1 + R2) of two disks (against a wall: the disk's radius).
+inline double effective_radius(double r1, double r2) { return r1 * r2 / (r1 + r2); }
+
+/// The stiffness dF/d(overlap) of the Hertz normal force, 2 E* sqrt(R* overlap), N/m^2.
+inline double hertz_normal_stiffness(const HertzMindlinLaw& law, double R, double overlap) {
+    return 2.0 * law.E_star * std::sqrt(R * overlap);
+}
+
+/// [choice] The overlap bound of the stable time step (Simulation::stable_time_step): the
+/// stiffness grows as sqrt(overlap), so the step is set by the stiffness at overlap =
+/// kHertzOverlapBound R*, far beyond the overlaps of a sound run (about 1e-3 R*).
+inline constexpr double kHertzOverlapBound = 0.1;
+
+/// One evaluation of the law for a touching pair (overlap > 0, m), with R* the effective
+/// radius, im_sum = 1/m1 + 1/m2 (the effective mass m* = 1/im_sum, read only with damping),
+/// vn, vt as for evaluate_linear_contact. Normal force (4/3) E* sqrt(R*) overlap^(3/2) (per
+/// metre of thickness) minus the dashpot cn vn, cn = 2 zeta_n sqrt(m* kn) with kn the present
+/// normal stiffness 2 E* sqrt(R* overlap) (the dashpot of Tsuji et al. 1992, which makes the
+/// restitution independent of the impact velocity); tangential stiffness kt = 8 G* sqrt(R*
+/// overlap), the spring carried incrementally, Coulomb-limited, its dashpot cs = 2 zeta_s
+/// sqrt(m* kt) not acting while sliding. With kEnergy, adds the dashpots' and the sliding's
+/// dissipation of this step to the sums in the linear loops' order (normal dashpot, then
+/// friction or shear dashpot).
+template <bool kEnergy>
+inline ContactForce evaluate_hertz_mindlin(const HertzMindlinLaw& law, double overlap, double R, double im_sum,
+                                           double vn, double vt, double zeta_n, double zeta_s, double dt,
+                                           double& shear_history, double& dissipated, double& friction) {
+    const double root = std::sqrt(R * overlap);  // the half-width of the Hertz contact
+    const double kn = 2.0 * law.E_star * root;
+    const double kt = 8.0 * law.G_star * root;
+    double cn = 0.0, cs = 0.0;
+    if (zeta_n > 0.0 || zeta_s > 0.0) {
+        const double mass = 1.0 / im_sum;
+        cn = viscous_coefficient(zeta_n, mass, kn);
+        cs = viscous_coefficient(zeta_s, mass, kt);
+    }
+    ContactForce f;
+    f.normal = (4.0 / 3.0) * law.E_star * root * overlap - cn * vn;
+    const double limit = law.friction * std::max(f.normal, 0.0);
+    const double trial = shear_history - kt * vt * dt;
+    if constexpr (kEnergy) dissipated += cn * vn * vn * dt;
+    if (std::abs(trial) > limit) {
+        shear_history = std::copysign(limit, trial);
+        f.shear = shear_history;
+        if constexpr (kEnergy) friction += limit * (std::abs(trial) - limit) / kt;
+    } else {
+        shear_history = trial;
+        f.shear = trial - cs * vt;
+        if constexpr (kEnergy) dissipated += cs * vt * vt * dt;
+    }
+    return f;
+}
+
+}  // namespace dembond
