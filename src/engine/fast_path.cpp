@@ -179,6 +179,19 @@ std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t
 
 }  // namespace
 
+namespace {
+
+// The disks' state that the integration and the contact kernels read (x, v, omega, 1/m).
+template <class Kernel>
+void point_at_disks(Kernel& k, DiskArrays& d) {
+    k.x = d.position.data();
+    k.v = d.velocity.data();
+    k.w = d.omega.data();
+    k.im = d.inv_mass.data();
+}
+
+}  // namespace
+
 bool FastPath::simd_available() { return DEMBOND_AVX512 != 0; }
 
 FastPath::FastPath(int threads, bool simd) : threads_(std::max(1, threads)), simd_(simd && simd_available()) {
@@ -345,13 +358,10 @@ double FastPath::integrate_disks(World& world, const Controls& controls, const s
     const int ranges = range_count(threads_, n);
     range_max_.assign(static_cast<std::size_t>(ranges), 0.0);
     range_nonuniform_.assign(static_cast<std::size_t>(ranges), 0);
-    a.x = d.position.data();
-    a.v = d.velocity.data();
-    a.w = d.omega.data();
+    point_at_disks(a, d);
     a.th = d.theta.data();
     a.f = d.force.data();
     a.mo = d.moment.data();
-    a.im = d.inv_mass.data();
     a.ii = d.inv_inertia.data();
     a.pre = prescribed.data();
     a.pv = controls.prescribed.data();
@@ -397,6 +407,34 @@ double FastPath::integrate_disks(World& world, const Controls& controls, const s
 
 // ---- 3. contacts ----------------------------------------------------------------------------
 
+namespace {
+
+// Items (pairs or bonds) sorted by first disk i, each with j > i, split by the disk ranges
+// that start at disk_first (R + 1 entries, the last the disk count): `first`, the first item
+// of each range (R + 1 entries); `incoming`, per range the items of earlier ranges whose
+// second disk it holds, in item order.
+void split_by_ranges(const std::vector<std::int32_t>& i, const std::vector<std::int32_t>& j,
+                     const std::vector<std::size_t>& disk_first, std::vector<std::size_t>& first,
+                     std::vector<std::vector<std::int32_t>>& incoming) {
+    const int R = static_cast<int>(disk_first.size()) - 1;
+    first.assign(static_cast<std::size_t>(R) + 1, i.size());
+    for (int r = 0; r < R; ++r)
+        first[r] = static_cast<std::size_t>(
+            std::lower_bound(i.begin(), i.end(), static_cast<std::int32_t>(disk_first[r])) - i.begin());
+    incoming.assign(static_cast<std::size_t>(R), {});
+    if (R < 2) return;
+    int ri = 0;
+    for (std::size_t k = 0; k < i.size(); ++k) {
+        while (ri + 1 < R && k >= first[ri + 1]) ++ri;
+        const std::size_t jk = static_cast<std::size_t>(j[k]);
+        if (jk < disk_first[ri + 1]) continue;
+        const int rj = static_cast<int>(std::upper_bound(disk_first.begin(), disk_first.end(), jk) - disk_first.begin()) - 1;
+        incoming[rj].push_back(static_cast<std::int32_t>(k));
+    }
+}
+
+}  // namespace
+
 void FastPath::prepare_contacts(const World& world, std::int64_t list_version) {
     const auto& P = world.pairs;
     const std::size_t n = world.disks.size();
@@ -418,21 +456,7 @@ void FastPath::prepare_contacts(const World& world, std::int64_t list_version) {
         }
         disk_first_[r] = std::clamp(start, disk_first_[r - 1], n);
     }
-    pair_first_.assign(static_cast<std::size_t>(R) + 1, P.size());
-    for (int r = 0; r < R; ++r)
-        pair_first_[r] = static_cast<std::size_t>(
-            std::lower_bound(P.i.begin(), P.i.end(), static_cast<std::int32_t>(disk_first_[r])) - P.i.begin());
-    incoming_.assign(static_cast<std::size_t>(R), {});
-    if (R > 1) {
-        int ri = 0;
-        for (std::size_t k = 0; k < P.size(); ++k) {
-            while (ri + 1 < R && k >= pair_first_[ri + 1]) ++ri;
-            const std::size_t j = static_cast<std::size_t>(P.j[k]);
-            if (j < disk_first_[ri + 1]) continue;
-            const int rj = static_cast<int>(std::upper_bound(disk_first_.begin(), disk_first_.end(), j) - disk_first_.begin()) - 1;
-            incoming_[rj].push_back(static_cast<std::int32_t>(k));
-        }
-    }
+    split_by_ranges(P.i, P.j, disk_first_, pair_first_, incoming_);
     prepared_version_ = list_version;
     prepared_pairs_ = P.size();
     prepared_disks_ = n;
@@ -532,20 +556,7 @@ void FastPath::prepare_bonds(const World& world) {
     bond_offset_.clear();
     bond_entry_.clear();
     if (bonds_sorted_) {
-        for (int r = 0; r < R; ++r)
-            bond_first_[r] = static_cast<std::size_t>(
-                std::lower_bound(bd.i.begin(), bd.i.end(), static_cast<std::int32_t>(disk_first_[r])) - bd.i.begin());
-        if (R > 1) {
-            int ri = 0;
-            for (std::size_t k = 0; k < bd.size(); ++k) {
-                while (ri + 1 < R && k >= bond_first_[ri + 1]) ++ri;
-                const std::size_t j = static_cast<std::size_t>(bd.j[k]);
-                if (j < disk_first_[ri + 1]) continue;
-                const int rj =
-                    static_cast<int>(std::upper_bound(disk_first_.begin(), disk_first_.end(), j) - disk_first_.begin()) - 1;
-                bond_incoming_[rj].push_back(static_cast<std::int32_t>(k));
-            }
-        }
+        split_by_ranges(bd.i, bd.j, disk_first_, bond_first_, bond_incoming_);
     } else {
         bond_offset_.assign(n + 1, 0);
         for (std::size_t k = 0; k < bd.size(); ++k) {
@@ -618,11 +629,8 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
         }
     }
     uniform_mass_ = -1;  // the next step's integration checks again
-    s.x = d.position.data();
-    s.v = d.velocity.data();
-    s.w = d.omega.data();
+    point_at_disks(s, d);
     s.r = d.radius.data();
-    s.im = d.inv_mass.data();
     s.pi = P.i.data();
     s.pj = P.j.data();
 
