@@ -59,7 +59,8 @@ public:
     /// The shortest branch vector between two points under the periodicity of the cell:
     /// each periodic fractional component is brought into [-1/2, 1/2). Exact for pairs
     /// closer than half the cell's perpendicular width, which the neighbour search ensures.
-    Vec2 minimum_image(Vec2 d) const {
+    // always inlined: the contact and bond loops call it per item (it is small once the kind is known)
+    [[gnu::always_inline]] Vec2 minimum_image(Vec2 d) const {
         switch (kind_) {
             case CellKind::open: return minimum_image_as<CellKind::open>(d);
             case CellKind::periodic_box: return minimum_image_as<CellKind::periodic_box>(d);

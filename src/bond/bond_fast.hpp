@@ -23,10 +23,12 @@ inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in) {
         else if (m.damage_law == DamageLaw::linear && !in.breakable) factor = 1.0 - in.beta / in.alpha;
         else return update_bond(m, in);
         BondUpdate out;
-        // trent.cpp evaluate(): the intact kn in compression (the crack faces close)
-        out.fn = (in.un >= 0.0 ? factor * in.kn0 : in.kn0) * in.un;
-        out.fs = factor * in.ks0 * in.us;
-        out.moment = factor * in.kr0 * in.theta_r;
+        const trent::SecantForces f = trent::secant_forces(trent::DamageFactors{factor, factor, factor},
+                                                           trent::Stiffness{in.kn0, in.ks0, in.kr0},
+                                                           trent::Displacements{in.un, in.us, in.theta_r});
+        out.fn = f.fn;
+        out.fs = f.fs;
+        out.moment = f.moment;
         out.beta = in.beta;
         if (!in.breakable) return out;
         // Intact and breakable: S(0) is infinite, so the criterion sigma_e >= S cannot hold

@@ -29,6 +29,14 @@ struct BondInput {
     bool breakable;
 };
 
+/// The present stiffness of a bond over its intact stiffness, per mode: the Trent bond's
+/// damage law with its crack (docs/model.md §7, either law), 1 for the linear bond. What the
+/// servos' plant (Simulation::control_cell) and the wave-speed estimate (wave_speed.cpp) read.
+inline trent::DamageFactors present_stiffness_factors(const BondMaterial& m, double alpha, double beta, double delta) {
+    if (m.model == BondModel::linear) return {};
+    return trent::damage_factors(m.damage_law, alpha, beta, delta);
+}
+
 inline BondUpdate update_bond(const BondMaterial& m, const BondInput& in) {
     BondUpdate out;
     if (m.model == BondModel::linear) {

@@ -39,9 +39,10 @@ Trial evaluate(const BondMaterial& m, const Geometry& g, const Stiffness& intact
     Trial t;
     t.beta = beta;
     t.factors = damage_factors(m.damage_law, g.alpha, beta, g.delta);
-    t.fn = (u.un >= 0.0 ? t.factors.normal * intact.kn : intact.kn) * u.un;
-    t.fs = t.factors.shear * intact.ks * u.us;
-    t.moment = t.factors.bending * intact.kr * u.theta_r;
+    const SecantForces f = secant_forces(t.factors, intact, u);
+    t.fn = f.fn;
+    t.fs = f.fs;
+    t.moment = f.moment;
     t.stress = bond_stress(m, g.R, g.alpha, beta, t.fn, t.fs, t.moment);
     t.effective = effective_stress(m, t.stress);
     t.strength = griffith_strength(m, beta * g.R);

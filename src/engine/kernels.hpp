@@ -30,16 +30,11 @@ inline bool is_zero(const Mat2& L) { return L.xx == 0.0 && L.xy == 0.0 && L.yx =
 
 // a + L b with L = 0 adds a signed zero to each component of a, which changes only the sign
 // of a zero component: where a has none, the product can be left out (b finite).
-inline Vec2 plus_gradient(bool zero_L, Vec2 a, const Mat2& L, Vec2 b) {
+[[gnu::always_inline]] inline Vec2 plus_gradient(bool zero_L, Vec2 a, const Mat2& L, Vec2 b) {
     if (zero_L && !any_zero(a)) [[likely]] return a;
     return a + L * b;
 }
 
-// c ? a : b without a branch (the outcome of a contact's tests is data, not predictable).
-inline double select(bool c, double a, double b) {
-    const std::uint64_t mask = 0 - static_cast<std::uint64_t>(c);
-    return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) | (std::bit_cast<std::uint64_t>(b) & ~mask));
-}
 
 // ---- contacts -----------------------------------------------------------------------------
 
@@ -79,8 +74,8 @@ struct PairKinematics {
     double vn, vt;
 };
 
-inline PairKinematics pair_kinematics(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
-                                      double rsum) {
+[[gnu::always_inline]] inline PairKinematics pair_kinematics(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b,
+                                                             double dist2, double rsum) {
     PairKinematics q;
     const double dist = std::sqrt(dist2);
     q.n = b / dist;
@@ -94,6 +89,17 @@ inline PairKinematics pair_kinematics(const ContactSetup& s, std::int32_t i, std
     return q;
 }
 
+// The pair's force on j along n and t and the moments' terms from its law's result; `history`:
+// the shear spring after the step.
+[[gnu::always_inline]] inline PairForce pair_force(const PairKinematics& q, const ContactForce& cf, double history) {
+    PairForce p;
+    p.fj = q.n * cf.normal + q.t * cf.shear;
+    p.mi = q.ai * cf.shear;
+    p.mj = q.aj * cf.shear;
+    p.history = history;
+    return p;
+}
+
 // One touching pair of the linear law, as ReferencePath::contact_forces evaluates it. With
 // kEnergy it also adds the pair's dissipation and friction work to the running sums, in the
 // serial loop's order.
@@ -101,8 +107,6 @@ template <bool kEnergy>
 inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
                                double rsum, double history, double& dissipated, double& friction) {
     const PairKinematics q = pair_kinematics(s, i, j, b, dist2, rsum);
-    const Vec2 n = q.n, t = q.t;
-    const double overlap = q.overlap, ai = q.ai, aj = q.aj, vn = q.vn, vt = q.vt;
     double cn = 0.0, cs = 0.0;
     if (s.damped) {
         if (s.uniform) {
@@ -114,26 +118,9 @@ inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32
             cs = viscous_coefficient(s.zeta_s, meff, s.law.ks);
         }
     }
-    // evaluate_linear_contact (src/contact/linear_contact.hpp), without its branch
-    PairForce p;
-    const double normal = s.law.kn * overlap - cn * vn;
-    const double limit = s.law.friction * std::max(normal, 0.0);
-    const double trial = history - s.law.ks * vt * s.dt;
-    const bool sliding = std::abs(trial) > limit;
-    p.history = select(sliding, std::copysign(limit, trial), trial);
-    const double shear = select(sliding, p.history, trial - cs * vt);
-    if constexpr (kEnergy) {
-        dissipated += cn * vn * vn * s.dt;
-        // the same trial as above; sums gain +0 where the serial loop adds nothing
-        const double held = std::abs(p.history);
-        const bool slipped = std::abs(trial) > held;
-        friction += select(slipped, held * (std::abs(trial) - held) / s.law.ks, 0.0);
-        dissipated += select(slipped, 0.0, cs * vt * vt * s.dt);
-    }
-    p.fj = n * normal + t * shear;
-    p.mi = ai * shear;
-    p.mj = aj * shear;
-    return p;
+    const ContactForce cf =
+        evaluate_linear_contact<kEnergy>(s.law, q.overlap, q.vn, q.vt, cn, cs, s.dt, history, dissipated, friction);
+    return pair_force(q, cf, history);
 }
 
 // One touching pair of the Hertz-Mindlin law: evaluate_hertz_mindlin, the one definition the
@@ -142,15 +129,10 @@ template <bool kEnergy>
 inline PairForce touching_pair_hertz(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
                                      double rsum, double history, double& dissipated, double& friction) {
     const PairKinematics q = pair_kinematics(s, i, j, b, dist2, rsum);
-    PairForce p;
-    p.history = history;
     const ContactForce cf =
         evaluate_hertz_mindlin<kEnergy>(s.hertz, q.overlap, effective_radius(s.r[i], s.r[j]), s.im[i] + s.im[j], q.vn,
-                                        q.vt, s.zeta_n, s.zeta_s, s.dt, p.history, dissipated, friction);
-    p.fj = q.n * cf.normal + q.t * cf.shear;
-    p.mi = q.ai * cf.shear;
-    p.mj = q.aj * cf.shear;
-    return p;
+                                        q.vt, s.zeta_n, s.zeta_s, s.dt, history, dissipated, friction);
+    return pair_force(q, cf, history);
 }
 
 // The pair of either law (s.model), for the few pairs a range evaluates outside its loop.
@@ -253,11 +235,14 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
     const bool breakable = f.breakable && s.breakable[k] != 0;
     BondUpdate& u = o.u;
     if (f.trent && !breakable && beta <= 0.0 && beta < s.alpha[k]) {
-        // bond_fast.hpp's secant law with damage factors 1, inline; beta stays
+        // the secant law with damage factors 1 (1 x k is k exactly); beta stays
+        const trent::SecantForces sf = trent::secant_forces(trent::DamageFactors{},
+                                                            trent::Stiffness{s.kn0[k], s.ks0[k], s.kr0[k]},
+                                                            trent::Displacements{un, us, theta_r});
         u = BondUpdate{};
-        u.fn = s.kn0[k] * un;
-        u.fs = s.ks0[k] * us;
-        u.moment = s.kr0[k] * theta_r;
+        u.fn = sf.fn;
+        u.fs = sf.fs;
+        u.moment = sf.moment;
         u.beta = beta;
     } else {
         u = update_bond_fast(s.materials[mat], BondInput{s.radius[k], s.alpha[k], s.delta[k], s.kn0[k], s.ks0[k], s.kr0[k],

@@ -156,17 +156,10 @@ void ReferencePath::contact_forces(World& world, const Controls& controls, const
                 cn = viscous_coefficient(zeta_n, meff, law.kn);
                 cs = viscous_coefficient(zeta_s, meff, law.ks);
             }
-            const double before = pr.shear_force[k];
-            cf = evaluate_linear_contact(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k]);
-            if (pass.energy) {
-                block_dissipated += cn * vn * vn * dt;
-                const double trial = before - law.ks * vt * dt;
-                const double held = std::abs(pr.shear_force[k]);
-                if (std::abs(trial) > held)  // sliding: the Coulomb force times the plastic slip
-                    block_friction += held * (std::abs(trial) - held) / law.ks;
-                else
-                    block_dissipated += cs * vt * vt * dt;
-            }
+            cf = pass.energy ? evaluate_linear_contact<true>(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k],
+                                                             block_dissipated, block_friction)
+                             : evaluate_linear_contact<false>(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k],
+                                                              block_dissipated, block_friction);
         }
         const Vec2 fj = n * cf.normal + t * cf.shear;  // force on j
         d.force[j] += fj;

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "bond/bond_law.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "contact/linear_contact.hpp"
 #include "engine/step_path.hpp"
@@ -219,7 +220,8 @@ void Simulation::control_cell() {
         }
         const auto& bd = world_.bonds;
         for (std::size_t k = 0; k < bd.size(); ++k) {
-            const double factor = bd.alpha[k] > 0.0 ? std::max(0.0, 1.0 - bd.beta[k] / bd.alpha[k]) : 1.0;
+            const BondMaterial& m = world_.bond_materials[bd.material[k]];
+            const double factor = present_stiffness_factors(m, bd.alpha[k], bd.beta[k], bd.delta[k]).normal;
             K += bd.kn0[k] * factor * bd.rest_length[k] * bd.rest_length[k];
         }
         K /= V;

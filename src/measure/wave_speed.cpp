@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "bond/bond_law.hpp"
 #include "dembond/trent_bond.hpp"
 
 namespace dembond {
@@ -25,12 +26,8 @@ WaveSpeedEstimate affine_wave_speed(const World& world, Vec2 direction) {
     for (std::size_t k = 0; k < b.size(); ++k) {
         const Vec2 branch = world.cell.minimum_image(d.position[b.j[k]] - d.position[b.i[k]]);
         const BondMaterial& m = world.bond_materials[b.material[k]];
-        double kn = b.kn0[k], ks = b.ks0[k];
-        if (m.model == BondModel::trent) {
-            const trent::DamageFactors f = trent::damage_factors(m.damage_law, b.alpha[k], b.beta[k], b.delta[k]);
-            kn *= f.normal;
-            ks *= f.shear;
-        }
+        const trent::DamageFactors f = present_stiffness_factors(m, b.alpha[k], b.beta[k], b.delta[k]);
+        const double kn = b.kn0[k] * f.normal, ks = b.ks0[k] * f.shear;
         bonds += term(branch, kn, ks);
         e.mean_kn += kn;
         e.mean_ks += ks;
