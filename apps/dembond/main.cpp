@@ -34,7 +34,7 @@ fs::path source_dir() {
 
 bool stderr_is_terminal() { return isatty(STDERR_FILENO) != 0; }
 
-int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
+int cmd_check(const std::string& file, const std::vector<std::string>& sets, const SimulationOptions& engine) {
     try {
         const Scenario s = load_scenario(file, sets);
         if (s.experiment.kind == ExperimentSpec::Kind::bond_stiffness) {
@@ -44,7 +44,7 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
             return 0;
         }
         World w = build_world(s);
-        Simulation sim(std::move(w));
+        Simulation sim(std::move(w), engine);
         const double stable = sim.stable_time_step(s.dt_safety);
         if (s.dt > stable && !s.dt_force)  // named where time.dt is set, like the run's refusal
             throw ScenarioError(s.dt_file.empty() ? file : s.dt_file, s.dt_line, "time.dt",
@@ -59,7 +59,8 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
     }
 }
 
-int cmd_run(const std::string& file, const std::string& out, const std::vector<std::string>& sets, int threads) {
+int cmd_run(const std::string& file, const std::string& out, const std::vector<std::string>& sets,
+            const SimulationOptions& engine) {
     Scenario s;
     try {
         s = load_scenario(file, sets);
@@ -78,7 +79,7 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     }
     RunOptions o;
     o.out_dir = dir;
-    o.threads = threads;
+    o.simulation = engine;
     const bool tty = stderr_is_terminal();
     if (tty) o.on_progress = [](const Progress& p) { fmt::print(stderr, "\r\033[K{}", format_progress(p)); };
     install_interrupt_handler();
@@ -102,7 +103,8 @@ struct Batch {
     fs::path report;                      ///< the report script, relative to the source folder
 };
 
-int cmd_batch(const Batch& batch, const std::string& only, const std::string& out, int threads, int jobs) {
+int cmd_batch(const Batch& batch, const std::string& only, const std::string& out, const SimulationOptions& engine,
+              int jobs) {
     const fs::path src = source_dir();
     std::vector<fs::path> files;
     try {
@@ -127,7 +129,7 @@ int cmd_batch(const Batch& batch, const std::string& only, const std::string& ou
     install_interrupt_handler();
     const bool tty = stderr_is_terminal();
     const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<RunResult> results = run_batch(files, dir, {threads, jobs, tty});
+    const std::vector<RunResult> results = run_batch(files, dir, {engine, jobs, tty});
     int failed = 0;
     for (std::size_t k = 0; k < files.size(); ++k) {
         if (tty || results[k].status != "ok")
@@ -223,17 +225,26 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if (*run) return cmd_run(file, out, sets, threads);
-    if (*check) return cmd_check(file, sets);
+    // the engine's options: --threads, then the test hooks of the environment (DEMBOND_THREADS, ...)
+    SimulationOptions engine;
+    engine.threads = threads;
+    try {
+        engine = SimulationOptions::from_environment(engine);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+    if (*run) return cmd_run(file, out, sets, engine);
+    if (*check) return cmd_check(file, sets, engine);
     if (*paper) {
         const fs::path src = source_dir();
         return cmd_batch({"paper", paper_experiments(src), src / "experiments/paper", "report/make_report.py"}, only, out,
-                         threads, jobs);
+                         engine, jobs);
     }
     if (*lab) {
         const fs::path src = source_dir();
         return cmd_batch({"lab", lab_experiments(src), src / "experiments/lab", "report/make_lab_report.py"}, only, out,
-                         threads, jobs);
+                         engine, jobs);
     }
     return 2;
 }

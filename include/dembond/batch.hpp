@@ -7,11 +7,12 @@
 #include <vector>
 
 #include "dembond/run.hpp"
+#include "dembond/simulation.hpp"
 
 namespace dembond {
 
 struct BatchOptions {
-    int threads = 1;        ///< force threads per experiment
+    SimulationOptions simulation;  ///< the engine's options for every experiment (threads, path)
     int jobs = 0;           ///< experiments at once; 0: the number of cores
     bool terminal = false;  ///< progress on one rewritten stderr line; otherwise one line per finished experiment
 };

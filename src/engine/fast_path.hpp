@@ -1,5 +1,5 @@
 // The optimised, threaded implementation of the step's heavy stages (integration, contacts,
-// bonds). It computes exactly what the plain serial loops of simulation.cpp compute, to the
+// bonds). It computes exactly what the plain serial loops of reference_path.cpp compute, to the
 // bit, for any number of threads (docs/design.md, principle 7; tests/regression/test_determinism.cpp):
 //
 //  - every disk receives its force contributions in the serial order: contacts in increasing
@@ -26,40 +26,52 @@
 #include "dembond/controls.hpp"
 #include "dembond/measure.hpp"
 #include "dembond/world.hpp"
+#include "engine/step_path.hpp"
 
 namespace dembond {
 
-class NeighborList;
-class ThreadPool;
-
-class FastPath {
+class FastPath final : public StepPath {
 public:
     /// `simd`: use the AVX-512 kernels where this build has them (available()).
     explicit FastPath(int threads, bool simd = true);
     /// Whether this build has the AVX-512 kernels (compiled for a processor with AVX-512F,
     /// VL and DQ).
     static bool simd_available();
-    ~FastPath();
+    ~FastPath() override;
     /// The threads (null with one), shared with the neighbour list.
-    ThreadPool* pool() { return pool_.get(); }
+    ThreadPool* pool() override { return pool_.get(); }
 
+    /// Stages 1 and 2 (StepPath::integrate): integrate_disks, then the neighbour update from
+    /// its displacement test.
+    void integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
+                   NeighborList& neighbors) override;
     /// Stages 1 and 2 up to the neighbour update: leapfrog, walls, cell deformation, wrap.
     /// Returns the largest squared displacement since the neighbour list's build (for
     /// NeighborList::update_with), or -1 if the list does not track these disks.
-    double integrate(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
-                     const NeighborList& neighbors);
-    /// Stage 3's contacts and bonds (Simulation::contact_forces, then bond_forces): clears
-    /// the forces, adds the contacts' and the bonds', grows cracks, removes broken bonds.
-    void forces(World& world, const Controls& controls, StressSums& stress, std::size_t& touching,
-                std::vector<std::uint8_t>& broken, std::int64_t list_version);
+    double integrate_disks(World& world, const Controls& controls, const std::vector<std::uint8_t>& prescribed,
+                           const NeighborList& neighbors);
+    /// Stage 3's contacts and bonds (StepPath::forces; ReferencePath::contact_forces, then
+    /// bond_forces): clears the forces, adds the contacts' and the bonds', grows cracks,
+    /// removes broken bonds.
+    ForceSums forces(World& world, const Controls& controls, const ForcePass& pass, std::vector<std::uint8_t>& broken,
+                     std::int64_t list_version) override;
 
-    /// Forget what was derived from the pair list and the bonds (after they were edited).
-    void invalidate();
+    void invalidate() override;
 
 private:
+    struct Pass;  // one force evaluation's inputs (fast_path.cpp)
     void prepare_contacts(const World& world, std::int64_t list_version);
     void prepare_bonds(const World& world);
     bool masses_uniform(const World& world) const;
+    // the phases of forces(), in order
+    void set_up(Pass& p, World& world, const Controls& controls, const ForcePass& pass,
+                std::vector<std::uint8_t>& broken);
+    void incoming(const Pass& p, int r);
+    void own_contacts(const Pass& p, int r);
+    void add_incoming_bonds(const Pass& p, int r);
+    void own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, std::size_t disk_end, bool scatter);
+    void gather_bonds(const Pass& p, std::size_t a, std::size_t e);
+    ForceSums reduce(const Pass& p, World& world, const std::vector<std::uint8_t>& broken);
 
     int threads_;
     bool simd_;
@@ -70,11 +82,15 @@ private:
     std::vector<std::vector<std::int32_t>> incoming_;
     std::int64_t prepared_version_ = -1;
     std::size_t prepared_pairs_ = 0, prepared_disks_ = 0;
-    // per-block partial sums
+    // per-block partial sums: the integration's energies, the contacts' stress and energies
+    std::vector<double> block_damping_, block_boundary_;
     std::vector<Mat2> block_stress_;
-    std::vector<double> block_a_, block_b_;
-    std::vector<std::size_t> range_count_;
+    std::vector<double> block_dissipated_, block_friction_;
+    // per-range results: the integration's disks of another mass and largest displacement,
+    // the contacts' touching pairs
+    std::vector<std::size_t> range_nonuniform_;
     std::vector<double> range_max_;
+    std::vector<std::size_t> range_touching_;
     // mass uniformity seen by the last integration (-1: not known)
     int uniform_mass_ = -1;
     std::uint64_t partition_ = 0;  // bumped whenever the ranges change

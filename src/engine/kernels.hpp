@@ -1,5 +1,5 @@
 // The fast path's per-item arithmetic, scalar (src/engine/fast_path.cpp runs it over ranges of
-// disks, pairs and bonds): what Simulation's serial loops compute for one touching pair, one
+// disks, pairs and bonds): what the reference loops (reference_path.cpp) compute for one touching pair, one
 // disk's integration inputs and one bond, operation for operation, so that the results are the
 // same bits (the library is built with -ffp-contract=off). kernels_avx512.hpp does the same
 // 8 items at a time.
@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "bond/bond_fast.hpp"
+#include "contact/hertz_mindlin.hpp"
 #include "contact/linear_contact.hpp"
 #include "dembond/cell.hpp"
 #include "dembond/controls.hpp"
@@ -29,21 +30,18 @@ inline bool is_zero(const Mat2& L) { return L.xx == 0.0 && L.xy == 0.0 && L.yx =
 
 // a + L b with L = 0 adds a signed zero to each component of a, which changes only the sign
 // of a zero component: where a has none, the product can be left out (b finite).
-inline Vec2 plus_gradient(bool zero_L, Vec2 a, const Mat2& L, Vec2 b) {
+[[gnu::always_inline]] inline Vec2 plus_gradient(bool zero_L, Vec2 a, const Mat2& L, Vec2 b) {
     if (zero_L && !any_zero(a)) [[likely]] return a;
     return a + L * b;
 }
 
-// c ? a : b without a branch (the outcome of a contact's tests is data, not predictable).
-inline double select(bool c, double a, double b) {
-    const std::uint64_t mask = 0 - static_cast<std::uint64_t>(c);
-    return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) | (std::bit_cast<std::uint64_t>(b) & ~mask));
-}
 
 // ---- contacts -----------------------------------------------------------------------------
 
 struct ContactSetup {
-    LinearContactLaw law;
+    ContactModel model = ContactModel::linear;
+    LinearContactLaw law;      // model linear
+    HertzMindlinLaw hertz;     // model hertz_mindlin
     double zeta_n = 0.0, zeta_s = 0.0, dt = 0.0;
     Mat2 L;
     bool zero_L = false;
@@ -69,18 +67,46 @@ struct PairForce {
     double history;     // the shear spring after the step
 };
 
-// One touching pair, as Simulation::contact_forces evaluates it. With kEnergy it also adds
-// the pair's dissipation and friction work to the running sums, in the serial loop's order.
+// The kinematics of one touching pair, as ReferencePath::contact_forces computes them.
+struct PairKinematics {
+    Vec2 n, t;
+    double overlap, ai, aj;  // lever arms to the middle of the overlap
+    double vn, vt;
+};
+
+[[gnu::always_inline]] inline PairKinematics pair_kinematics(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b,
+                                                             double dist2, double rsum) {
+    PairKinematics q;
+    const double dist = std::sqrt(dist2);
+    q.n = b / dist;
+    q.t = perp(q.n);
+    q.overlap = rsum - dist;
+    q.ai = s.r[i] - 0.5 * q.overlap;
+    q.aj = s.r[j] - 0.5 * q.overlap;
+    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
+    q.vn = dot(vrel, q.n);
+    q.vt = dot(vrel, q.t) - (s.w[i] * q.ai + s.w[j] * q.aj);
+    return q;
+}
+
+// The pair's force on j along n and t and the moments' terms from its law's result; `history`:
+// the shear spring after the step.
+[[gnu::always_inline]] inline PairForce pair_force(const PairKinematics& q, const ContactForce& cf, double history) {
+    PairForce p;
+    p.fj = q.n * cf.normal + q.t * cf.shear;
+    p.mi = q.ai * cf.shear;
+    p.mj = q.aj * cf.shear;
+    p.history = history;
+    return p;
+}
+
+// One touching pair of the linear law, as ReferencePath::contact_forces evaluates it. With
+// kEnergy it also adds the pair's dissipation and friction work to the running sums, in the
+// serial loop's order.
 template <bool kEnergy>
 inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
                                double rsum, double history, double& dissipated, double& friction) {
-    const double dist = std::sqrt(dist2);
-    const Vec2 n = b / dist, t = perp(n);
-    const double overlap = rsum - dist;
-    const double ai = s.r[i] - 0.5 * overlap, aj = s.r[j] - 0.5 * overlap;
-    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
-    const double vn = dot(vrel, n);
-    const double vt = dot(vrel, t) - (s.w[i] * ai + s.w[j] * aj);
+    const PairKinematics q = pair_kinematics(s, i, j, b, dist2, rsum);
     double cn = 0.0, cs = 0.0;
     if (s.damped) {
         if (s.uniform) {
@@ -92,26 +118,30 @@ inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32
             cs = viscous_coefficient(s.zeta_s, meff, s.law.ks);
         }
     }
-    // evaluate_linear_contact (src/contact/linear_contact.hpp), without its branch
-    PairForce p;
-    const double normal = s.law.kn * overlap - cn * vn;
-    const double limit = s.law.friction * std::max(normal, 0.0);
-    const double trial = history - s.law.ks * vt * s.dt;
-    const bool sliding = std::abs(trial) > limit;
-    p.history = select(sliding, std::copysign(limit, trial), trial);
-    const double shear = select(sliding, p.history, trial - cs * vt);
-    if constexpr (kEnergy) {
-        dissipated += cn * vn * vn * s.dt;
-        // the same trial as above; sums gain +0 where the serial loop adds nothing
-        const double held = std::abs(p.history);
-        const bool slipped = std::abs(trial) > held;
-        friction += select(slipped, held * (std::abs(trial) - held) / s.law.ks, 0.0);
-        dissipated += select(slipped, 0.0, cs * vt * vt * s.dt);
-    }
-    p.fj = n * normal + t * shear;
-    p.mi = ai * shear;
-    p.mj = aj * shear;
-    return p;
+    const ContactForce cf =
+        evaluate_linear_contact<kEnergy>(s.law, q.overlap, q.vn, q.vt, cn, cs, s.dt, history, dissipated, friction);
+    return pair_force(q, cf, history);
+}
+
+// One touching pair of the Hertz-Mindlin law: evaluate_hertz_mindlin, the one definition the
+// reference loops use too (src/contact/hertz_mindlin.hpp).
+template <bool kEnergy>
+inline PairForce touching_pair_hertz(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
+                                     double rsum, double history, double& dissipated, double& friction) {
+    const PairKinematics q = pair_kinematics(s, i, j, b, dist2, rsum);
+    const ContactForce cf =
+        evaluate_hertz_mindlin<kEnergy>(s.hertz, q.overlap, effective_radius(s.r[i], s.r[j]), s.im[i] + s.im[j], q.vn,
+                                        q.vt, s.zeta_n, s.zeta_s, s.dt, history, dissipated, friction);
+    return pair_force(q, cf, history);
+}
+
+// The pair of either law (s.model), for the few pairs a range evaluates outside its loop.
+template <bool kEnergy>
+inline PairForce touching_pair_of(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
+                                  double rsum, double history, double& dissipated, double& friction) {
+    if (s.model == ContactModel::hertz_mindlin)
+        return touching_pair_hertz<kEnergy>(s, i, j, b, dist2, rsum, history, dissipated, friction);
+    return touching_pair<kEnergy>(s, i, j, b, dist2, rsum, history, dissipated, friction);
 }
 
 struct IntegrateArgs {
@@ -147,19 +177,22 @@ struct MaterialFlags {
     double zeta;
 };
 
+// The bond arrays (BondArrays, by bond number) and the disks' state, for one evaluation.
 struct BondSetup {
-    const std::int32_t* bi;
-    const std::int32_t* bj;
-    const std::int32_t* bmat;
-    const std::uint8_t* bbrk;
-    const double *bR, *balpha, *bdelta, *brest, *bkn, *bks, *bkr;
-    double *bbeta, *bshear, *broll, *bfn, *bfs, *bmom;
-    const MaterialFlags* mf;
-    const BondMaterial* mats;
+    const std::int32_t* i;
+    const std::int32_t* j;
+    const std::int32_t* material;   // index into flags and materials
+    const std::uint8_t* breakable;  // per bond
+    const double *radius, *alpha, *delta, *rest_length, *kn0, *ks0, *kr0;  // geometry, intact stiffness
+    double *beta, *shear, *rolling;  // state
+    double *fn, *fs, *moment;        // last forces
+    const MaterialFlags* flags;
+    const BondMaterial* materials;
+    // disks
     const Vec2* x;
     const Vec2* v;
     const double* w;
-    const double* rad;
+    const double* disk_radius;
     const double* im;
     Mat2 L;
     bool zero_L;
@@ -179,55 +212,58 @@ struct BondOut {
 // evaluates it from the same inputs without writing anything. Returns false if it broke.
 template <bool kOwner>
 inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
-    const std::int32_t i = s.bi[k], j = s.bj[k];
-    const std::int32_t mat = s.bmat[k];
+    const std::int32_t i = s.i[k], j = s.j[k];
+    const std::int32_t mat = s.material[k];
     const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
     const double dist = norm(b);
     const Vec2 n = b / dist, t = perp(n);
-    // lever arms to the middle of the gap (simulation.cpp)
-    const double gap_half = 0.5 * (dist - s.rad[i] - s.rad[j]);
-    const double li = s.rad[i] + gap_half, lj = s.rad[j] + gap_half;
+    // lever arms to the middle of the gap (reference_path.cpp)
+    const double gap_half = 0.5 * (dist - s.disk_radius[i] - s.disk_radius[j]);
+    const double li = s.disk_radius[i] + gap_half, lj = s.disk_radius[j] + gap_half;
     const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
     const double vn = dot(vrel, n);
     const double vt = dot(vrel, t) - (s.w[i] * li + s.w[j] * lj);
-    const double us = s.bshear[k] + vt * s.dt;
-    const double theta_r = s.broll[k] + (s.w[j] - s.w[i]) * s.dt;
+    const double us = s.shear[k] + vt * s.dt;
+    const double theta_r = s.rolling[k] + (s.w[j] - s.w[i]) * s.dt;
     if constexpr (kOwner) {
-        s.bshear[k] = us;
-        s.broll[k] = theta_r;
+        s.shear[k] = us;
+        s.rolling[k] = theta_r;
     }
-    const double un = dist - s.brest[k];
-    const double beta = s.bbeta[k];
-    const MaterialFlags f = s.mf[mat];
-    const bool breakable = f.breakable && s.bbrk[k] != 0;
+    const double un = dist - s.rest_length[k];
+    const double beta = s.beta[k];
+    const MaterialFlags f = s.flags[mat];
+    const bool breakable = f.breakable && s.breakable[k] != 0;
     BondUpdate& u = o.u;
-    if (f.trent && !breakable && beta <= 0.0 && beta < s.balpha[k]) {
-        // bond_fast.hpp's secant law with damage factors 1, inline; beta stays
+    if (f.trent && !breakable && beta <= 0.0 && beta < s.alpha[k]) {
+        // the secant law with damage factors 1 (1 x k is k exactly); beta stays
+        const trent::SecantForces sf = trent::secant_forces(trent::DamageFactors{},
+                                                            trent::Stiffness{s.kn0[k], s.ks0[k], s.kr0[k]},
+                                                            trent::Displacements{un, us, theta_r});
         u = BondUpdate{};
-        u.fn = s.bkn[k] * un;
-        u.fs = s.bks[k] * us;
-        u.moment = s.bkr[k] * theta_r;
+        u.fn = sf.fn;
+        u.fs = sf.fs;
+        u.moment = sf.moment;
         u.beta = beta;
     } else {
-        u = update_bond_fast(s.mats[mat], BondInput{s.bR[k], s.balpha[k], s.bdelta[k], s.bkn[k], s.bks[k], s.bkr[k],
+        u = update_bond_fast(s.materials[mat], BondInput{s.radius[k], s.alpha[k], s.delta[k], s.kn0[k], s.ks0[k], s.kr0[k],
                                                     beta, un, us, theta_r, s.dt, breakable});
         if (u.broken) {
             o.mid = s.x[i] + n * li;
             return false;
         }
-        if constexpr (kOwner) s.bbeta[k] = u.beta;
+        if constexpr (kOwner) s.beta[k] = u.beta;
     }
     if constexpr (kOwner) {
-        s.bfn[k] = u.fn;
-        s.bfs[k] = u.fs;
-        s.bmom[k] = u.moment;
+        s.fn[k] = u.fn;
+        s.fs[k] = u.fs;
+        s.moment[k] = u.moment;
     }
     double fn = u.fn, fs = u.fs;
     o.dissipated = 0.0;
     if (f.zeta > 0.0) {
         const double meff = 1.0 / (s.im[i] + s.im[j]);
-        const double cn = viscous_coefficient(f.zeta, meff, s.bkn[k]);
-        const double cs = viscous_coefficient(f.zeta, meff, s.bks[k]);
+        const double cn = viscous_coefficient(f.zeta, meff, s.kn0[k]);
+        const double cs = viscous_coefficient(f.zeta, meff, s.ks0[k]);
         fn += cn * vn;
         fs += cs * vt;
         o.dissipated = (cn * vn * vn + cs * vt * vt) * s.dt;

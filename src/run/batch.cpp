@@ -33,7 +33,7 @@ std::vector<RunResult> run_batch(const std::vector<std::filesystem::path>& files
         for (std::size_t k; (k = next++) < files.size();) {
             RunOptions o;
             o.out_dir = dir / files[k].stem();
-            o.threads = options.threads;
+            o.simulation = options.simulation;
             o.on_progress = [&, k](const Progress& p) {
                 std::lock_guard lock(mutex);
                 status[k] = fmt::format("{} {:.0f}%", p.stage, p.fraction >= 0 ? 100 * p.fraction : 0.0);

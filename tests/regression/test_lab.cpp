@@ -78,7 +78,7 @@ servo_relax_steps = 200
 
 TEST_F(Lab, PlatenForcesBalanceTheContactForcesOfEquation6) {
     const Scenario sc = load_scenario(write("platens.toml", kPlatenScenario));
-    Simulation sim(build_world(sc));
+    Simulation sim(build_world(sc), SimulationOptions::from_environment());
     World& w = sim.world();
     // snapped: each platen touches the outermost row, without overlap
     const Wall& bottom0 = w.walls[0];
@@ -272,7 +272,7 @@ TEST_F(Lab, BondsMadeOnAStressedSampleStartUnstressed) {
     // the rule applied to a compacted sample (what a bond = true stage does): the contacts
     // keep their forces, the new bonds carry none, and pairs already bonded are not bonded twice
     Scenario sc = load_scenario(testing::data_file("servo.toml"));
-    Simulation sim(build_world(sc));
+    Simulation sim(build_world(sc), SimulationOptions::from_environment());
     World& w = sim.world();
     w.dt = sim.stable_time_step(sc.dt_safety);
     sc.stages[0].end.steps = 12000;

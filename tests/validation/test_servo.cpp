@@ -47,7 +47,7 @@ TEST(Servo, CompactsToAndHoldsTheTargetMeanStressThenShearsAtConstantP) {
     const Scenario sc = load_scenario(testing::data_file("servo.toml"));
     ASSERT_EQ(sc.stages.size(), 3u);
     const double target = *sc.stages[0].controls.cell.pressure;
-    Simulation sim(build_world(sc));
+    Simulation sim(build_world(sc), SimulationOptions::from_environment());
     World& w = sim.world();
     w.dt = sim.stable_time_step(sc.dt_safety);
     const double area0 = w.cell.area();
@@ -107,7 +107,7 @@ TEST(Servo, ComponentStressServoHoldsS11) {
     // load ramps by (the xx rate it must supply) / g, measured 1 % at 0.2 /s and 3.5 % at
     // 0.5 /s; the integral removes that lag (measured: mean 2e-4, every step 0.15 %).
     const Scenario sc = load_scenario(testing::data_file("servo.toml"));
-    Simulation sim(build_world(sc));
+    Simulation sim(build_world(sc), SimulationOptions::from_environment());
     World& w = sim.world();
     w.dt = sim.stable_time_step(sc.dt_safety);
     run_stage(sim, sc.stages[0]);
@@ -141,7 +141,7 @@ TEST(Servo, HoldsTheMeanStressThroughACollapseOfTheBonds) {
     // within 5 % and stays there; the capped steps after the target was first reached are
     // the servo's report of the collapse.
     const Scenario sc = load_scenario(testing::data_file("servo.toml"));
-    Simulation sim(build_world(sc));
+    Simulation sim(build_world(sc), SimulationOptions::from_environment());
     World& w = sim.world();
     w.dt = sim.stable_time_step(sc.dt_safety);
     run_stage(sim, sc.stages[0]);
