@@ -46,10 +46,7 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets, con
         World w = build_world(s);
         Simulation sim(std::move(w), engine);
         const double stable = sim.stable_time_step(s.dt_safety);
-        if (s.dt > stable && !s.dt_force)  // named where time.dt is set, like the run's refusal
-            throw ScenarioError(s.dt_file.empty() ? file : s.dt_file, s.dt_line, "time.dt",
-                                fmt::format("{:g} s is above the stable time step {:g} s; lower it or set time.force = true",
-                                            s.dt, stable));
+        choose_time_step(s, stable);  // the run's refusal of a dt above the stable one
         fmt::print("{}: ok: {} disks, {} bonds, {} stages, stable time step {:g} s\n", file, sim.world().disks.size(),
                    sim.world().bonds.size(), s.stages.size(), stable);
         return 0;

@@ -39,6 +39,11 @@ struct RunResult {
     double wall_seconds = 0.0;
 };
 
+/// The time step of a run: time.dt if given (refused above `stable`, the stable step times
+/// time.safety, unless time.force), else `stable`. Throws ScenarioError. `dembond check` and
+/// a run make the same choice with the same message.
+double choose_time_step(const Scenario& scenario, double stable);
+
 /// Checks that `dir` can be created and written, before anything runs.
 void check_output_dir(const std::filesystem::path& dir);
 

@@ -52,6 +52,16 @@ std::string format_progress(const Progress& p) {
     return fmt::format("{}{} step {} t={:.4g} s {:.3g} steps/s {}", bar, p.stage, p.step, p.time, p.steps_per_second, left);
 }
 
+double choose_time_step(const Scenario& s, double stable) {
+    if (!(s.dt > 0.0)) return stable;
+    if (s.dt > stable && !s.dt_force)  // named where time.dt is set (the scenario, or a file it extends)
+        throw ScenarioError(s.dt_file.empty() ? s.path.string() : s.dt_file, s.dt_line, "time.dt",
+                            fmt::format("{:g} s is above the stable time step {:g} s (safety {:g} times "
+                                        "sqrt(m/k) of the stiffest spring); lower it or set time.force = true",
+                                        s.dt, stable, s.dt_safety));
+    return s.dt;
+}
+
 void check_output_dir(const std::filesystem::path& dir) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
@@ -310,16 +320,7 @@ private:
         Simulation sim(build_world(s_), o_.simulation);
         World& w = sim.world();
         const double stable = sim.stable_time_step(s_.dt_safety);
-        if (s_.dt > 0.0) {
-            if (s_.dt > stable && !s_.dt_force)
-                throw ScenarioError(s_.dt_file.empty() ? s_.path.string() : s_.dt_file, s_.dt_line, "time.dt",
-                                    fmt::format("{:g} s is above the stable time step {:g} s (safety {:g} times "
-                                                "sqrt(m/k) of the stiffest spring); lower it or set time.force = true",
-                                                s_.dt, stable, s_.dt_safety));
-            w.dt = s_.dt;
-        } else {
-            w.dt = stable;
-        }
+        w.dt = choose_time_step(s_, stable);
         summary_["dt"] = w.dt;
         summary_["stable_dt"] = stable;
         summary_["disks"] = w.disks.size();

@@ -8,7 +8,7 @@
 
 #include "dembond/output.hpp"
 #include "dembond/scenario.hpp"
-#include "dembond/series.hpp"
+#include "dembond/columns.hpp"
 #include "scenario/table_reader.hpp"
 
 namespace dembond {
