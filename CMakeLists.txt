@@ -44,6 +44,7 @@ target_include_directories(dembond_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(dembond_lib PUBLIC fmt::fmt Threads::Threads
                                   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 target_compile_definitions(dembond_lib PUBLIC DEMBOND_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(dembond_lib PRIVATE DEMBOND_VERSION="${PROJECT_VERSION}")
 
 add_executable(dembond apps/dembond/main.cpp)
 target_link_libraries(dembond PRIVATE dembond_lib CLI11::CLI11 nlohmann_json::nlohmann_json)

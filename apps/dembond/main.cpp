@@ -1,5 +1,5 @@
 // dembond: the command line, thin over the library.
-//   dembond run FILE.toml [--out DIR] [--set key.path=value ...] [--threads N]
+//   dembond run FILE.toml [--out DIR] [--set key.path=value ...] [--threads N] [--resume DIR]
 //   dembond check FILE.toml [--set ...]
 //   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
 //   dembond bench hex2d|lattice-bonded [--steps S] [--threads N] [--cells N] [--reference] [--no-simd]
@@ -60,13 +60,30 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
     }
 }
 
-int cmd_run(const std::string& file, const std::string& out, const std::vector<std::string>& sets, int threads) {
+int cmd_run(const std::string& file, std::string out, const std::vector<std::string>& sets, int threads,
+            const std::string& resume) {
     Scenario s;
     try {
         s = load_scenario(file, sets);
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return 2;
+    }
+    if (!resume.empty()) {  // --resume DIR: the run folder with the checkpoint (docs/reliability.md)
+        std::string why;
+        if (!out.empty() && fs::path(out).lexically_normal() != fs::path(resume).lexically_normal())
+            why = "--out and --resume name different folders";
+        else if (!fs::is_directory(resume))
+            why = fmt::format("no run folder {}", resume);
+        else if (s.experiment.kind != ExperimentSpec::Kind::run)
+            why = "a sweep or a table cannot be resumed: run it again";
+        if (!why.empty()) {
+            fmt::print(stderr, "error: --resume: {}\n", why);
+            return 2;
+        }
+        out = resume;
+        if (!fs::exists(fs::path(resume) / "checkpoint.bin"))
+            fmt::print(stderr, "warning: {} holds no checkpoint: the run starts from the beginning\n", resume);
     }
     const fs::path dir = out.empty() ? fs::path("out") / s.name : fs::path(out);
     std::optional<OutputDirLock> lock;  // a second run into this folder is refused
@@ -80,6 +97,7 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     RunOptions o;
     o.out_dir = dir;
     o.threads = threads;
+    o.resume = !resume.empty();
     const bool tty = stderr_is_terminal();
     if (tty) o.on_progress = [](const Progress& p) { fmt::print(stderr, "\r\033[K{}", format_progress(p)); };
     install_interrupt_handler();
@@ -208,7 +226,7 @@ int cmd_paper(const std::string& only, const std::string& out, int threads, int 
 int main(int argc, char** argv) {
     CLI::App app{"dembond: 2D distinct elements with Trent bonds (cemented granular material)"};
     app.require_subcommand(1);
-    std::string file, out, only;
+    std::string file, out, only, resume;
     std::vector<std::string> sets;
     int threads = 1, jobs = 0;
 
@@ -218,6 +236,7 @@ int main(int argc, char** argv) {
     run->add_option("--set", sets, "override a scenario key: key.path=value (TOML value)");
     run->add_option("--threads", threads, "force evaluation threads (results are identical for any count)")
         ->check(CLI::Range(1, 256));
+    run->add_option("--resume", resume, "continue the run in this folder from its checkpoint ([output] checkpoint_every)");
 
     auto* check = app.add_subcommand("check", "validate a scenario file without running it");
     check->add_option("file", file, "scenario file (TOML)")->required();
@@ -258,7 +277,7 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if (*run) return cmd_run(file, out, sets, threads);
+    if (*run) return cmd_run(file, out, sets, threads, resume);
     if (*check) return cmd_check(file, sets);
     if (*paper) return cmd_paper(only, out, threads, jobs);
     return 2;

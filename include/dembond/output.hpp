@@ -19,22 +19,32 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 class CsvWriter {
 public:
     CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header);
+    /// Continues a file written up to `offset` bytes (a checkpoint's cursor): the file is cut
+    /// there and appended to; no header. Throws if it is shorter.
+    CsvWriter(const std::filesystem::path& path, std::int64_t offset);
     ~CsvWriter();
     CsvWriter(const CsvWriter&) = delete;
     CsvWriter& operator=(const CsvWriter&) = delete;
     /// One row of already formatted cells, flushed.
     void row(const std::vector<std::string>& cells);
+    /// Bytes written so far (header included), all flushed.
+    std::int64_t offset() const { return offset_; }
+    /// fsync: the rows written so far are on the disk. Throws on failure.
+    void sync();
 
 private:
     std::FILE* file_ = nullptr;
     std::filesystem::path path_;
+    std::int64_t offset_ = 0;
 };
 
 /// series.csv with the optional [output] columns selection ("new=old" renames).
 class SeriesWriter {
 public:
+    /// `resume_at` >= 0: continue the file from that byte (CsvWriter's resuming constructor).
     SeriesWriter(const std::filesystem::path& path, const std::vector<std::string>& numeric_names,
-                 const std::vector<std::string>& selection);
+                 const std::vector<std::string>& selection, std::int64_t resume_at = -1);
+    CsvWriter& csv() { return *csv_; }
     void row(std::int64_t step, double time, const std::string& stage, const std::vector<double>& values);
 
     /// The column an entry of `[output] columns` reads: "NAME" or "HEADER=NAME" (a renamed column).
@@ -56,6 +66,11 @@ public:
     explicit SnapshotWriter(const std::filesystem::path& run_dir);
     void write(const World& world);
     int frames() const { return static_cast<int>(times_.size()); }
+    /// The frames written (the collection file's entries), for a checkpoint.
+    template <class Out>
+    void save(Out& out) const { out.put(times_), out.put(files_); }
+    template <class In>
+    void load(In& in) { in.get(times_), in.get(files_); }
 
 private:
     std::filesystem::path dir_, pvd_;
@@ -66,8 +81,10 @@ private:
 /// breaks.csv: one row per broken bond, written as they happen.
 class BreaksWriter {
 public:
-    explicit BreaksWriter(const std::filesystem::path& path);
+    /// `resume_at` >= 0: continue the file from that byte (CsvWriter's resuming constructor).
+    explicit BreaksWriter(const std::filesystem::path& path, std::int64_t resume_at = -1);
     void write(const std::vector<BreakRecord>& breaks);
+    CsvWriter& csv() { return csv_; }
 
 private:
     CsvWriter csv_;

@@ -23,6 +23,9 @@ struct Progress {
 struct RunOptions {
     std::filesystem::path out_dir;
     int threads = 1;
+    /// Continue from the folder's checkpoint (include/dembond/checkpoint.hpp) instead of
+    /// clearing it; without a checkpoint the run starts from the beginning.
+    bool resume = false;
     /// Called about five times a second while running.
     std::function<void(const Progress&)> on_progress;
 };

@@ -120,6 +120,7 @@ struct OutputSpec {
     std::int64_t series_every = 100;     ///< steps between series rows
     std::int64_t snapshot_every = 0;     ///< steps between snapshots (0: first and last frame of each stage)
     bool snapshots = true;
+    std::int64_t checkpoint_every = 0;   ///< steps between checkpoints (0: none); --resume continues from the latest
     std::optional<std::pair<int, int>> probe;  ///< pair probe columns
     std::string probe_file;              ///< where `probe` is set, for an index past the packing
     int probe_line = 0;
@@ -179,6 +180,7 @@ struct Scenario {
     ExperimentSpec experiment;
     LabSpec lab;
     std::vector<std::string> overrides;  ///< the --set lines applied
+    std::string definition;              ///< the merged tables as TOML text (the checkpoint's scenario fingerprint)
 };
 
 /// Reads and validates a scenario; `overrides` are "key.path=value" (TOML values) applied

@@ -32,6 +32,11 @@ public:
     /// ucs, brazilian: the specimen's width across the middle of its height at the start of
     /// loading (a Brazilian disk's diameter), m.
     double loading_width() const { return width0_; }
+    /// The references the columns count from, for a checkpoint.
+    template <class Out>
+    void save(Out& out) const { out.put(probe_rest_), out.put(strain0_), out.put(separation0_), out.put(width0_); }
+    template <class In>
+    void load(In& in) { in.get(probe_rest_), in.get(strain0_), in.get(separation0_), in.get(width0_); }
 
 private:
     /// The laboratory specimen's measures: platen separation and specimen width, m.

@@ -61,6 +61,17 @@ public:
     }
 
     void reset() { *this = ServoLoop{}; }
+    /// The loop's memory, for a checkpoint (include/dembond/checkpoint.hpp).
+    template <class Out>
+    void save(Out& out) const {
+        out.put(integral_), out.put(first_error_), out.put(settled_), out.put(steps_), out.put(capped_steps_),
+            out.put(capped_after_settle_);
+    }
+    template <class In>
+    void load(In& in) {
+        in.get(integral_), in.get(first_error_), in.get(settled_), in.get(steps_), in.get(capped_steps_),
+            in.get(capped_after_settle_);
+    }
     std::int64_t steps() const { return steps_; }
     std::int64_t capped_steps() const { return capped_steps_; }
     /// Steps at the cap after the target was first reached: a servo that lost its hold (the

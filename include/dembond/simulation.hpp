@@ -22,6 +22,8 @@ namespace dembond {
 
 class NeighborList;
 class FastPath;
+class CheckpointWriter;
+class CheckpointReader;
 
 /// How often one servo loop of the present stage ran and how often its output sat at its cap.
 struct ServoReport {
@@ -80,6 +82,12 @@ public:
     /// Re-evaluates forces at the current state without advancing (after set-up or edits).
     void refresh_forces();
     std::int64_t neighbor_rebuilds() const;
+
+    /// A checkpoint's part (src/run/checkpoint.cpp): the World, the servo loops' memory, the
+    /// neighbour list's reference and the last stresses. load_state restores it after
+    /// set_controls with the stage's controls; the next steps give the same bits.
+    void save_state(CheckpointWriter& out) const;
+    void load_state(CheckpointReader& in);
 
 private:
     void compute_forces();

@@ -12,6 +12,8 @@
 namespace dembond {
 
 class ThreadPool;
+class CheckpointWriter;
+class CheckpointReader;
 
 class NeighborList {
 public:
@@ -51,6 +53,11 @@ public:
 
     double skin() const { return skin_; }
     std::int64_t rebuilds() const { return rebuilds_; }
+
+    /// The reference of the rebuild test and the rebuild count, for a checkpoint (the pair
+    /// list itself is in the World): src/run/checkpoint.cpp.
+    void save(CheckpointWriter& out) const;
+    void load(CheckpointReader& in);
 
 private:
     bool needs_rebuild(const World& world) const;

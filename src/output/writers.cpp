@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
+#include <unistd.h>
 
 #include "dembond/output.hpp"
 
@@ -42,6 +43,24 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::s
     row(header);
 }
 
+CsvWriter::CsvWriter(const std::filesystem::path& path, std::int64_t offset) : path_(path), offset_(offset) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec) throw std::runtime_error(fmt::format("cannot resume {}: {}", path.string(), ec.message()));
+    if (size < static_cast<std::uintmax_t>(offset))
+        throw std::runtime_error(fmt::format("cannot resume {}: it has {} bytes, the checkpoint wrote {}", path.string(),
+                                             size, offset));
+    if (::truncate(path.c_str(), static_cast<off_t>(offset)) != 0)
+        throw std::runtime_error(fmt::format("cannot resume {}: {}", path.string(), std::strerror(errno)));
+    file_ = std::fopen(path.string().c_str(), "a");
+    if (!file_) throw std::runtime_error(fmt::format("cannot write {}: {}", path.string(), std::strerror(errno)));
+}
+
+void CsvWriter::sync() {
+    if (std::fflush(file_) != 0 || ::fdatasync(::fileno(file_)) != 0)
+        throw std::runtime_error(fmt::format("cannot write {}: {}", path_.string(), std::strerror(errno)));
+}
+
 CsvWriter::~CsvWriter() {
     if (file_) std::fclose(file_);
 }
@@ -55,6 +74,7 @@ void CsvWriter::row(const std::vector<std::string>& cells) {
     line += '\n';
     if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
         throw std::runtime_error(fmt::format("cannot write {}: {}", path_.string(), std::strerror(errno)));
+    offset_ += static_cast<std::int64_t>(line.size());
 }
 
 std::string SeriesWriter::source_of_selection(const std::string& selection) {
@@ -68,7 +88,7 @@ bool SeriesWriter::has_column(const std::vector<std::string>& numeric_names, con
 }
 
 SeriesWriter::SeriesWriter(const std::filesystem::path& path, const std::vector<std::string>& names,
-                           const std::vector<std::string>& selection) {
+                           const std::vector<std::string>& selection, std::int64_t resume_at) {
     auto source_of = [&](const std::string& name) -> int {
         if (name == "step") return -1;
         if (name == "time") return -2;
@@ -92,7 +112,7 @@ SeriesWriter::SeriesWriter(const std::filesystem::path& path, const std::vector<
             sources_.push_back({source_of(in)});
         }
     }
-    csv_ = std::make_unique<CsvWriter>(path, header);
+    csv_ = resume_at >= 0 ? std::make_unique<CsvWriter>(path, resume_at) : std::make_unique<CsvWriter>(path, header);
 }
 
 void SeriesWriter::row(std::int64_t step, double time, const std::string& stage, const std::vector<double>& values) {
@@ -107,8 +127,14 @@ void SeriesWriter::row(std::int64_t step, double time, const std::string& stage,
     csv_->row(cells);
 }
 
-BreaksWriter::BreaksWriter(const std::filesystem::path& path)
-    : csv_(path, {"step", "time", "i", "j", "x", "y", "mode"}) {}
+namespace {
+CsvWriter breaks_csv(const std::filesystem::path& path, std::int64_t resume_at) {
+    if (resume_at >= 0) return CsvWriter(path, resume_at);
+    return CsvWriter(path, {"step", "time", "i", "j", "x", "y", "mode"});
+}
+}  // namespace
+
+BreaksWriter::BreaksWriter(const std::filesystem::path& path, std::int64_t resume_at) : csv_(breaks_csv(path, resume_at)) {}
 
 void BreaksWriter::write(const std::vector<BreakRecord>& breaks) {
     for (const BreakRecord& b : breaks)

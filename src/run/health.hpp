@@ -45,6 +45,12 @@ public:
     /// Whether `name` is one of the energy columns check_row reads.
     static bool is_energy_column(const std::string& name);
 
+    /// The domain bound (taken from the first world), for a checkpoint.
+    template <class Out>
+    void save(Out& out) const { out.put(lo_[0]), out.put(lo_[1]), out.put(hi_[0]), out.put(hi_[1]); }
+    template <class In>
+    void load(In& in) { in.get(lo_[0]), in.get(lo_[1]), in.get(hi_[0]), in.get(hi_[1]); }
+
 private:
     [[noreturn]] void report(const World& w) const;
     HealthLimits limits_;

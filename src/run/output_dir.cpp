@@ -79,7 +79,8 @@ OutputDirLock::~OutputDirLock() {
 void clear_previous_outputs(const fs::path& dir, const std::string& cluster_file) {
     std::error_code ec;
     if (!fs::exists(fs::symlink_status(dir / "summary.json", ec))) return;  // not a run's folder
-    std::vector<std::string> names = {"series.csv", "breaks.csv", "snapshots.pvd", "properties.json", "final_packing.csv"};
+    std::vector<std::string> names = {"series.csv", "breaks.csv", "snapshots.pvd", "properties.json", "final_packing.csv",
+                                      "checkpoint.bin"};
     if (is_plain_name(cluster_file)) names.push_back(cluster_file);
     try {  // the old run's cluster report, if it named one
         std::ifstream in(dir / "summary.json");

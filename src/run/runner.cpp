@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include "dembond/checkpoint.hpp"
 #include "dembond/generate.hpp"
 #include "dembond/lab.hpp"
 #include "dembond/output.hpp"
@@ -128,6 +129,8 @@ public:
     }
     bool needs_samples() const { return !end_.conditions.empty(); }
     void start(std::vector<double> values) { start_ = std::move(values); }
+    void save(CheckpointWriter& out) const { out.put(start_), out.put(peaks_); }
+    void load(CheckpointReader& in) { in.get(start_), in.get(peaks_); }
 
     /// The reason the stage ends now ("p above 1e+05 and ev above 0.01"), or empty.
     std::string check(const std::vector<double>& now) {
@@ -190,6 +193,13 @@ public:
         if (xx.mode == StrainControl::Mode::stress) confining_ = -xx.stress;
         diameter_ = sampler.loading_width();
         started_ = true;
+    }
+    void save(CheckpointWriter& out) const {
+        out.put(rows_), out.put(confining_), out.put(diameter_), out.put(started_), out.put(sample_.dump());
+    }
+    void load(CheckpointReader& in) {
+        in.get(rows_), in.get(confining_), in.get(diameter_), in.get(started_);
+        sample_ = nlohmann::json::parse(in.get<std::string>());
     }
     void add(const std::vector<double>& values) {
         rows_.emplace_back();
@@ -293,35 +303,17 @@ private:
     void simulate() {
         SimulationOptions so;
         so.threads = o_.threads;
-        Simulation sim(build_world(s_), so);
+        const ResumePoint resume = resume_point();  // --resume: the latest checkpoint (none: from the start)
+        Simulation sim(resume ? resume.world() : build_world(s_), so);
         World& w = sim.world();
-        const double stable = sim.stable_time_step(s_.dt_safety);
-        if (s_.dt > 0.0) {
-            if (s_.dt > stable && !s_.dt_force)
-                throw ScenarioError(s_.dt_file.empty() ? s_.path.string() : s_.dt_file, s_.dt_line, "time.dt",
-                                    fmt::format("{:g} s is above the stable time step {:g} s (safety {:g} times "
-                                                "sqrt(m/k) of the stiffest spring); lower it or set time.force = true",
-                                                s_.dt, stable, s_.dt_safety));
-            w.dt = s_.dt;
-        } else {
-            w.dt = stable;
-        }
-        summary_["dt"] = w.dt;
-        summary_["stable_dt"] = stable;
-        summary_["disks"] = w.disks.size();
-        summary_["bonds_initial"] = w.bonds.size();
-        summary_["regions"] = nlohmann::json::array();
-        for (const Region& r : s_.regions)
-            summary_["regions"].push_back({{"name", r.name}, {"xmin", r.xmin}, {"xmax", r.xmax}, {"ymin", r.ymin}, {"ymax", r.ymax}});
-        write_summary();
-
+        if (!resume) set_up_time_step(sim);
         if (s_.output.probe) describe_probe_bond(w);
         SeriesSampler sampler(w, s_.regions, s_.output.probe, s_.lab);
-        SeriesWriter series_file(o_.out_dir / "series.csv", sampler.names(), s_.output.columns);
+        SeriesWriter series_file(o_.out_dir / "series.csv", sampler.names(), s_.output.columns, resume.series_at);
         LabRecorder lab(s_.lab, sampler);
         bool loading = false;  // in the lab's loading stage: its rows make the curves of properties.json
-        BreaksWriter breaks(o_.out_dir / "breaks.csv");
-        const HealthMonitor health(w);
+        BreaksWriter breaks(o_.out_dir / "breaks.csv", resume.breaks_at);
+        HealthMonitor health(w);
         // a series row, then the check of its energies (the offending row stays in the file)
         auto row = [&](const std::string& stage, const std::vector<double>& values) {
             series_file.row(w.step, w.time, stage, values);
@@ -330,6 +322,12 @@ private:
         };
         std::unique_ptr<SnapshotWriter> snaps;
         if (s_.output.snapshots) snaps = std::make_unique<SnapshotWriter>(o_.out_dir);
+        if (resume) {
+            CheckpointReader in = resume.checkpoint.read("outputs");
+            sampler.load(in), lab.load(in), health.load(in);
+            if (snaps) snaps->load(in);
+            in.finish();
+        }
         const auto run_start = Clock::now();
         auto last_progress = Clock::now();
         std::vector<double> last;
@@ -338,30 +336,59 @@ private:
         for (std::size_t k = 0; k < s_.stages.size(); ++k)
             if (s_.stages[k].name == s_.output.record_from) first_recorded = k;
 
-        for (std::size_t si = 0; si < s_.stages.size() && !interrupted_; ++si) {
+        for (std::size_t si = resume.stage; si < s_.stages.size() && !interrupted_; ++si) {
             const StageSpec& st = s_.stages[si];
-            std::size_t bonds_made = 0;
-            if (st.bond) bonds_made = cement(sim, si);
+            const bool resuming = resume && si == resume.stage;  // the checkpoint's stage: its start is past
+            std::size_t bonds_made = resuming ? resume.bonds_made : 0;
+            if (st.bond && !resuming) bonds_made = cement(sim, si);
             sim.set_controls(st.controls);
+            if (resuming) {
+                CheckpointReader in = resume.checkpoint.read("simulation");
+                sim.load_state(in);
+                in.finish();
+            }
             loading = s_.lab.test != LabSpec::Test::none && st.name == s_.lab.loading_stage;
-            if (loading) {
+            if (loading && !resuming) {
                 sampler.start_loading(w);
                 lab.start(st, sampler, w);
             }
             const bool recording = si >= first_recorded;
-            if (si == first_recorded && si > 0) {  // the clock starts with the recording
+            if (si == first_recorded && si > 0 && !resuming) {  // the clock starts with the recording
                 w.time = 0.0;
                 w.step = 0;
             }
-            if (si == first_recorded && !s_.experiment.wave_group.empty()) record_wave(sim, st);
-            const double t_start = w.time;
-            const std::int64_t step_start = w.step;
+            if (si == first_recorded && !s_.experiment.wave_group.empty() && !resuming) record_wave(sim, st);
+            const double t_start = resuming ? resume.t_start : w.time;
+            const std::int64_t step_start = resuming ? resume.step_start : w.step;
             StopWatch stop(st.end, sampler, s_.path.string(), st);
-            if (stop.needs_samples()) stop.start(sampler.sample(sim));
-            if (si == first_recorded) {
+            if (resuming) {
+                CheckpointReader in = resume.checkpoint.read("stop");
+                stop.load(in);
+                in.finish();
+            } else if (stop.needs_samples()) {
+                stop.start(sampler.sample(sim));
+            }
+            if (si == first_recorded && !resuming) {
                 row(st.name, sampler.sample(sim));
                 if (snaps) snaps->write(w);
             }
+            // the latest checkpoint (include/dembond/checkpoint.hpp): the state between two steps
+            auto checkpoint = [&] {
+                series_file.csv().sync();
+                breaks.csv().sync();
+                Checkpoint c;
+                CheckpointWriter& run = c.section("run");
+                run.put(static_cast<std::uint64_t>(si)), run.put(t_start), run.put(step_start);
+                run.put(static_cast<std::uint64_t>(bonds_made)), run.put(series_file.csv().offset());
+                run.put(breaks.csv().offset()), run.put(summary_.dump()), run.put(stages_.dump()), run.put(warnings_);
+                sim.save_state(c.section("simulation"));
+                CheckpointWriter& out = c.section("outputs");
+                sampler.save(out), lab.save(out), health.save(out);
+                if (snaps) snaps->save(out);
+                stop.save(c.section("stop"));
+                write_checkpoint(o_.out_dir, c, resume.fingerprint);
+            };
+            const std::int64_t checkpoint_every = s_.output.checkpoint_every;
             std::string reason;
             const auto stage_wall = Clock::now();
             // cheap enough to test a measured end every step on small samples
@@ -375,7 +402,12 @@ private:
                     reason = stop.check(sampler.sample(sim));
                     if (!reason.empty()) break;
                 }
-                if (stop_requested()) { interrupted_ = true; reason = "interrupted"; break; }
+                if (stop_requested()) {
+                    interrupted_ = true;
+                    reason = "interrupted";
+                    if (checkpoint_every > 0) checkpoint();  // --resume continues from here
+                    break;
+                }
                 sim.step();
                 health.check_step(w);
                 if (!w.breaks.empty()) {
@@ -384,6 +416,7 @@ private:
                 }
                 if (recording && w.step % s_.output.series_every == 0) row(st.name, sampler.sample(sim));
                 if (recording && snaps && s_.output.snapshot_every > 0 && w.step % s_.output.snapshot_every == 0) snaps->write(w);
+                if (checkpoint_every > 0 && w.step % checkpoint_every == 0) checkpoint();
                 if (o_.on_progress && seconds_since(last_progress) > 0.2) {
                     last_progress = Clock::now();
                     Progress p;
@@ -434,6 +467,65 @@ private:
             summary_["properties"] = props;
         }
         summary_["run_seconds"] = seconds_since(run_start);
+    }
+
+    void set_up_time_step(Simulation& sim) {
+        World& w = sim.world();
+        const double stable = sim.stable_time_step(s_.dt_safety);
+        if (s_.dt > 0.0) {
+            if (s_.dt > stable && !s_.dt_force)
+                throw ScenarioError(s_.dt_file.empty() ? s_.path.string() : s_.dt_file, s_.dt_line, "time.dt",
+                                    fmt::format("{:g} s is above the stable time step {:g} s (safety {:g} times "
+                                                "sqrt(m/k) of the stiffest spring); lower it or set time.force = true",
+                                                s_.dt, stable, s_.dt_safety));
+            w.dt = s_.dt;
+        } else {
+            w.dt = stable;
+        }
+        summary_["dt"] = w.dt;
+        summary_["stable_dt"] = stable;
+        summary_["disks"] = w.disks.size();
+        summary_["bonds_initial"] = w.bonds.size();
+        summary_["regions"] = nlohmann::json::array();
+        for (const Region& r : s_.regions)
+            summary_["regions"].push_back({{"name", r.name}, {"xmin", r.xmin}, {"xmax", r.xmax}, {"ymin", r.ymin}, {"ymax", r.ymax}});
+        write_summary();
+    }
+
+    /// Where the run starts: at the beginning, or (--resume) at the latest checkpoint, whose
+    /// summary, stage list and warnings it takes over.
+    struct ResumePoint {
+        bool from_checkpoint = false;
+        Checkpoint checkpoint;
+        std::uint64_t fingerprint = 0;
+        std::size_t stage = 0, bonds_made = 0;
+        double t_start = 0.0;
+        std::int64_t step_start = 0, series_at = -1, breaks_at = -1;  ///< -1: new files
+        explicit operator bool() const { return from_checkpoint; }
+        World world() const {
+            World w;
+            CheckpointReader in = checkpoint.read("simulation");
+            load_world(in, w);
+            return w;
+        }
+    };
+    ResumePoint resume_point() {
+        ResumePoint r;
+        if (s_.output.checkpoint_every == 0 && !o_.resume) return r;
+        r.fingerprint = scenario_fingerprint(s_);
+        if (!o_.resume || !read_checkpoint(o_.out_dir, r.fingerprint, r.checkpoint)) return r;
+        CheckpointReader in = r.checkpoint.read("run");
+        std::uint64_t stage = 0, made = 0;
+        in.get(stage), in.get(r.t_start), in.get(r.step_start), in.get(made), in.get(r.series_at), in.get(r.breaks_at);
+        summary_ = nlohmann::json::parse(in.get<std::string>());
+        stages_ = nlohmann::json::parse(in.get<std::string>());
+        in.get(warnings_);
+        in.finish();
+        if (stage >= s_.stages.size()) throw CheckpointError("the checkpoint's stage is past the scenario's last");
+        r.stage = static_cast<std::size_t>(stage);
+        r.bonds_made = static_cast<std::size_t>(made);
+        r.from_checkpoint = true;
+        return r;
     }
 
     /// final_packing.csv: the disks at the end of the run as a packing file (x, y, r), so
@@ -557,7 +649,11 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     std::optional<OutputDirLock> lock;  // held until the run's last write (src/run/output_dir.cpp)
     try {
         lock.emplace(options.out_dir);
-        clear_previous_outputs(options.out_dir, scenario.output.cluster_file);
+        // --resume: a checkpoint of another scenario or version is refused before anything is
+        // touched; without one the run starts over
+        Checkpoint checkpoint;
+        if (!options.resume || !read_checkpoint(options.out_dir, scenario_fingerprint(scenario), checkpoint))
+            clear_previous_outputs(options.out_dir, scenario.output.cluster_file);
     } catch (const std::exception& e) {
         RunResult refused;
         refused.status = "failed";

@@ -349,6 +349,7 @@ void read_output(TableReader& t, OutputSpec& o, ColumnSet columns) {
     o.series_every = t.integer("every", 100, 1, INT64_MAX);
     o.snapshot_every = t.integer("snapshot_every", 0, 0, INT64_MAX);
     o.snapshots = t.boolean("snapshots", true);
+    o.checkpoint_every = t.integer("checkpoint_every", 0, 0, INT64_MAX);
     const auto probe = disk_indices(t, "probe");
     if (!probe.empty()) {
         if (probe.size() != 2) t.fail("probe", "expected two disk indices [i, j]");
@@ -459,6 +460,11 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
     const std::string fname = file.string();
     toml::table root = parse_with_extends(file, 0);
     for (const auto& o : overrides) apply_override(root, o, fname);
+    {
+        std::ostringstream text;
+        text << root;
+        s.definition = text.str();
+    }
 
     TableReader top(root, "", fname);
     s.name = top.string("name", file.stem().string());
