@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "dembond/scenario.hpp"
@@ -24,6 +25,13 @@ public:
 private:
     std::uint64_t state_;
 };
+
+/// SIGINT during set-up (packing generation, deposition): the run ends "interrupted".
+struct SetUpInterrupted : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+/// Throws SetUpInterrupted once a stop was requested (request_stop, Ctrl-C).
+void check_set_up_interrupt();
 
 /// Random sequential addition of non-overlapping disks in a periodic cell whose area gives
 /// the target solid fraction. Throws std::runtime_error if it cannot place them.

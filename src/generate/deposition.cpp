@@ -59,6 +59,7 @@ void generate_deposition(World& world, const PackingSpec& spec, const DiskMateri
         for (std::size_t k = 0; k < sim.world().disks.size(); ++k) weight += sim.world().disks.mass(k) * spec.gravity;
         std::int64_t s = 0;
         for (; s < max_steps; ++s) {
+            if (s % 1000 == 0) check_set_up_interrupt();
             sim.step();
             if (s > fall / sim.world().dt && s % 50 == 0) {
                 // at rest: kinetic energy tiny against the potential energy of one radius of fall

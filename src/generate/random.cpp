@@ -9,6 +9,8 @@
 #include <stdexcept>
 
 #include "dembond/generate.hpp"
+#include "dembond/run.hpp"
+#include "scenario/input_files.hpp"
 
 namespace dembond {
 
@@ -17,6 +19,10 @@ std::uint64_t Random::next() {
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
+}
+
+void check_set_up_interrupt() {
+    if (stop_requested()) throw SetUpInterrupted("interrupted while the packing was being set up");
 }
 
 void generate_random(World& world, const PackingSpec& spec, double density, Random& rng) {
@@ -45,6 +51,7 @@ void generate_random(World& world, const PackingSpec& spec, double density, Rand
     };
     const int attempts = 20000;
     for (std::size_t k = 0; k < radii.size(); ++k) {
+        if (k % 1024 == 0) check_set_up_interrupt();
         const double r = radii[k];
         bool placed = false;
         for (int a = 0; a < attempts && !placed; ++a) {
@@ -88,6 +95,7 @@ void generate_hex(World& world, const PackingSpec& spec, double density) {
     Random rng(12345);
     for (int j = 0; j < spec.ny; ++j)
         for (int i = 0; i < spec.nx; ++i) {
+            if (i == 0) check_set_up_interrupt();
             const Vec2 p{(i + 0.5 * (j % 2) + 0.25) * a, (j + 0.5) * row};
             world.add_disk(p, spec.radius.constant() ? spec.radius.min : rng.draw(spec.radius), density);
         }
@@ -105,15 +113,20 @@ bool crop_keeps(const PackingSpec::Crop& c, Vec2 p) {
 }  // namespace
 
 void generate_from_file(World& world, const PackingSpec& spec, double density) {
-    std::ifstream in(spec.file);
     const std::string name = spec.file.string();
+    // a regular file only (a FIFO would block), lines of at most 4096 bytes (/dev/zero was one
+    // endless line)
+    if (const std::string why = input::not_a_regular_file(spec.file); !why.empty()) throw ScenarioError(name, 0, "", why);
+    std::ifstream in(spec.file);
     if (!in) throw ScenarioError(name, 0, "", "cannot open the packing file");
+    input::LineReader lines(in, name);
     std::string line;
     int lineno = 0, cx = -1, cy = -1, cr = -1;
     double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;     // disk extents
     double cxmin = 1e300, cxmax = -1e300, cymin = 1e300, cymax = -1e300;  // centres
-    while (std::getline(in, line)) {
-        ++lineno;
+    while (lines.next(line)) {
+        lineno = lines.line();
+        if (lineno % 4096 == 0) check_set_up_interrupt();
         if (line.empty() || line[0] == '#') continue;
         std::vector<std::string> cells;
         std::stringstream ss(line);

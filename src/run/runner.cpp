@@ -267,6 +267,9 @@ public:
         try {
             simulate();
             result.status = interrupted_ ? "interrupted" : "ok";
+        } catch (const SetUpInterrupted& e) {  // Ctrl-C while the packing was being made
+            result.status = "interrupted";
+            result.error = e.what();
         } catch (const ScenarioError& e) {
             result.status = "failed";
             result.error = e.what();

@@ -9,6 +9,7 @@
 #include "dembond/output.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/series.hpp"
+#include "scenario/input_files.hpp"
 #include "scenario/table_reader.hpp"
 
 namespace dembond {
@@ -37,6 +38,11 @@ void apply_override(toml::table& root, const std::string& line, const std::strin
     const auto eq = line.find('=');
     auto bad = [&](const std::string& msg) { throw ScenarioError(file, 0, "--set " + line, msg); };
     if (eq == std::string::npos || eq == 0) bad("expected key.path=value");
+    try {
+        input::require_utf8(line, file);
+    } catch (const ScenarioError&) {
+        bad("not valid UTF-8");
+    }
     std::string key = line.substr(0, eq), value = line.substr(eq + 1);
     while (!key.empty() && key.back() == ' ') key.pop_back();
     while (!value.empty() && value.front() == ' ') value.erase(value.begin());
@@ -108,7 +114,7 @@ std::vector<int> disk_indices(TableReader& t, const std::string& key) {
     return out;
 }
 
-void read_packing(TableReader& t, Scenario& s) {
+void read_packing(TableReader& t, Scenario& s, bool bonded) {
     PackingSpec& p = s.packing;
     const std::string kind = t.string("generator", "random", {"random", "hex", "file", "deposition"});
     p.kind = kind == "hex" ? PackingSpec::Kind::hex
@@ -178,7 +184,19 @@ void read_packing(TableReader& t, Scenario& s) {
         p.file = s.path.parent_path() / file;
         if (!std::filesystem::exists(p.file))
             t.fail("file", fmt::format("file not found: {}", p.file.string()));
+        if (const std::string why = input::not_a_regular_file(p.file); !why.empty())
+            t.fail("file", fmt::format("{}: {}", p.file.string(), why));
     }
+    // too many disks for this machine: refused before the packing is built (it once built for
+    // 40 s, then failed on an allocation)
+    const std::uint64_t disks = kind == "hex" ? std::uint64_t(p.nx) * std::uint64_t(p.ny)
+                                : needs_count ? std::uint64_t(p.count)
+                                              : 0;
+    const std::uint64_t need = input::estimated_set_up_memory(disks, bonded), have = input::machine_memory();
+    if (disks > 0 && need > have)
+        t.fail(kind == "hex" ? "nx" : "count",
+               fmt::format("{} disks need about {:.3g} GB to set up{}, more than the {:.3g} GB of this machine", disks,
+                           double(need) * 1e-9, bonded ? " with their bonds" : "", double(have) * 1e-9));
     t.finish();
 }
 
@@ -432,9 +450,12 @@ void merge_into(toml::table& base, const toml::table& top) {
 toml::table parse_with_extends(const std::filesystem::path& file, int depth) {
     const std::string fname = file.string();
     if (!std::filesystem::exists(file)) throw ScenarioError(fname, 0, "", "file not found");
+    // a regular file only (a FIFO blocked, a directory read as empty), valid UTF-8
+    const std::string text = input::read_regular_file(file, 16u << 20);
+    input::require_utf8(text, fname);
     toml::table root;
     try {
-        root = toml::parse_file(fname);
+        root = toml::parse(text, fname);
     } catch (const toml::parse_error& e) {
         throw ScenarioError(fname, static_cast<int>(e.source().begin.line), "",
                             fmt::format("not valid TOML: {}", e.description()));
@@ -444,7 +465,10 @@ toml::table parse_with_extends(const std::filesystem::path& file, int depth) {
     const int line = static_cast<int>(ext->source().begin.line);
     if (!ext->is_string()) throw ScenarioError(fname, line, "extends", "expected the path of a scenario file (a string)");
     if (depth > 8) throw ScenarioError(fname, line, "extends", "more than 8 levels of extends (a cycle?)");
-    toml::table base = parse_with_extends(file.parent_path() / *ext->value<std::string>(), depth + 1);
+    const std::filesystem::path base_file = file.parent_path() / *ext->value<std::string>();
+    if (const std::string why = input::not_a_regular_file(base_file); !why.empty())
+        throw ScenarioError(fname, line, "extends", fmt::format("{}: {}", base_file.string(), why));
+    toml::table base = parse_with_extends(base_file, depth + 1);
     root.erase("extends");
     base.erase("name");  // a variant is its own experiment
     merge_into(base, root);
@@ -481,7 +505,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         t->finish();
     }
     if (auto t = top.table("experiment")) read_experiment(*t, s.experiment);
-    if (auto t = top.table("packing")) read_packing(*t, s);
+    if (auto t = top.table("packing")) read_packing(*t, s, root["bonding"].is_table());
     else if (s.experiment.kind != ExperimentSpec::Kind::bond_stiffness)
         top.fail("packing", "missing: a [packing] table (generator = random, hex, file or deposition)");
     if (auto t = top.table("material")) read_material(*t, s.material);
