@@ -37,10 +37,11 @@ std::string read_regular_file(const fs::path& path, std::size_t max_bytes) {
         throw ScenarioError(name, 0, "", fmt::format("{} bytes: larger than the {} bytes a scenario file may have", size, max_bytes));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw ScenarioError(name, 0, "", fmt::format("cannot open: {}", std::strerror(errno)));
-    std::string text(max_bytes + 1, '\0');
-    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    std::string text;
+    char chunk[65536];
+    while (text.size() <= max_bytes && in.read(chunk, sizeof chunk).gcount() > 0)
+        text.append(chunk, static_cast<std::size_t>(in.gcount()));
     if (in.bad()) throw ScenarioError(name, 0, "", fmt::format("cannot read: {}", std::strerror(errno)));
-    text.resize(static_cast<std::size_t>(in.gcount()));
     if (text.size() > max_bytes)
         throw ScenarioError(name, 0, "", fmt::format("larger than the {} bytes a scenario file may have", max_bytes));
     return text;
