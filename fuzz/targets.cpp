@@ -2,11 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "dembond/generate.hpp"
 #include "dembond/scenario.hpp"
@@ -48,9 +50,20 @@ fs::path write_input(const char* name, const std::uint8_t* data, std::size_t siz
 }  // namespace
 
 int scenario(const std::uint8_t* data, std::size_t size) {
-    const fs::path file = write_input("scenario.toml", data, size);
+    // after a line "%%", the rest are --set lines, one per line
+    const std::string bytes(reinterpret_cast<const char*>(data), size);
+    const std::size_t split = bytes.find("\n%%\n");
+    const std::string text = bytes.substr(0, split);
+    std::vector<std::string> overrides;
+    if (split != std::string::npos)
+        for (std::size_t at = split + 4; at <= bytes.size();) {
+            const std::size_t end = std::min(bytes.find('\n', at), bytes.size());
+            overrides.push_back(bytes.substr(at, end - at));
+            at = end + 1;
+        }
+    const fs::path file = write_input("scenario.toml", reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
     try {
-        const Scenario s = load_scenario(file);
+        const Scenario s = load_scenario(file, overrides);
         (void)s;
     } catch (const ScenarioError&) {  // the reader's one way to refuse
     } catch (const std::exception& e) {

@@ -10,7 +10,8 @@
 
 namespace dembond::fuzz {
 
-/// The bytes as a scenario file (load_scenario), in a private temporary folder.
+/// The bytes as a scenario file (load_scenario), in a private temporary folder; after a line
+/// `%%` the rest are --set lines, one per line.
 int scenario(const std::uint8_t* data, std::size_t size);
 /// The bytes as a packing file (generate_from_file).
 int packing(const std::uint8_t* data, std::size_t size);

@@ -68,8 +68,9 @@ void apply_override(toml::table& root, const std::string& line, const std::strin
             node = t->get(p);
         } else if (toml::array* a = node->as_array()) {
             toml::node* found = nullptr;
-            if (!p.empty() && std::all_of(p.begin(), p.end(), ::isdigit)) {
-                const std::size_t idx = std::stoul(p);
+            if (!p.empty() && std::all_of(p.begin(), p.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+                // at most 9 digits: std::stoul threw out_of_range on a longer index
+                const std::size_t idx = p.size() <= 9 ? std::stoul(p) : SIZE_MAX;
                 if (idx < a->size()) found = a->get(idx);
             } else {
                 for (auto& e : *a)
