@@ -71,10 +71,11 @@ int cmd_run(const std::string& file, std::string out, const std::vector<std::str
     }
     if (!resume.empty()) {  // --resume DIR: the run folder with the checkpoint (docs/reliability.md)
         std::string why;
-        if (!out.empty() && fs::path(out).lexically_normal() != fs::path(resume).lexically_normal())
-            why = "--out and --resume name different folders";
-        else if (!fs::is_directory(resume))
+        std::error_code ec;
+        if (!fs::is_directory(resume))
             why = fmt::format("no run folder {}", resume);
+        else if (!out.empty() && !fs::equivalent(out, resume, ec))
+            why = "--out and --resume name different folders";
         else if (s.experiment.kind != ExperimentSpec::Kind::run)
             why = "a sweep or a table cannot be resumed: run it again";
         if (!why.empty()) {

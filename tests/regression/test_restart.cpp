@@ -158,6 +158,11 @@ TEST_F(Restart, ResumeWithoutCheckpointStartsOver) {
     // no folder at all is an error
     EXPECT_EQ(run({"run", scenario(), "--resume", (dir_ / "missing").string()}, dir_ / "log.txt"), 2);
     EXPECT_NE(log_text().find("--resume: no run folder"), std::string::npos) << log_text();
+    // --out may name the same folder (spelt another way), not another one
+    EXPECT_EQ(run({"run", scenario(), "--resume", out.string(), "--out", (dir_ / "elsewhere").string()}, dir_ / "log.txt"), 2);
+    EXPECT_NE(log_text().find("--out and --resume name different folders"), std::string::npos) << log_text();
+    EXPECT_EQ(run({"run", scenario(), "--resume", out.string(), "--out", out.string() + "/"}, dir_ / "log.txt"), 0) << log_text();
+    expect_same_files(reference(), out, "resumed with --out");
 }
 
 TEST_F(Restart, CheckpointOfAnotherScenarioVersionOrDamagedIsRefused) {
