@@ -58,7 +58,7 @@ public:
         put(static_cast<std::uint64_t>(v.size()));
         if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, Vec2>) {
             static_assert(std::is_trivially_copyable_v<T>);
-            data_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+            if (!v.empty()) data_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
         } else {
             for (const T& x : v) put(x);
         }
@@ -94,7 +94,7 @@ public:
         if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, Vec2>) {
             need(n * sizeof(T));
             v.resize(n);
-            std::memcpy(static_cast<void*>(v.data()), data_.data() + pos_, n * sizeof(T));
+            if (n > 0) std::memcpy(static_cast<void*>(v.data()), data_.data() + pos_, n * sizeof(T));
             pos_ += n * sizeof(T);
         } else {
             v.clear();
