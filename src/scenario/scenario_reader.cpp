@@ -43,6 +43,11 @@ void apply_override(toml::table& root, const std::string& line, const std::strin
     } catch (const ScenarioError&) {
         bad("not valid UTF-8");
     }
+    // control characters: TOML refuses them in strings, and a bare word became one (found by
+    // the fuzzer: the literal-string fallback below threw toml's parse_error, not ours)
+    for (const char c : line)
+        if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7F)
+            bad(fmt::format("a control character (0x{:02X}): not allowed in a key or value", static_cast<unsigned char>(c)));
     std::string key = line.substr(0, eq), value = line.substr(eq + 1);
     while (!key.empty() && key.back() == ' ') key.pop_back();
     while (!value.empty() && value.front() == ' ') value.erase(value.begin());
@@ -54,10 +59,12 @@ void apply_override(toml::table& root, const std::string& line, const std::strin
         parsed = toml::parse("v = " + value, origin);
     } catch (const toml::parse_error&) {
         // a bare word is a string: as a literal string if it can be one, else without a source
-        if (value.find('\'') == std::string::npos && value.find('\n') == std::string::npos)
-            parsed = toml::parse("v = '" + value + "'", origin);
-        else
-            parsed = toml::table{{"v", value}};
+        try {
+            if (value.find('\'') == std::string::npos) parsed = toml::parse("v = '" + value + "'", origin);
+            else parsed = toml::table{{"v", value}};
+        } catch (const toml::parse_error& e) {
+            bad(fmt::format("not a TOML value: {}", e.description()));
+        }
     }
     const auto parts = split_path(key);
     toml::node* node = &root;
