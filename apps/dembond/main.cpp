@@ -1,5 +1,5 @@
 // dembond: the command line, thin over the library.
-//   dembond run FILE.toml [--out DIR] [--set key.path=value ...] [--threads N]
+//   dembond run FILE.toml [--out DIR] [--set key.path=value ...] [--threads N] [--resume DIR]
 //   dembond check FILE.toml [--set ...]
 //   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
 //   dembond lab [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
@@ -56,14 +56,31 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets, con
     }
 }
 
-int cmd_run(const std::string& file, const std::string& out, const std::vector<std::string>& sets,
-            const SimulationOptions& engine) {
+int cmd_run(const std::string& file, std::string out, const std::vector<std::string>& sets,
+            const SimulationOptions& engine, const std::string& resume) {
     Scenario s;
     try {
         s = load_scenario(file, sets);
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return 2;
+    }
+    if (!resume.empty()) {  // --resume DIR: the run folder with the checkpoint (docs/reliability.md)
+        std::string why;
+        std::error_code ec;
+        if (!fs::is_directory(resume))
+            why = fmt::format("no run folder {}", resume);
+        else if (!out.empty() && !fs::equivalent(out, resume, ec))
+            why = "--out and --resume name different folders";
+        else if (s.experiment.kind != ExperimentSpec::Kind::run)
+            why = "a sweep or a table cannot be resumed: run it again";
+        if (!why.empty()) {
+            fmt::print(stderr, "error: --resume: {}\n", why);
+            return 2;
+        }
+        out = resume;
+        if (!fs::exists(fs::path(resume) / "checkpoint.bin"))
+            fmt::print(stderr, "warning: {} holds no checkpoint: the run starts from the beginning\n", resume);
     }
     const fs::path dir = out.empty() ? fs::path("out") / s.name : fs::path(out);
     std::optional<OutputDirLock> lock;  // a second run into this folder is refused
@@ -77,6 +94,7 @@ int cmd_run(const std::string& file, const std::string& out, const std::vector<s
     RunOptions o;
     o.out_dir = dir;
     o.simulation = engine;
+    o.resume = !resume.empty();
     const bool tty = stderr_is_terminal();
     if (tty) o.on_progress = [](const Progress& p) { fmt::print(stderr, "\r\033[K{}", format_progress(p)); };
     install_interrupt_handler();
@@ -166,7 +184,7 @@ int cmd_batch(const Batch& batch, const std::string& only, const std::string& ou
 int main(int argc, char** argv) {
     CLI::App app{"dembond: 2D distinct elements with Trent bonds (cemented granular material)"};
     app.require_subcommand(1);
-    std::string file, out, only;
+    std::string file, out, only, resume;
     std::vector<std::string> sets;
     int threads = 1, jobs = 0;
 
@@ -176,6 +194,7 @@ int main(int argc, char** argv) {
     run->add_option("--set", sets, "override a scenario key: key.path=value (TOML value)");
     run->add_option("--threads", threads, "force evaluation threads (results are identical for any count)")
         ->check(CLI::Range(1, 256));
+    run->add_option("--resume", resume, "continue the run in this folder from its checkpoint ([output] checkpoint_every)");
 
     auto* check = app.add_subcommand("check", "validate a scenario file without running it");
     check->add_option("file", file, "scenario file (TOML)")->required();
@@ -231,7 +250,7 @@ int main(int argc, char** argv) {
         fmt::print(stderr, "error: {}\n", e.what());
         return 2;
     }
-    if (*run) return cmd_run(file, out, sets, engine);
+    if (*run) return cmd_run(file, out, sets, engine, resume);
     if (*check) return cmd_check(file, sets, engine);
     if (*paper) {
         const fs::path src = source_dir();

@@ -26,6 +26,9 @@ struct RunOptions {
     /// The engine's options (threads, the reference path, SIMD). The caller applies the
     /// environment's test hooks (SimulationOptions::from_environment) if it wants them.
     SimulationOptions simulation;
+    /// Continue from the folder's checkpoint (include/dembond/checkpoint.hpp) instead of
+    /// clearing it; without a checkpoint the run starts from the beginning.
+    bool resume = false;
     /// Called about five times a second while running.
     std::function<void(const Progress&)> on_progress;
 };

@@ -36,6 +36,11 @@ public:
     double loading_width() const { return width0_; }
     /// ucs, brazilian: the platens' separation at the start of loading, m.
     double loading_separation() const { return separation0_; }
+    /// The references the columns count from, for a checkpoint.
+    template <class Out>
+    void save(Out& out) const { out.put(probe_rest_), out.put(strain0_), out.put(separation0_), out.put(width0_), out.put(deviation0_); }
+    template <class In>
+    void load(In& in) { in.get(probe_rest_), in.get(strain0_), in.get(separation0_), in.get(width0_), in.get(deviation0_); }
 
 private:
     /// The laboratory specimen's measures: platen separation and specimen width, m.
