@@ -132,7 +132,9 @@ TEST_F(Restart, KilledAtRandomMomentsAndResumedGivesTheSameBytes) {
         ASSERT_EQ(rc, 0) << log_text();
         expect_same_files(reference(), out, "trial " + std::to_string(trial) + " after " + std::to_string(kills) + " kills");
     }
-    EXPECT_GT(from_checkpoint, 3) << "most kills should come after a checkpoint";
+    // how many kills land after a checkpoint depends on the machine's load (a busy machine may
+    // finish a run before its kill): at least one must, or the resume path went untested
+    EXPECT_GE(from_checkpoint, 1) << "no kill came after a checkpoint";
 }
 
 TEST_F(Restart, InterruptedRunIsResumedExactly) {
