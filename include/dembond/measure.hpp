@@ -50,6 +50,10 @@ std::vector<ClusterShape> cluster_shapes(const World& world, const Clusters& clu
 /// bounding box of the disks.
 double measurement_volume(const World& world);
 
+/// Gap between a wall and the disk nearest to it along its normal, m: min over the disks of
+/// (x - point) . normal - r (negative: an overlap; +inf without disks).
+double wall_gap(const DiskArrays& disks, const Wall& wall);
+
 double kinetic_energy(const World& world);
 double bond_energy(const World& world);
 /// Mean velocity (with the mean field) of the disks whose centre lies in the region; 0 if none.

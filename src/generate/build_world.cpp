@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "dembond/generate.hpp"
+#include "dembond/measure.hpp"
 
 namespace dembond {
 
@@ -22,10 +23,7 @@ World build_world(const Scenario& s) {
         Wall wall{w.name, w.point, w.normal, {}, true, {}};
         if (w.snap && world.disks.size() > 0) {
             // moved along its normal until it touches the outermost disk: a platen set on a specimen
-            double gap = INFINITY;
-            for (std::size_t k = 0; k < world.disks.size(); ++k)
-                gap = std::min(gap, dot(world.disks.position[k] - wall.point, wall.normal) - world.disks.radius[k]);
-            wall.point += wall.normal * gap;
+            wall.point += wall.normal * wall_gap(world.disks, wall);
         }
         world.walls.push_back(wall);
     }

@@ -133,6 +133,12 @@ double kinetic_energy(const World& world) {
     return e;
 }
 
+double wall_gap(const DiskArrays& d, const Wall& wall) {
+    double gap = INFINITY;
+    for (std::size_t k = 0; k < d.size(); ++k) gap = std::min(gap, dot(d.position[k] - wall.point, wall.normal) - d.radius[k]);
+    return gap;
+}
+
 double bond_energy(const World& world) {
     // secant law: the stored energy is half the force times the total elastic displacement
     const auto& b = world.bonds;

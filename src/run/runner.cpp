@@ -501,15 +501,12 @@ private:
     /// ucs, brazilian: each platen must bear on the specimen when loading starts (a platen far
     /// from it would load nothing until it arrives, and the strains would count from a gap).
     void check_platens(const World& w) const {
-        if (s_.lab.test != LabSpec::Test::ucs && s_.lab.test != LabSpec::Test::brazilian) return;
+        if ((s_.lab.test != LabSpec::Test::ucs && s_.lab.test != LabSpec::Test::brazilian) || w.disks.size() == 0) return;
         for (const std::string* name : {&s_.lab.top, &s_.lab.bottom}) {
             for (const Wall& wall : w.walls) {
                 if (wall.name != *name) continue;
-                double gap = INFINITY, rmax = 0.0;
-                for (std::size_t k = 0; k < w.disks.size(); ++k) {
-                    gap = std::min(gap, dot(w.disks.position[k] - wall.point, wall.normal) - w.disks.radius[k]);
-                    rmax = std::max(rmax, w.disks.radius[k]);
-                }
+                const double gap = wall_gap(w.disks, wall);
+                const double rmax = *std::max_element(w.disks.radius.begin(), w.disks.radius.end());
                 if (gap > 0.5 * rmax)
                     throw ScenarioError(s_.path.string(), s_.lab.line, name == &s_.lab.top ? "lab.top" : "lab.bottom",
                                         fmt::format("the platen \"{}\" touches no disk when loading starts: the nearest "
