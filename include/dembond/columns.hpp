@@ -1,8 +1,10 @@
-// The names of series.csv's numeric columns (docs/output-format.md), known from a scenario
-// alone: what a stage end or [output] columns may name, checked when the file is read. The
-// values come from SeriesSampler (series.hpp), which uses these same names.
+// The columns of series.csv (docs/output-format.md) as one table: each column's name, unit and
+// how it is computed. The names are known from a scenario alone (what a stage end or [output]
+// columns may name is checked when the file is read); SeriesSampler (series.hpp) evaluates the
+// same table on a simulation.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,19 @@ struct ColumnSet {
     LabSpec::Test lab = LabSpec::Test::none;  ///< the laboratory test's columns
 };
 
+/// What a column's value is computed from: one simulation state (defined in series.cpp).
+class SeriesRow;
+
+struct SeriesColumn {
+    std::string name;
+    std::string unit;  ///< SI, per metre of depth for forces and energies; "-" for a number
+    std::function<double(const SeriesRow&)> compute;
+};
+
+/// The columns of a run, in output order (without step, time, stage).
+std::vector<SeriesColumn> series_columns(const ColumnSet& set);
+
+/// The names of series_columns(set), in order.
 std::vector<std::string> series_column_names(const ColumnSet& set);
 
 /// The walls of a scenario's World in order: the deposition box's (floor, left, right),

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -13,7 +14,9 @@ namespace dembond {
 /// An axis-aligned rectangle in which the mean disk velocity is measured.
 struct Region {
     std::string name;
-    double xmin = 0.0, xmax = 0.0, ymin = 0.0, ymax = 0.0;
+    // unbounded where a side is not given
+    double xmin = -std::numeric_limits<double>::infinity(), xmax = std::numeric_limits<double>::infinity();
+    double ymin = -std::numeric_limits<double>::infinity(), ymax = std::numeric_limits<double>::infinity();
     bool contains(Vec2 p) const { return p.x >= xmin && p.x < xmax && p.y >= ymin && p.y < ymax; }
 };
 
@@ -56,6 +59,9 @@ double wall_gap(const DiskArrays& disks, const Wall& wall);
 
 double kinetic_energy(const World& world);
 double bond_energy(const World& world);
+/// Strain energy stored in the disk-disk contacts, J/m: the normal spring's integral over the
+/// overlap and the shear spring's from its history, for the material's contact law.
+double contact_energy(const World& world);
 /// Mean velocity (with the mean field) of the disks whose centre lies in the region; 0 if none.
 Vec2 region_mean_velocity(const World& world, const Region& region);
 

@@ -48,7 +48,7 @@ struct PackingSpec {
     // random and deposition
     int count = 0;
     Distribution radius{1e-3, 1e-3};   ///< m
-    double solid_fraction = 0.5;       ///< random: target area fraction of the periodic cell
+    double solid_fraction = 0.45;      ///< random: target area fraction of the periodic cell
     double aspect = 1.0;               ///< random: cell width / height
     // hex
     int nx = 0, ny = 0;

@@ -1,5 +1,5 @@
-// The measured quantities of one output row (docs/output-format.md): one place that knows
-// every column's name and how to compute it, used by series.csv and by stage ends.
+// The measured quantities of one output row (docs/output-format.md): the column table of
+// columns.hpp evaluated on a simulation, for series.csv and for stage ends.
 #pragma once
 
 #include <optional>
@@ -15,16 +15,18 @@ namespace dembond {
 
 class SeriesSampler {
 public:
-    /// The columns of series_column_names (columns.hpp) for this world's regions, probe,
-    /// walls and laboratory test. Throws ScenarioError for a lab platen that is not a wall.
+    /// The columns of series_columns (columns.hpp) for this world's regions, probe, walls and
+    /// laboratory test. Throws std::invalid_argument for a lab platen that is not a wall.
     SeriesSampler(const World& world, std::vector<Region> regions, std::optional<std::pair<int, int>> probe,
                   LabSpec lab = {});
 
     /// Numeric column names, in output order (without step, time, stage).
     const std::vector<std::string>& names() const { return names_; }
+    /// Their units, in the same order.
+    const std::vector<SeriesColumn>& columns() const { return columns_; }
     /// Values of every column for the simulation's present state. With `only` (column
-    /// indices), the costly columns not in it (ke, e_contact, e_bond, clusters) are NaN: what
-    /// a stop condition tested every step reads.
+    /// indices), only those are computed and the others are NaN: what a stop condition tested
+    /// every step reads.
     std::vector<double> sample(const Simulation& sim, const std::vector<int>& only = {}) const;
     /// Index of a column, or -1.
     int index(const std::string& name) const;
@@ -42,20 +44,28 @@ public:
     template <class In>
     void load(In& in) { in.get(probe_rest_), in.get(strain0_), in.get(separation0_), in.get(width0_), in.get(deviation0_); }
 
-private:
-    /// The laboratory specimen's measures: platen separation and specimen width, m.
+    // What the columns read beyond the simulation's state (series.cpp)
+
+    /// The probed pair and its centre distance when sampling began.
+    const std::optional<std::pair<int, int>>& probe() const { return probe_; }
+    double probe_rest_distance() const { return probe_rest_; }
+    /// The cell strain at the start of loading.
+    const Mat2& loading_strain() const { return strain0_; }
+    /// ucs: the standard deviation of the centres' lateral coordinate at the start of loading, m.
+    double loading_deviation() const { return deviation0_; }
+    /// ucs, brazilian: the platens' separation (m) and mean compressive force on the specimen (N/m).
     double platen_separation(const World& world) const;
+    double platen_force(const World& world) const;
     /// Across the middle half of the specimen's height: its width (outer disk surfaces) and
     /// the standard deviation of the disk centres' lateral coordinate, m.
     struct Spread {
         double width = 0.0, deviation = 0.0;
     };
     Spread specimen_spread(const World& world) const;
-    /// Mean compressive normal force of the two platens on the specimen, N/m.
-    double platen_force(const World& world) const;
 
+private:
+    std::vector<SeriesColumn> columns_;
     std::vector<std::string> names_;
-    std::vector<Region> regions_;
     std::optional<std::pair<int, int>> probe_;
     double probe_rest_ = 0.0;
     LabSpec lab_;

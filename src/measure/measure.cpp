@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "contact/hertz_mindlin.hpp"
+
 namespace dembond {
 
 Clusters find_clusters(const World& world) {
@@ -147,6 +149,32 @@ double bond_energy(const World& world) {
     for (std::size_t k = 0; k < b.size(); ++k) {
         const double un = norm(world.cell.minimum_image(d.position[b.j[k]] - d.position[b.i[k]])) - b.rest_length[k];
         e += 0.5 * (b.fn[k] * un + b.fs[k] * b.shear[k] + b.moment[k] * b.rolling[k]);
+    }
+    return e;
+}
+
+double contact_energy(const World& world) {
+    const auto& d = world.disks;
+    const DiskMaterial& m = world.disk_material;
+    const bool hertz = m.contact_model == ContactModel::hertz_mindlin;
+    const HertzMindlinLaw law = hertz_mindlin_law(m);
+    double e = 0.0;
+    for (std::size_t k = 0; k < world.pairs.size(); ++k) {
+        const int i = world.pairs.i[k], j = world.pairs.j[k];
+        const double overlap = d.radius[i] + d.radius[j] - norm(world.cell.minimum_image(d.position[j] - d.position[i]));
+        if (overlap <= 0.0) continue;
+        const double fs = world.pairs.shear_force[k];
+        if (hertz) {
+            // the integral of (4/3) E* sqrt(R*) overlap^(3/2), and the shear spring at the
+            // present tangential stiffness 8 G* sqrt(R* overlap)
+            const double R = effective_radius(d.radius[i], d.radius[j]);
+            const double root = std::sqrt(R * overlap);
+            e += (8.0 / 15.0) * law.E_star * root * overlap * overlap;
+            e += 0.5 * fs * fs / (8.0 * law.G_star * root);
+        } else {
+            e += 0.5 * m.kn * overlap * overlap;
+            if (m.ks > 0.0) e += 0.5 * fs * fs / m.ks;
+        }
     }
     return e;
 }

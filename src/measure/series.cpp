@@ -5,31 +5,157 @@
 
 namespace dembond {
 
-namespace {
-const char* const kBaseColumns[] = {"ev", "e11", "e22", "e12", "gamma", "p", "p_contact", "p_bond",
-                                    "s11", "s22", "s12", "tau", "volume", "ke", "e_contact", "e_bond",
-                                    "w_fracture", "w_surface", "w_damping", "w_friction", "w_boundary",
-                                    "bonds_intact", "bonds_broken", "clusters", "contacts"};
-const char* const kWallColumns[] = {"force_x", "force_y", "position_x", "position_y"};
-const char* const kSpecimenColumns[] = {"axial_strain", "lateral_strain", "axial_stress", "lateral_stress", "deviator"};
-const char* const kBrazilianColumns[] = {"platen_force", "platen_displacement"};
-}  // namespace
+/// One simulation state as the columns read it: the quantities that several columns share are
+/// computed once, when the first of them asks.
+class SeriesRow {
+public:
+    SeriesRow(const Simulation& sim, const SeriesSampler& sampler) : sim(sim), world(sim.world()), sampler(sampler) {}
+
+    const Simulation& sim;
+    const World& world;
+    const SeriesSampler& sampler;
+
+    /// e12, the symmetric part of the cell strain's shear.
+    double e12() const { return 0.5 * (world.strain.xy + world.strain.yx); }
+    /// The average stress (eq. 6) and its contact and bond parts.
+    const Mat2& stress() const { return cached(stress_, [&] { return sim.average_stress(); }); }
+    const Mat2& contact_stress() const { return cached(contact_stress_, [&] { return sim.average_contact_stress(); }); }
+    const Mat2& bond_stress() const { return cached(bond_stress_, [&] { return sim.average_bond_stress(); }); }
+    double s12() const { return 0.5 * (stress().xy + stress().yx); }
+
+    /// The probed pair's centre distance and the force between them.
+    struct Probe {
+        double distance = 0.0, force = 0.0, beta_over_alpha = 1.0, shear_force = 0.0, moment = 0.0;
+    };
+    const Probe& probe() const { return cached(probe_, [&] { return measure_probe(); }); }
+    const SeriesSampler::Spread& spread() const {
+        return cached(spread_, [&] { return sampler.specimen_spread(world); });
+    }
+
+private:
+    template <class T, class F>
+    static const T& cached(std::optional<T>& slot, F compute) {
+        if (!slot) slot = compute();
+        return *slot;
+    }
+    Probe measure_probe() const {
+        const auto [i, j] = *sampler.probe();
+        const auto& d = world.disks;
+        const auto& b = world.bonds;
+        Probe p;
+        p.distance = norm(world.cell.minimum_image(d.position[j] - d.position[i]));
+        for (std::size_t k = 0; k < b.size(); ++k)
+            if ((b.i[k] == i && b.j[k] == j) || (b.i[k] == j && b.j[k] == i)) {
+                p.force += b.fn[k];
+                p.beta_over_alpha = b.beta[k] / b.alpha[k];
+                p.shear_force = b.fs[k];
+                p.moment = b.moment[k];
+            }
+        const double overlap = d.radius[i] + d.radius[j] - p.distance;
+        if (overlap > 0.0) p.force -= world.disk_material.kn * overlap;  // contact: compression, negative
+        return p;
+    }
+
+    mutable std::optional<Mat2> stress_, contact_stress_, bond_stress_;
+    mutable std::optional<Probe> probe_;
+    mutable std::optional<SeriesSampler::Spread> spread_;
+};
+
+std::vector<SeriesColumn> series_columns(const ColumnSet& set) {
+    using Row = const SeriesRow&;
+    auto count = [](std::size_t n) { return static_cast<double>(n); };
+    std::vector<SeriesColumn> c = {
+        {"ev", "-", [](Row r) { return -r.world.strain.trace(); }},
+        {"e11", "-", [](Row r) { return r.world.strain.xx; }},
+        {"e22", "-", [](Row r) { return r.world.strain.yy; }},
+        {"e12", "-", [](Row r) { return r.e12(); }},
+        {"gamma", "-", [](Row r) {
+             const Mat2& e = r.world.strain;
+             return std::sqrt((e.xx - e.yy) * (e.xx - e.yy) + 4.0 * r.e12() * r.e12());
+         }},
+        {"p", "Pa", [](Row r) { return -0.5 * r.stress().trace(); }},
+        {"p_contact", "Pa", [](Row r) { return -0.5 * r.contact_stress().trace(); }},
+        {"p_bond", "Pa", [](Row r) { return -0.5 * r.bond_stress().trace(); }},
+        {"s11", "Pa", [](Row r) { return r.stress().xx; }},
+        {"s22", "Pa", [](Row r) { return r.stress().yy; }},
+        {"s12", "Pa", [](Row r) { return r.s12(); }},
+        {"tau", "Pa", [](Row r) {
+             const Mat2& s = r.stress();
+             return std::sqrt(0.25 * (s.xx - s.yy) * (s.xx - s.yy) + r.s12() * r.s12());
+         }},
+        {"volume", "m^2", [](Row r) { return measurement_volume(r.world); }},
+        {"ke", "J/m", [](Row r) { return kinetic_energy(r.world); }},
+        {"e_contact", "J/m", [](Row r) { return contact_energy(r.world); }},
+        {"e_bond", "J/m", [](Row r) { return bond_energy(r.world); }},
+        {"w_fracture", "J/m", [](Row r) { return r.world.fracture_work; }},
+        {"w_surface", "J/m", [](Row r) { return r.world.surface_work; }},
+        {"w_damping", "J/m", [](Row r) { return r.world.damping_work; }},
+        {"w_friction", "J/m", [](Row r) { return r.world.friction_work; }},
+        {"w_boundary", "J/m", [](Row r) { return r.world.boundary_work; }},
+        {"bonds_intact", "-", [=](Row r) { return count(r.world.bonds.size()); }},
+        {"bonds_broken", "-", [=](Row r) { return count(r.world.bonds_broken); }},
+        {"clusters", "-", [=](Row r) { return count(find_clusters(r.world).count()); }},
+        {"contacts", "-", [=](Row r) { return count(r.sim.touching_pairs()); }},
+    };
+    for (const Region& region : set.regions) {
+        c.push_back({"vx_" + region.name, "m/s", [region](Row r) { return region_mean_velocity(r.world, region).x; }});
+        c.push_back({"vy_" + region.name, "m/s", [region](Row r) { return region_mean_velocity(r.world, region).y; }});
+    }
+    if (set.probe) {
+        c.push_back({"displacement", "m", [](Row r) { return r.probe().distance - r.sampler.probe_rest_distance(); }});
+        c.push_back({"force", "N/m", [](Row r) { return r.probe().force; }});
+        c.push_back({"beta_over_alpha", "-", [](Row r) { return r.probe().beta_over_alpha; }});
+        c.push_back({"shear_force", "N/m", [](Row r) { return r.probe().shear_force; }});
+        c.push_back({"moment", "N m/m", [](Row r) { return r.probe().moment; }});
+    }
+    for (std::size_t k = 0; k < set.walls.size(); ++k) {
+        const std::string prefix = "wall_" + set.walls[k] + "_";
+        c.push_back({prefix + "force_x", "N/m", [k](Row r) { return r.world.walls[k].force.x; }});
+        c.push_back({prefix + "force_y", "N/m", [k](Row r) { return r.world.walls[k].force.y; }});
+        c.push_back({prefix + "position_x", "m", [k](Row r) { return r.world.walls[k].point.x; }});
+        c.push_back({prefix + "position_y", "m", [k](Row r) { return r.world.walls[k].point.y; }});
+    }
+    // laboratory columns: compression positive, as rock mechanics reports them
+    if (set.lab == LabSpec::Test::biaxial) {
+        auto axial = [](Row r) { return -r.stress().yy; };
+        auto lateral = [](Row r) { return -r.stress().xx; };
+        c.push_back({"axial_strain", "-", [](Row r) { return -(r.world.strain.yy - r.sampler.loading_strain().yy); }});
+        c.push_back({"lateral_strain", "-", [](Row r) { return -(r.world.strain.xx - r.sampler.loading_strain().xx); }});
+        c.push_back({"axial_stress", "Pa", axial});
+        c.push_back({"lateral_stress", "Pa", lateral});
+        c.push_back({"deviator", "Pa", [=](Row r) { return axial(r) - lateral(r); }});
+    } else if (set.lab == LabSpec::Test::ucs) {
+        // engineering measures: the load over the width, and the changes over the lengths, at
+        // the start of loading
+        auto axial = [](Row r) {
+            const double width = r.sampler.loading_width();
+            return width > 0.0 ? r.sampler.platen_force(r.world) / width : 0.0;
+        };
+        c.push_back({"axial_strain", "-", [](Row r) {
+                         const double h0 = r.sampler.loading_separation();
+                         return h0 > 0.0 ? (h0 - r.sampler.platen_separation(r.world)) / h0 : 0.0;
+                     }});
+        // lateral strain from the spread of all the disk centres across the middle of the
+        // specimen (a bulk measure: the outermost grains of a ragged free side barely follow it)
+        c.push_back({"lateral_strain", "-", [](Row r) {
+                         const double d0 = r.sampler.loading_deviation();
+                         return d0 > 0.0 ? -(r.spread().deviation - d0) / d0 : 0.0;
+                     }});
+        c.push_back({"axial_stress", "Pa", axial});
+        c.push_back({"lateral_stress", "Pa", [](Row) { return 0.0; }});
+        c.push_back({"deviator", "Pa", axial});
+    } else if (set.lab == LabSpec::Test::brazilian) {
+        c.push_back({"platen_force", "N/m", [](Row r) { return r.sampler.platen_force(r.world); }});
+        c.push_back({"platen_displacement", "m", [](Row r) {
+                         return r.sampler.loading_separation() - r.sampler.platen_separation(r.world);
+                     }});
+    }
+    return c;
+}
 
 std::vector<std::string> series_column_names(const ColumnSet& set) {
     std::vector<std::string> names;
-    for (const char* c : kBaseColumns) names.emplace_back(c);
-    for (const Region& r : set.regions) {
-        names.push_back("vx_" + r.name);
-        names.push_back("vy_" + r.name);
-    }
-    if (set.probe)
-        for (const char* c : {"displacement", "force", "beta_over_alpha", "shear_force", "moment"}) names.emplace_back(c);
-    for (const std::string& w : set.walls)
-        for (const char* c : kWallColumns) names.push_back("wall_" + w + "_" + c);
-    if (set.lab == LabSpec::Test::biaxial || set.lab == LabSpec::Test::ucs)
-        for (const char* c : kSpecimenColumns) names.emplace_back(c);
-    if (set.lab == LabSpec::Test::brazilian)
-        for (const char* c : kBrazilianColumns) names.emplace_back(c);
+    for (const SeriesColumn& c : series_columns(set)) names.push_back(c.name);
     return names;
 }
 
@@ -50,10 +176,10 @@ std::vector<std::string> wall_names(const World& world) {
 
 SeriesSampler::SeriesSampler(const World& world, std::vector<Region> regions, std::optional<std::pair<int, int>> probe,
                              LabSpec lab)
-    : names_(series_column_names({regions, probe.has_value(), wall_names(world), lab.test})),
-      regions_(std::move(regions)),
+    : columns_(series_columns({std::move(regions), probe.has_value(), wall_names(world), lab.test})),
       probe_(probe),
       lab_(std::move(lab)) {
+    for (const SeriesColumn& c : columns_) names_.push_back(c.name);
     if (probe_) {
         const auto& d = world.disks;
         probe_rest_ = norm(world.cell.minimum_image(d.position[probe_->second] - d.position[probe_->first]));
@@ -122,113 +248,14 @@ int SeriesSampler::index(const std::string& name) const {
 }
 
 std::vector<double> SeriesSampler::sample(const Simulation& sim, const std::vector<int>& only) const {
-    // the costly columns (loops over every pair or bond, the cluster search) only when wanted
-    auto wanted = [&](const char* name) {
-        if (only.empty()) return true;
-        const int k = index(name);
-        return std::find(only.begin(), only.end(), k) != only.end();
-    };
-    const World& w = sim.world();
+    const SeriesRow row(sim, *this);
     std::vector<double> v;
-    v.reserve(names_.size());
-    const Mat2& e = w.strain;
-    const double e12 = 0.5 * (e.xy + e.yx);
-    const Mat2 s = sim.average_stress(), sc = sim.average_contact_stress(), sb = sim.average_bond_stress();
-    const double s12 = 0.5 * (s.xy + s.yx);
-    // contact strain energy: normal spring from the overlap, shear spring from its history
-    double e_contact = NAN;
-    if (wanted("e_contact")) {
-        e_contact = 0.0;
-        const auto& d = w.disks;
-        const auto& m = w.disk_material;
-        for (std::size_t k = 0; k < w.pairs.size(); ++k) {
-            const int i = w.pairs.i[k], j = w.pairs.j[k];
-            const double overlap = d.radius[i] + d.radius[j] - norm(w.cell.minimum_image(d.position[j] - d.position[i]));
-            if (overlap <= 0.0) continue;
-            e_contact += 0.5 * m.kn * overlap * overlap;
-            if (m.ks > 0.0) e_contact += 0.5 * w.pairs.shear_force[k] * w.pairs.shear_force[k] / m.ks;
-        }
-    }
-    const double clusters = wanted("clusters") ? static_cast<double>(find_clusters(w).count()) : NAN;
-    v.push_back(-(e.xx + e.yy));
-    v.push_back(e.xx);
-    v.push_back(e.yy);
-    v.push_back(e12);
-    v.push_back(std::sqrt((e.xx - e.yy) * (e.xx - e.yy) + 4.0 * e12 * e12));
-    v.push_back(-0.5 * s.trace());
-    v.push_back(-0.5 * sc.trace());
-    v.push_back(-0.5 * sb.trace());
-    v.push_back(s.xx);
-    v.push_back(s.yy);
-    v.push_back(s12);
-    v.push_back(std::sqrt(0.25 * (s.xx - s.yy) * (s.xx - s.yy) + s12 * s12));
-    v.push_back(measurement_volume(w));
-    v.push_back(wanted("ke") ? kinetic_energy(w) : NAN);
-    v.push_back(e_contact);
-    v.push_back(wanted("e_bond") ? bond_energy(w) : NAN);
-    v.push_back(w.fracture_work);
-    v.push_back(w.surface_work);
-    v.push_back(w.damping_work);
-    v.push_back(w.friction_work);
-    v.push_back(w.boundary_work);
-    v.push_back(static_cast<double>(w.bonds.size()));
-    v.push_back(static_cast<double>(w.bonds_broken));
-    v.push_back(clusters);
-    v.push_back(static_cast<double>(sim.touching_pairs()));
-    for (const Region& r : regions_) {
-        const Vec2 u = region_mean_velocity(w, r);
-        v.push_back(u.x);
-        v.push_back(u.y);
-    }
-    if (probe_) {
-        const int i = probe_->first, j = probe_->second;
-        const auto& d = w.disks;
-        const Vec2 b = w.cell.minimum_image(d.position[j] - d.position[i]);
-        const double dist = norm(b);
-        double force = 0.0, beta_over_alpha = 1.0, fs = 0.0, moment = 0.0;
-        for (std::size_t k = 0; k < w.bonds.size(); ++k)
-            if ((w.bonds.i[k] == i && w.bonds.j[k] == j) || (w.bonds.i[k] == j && w.bonds.j[k] == i)) {
-                force += w.bonds.fn[k];
-                beta_over_alpha = w.bonds.beta[k] / w.bonds.alpha[k];
-                fs = w.bonds.fs[k];
-                moment = w.bonds.moment[k];
-            }
-        const double overlap = d.radius[i] + d.radius[j] - dist;
-        if (overlap > 0.0) force -= w.disk_material.kn * overlap;  // contact: compression, negative
-        v.push_back(dist - probe_rest_);
-        v.push_back(force);
-        v.push_back(beta_over_alpha);
-        v.push_back(fs);
-        v.push_back(moment);
-    }
-    for (const Wall& wall : w.walls) {
-        v.push_back(wall.force.x);
-        v.push_back(wall.force.y);
-        v.push_back(wall.point.x);
-        v.push_back(wall.point.y);
-    }
-    // laboratory columns: compression positive, as rock mechanics reports them
-    if (lab_.test == LabSpec::Test::biaxial) {
-        const double axial = -s.yy, lateral = -s.xx;
-        v.push_back(-(e.yy - strain0_.yy));
-        v.push_back(-(e.xx - strain0_.xx));
-        v.push_back(axial);
-        v.push_back(lateral);
-        v.push_back(axial - lateral);
-    } else if (lab_.test == LabSpec::Test::ucs) {
-        // engineering measures: the load over the width, and the changes over the lengths,
-        // at the start of loading
-        const double axial = width0_ > 0.0 ? platen_force(w) / width0_ : 0.0;
-        v.push_back(separation0_ > 0.0 ? (separation0_ - platen_separation(w)) / separation0_ : 0.0);
-        // lateral strain from the spread of all the disk centres across the middle of the
-        // specimen (a bulk measure: the outermost grains of a ragged free side barely follow it)
-        v.push_back(deviation0_ > 0.0 ? -(specimen_spread(w).deviation - deviation0_) / deviation0_ : 0.0);
-        v.push_back(axial);
-        v.push_back(0.0);
-        v.push_back(axial);
-    } else if (lab_.test == LabSpec::Test::brazilian) {
-        v.push_back(platen_force(w));
-        v.push_back(separation0_ - platen_separation(w));
+    if (only.empty()) {
+        v.reserve(columns_.size());
+        for (const SeriesColumn& c : columns_) v.push_back(c.compute(row));
+    } else {
+        v.assign(columns_.size(), NAN);
+        for (int k : only) v[k] = columns_[k].compute(row);
     }
     return v;
 }

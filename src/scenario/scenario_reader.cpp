@@ -129,19 +129,19 @@ void read_packing(TableReader& t, Scenario& s, bool bonded) {
              : kind == "file" ? PackingSpec::Kind::file
              : kind == "deposition" ? PackingSpec::Kind::deposition
                                     : PackingSpec::Kind::random;
-    p.count = static_cast<int>(t.integer("count", 0, 0, 100'000'000));
+    p.count = static_cast<int>(t.integer("count", p.count, 0, 100'000'000));
     p.radius = t.distribution("radius", {0.0, 0.0}, Range::positive("m"));
-    p.solid_fraction = t.number("solid_fraction", 0.45, {0.0, 0.54, true, false, ""});
-    p.aspect = t.number("aspect", 1.0, Range::positive(""));
-    p.nx = static_cast<int>(t.integer("nx", 0, 0, 100'000));
-    p.ny = static_cast<int>(t.integer("ny", 0, 0, 100'000));
-    p.spacing = t.number("spacing", 0.0, Range::positive("m"));
+    p.solid_fraction = t.number("solid_fraction", p.solid_fraction, {0.0, 0.54, true, false, ""});
+    p.aspect = t.number("aspect", p.aspect, Range::positive(""));
+    p.nx = static_cast<int>(t.integer("nx", p.nx, 0, 100'000));
+    p.ny = static_cast<int>(t.integer("ny", p.ny, 0, 100'000));
+    p.spacing = t.number("spacing", p.spacing, Range::positive("m"));
     p.periodic = t.boolean("periodic", kind != "deposition");
     const std::string file = t.string("file", "");
-    p.width = t.number("width", 0.0, Range::positive("m"));
-    p.gravity = t.number("gravity", 9.81, Range::positive("m/s^2"));
-    p.batch = static_cast<int>(t.integer("batch", 0, 0, 1'000'000));
-    p.settle_damping = t.number("settle_damping", 0.7, Range::half_open(0.0, 1.0, ""));
+    p.width = t.number("width", p.width, Range::positive("m"));
+    p.gravity = t.number("gravity", p.gravity, Range::positive("m/s^2"));
+    p.batch = static_cast<int>(t.integer("batch", p.batch, 0, 1'000'000));
+    p.settle_damping = t.number("settle_damping", p.settle_damping, Range::half_open(0.0, 1.0, ""));
     const bool needs_count = kind == "random" || kind == "deposition";
     if (needs_count && p.count < 1) t.fail("count", "missing: expected an integer >= 1 (number of disks)");
     if ((needs_count || kind == "hex") && p.radius.max <= 0.0)
@@ -181,7 +181,7 @@ void read_packing(TableReader& t, Scenario& s, bool bonded) {
             crop.shape = PackingSpec::Crop::Shape::disk;
             crop.centre = c->vec2("centre", {0.0, 0.0}, "m");
             crop.radius = c->required_number("radius", Range::positive("m"));
-            crop.flats = c->number("flats", 0.0, Range::half_open(0.0, 1.0, "(fraction of the diameter)"));
+            crop.flats = c->number("flats", crop.flats, Range::half_open(0.0, 1.0, "(fraction of the diameter)"));
         } else {
             c->fail("shape", "missing: expected \"rectangle\" (xmin, xmax, ymin, ymax) or \"disk\" (centre, radius)");
         }
@@ -236,9 +236,9 @@ void read_material(TableReader& t, DiskMaterial& m) {
     m.kn = t.number("kn", m.kn, Range::positive("N/m^2"));
     m.ks = t.number("ks", m.kn * 0.5, Range::non_negative("N/m^2"));
     m.friction = t.number("friction", m.friction, Range::non_negative(""));
-    m.damping_ratio = t.number("damping_ratio", 0.0, Range::half_open(0.0, 1.0, "(fraction of critical)"));
-    m.shear_damping_ratio = t.number("shear_damping_ratio", 0.0, Range::half_open(0.0, 1.0, "(fraction of critical)"));
-    m.wall_kn = t.number("wall_kn", 0.0, Range::non_negative("N/m^2"));
+    m.damping_ratio = t.number("damping_ratio", m.damping_ratio, Range::half_open(0.0, 1.0, "(fraction of critical)"));
+    m.shear_damping_ratio = t.number("shear_damping_ratio", m.shear_damping_ratio, Range::half_open(0.0, 1.0, "(fraction of critical)"));
+    m.wall_kn = t.number("wall_kn", m.wall_kn, Range::non_negative("N/m^2"));
     t.finish();
 }
 
@@ -249,10 +249,10 @@ void read_bonding(TableReader& t, BondingSpec& b, bool cement_later) {
     BondMaterial& m = b.material;
     const std::string model = t.string("model", "trent", {"trent", "linear"});
     m.model = model == "linear" ? BondModel::linear : BondModel::trent;
-    b.gap_ratio = t.number("gap_ratio", 0.5, Range::non_negative("(fraction of R)"));
-    b.min_delta = t.number("min_delta", 0.005, Range::positive("(fraction of R)"));
-    b.alpha = t.distribution("alpha", {0.5, 0.5}, {0.0, 1.0, true, false, "(fraction of R)"});
-    b.initial_crack = t.distribution("initial_crack", {0.0, 0.0}, Range::half_open(0.0, 1.0, "(fraction of alpha)"));
+    b.gap_ratio = t.number("gap_ratio", b.gap_ratio, Range::non_negative("(fraction of R)"));
+    b.min_delta = t.number("min_delta", b.min_delta, Range::positive("(fraction of R)"));
+    b.alpha = t.distribution("alpha", b.alpha, {0.0, 1.0, true, false, "(fraction of R)"});
+    b.initial_crack = t.distribution("initial_crack", b.initial_crack, Range::half_open(0.0, 1.0, "(fraction of alpha)"));
     m.E = t.number("E", m.E, Range::positive("Pa"));
     m.nu = t.number("nu", m.nu, Range::half_open(0.0, 0.5, ""));
     m.T = t.number("T", m.T, Range::positive("J/m^2"));
@@ -261,22 +261,22 @@ void read_bonding(TableReader& t, BondingSpec& b, bool cement_later) {
     m.damage_law = law == "exact" ? DamageLaw::exact : DamageLaw::linear;
     const std::string measure = t.string("stress_measure", "nominal", {"nominal", "ligament"});
     m.stress_measure = measure == "ligament" ? BondStressMeasure::ligament : BondStressMeasure::nominal;
-    m.residual_ligament = t.number("residual_ligament", 0.01, Range::half_open(0.0, 0.5, "(fraction of alpha)"));
-    m.breakable = t.boolean("breakable", true);
-    m.damping_ratio = t.number("damping_ratio", 0.0, Range::half_open(0.0, 1.0, "(fraction of critical)"));
+    m.residual_ligament = t.number("residual_ligament", m.residual_ligament, Range::half_open(0.0, 0.5, "(fraction of alpha)"));
+    m.breakable = t.boolean("breakable", m.breakable);
+    m.damping_ratio = t.number("damping_ratio", m.damping_ratio, Range::half_open(0.0, 1.0, "(fraction of critical)"));
     m.kn = t.number("kn", m.kn, Range::positive("N/m^2"));
     m.ks = t.number("ks", m.kn * 0.5, Range::non_negative("N/m^2"));
-    m.kr = t.number("kr", 0.0, Range::non_negative("N/rad"));
-    m.tensile_strength = t.number("tensile_strength", INFINITY, Range::positive("N/m"));
+    m.kr = t.number("kr", m.kr, Range::non_negative("N/rad"));
+    m.tensile_strength = t.number("tensile_strength", m.tensile_strength, Range::positive("N/m"));
     t.finish();
 }
 
 Region read_box(TableReader& t) {
     Region r;
-    r.xmin = t.number("xmin", -INFINITY, Range::unbounded("m"));
-    r.xmax = t.number("xmax", INFINITY, Range::unbounded("m"));
-    r.ymin = t.number("ymin", -INFINITY, Range::unbounded("m"));
-    r.ymax = t.number("ymax", INFINITY, Range::unbounded("m"));
+    r.xmin = t.number("xmin", r.xmin, Range::unbounded("m"));
+    r.xmax = t.number("xmax", r.xmax, Range::unbounded("m"));
+    r.ymin = t.number("ymin", r.ymin, Range::unbounded("m"));
+    r.ymax = t.number("ymax", r.ymax, Range::unbounded("m"));
     if (r.xmax <= r.xmin) t.fail("xmax", fmt::format("expected xmax > xmin = {:g} m", r.xmin));
     if (r.ymax <= r.ymin) t.fail("ymax", fmt::format("expected ymax > ymin = {:g} m", r.ymin));
     return r;
@@ -300,7 +300,7 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
     if (st.name.empty()) t.fail("name", "missing: every stage needs a name (a string)");
     Controls& c = st.controls;
     c.gravity = t.vec2("gravity", {0.0, 0.0}, "m/s^2");
-    c.local_damping = t.number("local_damping", 0.0, Range::half_open(0.0, 1.0, ""));
+    c.local_damping = t.number("local_damping", c.local_damping, Range::half_open(0.0, 1.0, ""));
     c.viscous_damping = t.optional_number("viscous_damping", Range::half_open(0.0, 1.0, "(fraction of critical)"));
     st.end.duration = t.optional_number("duration", Range::positive("s"));
     st.end.steps = t.optional_integer("steps", 1, INT64_MAX);
@@ -321,9 +321,9 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
             u.fail("above", "expected exactly one of above, below or below_fraction_of_peak");
         c.test = above ? Crossing::Test::above : below ? Crossing::Test::below : Crossing::Test::below_fraction_of_peak;
         c.value = above ? *above : below ? *below : *fraction;
-        c.relative = u.boolean("relative", false);
+        c.relative = u.boolean("relative", c.relative);
         if (u.has("min_peak") && !fraction) u.fail("min_peak", "only with below_fraction_of_peak");
-        c.min_peak = u.number("min_peak", 0.0, Range::any("(the quantity's unit)"));
+        c.min_peak = u.number("min_peak", c.min_peak, Range::any("(the quantity's unit)"));
         u.finish();
         return c;
     };
@@ -344,17 +344,17 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
     if (!st.end.duration && !st.end.steps && st.end.conditions.empty())
         t.fail("duration", "a stage must end: give duration (s), steps, or until = {quantity, above|below}");
     // cement the sample as it is when this stage begins, with the [bonding] rule
-    st.bond = t.boolean("bond", false);
+    st.bond = t.boolean("bond", st.bond);
     if (auto cell = t.table("cell")) {
         CellControl& cc = c.cell;
         cc.xx = read_strain(*cell, "xx");
         cc.yy = read_strain(*cell, "yy");
         cc.xy = read_strain(*cell, "xy");
         cc.pressure = cell->optional_number("pressure", Range::any("Pa"));
-        cc.servo_gain = cell->number("servo_gain", 0.0, Range::non_negative("1/(Pa s)"));
-        cc.servo_relax_steps = cell->number("servo_relax_steps", 2000.0, Range::positive("steps"));
-        cc.servo_integral = cell->number("servo_integral", 4.0, Range::non_negative("(units of servo_relax_steps)"));
-        cc.max_rate = cell->number("max_rate", 0.0, Range::non_negative("1/s"));
+        cc.servo_gain = cell->number("servo_gain", cc.servo_gain, Range::non_negative("1/(Pa s)"));
+        cc.servo_relax_steps = cell->number("servo_relax_steps", cc.servo_relax_steps, Range::positive("steps"));
+        cc.servo_integral = cell->number("servo_integral", cc.servo_integral, Range::non_negative("(units of servo_relax_steps)"));
+        cc.max_rate = cell->number("max_rate", cc.max_rate, Range::non_negative("1/s"));
         const bool servo = cc.pressure || cc.xx.mode == StrainControl::Mode::stress ||
                            cc.yy.mode == StrainControl::Mode::stress || cc.xy.mode == StrainControl::Mode::stress;
         if (servo && cc.max_rate <= 0.0 && cc.servo_gain <= 0.0)
@@ -368,15 +368,15 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
         st.wall_names.push_back(w.string("name", ""));
         if (st.wall_names.back().empty()) w.fail("name", "missing: the name of a [[wall]]");
         wc.velocity = w.vec2("velocity", {0.0, 0.0}, "m/s");
-        wc.active = w.boolean("active", true);
+        wc.active = w.boolean("active", wc.active);
         wc.force = w.optional_number("force", Range::any("N/m (compression on the disks positive)"));
         wc.stress = w.optional_number("stress", Range::any("Pa (compression on the disks positive)"));
         if (wc.force && wc.stress) w.fail("stress", "give either force or stress, not both");
-        wc.max_speed = w.number("max_speed", 0.0, Range::non_negative("m/s"));
+        wc.max_speed = w.number("max_speed", wc.max_speed, Range::non_negative("m/s"));
         if (wc.servo() && !(wc.max_speed > 0.0))
             w.fail("max_speed", "a wall servo needs max_speed > 0 m/s (the cap on its normal speed)");
-        wc.servo_relax_steps = w.number("servo_relax_steps", 2000.0, Range::positive("steps"));
-        wc.servo_integral = w.number("servo_integral", 4.0, Range::non_negative("(units of servo_relax_steps)"));
+        wc.servo_relax_steps = w.number("servo_relax_steps", wc.servo_relax_steps, Range::positive("steps"));
+        wc.servo_integral = w.number("servo_integral", wc.servo_integral, Range::non_negative("(units of servo_relax_steps)"));
         c.walls.push_back(wc);
         w.finish();
     }
@@ -385,7 +385,7 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
         st.prescribed_groups.push_back(p.string("group", ""));
         if (st.prescribed_groups.back().empty()) p.fail("group", "missing: the name of a [[group]]");
         pv.velocity = p.vec2("velocity", {0.0, 0.0}, "m/s");
-        pv.omega = p.number("omega", 0.0, Range::any("rad/s"));
+        pv.omega = p.number("omega", pv.omega, Range::any("rad/s"));
         c.prescribed.push_back(pv);
         p.finish();
     }
@@ -395,10 +395,10 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
 /// `regions`: the scenario's regions, whose columns `columns` may name (checked here, with the
 /// file and line, rather than when the run opens series.csv).
 void read_output(TableReader& t, OutputSpec& o, ColumnSet columns) {
-    o.series_every = t.integer("every", 100, 1, INT64_MAX);
-    o.snapshot_every = t.integer("snapshot_every", 0, 0, INT64_MAX);
-    o.snapshots = t.boolean("snapshots", true);
-    o.checkpoint_every = t.integer("checkpoint_every", 0, 0, INT64_MAX);
+    o.series_every = t.integer("every", o.series_every, 1, INT64_MAX);
+    o.snapshot_every = t.integer("snapshot_every", o.snapshot_every, 0, INT64_MAX);
+    o.snapshots = t.boolean("snapshots", o.snapshots);
+    o.checkpoint_every = t.integer("checkpoint_every", o.checkpoint_every, 0, INT64_MAX);
     const auto probe = disk_indices(t, "probe");
     if (!probe.empty()) {
         if (probe.size() != 2) t.fail("probe", "expected two disk indices [i, j]");
@@ -430,7 +430,7 @@ void read_experiment(TableReader& t, ExperimentSpec& e) {
     e.figure = t.string("figure", "");
     e.alphas = t.numbers("alphas", {0.0, 1.0, true, false, ""});
     e.deltas = t.numbers("deltas", Range::positive(""));
-    e.points = static_cast<int>(t.integer("points", 51, 2, 100000));
+    e.points = static_cast<int>(t.integer("points", e.points, 2, 100000));
     // one key, or several set to the same value (e.g. a confining stress in two stages)
     if (t.is_array("key")) {
         const std::vector<std::string> keys = t.strings("key");
@@ -524,15 +524,15 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
     TableReader top(root, "", fname);
     s.name = top.string("name", file.stem().string());
     if (top.has("name")) require_plain_name(top, "name", s.name);
-    s.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, INT64_MAX));
+    s.seed = static_cast<std::uint64_t>(top.integer("seed", s.seed, 0, INT64_MAX));
     if (auto t = top.table("time")) {
-        s.dt = t->number("dt", 0.0, Range::non_negative("s"));
+        s.dt = t->number("dt", s.dt, Range::non_negative("s"));
         if (t->has("dt")) {  // where it is set, for the run's refusal of a dt above the stable one
             s.dt_file = t->file_of("dt");
             s.dt_line = t->line_of("dt");
         }
-        s.dt_safety = t->number("safety", 0.2, {0.0, 1.0, true, false, ""});
-        s.dt_force = t->boolean("force", false);
+        s.dt_safety = t->number("safety", s.dt_safety, {0.0, 1.0, true, false, ""});
+        s.dt_force = t->boolean("force", s.dt_force);
         t->finish();
     }
     if (auto t = top.table("experiment")) read_experiment(*t, s.experiment);
@@ -568,7 +568,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         const double len = norm(ws.normal);
         if (len <= 0.0) w.fail("normal", "expected a non-zero vector into the domain");
         ws.normal = ws.normal / len;
-        ws.snap = w.boolean("snap", false);
+        ws.snap = w.boolean("snap", ws.snap);
         ws.line = w.line();
         w.finish();
         s.walls.push_back(ws);

@@ -3,6 +3,7 @@
 // stiffness of one bond by hand.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -125,6 +126,25 @@ TEST(TrentStiffness, Figure4RatiosFallBelowTheStraightLine) {
         }
     EXPECT_LT(ratio(0.01), ratio(0.05));
     EXPECT_LT(ratio(0.05), ratio(0.5));
+}
+
+TEST(TrentStiffness, StraightLineHoldsForANarrowBond) {
+    // docs/bond-model.md §2: the largest gap between K(beta)/K(0) and 1 - beta/alpha over
+    // beta/alpha in (0, 1), sampled every 0.01, for delta >= 0.05: about 1 % at alpha = 0.1
+    // (the paper's statement about Fig. 4), 17 % at alpha = 0.5.
+    const auto largest_gap = [](double alpha, double delta) {
+        double gap = 0.0;
+        for (int k = 1; k < 100; ++k) {
+            const double f = k / 100.0;
+            const double exact = tension_integral(alpha, f * alpha, delta) / tension_integral(alpha, 0.0, delta);
+            gap = std::max(gap, std::abs(exact - (1.0 - f)));
+        }
+        return gap;
+    };
+    for (double delta : {0.05, 0.1, 0.2, 0.5}) EXPECT_LT(largest_gap(0.1, delta), 0.0125) << delta;
+    EXPECT_NEAR(largest_gap(0.1, 0.05), 0.0123, 1e-4);
+    EXPECT_NEAR(largest_gap(0.5, 0.05), 0.1692, 1e-4);
+    EXPECT_GT(largest_gap(0.2, 0.05), 0.04);
 }
 
 TEST(TrentStiffness, LinearAndExactDamageFactors) {

@@ -1,0 +1,188 @@
+// The documentation agrees with the code: every literal default in docs/scenario.md's key
+// tables is the value the structs default to and the value the reader gives a key left out;
+// every series column of docs/output-format.md's table has the unit of the column table
+// (include/dembond/columns.hpp), and every column of that table is documented.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dembond/columns.hpp"
+#include "dembond/scenario.hpp"
+#include "support/builders.hpp"
+
+namespace dembond {
+namespace {
+
+/// A row of a markdown key table: the backquoted names of its first cell and its cells.
+struct DocRow {
+    std::string section;  ///< "time", "material", ...; "" at the top level
+    std::vector<std::string> keys;
+    std::vector<std::string> cells;
+    int line = 0;
+};
+
+std::string trim(const std::string& s) {
+    const auto a = s.find_first_not_of(' '), b = s.find_last_not_of(' ');
+    return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+std::vector<std::string> split(const std::string& s, const std::string& by) {
+    std::vector<std::string> parts;
+    std::size_t start = 0;
+    for (std::size_t at; (at = s.find(by, start)) != std::string::npos; start = at + by.size())
+        parts.push_back(trim(s.substr(start, at - start)));
+    parts.push_back(trim(s.substr(start)));
+    return parts;
+}
+
+std::vector<std::string> backquoted(const std::string& cell) {
+    std::vector<std::string> names;
+    static const std::regex name("`([^`]+)`");
+    for (std::sregex_iterator it(cell.begin(), cell.end(), name), end; it != end; ++it) names.push_back((*it)[1]);
+    return names;
+}
+
+/// The rows of every table whose header's first two cells are `first` and `second`.
+std::vector<DocRow> table_rows(const std::string& doc, const std::string& first, const std::string& second) {
+    std::vector<DocRow> rows;
+    std::istringstream in(testing::read_text(std::filesystem::path(DEMBOND_SOURCE_DIR) / "docs" / doc));
+    std::string line, section;
+    bool in_table = false;
+    static const std::regex heading("^## `\\[+([a-z_]+)\\]+`.*");
+    for (int number = 1; std::getline(in, line); ++number) {
+        std::smatch m;
+        if (line.rfind("## ", 0) == 0) section = std::regex_match(line, m, heading) ? std::string(m[1]) : "";
+        if (line.rfind("|", 0) != 0) {
+            in_table = false;
+            continue;
+        }
+        std::vector<std::string> cells = split(line.substr(1, line.size() - 2), "|");
+        if (cells.size() >= 2 && cells[0] == first && cells[1] == second) {
+            in_table = true;
+            continue;
+        }
+        if (!in_table || cells[0].rfind("---", 0) == 0) continue;
+        rows.push_back({section, backquoted(cells[0]), cells, number});
+    }
+    return rows;
+}
+
+/// A literal default: a number, true/false or inf; nothing for a formula ("kn/2"), a name or "-".
+std::optional<double> literal(const std::string& text) {
+    if (text == "true") return 1.0;
+    if (text == "false") return 0.0;
+    if (text == "inf") return INFINITY;
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0') return std::nullopt;
+    return v;
+}
+
+using Accessor = std::function<double(const Scenario&)>;
+
+/// The scenario value behind each documented key with a literal default.
+const std::map<std::string, Accessor>& accessors() {
+    static const std::map<std::string, Accessor> a = {
+        {"seed", [](const Scenario& s) { return double(s.seed); }},
+        {"time.dt", [](const Scenario& s) { return s.dt; }},
+        {"time.safety", [](const Scenario& s) { return s.dt_safety; }},
+        {"time.force", [](const Scenario& s) { return double(s.dt_force); }},
+        {"material.density", [](const Scenario& s) { return s.material.density; }},
+        {"material.kn", [](const Scenario& s) { return s.material.kn; }},
+        {"material.E", [](const Scenario& s) { return s.material.E; }},
+        {"material.nu", [](const Scenario& s) { return s.material.nu; }},
+        {"material.friction", [](const Scenario& s) { return s.material.friction; }},
+        {"material.damping_ratio", [](const Scenario& s) { return s.material.damping_ratio; }},
+        {"material.shear_damping_ratio", [](const Scenario& s) { return s.material.shear_damping_ratio; }},
+        {"bonding.gap_ratio", [](const Scenario& s) { return s.bonding.gap_ratio; }},
+        {"bonding.min_delta", [](const Scenario& s) { return s.bonding.min_delta; }},
+        {"bonding.alpha", [](const Scenario& s) { return s.bonding.alpha.min; }},
+        {"bonding.initial_crack", [](const Scenario& s) { return s.bonding.initial_crack.min; }},
+        {"bonding.E", [](const Scenario& s) { return s.bonding.material.E; }},
+        {"bonding.nu", [](const Scenario& s) { return s.bonding.material.nu; }},
+        {"bonding.T", [](const Scenario& s) { return s.bonding.material.T; }},
+        {"bonding.crack_speed", [](const Scenario& s) { return s.bonding.material.crack_speed; }},
+        {"bonding.residual_ligament", [](const Scenario& s) { return s.bonding.material.residual_ligament; }},
+        {"bonding.breakable", [](const Scenario& s) { return double(s.bonding.material.breakable); }},
+        {"bonding.damping_ratio", [](const Scenario& s) { return s.bonding.material.damping_ratio; }},
+        {"bonding.kn", [](const Scenario& s) { return s.bonding.material.kn; }},
+        {"bonding.kr", [](const Scenario& s) { return s.bonding.material.kr; }},
+        {"bonding.tensile_strength", [](const Scenario& s) { return s.bonding.material.tensile_strength; }},
+        {"output.every", [](const Scenario& s) { return double(s.output.series_every); }},
+        {"output.snapshots", [](const Scenario& s) { return double(s.output.snapshots); }},
+        {"output.snapshot_every", [](const Scenario& s) { return double(s.output.snapshot_every); }},
+        {"output.checkpoint_every", [](const Scenario& s) { return double(s.output.checkpoint_every); }},
+    };
+    return a;
+}
+
+// Documented defaults that depend on the rest of the file, so that no single struct value
+// can hold them (the reason for each).
+const std::set<std::string> kConditional = {
+    "bonding.enabled",  // true inside a [bonding] table unless a stage cements (`bond = true`); no table: no bonds
+};
+
+TEST(DocumentedDefaults, ScenarioKeyTablesMatchTheStructsAndTheReader) {
+    // the fewest keys a scenario needs, with a [bonding] table that sets nothing else
+    const auto dir = testing::fresh_dir("documented-defaults");
+    const auto file = dir / "minimal.toml";
+    testing::write_text(file, "[packing]\ngenerator = \"hex\"\nnx = 4\nny = 4\nspacing = 2e-3\nradius = 1e-3\n"
+                              "[bonding]\nmodel = \"trent\"\n[[stage]]\nname = \"a\"\nsteps = 1\n");
+    const Scenario read = load_scenario(file);
+    const Scenario constructed;
+    std::set<std::string> documented;
+    for (const DocRow& row : table_rows("scenario.md", "key", "default")) {
+        const std::vector<std::string> defaults =
+            row.keys.size() > 1 ? split(row.cells[1], ", ") : std::vector<std::string>{row.cells[1]};
+        ASSERT_EQ(defaults.size(), row.keys.size()) << "docs/scenario.md:" << row.line;
+        for (std::size_t k = 0; k < row.keys.size(); ++k) {
+            const std::string key = row.section.empty() ? row.keys[k] : row.section + "." + row.keys[k];
+            const std::optional<double> value = literal(defaults[k]);
+            if (!value || kConditional.count(key)) continue;
+            documented.insert(key);
+            const auto it = accessors().find(key);
+            ASSERT_NE(it, accessors().end()) << "docs/scenario.md:" << row.line << ": " << key
+                                             << " has a literal default; add it to accessors()";
+            EXPECT_EQ(it->second(constructed), *value) << "docs/scenario.md:" << row.line << ": " << key
+                                                        << ": the struct's default differs from the documented one";
+            EXPECT_EQ(it->second(read), *value) << "docs/scenario.md:" << row.line << ": " << key
+                                                 << ": the reader's default differs from the documented one";
+        }
+    }
+    for (const auto& [key, accessor] : accessors())
+        EXPECT_TRUE(documented.count(key)) << key << " is checked here but has no literal default in docs/scenario.md";
+    std::filesystem::remove_all(dir);
+}
+
+TEST(DocumentedDefaults, EverySeriesColumnIsDocumentedWithItsUnit) {
+    // the documented name pattern of the per-region and per-wall columns is NAME
+    std::map<std::string, std::string> unit_of;
+    for (const DocRow& row : table_rows("output-format.md", "column", "unit")) {
+        const std::vector<std::string> units =
+            row.keys.size() > 1 && split(row.cells[1], ", ").size() == row.keys.size()
+                ? split(row.cells[1], ", ")
+                : std::vector<std::string>(row.keys.size(), row.cells[1]);
+        for (std::size_t k = 0; k < row.keys.size(); ++k) unit_of[row.keys[k]] = units[k];
+    }
+    Region region;
+    region.name = "NAME";
+    for (LabSpec::Test lab : {LabSpec::Test::none, LabSpec::Test::biaxial, LabSpec::Test::ucs, LabSpec::Test::brazilian}) {
+        const std::vector<SeriesColumn> columns = series_columns({{region}, true, {"NAME"}, lab});
+        for (const SeriesColumn& c : columns) {
+            const auto it = unit_of.find(c.name);
+            ASSERT_NE(it, unit_of.end()) << c.name << " is not in docs/output-format.md's column table";
+            EXPECT_EQ(it->second, c.unit) << c.name;
+        }
+    }
+}
+
+}  // namespace
+}  // namespace dembond
