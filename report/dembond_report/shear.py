@@ -4,7 +4,8 @@
 Reads, in DIR/NAME/ (NAME = shear-nc, shear-oc, shear-nc-unbonded, shear-oc-unbonded):
   series.csv                 stage (compact / unload / shear), ev, p, tau, gamma
   clusters_before_shear.csv  optional: cluster, size, gyration_radius
-  seeds.csv                  optional: seed, peak_over_residual (and any other columns, shown)
+  seeds.csv                  optional (shear-oc): seed, disks, peak_over_residual and the other
+                             columns of experiments/paper/studies/seed-study, judged by interval
 An over-consolidated run is set against its normally consolidated sibling (shear-oc ->
 shear-nc, shear-oc-unbonded -> shear-nc-unbonded).
 """
@@ -17,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from . import common as c
+from . import stats as st
 
 COLUMNS = ("ev", "p", "tau", "gamma")
 RESIDUAL_SPAN = 0.30  # residual = mean tau over the last 30 % of the shear strain
@@ -207,28 +209,50 @@ def cluster_figure(run_dir):
 
 # ------------------------------------------------------------------------- claims
 
-def seeds_claim(run_dir, expected: float, tol: float):
-    """How the peak over residual holds over several seeds (seeds.csv), if the run has it: one
-    claim per sample size when the table has a `disks` column (sizes are not averaged together)."""
+# The claims of the stored seed and size study (seeds.csv), decided per sample size by the
+# 95 % interval of the mean over the seeds (stats.py): column, what the paper says, and how.
+STUDY_CLAIMS = (
+    ("peak_over_residual", "OC peak / NC residual",
+     f"{PAPER_PEAK:g} ± {PEAK_TOL:g}", lambda lo, hi: st.decide_within(lo, hi, PAPER_PEAK - PEAK_TOL, PAPER_PEAK + PEAK_TOL)),
+    ("peak_over_residual", "OC peak / NC residual",
+     "> 1: a peak above the residual", lambda lo, hi: st.decide_above(lo, hi, 1.0)),
+    ("unbonded_peak_over_residual", "without bonds: OC peak / NC residual",
+     f"1 ± {PEAK_TOL:g}: no effect of over-consolidation", lambda lo, hi: st.decide_within(lo, hi, 1 - PEAK_TOL, 1 + PEAK_TOL)),
+    ("bonded_minus_unbonded", "OC peak / NC residual, bonded minus unbonded (paired by seed)",
+     "> 0: the bonds make the peak", lambda lo, hi: st.decide_above(lo, hi, 0.0)),
+    ("nc_dev", "NC: change of εv during shear", "> 0: volume decreases", lambda lo, hi: st.decide_above(lo, hi, 0.0)),
+    ("oc_dilation", "OC: −(change of εv) during shear", "> 0: dilates", lambda lo, hi: st.decide_above(lo, hi, 0.0)),
+)
+
+
+def seed_study_claims(run_dir):
+    """The stored seed and size study (seeds.csv), if the run folder has it: for each sample
+    size on its own (sizes are not pooled) and each claim, n, the mean, its 95 % interval and
+    the verdict: reproduced, not reproduced, or undecided at this n."""
     path = Path(run_dir) / "seeds.csv"
     if not path.is_file():
         return []
-    t = c.read_csv(path, ("seed", "peak_over_residual"))
-    ratio = t["peak_over_residual"]
-    sizes = t["disks"] if "disks" in t else np.full(len(ratio), np.nan)
-    groups = [(None, np.isfinite(ratio))] if not np.any(np.isfinite(sizes)) else \
-        [(n, np.isfinite(ratio) & (sizes == n)) for n in sorted(set(sizes[np.isfinite(sizes)].tolist()))]
+    t = dict(c.read_csv(path, ("seed", "peak_over_residual")))
+    if "unbonded_peak_over_residual" in t:
+        t["bonded_minus_unbonded"] = t["peak_over_residual"] - t["unbonded_peak_over_residual"]
+    if "oc_dev" in t:
+        t["oc_dilation"] = -t["oc_dev"]
+    sizes = t["disks"] if "disks" in t else np.full(len(t["seed"]), np.nan)
+    groups = [(None, np.full(len(sizes), True))] if not np.any(np.isfinite(sizes)) else \
+        [(n, sizes == n) for n in sorted(set(sizes[np.isfinite(sizes)].tolist()))]
     out = []
     for disks, rows in groups:
-        v = ratio[rows]
-        if not len(v):
-            continue
-        inside = int(np.sum(np.abs(v - expected) <= tol))
-        ours = f"mean {c.fmt(float(np.mean(v)))}, range {c.fmt(float(v.min()))}–{c.fmt(float(v.max()))}; " \
-               f"{inside} of {len(v)} seeds within"
-        size = "" if disks is None else f" at {disks:g} disks"
-        out.append(c.claim(f"peak / residual over {len(v)} seed{'s' if len(v) != 1 else ''}{size} (seeds.csv)",
-                           ours, f"{expected:g} ± {tol:g}", abs(float(np.mean(v)) - expected) <= tol))
+        for column, quantity, paper, decide in STUDY_CLAIMS:
+            if column not in t:
+                continue
+            n, mean, lo, hi = st.mean_interval(t[column][rows])
+            if n == 0:
+                continue
+            holds = decide(lo, hi)
+            interval = f"95 % interval {c.fmt(lo)} to {c.fmt(hi)}" if n > 1 else "no interval from one seed"
+            size = "" if disks is None else f" at {disks:g} disks"
+            out.append(c.claim(f"{quantity}, {n} seed{'s' if n != 1 else ''}{size} (seeds.csv)",
+                               f"mean {c.fmt(mean)}, {interval}: {st.VERDICT_WORDS[holds]}", paper, holds))
     return out
 
 
@@ -287,7 +311,8 @@ def make_claims(oc: bool, bonded: bool):
         out += _oc_claims(run_dir, n, bonded) if oc else _nc_claims(n, bonded)
         out.append(c.claim("servo: std / mean of p during shear", n["servo"],
                            f"constant mean stress (< {SERVO_TOL:g})", c.below(n["servo"], SERVO_TOL)))
-        out += seeds_claim(run_dir, PAPER_PEAK if oc and bonded else 1.0, PEAK_TOL)
+        if oc and bonded:
+            out += seed_study_claims(run_dir)
         return out
     return claims
 

@@ -355,10 +355,10 @@ def custom(root):
     write_summary(run, "custom-run", scenario="somewhere/else.toml")
 
 
-# Five seeds at 244 disks and one at 2000 (as experiments/paper/results/seeds.csv): the report
-# must judge each size on its own.
-SEED_STUDY = {"seed": np.array([1, 2, 3, 4, 5, 1]), "disks": np.array([244.0] * 5 + [2000.0]),
-              "peak_over_residual": np.array([1.22, 1.31, 1.18, 1.27, 1.24, 1.60])}
+# Five seeds at 244 disks and two at 2000 (as experiments/paper/results/seeds.csv): the report
+# must judge each size on its own, by the interval of its mean.
+SEED_STUDY = {"seed": np.array([1, 2, 3, 4, 5, 1, 2]), "disks": np.array([244.0] * 5 + [2000.0] * 2),
+              "peak_over_residual": np.array([1.22, 1.31, 1.18, 1.27, 1.24, 1.60, 1.64])}
 
 
 def write_scenarios(source: Path, names):

@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT / "report"))
 
 import make_fixtures  # noqa: E402
 import numpy as np  # noqa: E402
-from dembond_report import PAPER_ORDER, bond, common, shear, wave  # noqa: E402
+from dembond_report import PAPER_ORDER, bond, common, shear, stats, wave  # noqa: E402
 
 CHROMIUM = Path("/usr/bin/chromium")
 RESULTS = {"passed": 0, "failed": 0, "skipped": 0}
@@ -117,6 +117,18 @@ def unit_checks(fixtures: Path):
     check("shear: residual of a rise to 1", abs(s["residual"] - 1) < 1e-12 and s["servo"] == 0, str(s))
     check("shear: too short a shear stage gives None, not NaN",
           shear.shear_numbers({k: v[:2] for k, v in ramp.items()})["residual"] is None)
+    check("t quantiles (95 %, two-sided) for 1, 4, 29 degrees of freedom",
+          [round(stats.t_quantile(0.975, df), 3) for df in (1, 4, 29)] == [12.706, 2.776, 2.045])
+    n, mean, lo, hi = stats.mean_interval([1.0, 2.0, 3.0, float("nan")])
+    check("mean interval of 1, 2, 3 (NaN dropped): 2 +- 4.303/sqrt(3)",
+          n == 3 and mean == 2.0 and abs(hi - 2.0 - 4.302653 / 3 ** 0.5) < 1e-5 and abs(lo + hi - 4.0) < 1e-12)
+    check("one value: no interval, undecided", stats.decide_above(*stats.mean_interval([5.0])[2:], 0.0) is None)
+    check("interval above, below, across a limit",
+          (stats.decide_above(1.1, 1.3, 1.0), stats.decide_above(0.7, 0.9, 1.0), stats.decide_above(0.9, 1.1, 1.0))
+          == (True, False, None))
+    check("interval inside, outside, across a band",
+          (stats.decide_within(1.2, 1.3, 1.15, 1.35), stats.decide_within(1.4, 1.9, 1.15, 1.35),
+           stats.decide_within(1.1, 1.2, 1.15, 1.35)) == (True, False, None))
     check("fmt never prints nan", common.fmt(float("nan")) == "–" and common.fmt(None) == "–")
     check("eq. 1 at beta/alpha = 0.5, delta = 0.01 (docs/bond-model.md: 0.18)",
           abs(float(bond.eq1_relative(0.5, 0.5, 0.01)) - 0.18) < 0.005)
@@ -124,8 +136,9 @@ def unit_checks(fixtures: Path):
 
 # ------------------------------------------------------------------------- the report
 
-# shear-oc: its own run holds, and so do the 5 seeds at 244 disks, but the one seed at 2000
-# disks (1.60) does not; averaged together (1.30) the sizes would have hidden it
+# shear-oc: its own run holds, and so do the 5 seeds at 244 disks (1.24, interval 1.18 to
+# 1.31), but the 2 seeds at 2000 disks (1.62, interval 1.37 to 1.87) do not; pooled, the sizes
+# would have hidden it
 EXPECTED = {  # fixture -> verdict
     "bond-stiffness": "partly", "bond-rate": "reproduced", "bond-cycle": "reproduced",
     "compaction": "reproduced", "shear-nc": "reproduced", "shear-oc": "partly",
@@ -172,7 +185,8 @@ def report_checks(out: Path, source: Path) -> Page | None:
           'href="compaction/compaction.toml"' in text and (out / "compaction" / "compaction.toml").is_file())
     oc = page.sections["shear-oc"]["text"]
     check("stored seed study copied into shear-oc and shown", (out / "shear-oc" / "seeds.csv").is_file()
-          and "5 seeds at 244 disks" in oc and "1 seed at 2000 disks" in oc, oc[-600:])
+          and "5 seeds at 244 disks" in oc and "2 seeds at 2000 disks" in oc
+          and "undecided at this n" not in oc and "not reproduced" in oc, oc[-600:])
     check("interrupted run marked as such", "incomplete run" in page.sections["wave-soft-short"]["text"]
           and make_fixtures.INTERRUPTED_ERROR in page.sections["wave-soft-short"]["text"])
     check("verdict is computed, not copied: stiff deviation shown",
