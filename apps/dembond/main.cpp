@@ -3,7 +3,7 @@
 //   dembond check FILE.toml [--set ...]
 //   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
 //   dembond lab [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
-//   dembond bench hex2d|lattice-bonded [--steps S] [--threads N] [--cells N] [--reference] [--no-simd]
+//   dembond bench hex2d|lattice-bonded|biaxial-bonded [--steps S] [--threads N] [--cells N] [--disks N] [--reference] [--no-simd]
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
@@ -214,12 +214,13 @@ int main(int argc, char** argv) {
 
     bench::BenchOptions bo;
     auto* benchmark = app.add_subcommand("bench", "throughput benchmark against peer codes (docs/performance.md)");
-    benchmark->add_option("problem", bo.problem, "hex2d (the LAMMPS problem) or lattice-bonded (the bonded lattice)")
-        ->check(CLI::IsMember({"hex2d", "lattice-bonded"}));
+    benchmark->add_option("problem", bo.problem, "hex2d (the LAMMPS problem), lattice-bonded (the bonded lattice) or biaxial-bonded (a cemented sample sheared)")
+        ->check(CLI::IsMember({"hex2d", "lattice-bonded", "biaxial-bonded"}));
     benchmark->add_option("--steps", bo.steps, "timed steps (default 2000)")->check(CLI::Range(0, 100000000));
     benchmark->add_option("--warmup", bo.warmup, "untimed steps first (default 100 / 200)")->check(CLI::Range(0, 100000000));
     benchmark->add_option("--threads", bo.threads, "force evaluation threads")->check(CLI::Range(1, 256));
     benchmark->add_option("--cells", bo.cells, "lattice side (default 316 hex cells / 200 disks)")->check(CLI::Range(3, 100000));
+    benchmark->add_option("--disks", bo.disks, "biaxial-bonded: disks (default 20000)")->check(CLI::Range(50, 10000000));
     benchmark->add_option("--skin", bo.skin, "Verlet skin as a fraction of the radius");
     benchmark->add_flag("--reference", bo.reference, "run the plain serial reference path");
     bool no_simd = false;

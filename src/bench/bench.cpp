@@ -12,6 +12,7 @@
 
 #include "dembond/generate.hpp"
 #include "dembond/measure.hpp"
+#include "dembond/scenario.hpp"
 #include "dembond/trent_bond.hpp"
 #include "engine/fast_path.hpp"
 
@@ -37,10 +38,11 @@ std::string BenchResult::json() const {
         "\"path\": \"{}\", \"simd\": {}, \"seconds\": {:.6g}, \"cpu_seconds\": {:.6g}, \"particle_steps_per_s\": {:.6g}, "
         "\"particle_steps_per_cpu_s\": {:.6g}, \"peak_rss_bytes\": {}, "
         "\"bytes_per_particle\": {:.1f}, \"neighbor_rebuilds\": {}, \"pairs\": {}, \"contacts\": {}, "
-        "\"kinetic_energy\": {:.17g}, \"temperature\": {:.6g}}}",
+        "\"kinetic_energy\": {:.17g}, \"temperature\": {:.6g}, \"bonds_broken_during_timing\": {}, "
+        "\"setup_seconds\": {:.6g}}}",
         problem, particles, bonds, steps, warmup, threads, reference ? "reference" : "fast", simd, seconds,
         cpu_seconds, particle_steps_per_s, cpu_seconds > 0.0 ? double(particles) * steps / cpu_seconds : 0.0, peak_rss_bytes, particles ? double(peak_rss_bytes) / double(particles) : 0.0,
-        neighbor_rebuilds, pairs, contacts, kinetic_energy, temperature);
+        neighbor_rebuilds, pairs, contacts, kinetic_energy, temperature, bonds_broken_during_timing, setup_seconds);
 }
 
 namespace {
@@ -175,15 +177,105 @@ World make_bonded_lattice(int nx, std::uint64_t seed) {
     return w;
 }
 
+BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const SimulationOptions& options) {
+    if (disks < 50) throw std::invalid_argument("biaxial-bonded: at least 50 disks");
+    BiaxialSample out;
+    World w;
+    // docs/lab.md's sample: radii 0.8-1.2 mm (ratio 1.5), random sequential addition at the
+    // solid fraction 0.54 in a periodic cell, the lab's disk material
+    PackingSpec packing;
+    packing.count = disks;
+    packing.radius = Distribution{0.8e-3, 1.2e-3};
+    packing.solid_fraction = 0.54;
+    w.disk_material.density = 2650.0;
+    w.disk_material.kn = 1.0e9;
+    w.disk_material.ks = 0.5e9;
+    w.disk_material.friction = 0.5;
+    Random rng(seed);
+    generate_random(w, packing, w.disk_material.density, rng);
+    w.h_reference = w.cell.h();
+
+    // compaction without bonds (local damping 0.7, as the lab's compact stage) at a constant
+    // isotropic strain rate until p reaches p0 (about 1,800 steps from the solid fraction 0.54),
+    // then 1,000 steps of the pressure servo at p0
+    Controls compact;
+    compact.local_damping = 0.7;
+    compact.cell.xx = compact.cell.yy = StrainControl{StrainControl::Mode::rate, -200.0, 0.0};  // 1/s
+    Controls hold;
+    hold.local_damping = 0.7;
+    hold.cell.pressure = out.pressure;
+    hold.cell.max_rate = 200.0;
+    hold.cell.servo_relax_steps = 50;
+    {
+        Simulation sim(std::move(w), options);
+        out.dt = sim.stable_time_step(0.2);
+        sim.world().dt = out.dt;
+        sim.set_controls(compact);
+        auto p = [&] {
+            const Mat2 s = sim.average_stress();
+            return -0.5 * (s.xx + s.yy);
+        };
+        for (int s = 0; s < 20000 && p() < out.pressure; ++s) sim.step();
+        sim.set_controls(hold);
+        for (int s = 0; s < 1000; ++s) sim.step();
+        out.setup_steps = sim.world().step;
+        w = std::move(sim.world());
+    }
+
+    // cemented with the paper's rule (every pair closer than half the pair radius; alpha 0.5,
+    // initial cracks of 20-90 % of the width, drawn per bond) and shear-nc.toml's cement:
+    // breakable Trent bonds with the nominal stress measure
+    BondingSpec bonding;
+    bonding.enabled = true;
+    bonding.gap_ratio = 0.5;
+    bonding.alpha = Distribution{0.5, 0.5};
+    bonding.initial_crack = Distribution{0.2, 0.9};
+    bonding.material.model = BondModel::trent;
+    bonding.material.E = 5.0e7;
+    bonding.material.nu = 0.25;
+    bonding.material.T = 1.0;
+    bonding.material.crack_speed = 100.0;
+    bonding.material.stress_measure = BondStressMeasure::nominal;
+    bonding.material.breakable = true;
+    bond_close_pairs(w, bonding, rng);
+    w.dt = out.dt;
+
+    // pure shear (rate_xx = -rate, rate_yy = +rate) with the pressure servo holding p0, as in
+    // experiments/paper/shear-nc.toml but fast enough that bonds crack and break while timed
+    out.shear.local_damping = 0.7;
+    out.shear.cell.xx = StrainControl{StrainControl::Mode::rate, -out.shear_rate, 0.0};
+    out.shear.cell.yy = StrainControl{StrainControl::Mode::rate, out.shear_rate, 0.0};
+    out.shear.cell.pressure = out.pressure;
+    out.shear.cell.max_rate = 5.0 * out.shear_rate;
+    out.shear.cell.servo_relax_steps = 25;
+    out.world = std::move(w);
+    return out;
+}
+
 BenchResult run_bench(const BenchOptions& o) {
     BenchResult res;
     res.problem = o.problem;
     res.threads = o.threads;
     res.reference = o.reference;
     res.simd = !o.reference && o.simd && FastPath::simd_available();
+    SimulationOptions so;
+    so.threads = o.threads;
+    so.reference = o.reference;
+    so.simd = o.simd;
+    const auto s0 = std::chrono::steady_clock::now();
     World w;
+    Controls controls;
     double dt = 0.0, skin = 0.0;
-    if (o.problem == "hex2d") {
+    if (o.problem == "biaxial-bonded") {
+        so.skin_fraction = o.skin > 0.0 ? o.skin : SimulationOptions{}.skin_fraction;
+        BiaxialSample sample = make_biaxial_bonded(o.disks > 0 ? o.disks : 20000, o.seed, so);
+        w = std::move(sample.world);
+        controls = sample.shear;
+        dt = sample.dt;
+        res.steps = o.steps >= 0 ? o.steps : 2000;
+        res.warmup = o.warmup >= 0 ? o.warmup : 100;
+        skin = so.skin_fraction;
+    } else if (o.problem == "hex2d") {
         w = make_hex2d(o.cells > 0 ? o.cells : 316, o.seed);
         dt = 0.001;
         res.steps = o.steps >= 0 ? o.steps : 2000;
@@ -196,19 +288,18 @@ BenchResult run_bench(const BenchOptions& o) {
         res.warmup = o.warmup >= 0 ? o.warmup : 200;
         skin = 0.1 / 0.5;  // LAMMPS `neighbor 0.1 bin` of in.bonded2d
     } else {
-        throw std::invalid_argument("unknown benchmark \"" + o.problem + "\" (hex2d or lattice-bonded)");
+        throw std::invalid_argument("unknown benchmark \"" + o.problem + "\" (hex2d, lattice-bonded or biaxial-bonded)");
     }
-    SimulationOptions so;
     so.skin_fraction = o.skin > 0.0 ? o.skin : skin;
-    so.threads = o.threads;
-    so.reference = o.reference;
-    so.simd = o.simd;
     Simulation sim(std::move(w), so);
     sim.world().dt = dt;
+    sim.set_controls(controls);
     res.particles = sim.world().disks.size();
     res.bonds = sim.world().bonds.size();
     for (int s = 0; s < res.warmup; ++s) sim.step();
+    res.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
     const std::int64_t rebuilds0 = sim.neighbor_rebuilds();
+    const std::size_t bonds0 = sim.world().bonds.size();
     const double c0 = process_cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
     for (int s = 0; s < res.steps; ++s) sim.step();
@@ -217,6 +308,7 @@ BenchResult run_bench(const BenchOptions& o) {
     res.seconds = std::chrono::duration<double>(t1 - t0).count();
     res.particle_steps_per_s = res.seconds > 0.0 ? double(res.particles) * res.steps / res.seconds : 0.0;
     res.neighbor_rebuilds = sim.neighbor_rebuilds() - rebuilds0;
+    res.bonds_broken_during_timing = bonds0 - sim.world().bonds.size();
     res.contacts = sim.touching_pairs();
     res.pairs = sim.world().pairs.size();
     res.kinetic_energy = kinetic_energy(sim.world());
