@@ -222,6 +222,7 @@ int main(int argc, char** argv) {
     benchmark->add_option("--cells", bo.cells, "lattice side (default 316 hex cells / 200 disks)")->check(CLI::Range(3, 100000));
     benchmark->add_option("--disks", bo.disks, "biaxial-bonded: disks (default 20000)")->check(CLI::Range(50, 10000000));
     benchmark->add_option("--skin", bo.skin, "Verlet skin as a fraction of the radius");
+    benchmark->add_flag("--generator-order", bo.generator_order, "biaxial-bonded: disks in the random generator's order (by radius), not in rows");
     benchmark->add_flag("--reference", bo.reference, "run the plain serial reference path");
     bool no_simd = false;
     benchmark->add_flag("--no-simd", no_simd, "fast path without its AVX-512 kernels (the scalar loops)");

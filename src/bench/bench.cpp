@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -56,6 +57,41 @@ void set_disk(World& w, std::size_t k, Vec2 x, double r, double density) {
     const double mass = density * std::numbers::pi * r * r;
     d.inv_mass[k] = 1.0 / mass;
     d.inv_inertia[k] = 1.0 / (0.5 * mass * r * r);
+}
+
+// Renumbers freshly generated disks (positions, radii, masses; nothing else set yet) in rows of
+// the bucket grid, bottom to top, each row by x. generate_random numbers disks by decreasing
+// radius, which scatters a disk's neighbours over the whole index range: every range of the
+// threaded path then shares half its pairs and bonds with another range (both evaluate them),
+// and neighbours sit far apart in memory. In rows of about two radii, a range of disks is a
+// band of the cell and only the pairs across its edges are shared.
+void order_in_rows(World& w) {
+    auto& d = w.disks;
+    const std::size_t n = d.size();
+    double rmax = 0.0;
+    for (double r : d.radius) rmax = std::max(rmax, r);
+    const Mat2 h = w.cell.h();
+    const double row = 2.0 * rmax;
+    const auto rows = static_cast<std::int64_t>(std::max(1.0, std::floor(h.yy / row)));
+    std::vector<std::size_t> order(n);
+    for (std::size_t k = 0; k < n; ++k) order[k] = k;
+    auto row_of = [&](std::size_t k) {
+        return std::clamp<std::int64_t>(static_cast<std::int64_t>(d.position[k].y / h.yy * double(rows)), 0, rows - 1);
+    };
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const std::int64_t ra = row_of(a), rb = row_of(b);
+        return ra != rb ? ra < rb : d.position[a].x < d.position[b].x;
+    });
+    DiskArrays sorted;
+    sorted.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t q = order[k];
+        sorted.position[k] = d.position[q];
+        sorted.radius[k] = d.radius[q];
+        sorted.inv_mass[k] = d.inv_mass[q];
+        sorted.inv_inertia[k] = d.inv_inertia[q];
+    }
+    d = std::move(sorted);
 }
 
 }  // namespace
@@ -177,7 +213,7 @@ World make_bonded_lattice(int nx, std::uint64_t seed) {
     return w;
 }
 
-BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const SimulationOptions& options) {
+BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const SimulationOptions& options, bool in_rows) {
     if (disks < 50) throw std::invalid_argument("biaxial-bonded: at least 50 disks");
     BiaxialSample out;
     World w;
@@ -193,6 +229,7 @@ BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const Simulatio
     w.disk_material.friction = 0.5;
     Random rng(seed);
     generate_random(w, packing, w.disk_material.density, rng);
+    if (in_rows) order_in_rows(w);
     w.h_reference = w.cell.h();
 
     // compaction without bonds (local damping 0.7, as the lab's compact stage) at a constant
@@ -268,7 +305,7 @@ BenchResult run_bench(const BenchOptions& o) {
     double dt = 0.0, skin = 0.0;
     if (o.problem == "biaxial-bonded") {
         so.skin_fraction = o.skin > 0.0 ? o.skin : SimulationOptions{}.skin_fraction;
-        BiaxialSample sample = make_biaxial_bonded(o.disks > 0 ? o.disks : 20000, o.seed, so);
+        BiaxialSample sample = make_biaxial_bonded(o.disks > 0 ? o.disks : 20000, o.seed, so, !o.generator_order);
         w = std::move(sample.world);
         controls = sample.shear;
         dt = sample.dt;

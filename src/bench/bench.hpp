@@ -34,6 +34,7 @@ struct BenchOptions {
     int disks = -1;                 ///< biaxial-bonded: disks (-1: 20,000)
     double skin = -1.0;             ///< Verlet skin as a fraction of the radius (-1: the problem's default)
     bool reference = false;         ///< run the plain serial reference path instead of the fast one
+    bool generator_order = false;   ///< biaxial-bonded: keep generate_random's disk order (by radius)
     bool simd = true;               ///< the fast path's AVX-512 kernels, where the build has them
     std::uint64_t seed = 12345;
 };
@@ -74,8 +75,9 @@ struct BiaxialSample {
     std::int64_t setup_steps = 0;  ///< steps of the compaction
 };
 /// Builds the biaxial-bonded sample of `disks` disks (the compaction runs on `options`' path;
-/// every path gives the same sample).
-BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const SimulationOptions& options);
+/// every path gives the same sample). `in_rows`: the disks renumbered in rows across the cell
+/// after generation (the default; else in generate_random's order, by decreasing radius).
+BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const SimulationOptions& options, bool in_rows = true);
 
 /// Builds the problem, runs it and measures it.
 BenchResult run_bench(const BenchOptions& options);
