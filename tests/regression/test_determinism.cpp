@@ -371,6 +371,30 @@ TEST(Determinism, BondedLatticeBenchmarkPhysics) {
     EXPECT_GT(ref->touching_pairs(), 1000u);
 }
 
+TEST(Determinism, BiaxialBondedBenchmarkPhysics) {
+    // the biaxial-bonded benchmark's sample at 4500 disks (two ranges of the threaded path):
+    // polydisperse, compacted, cemented with breakable Trent bonds of the nominal stress
+    // measure, sheared at constant mean stress with local damping; sheared 40 times faster
+    // than the benchmark so that cracks grow and bonds break within the compared steps
+    SimulationOptions o;
+    o.reference = true;
+    bench::BiaxialSample sample = bench::make_biaxial_bonded(4500, 3, o);
+    const std::size_t bonds = sample.world.bonds.size();
+    ASSERT_GT(bonds, 4500u) << "the cement bonds more than one pair per disk";
+    Controls shear = sample.shear;
+    shear.cell.xx.rate *= 40.0;
+    shear.cell.yy.rate *= 40.0;
+    shear.cell.max_rate *= 40.0;
+    Case c{"biaxial-bonded", std::move(sample.world), shear, sample.dt, 150};
+    const auto ref = expect_same_on_every_path(c, 25);
+    const auto& b = ref->world().bonds;
+    std::size_t growing = 0;
+    for (std::size_t k = 0; k < b.size(); ++k) growing += b.beta[k] > b.beta0[k] ? 1 : 0;
+    EXPECT_GT(growing, 10u) << "cracks grew while compared";
+    EXPECT_GT(ref->world().bonds_broken, 0) << "bonds broke while compared";
+    EXPECT_EQ(b.size() + static_cast<std::size_t>(ref->world().bonds_broken), bonds);
+}
+
 // ---- run level: series.csv and the snapshots, 1 and 2 threads and the reference ---------
 
 TEST(Determinism, ScenarioOutputsAreByteIdentical) {
