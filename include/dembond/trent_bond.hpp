@@ -66,6 +66,9 @@ BondStress bond_stress(const BondMaterial& m, double R, double alpha, double bet
                        double fn, double fs, double moment);
 /// sigma_e: the square root of the criterion's left side, sigma_n+^2 + sigma_s^2 / (2 (1 + nu)), Pa.
 double effective_stress(const BondMaterial& m, const BondStress& s);
+/// effective_stress(m, s) < strength, the same outcome for every input, computed without
+/// hypot wherever the squares settle it (the criterion's test in every step of every bond).
+bool below_strength(const BondMaterial& m, const BondStress& s, double strength);
 /// S(c): the square root of the criterion's right side, pi T E / (2 (1 - nu^2) c), Pa;
 /// c = beta R is the crack half-length in m. Infinite for c = 0.
 double griffith_strength(const BondMaterial& m, double c);

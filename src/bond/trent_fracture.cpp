@@ -34,6 +34,9 @@ struct Trial {
     double strength = 0.0;   // S(beta R)
 };
 
+// kEffective: also sigma_e (else left at 0: the first trial of a step needs only whether it
+// is below the strength, below_strength).
+template <bool kEffective = true>
 Trial evaluate(const BondMaterial& m, const Geometry& g, const Stiffness& intact, double beta,
                const Displacements& u) {
     Trial t;
@@ -44,8 +47,8 @@ Trial evaluate(const BondMaterial& m, const Geometry& g, const Stiffness& intact
     t.fs = f.fs;
     t.moment = f.moment;
     t.stress = bond_stress(m, g.R, g.alpha, beta, t.fn, t.fs, t.moment);
-    t.effective = effective_stress(m, t.stress);
     t.strength = griffith_strength(m, beta * g.R);
+    if constexpr (kEffective) t.effective = effective_stress(m, t.stress);
     return t;
 }
 
@@ -166,6 +169,25 @@ double effective_stress(const BondMaterial& m, const BondStress& s) {
     return std::hypot(tension, s.shear / std::sqrt(2.0 * (1.0 + m.nu)));
 }
 
+// effective_stress(m, s) < strength, to the bit, mostly without hypot (a libm call that was
+// the largest single cost of a sheared cemented sample: docs/performance.md). The sum of
+// squares q = t^2 + c^2 of the same two numbers hypot takes is within 2 ulps of the exact
+// one and hypot's result within 1 ulp of sqrt(t^2 + c^2), so wherever q lies outside
+// S^2 (1 -+ 1e-12) the comparison's outcome is settled without it; inside that band, and
+// for stresses or strengths so large or small that the squares overflow or lose precision
+// (or are NaN), hypot decides as before.
+bool below_strength(const BondMaterial& m, const BondStress& s, double strength) {
+    const double tension = std::max(s.normal, 0.0);
+    const double shear = s.shear / std::sqrt(2.0 * (1.0 + m.nu));
+    const double q = tension * tension + shear * shear;
+    const double s2 = strength * strength;
+    if (q < 1e300 && s2 < 1e300 && s2 > 1e-250) {
+        if (q < s2 * (1.0 - 1e-12)) return true;
+        if (q > s2 * (1.0 + 1e-12)) return false;
+    }
+    return std::hypot(tension, shear) < strength;
+}
+
 // Right side of eq. 5, square-rooted, exactly as the paper prints it: pi T E / (2 (1 - nu^2) c).
 // (The textbook plane-strain Griffith stress has 2 T E / (pi (1 - nu^2) c) instead; the ratio
 // pi^2 / 4 only rescales T. See docs/bond-model.md.)
@@ -198,9 +220,10 @@ StepResult advance(const BondMaterial& m, const Geometry& g, const Stiffness& in
     }
 
     // (1) Trial with the crack of the previous step.
-    const Trial old_trial = evaluate(m, g, intact, beta, u);
-    if (!breakable || old_trial.effective < old_trial.strength)
+    Trial old_trial = evaluate<false>(m, g, intact, beta, u);
+    if (!breakable || below_strength(m, old_trial.stress, old_trial.strength))
         return result_from(old_trial, u, Growth::none, m);
+    old_trial.effective = effective_stress(m, old_trial.stress);
 
     // (2) The criterion holds: the tips run at d for the whole step, unless they get through.
     // "Through" is alpha (1 - residual_ligament) (BondMaterial::residual_ligament): a tip that

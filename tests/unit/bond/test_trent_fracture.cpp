@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -96,6 +97,46 @@ TEST(TrentFracture, BondStressWithBendingByHand) {
     s = bond_stress(m, R, alpha, alpha, 0.0, 0.0, 0.0);
     EXPECT_EQ(s.normal, 0.0);
     EXPECT_EQ(s.shear, 0.0);
+}
+
+TEST(TrentFracture, BelowStrengthIsTheHypotComparison) {
+    // below_strength settles sigma_e < S from the squares where they can; it must agree with
+    // the hypot comparison everywhere, most of all at strengths a few ulps from sigma_e and
+    // where the squares overflow, underflow or are NaN
+    BondMaterial m;
+    m.nu = 0.25;
+    std::uint64_t state = 12345;
+    auto uniform = [&state] {  // splitmix64 in [0, 1)
+        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+    };
+    const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+    std::vector<BondStress> stresses = {{0.0, 0.0}, {-1e6, 0.0}, {inf, 1.0}, {1.0, -inf}, {nan, 1.0}, {1.0, nan},
+                                        {1e200, 1e200}, {1e-200, 3e-200}, {1e160, 0.0}, {0.0, 1e-170}};
+    for (int k = 0; k < 20000; ++k) {
+        const double scale = std::pow(10.0, -12.0 + 24.0 * uniform());
+        stresses.push_back({scale * (2.0 * uniform() - 0.5), scale * (2.0 * uniform() - 1.0)});
+    }
+    int below = 0, not_below = 0;
+    for (const BondStress& s : stresses) {
+        const double e = effective_stress(m, s);
+        std::vector<double> strengths = {0.0, inf, nan, 1e-130, 1e155, 2.0 * e, 0.5 * e, e};
+        for (double x = e, y = e, k = 0; k < 4; ++k) {  // the ulps on either side of sigma_e
+            x = std::nextafter(x, inf);
+            y = std::nextafter(y, 0.0);
+            strengths.push_back(x);
+            strengths.push_back(y);
+        }
+        for (double S : strengths) {
+            const bool expected = e < S;
+            ASSERT_EQ(below_strength(m, s, S), expected) << "sigma_n " << s.normal << ", sigma_s " << s.shear << ", S " << S;
+            (expected ? below : not_below) += 1;
+        }
+    }
+    EXPECT_GT(below, 50000);
+    EXPECT_GT(not_below, 50000);
 }
 
 TEST(TrentFracture, EffectiveStressAndMode) {
