@@ -1,7 +1,8 @@
 // A shortcut for the common case of the bond update, for the threaded engine path: a Trent
-// bond whose crack cannot grow in this step (unbreakable, or intact: beta = 0 makes the
-// Griffith strength S(0) infinite, eq. 5) is the secant law of eqs. 3-4 with the damage
-// factors of the current crack, and nothing else happens. Every other case goes to
+// bond whose crack does not grow in this step (unbreakable; intact: beta = 0 makes the
+// Griffith strength S(0) infinite, eq. 5; or cracked, with the linear damage law, below the
+// criterion) is the secant law of eqs. 3-4 with the damage factors of the current crack, and
+// nothing else happens. Every other case goes to
 // update_bond (src/bond/bond_law.hpp), the single definition of the law.
 //
 // The shortcut returns the same fn, fs, moment, beta, released, surface and broken as
@@ -20,7 +21,7 @@ inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in) {
         // trent::damage_factors: exactly 1 for beta <= 0; 1 - beta/alpha for the linear law
         double factor;
         if (in.beta <= 0.0) factor = 1.0;
-        else if (m.damage_law == DamageLaw::linear && !in.breakable) factor = 1.0 - in.beta / in.alpha;
+        else if (m.damage_law == DamageLaw::linear) factor = 1.0 - in.beta / in.alpha;
         else return update_bond(m, in);
         BondUpdate out;
         const trent::SecantForces f = trent::secant_forces(trent::DamageFactors{factor, factor, factor},
@@ -31,6 +32,14 @@ inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in) {
         out.moment = f.moment;
         out.beta = in.beta;
         if (!in.breakable) return out;
+        if (in.beta > 0.0) {
+            // Cracked and breakable (trent::advance, step 1): the crack stays where the first
+            // trial is below the Griffith strength; else the law grows it. The trial's numbers
+            // are the ones advance computes, from the same functions.
+            const trent::BondStress s = trent::bond_stress(m, in.R, in.alpha, in.beta, out.fn, out.fs, out.moment);
+            if (trent::below_strength(m, s, trent::griffith_strength(m, in.beta * in.R))) return out;
+            return update_bond(m, in);
+        }
         // Intact and breakable: S(0) is infinite, so the criterion sigma_e >= S cannot hold
         // while the stresses are finite (hypot of two numbers below 1e300 is finite).
         const trent::BondStress s = trent::bond_stress(m, in.R, in.alpha, in.beta, out.fn, out.fs, out.moment);
