@@ -56,6 +56,16 @@ target_link_libraries(dembond_lib PUBLIC fmt::fmt Threads::Threads
 target_compile_definitions(dembond_lib PUBLIC DEMBOND_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(dembond_lib PRIVATE DEMBOND_VERSION="${PROJECT_VERSION}")
 
+# Optional: MPI for `mpirun dembond sweep` (src/run/farm.cpp); without it sweeps run in one
+# process and say so under mpirun. NLopt: the optimiser of `dembond calibrate`.
+find_package(MPI COMPONENTS CXX)  # the C API, called from C++
+if(MPI_CXX_FOUND)
+  target_link_libraries(dembond_lib PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(dembond_lib PRIVATE DEMBOND_HAVE_MPI=1)
+endif()
+find_package(NLopt REQUIRED)
+target_link_libraries(dembond_lib PRIVATE NLopt::nlopt)
+
 add_executable(dembond apps/dembond/main.cpp)
 target_link_libraries(dembond PRIVATE dembond_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(dembond PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -3,6 +3,8 @@
 //   dembond check FILE.toml [--set ...]
 //   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
 //   dembond lab [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
+//   dembond sweep FILE.toml [--out DIR] [--jobs N] [--threads N]     (also under mpirun)
+//   dembond calibrate FILE.toml [--out DIR] [--jobs N] [--threads N]
 //   dembond bench hex2d|lattice-bonded [--steps S] [--threads N] [--cells N] [--reference] [--no-simd]
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -19,6 +21,8 @@
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
+#include "dembond/sweep.hpp"
+#include "dembond/calibrate.hpp"
 #include "run/output_dir.hpp"
 #include "run/spawn.hpp"
 
@@ -156,8 +160,7 @@ int cmd_batch(const Batch& batch, const std::string& only, const std::string& ou
     }
     // the report: figures and index.html, started without a shell (src/run/spawn.cpp): any
     // folder name is passed as it is
-    const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::vector<std::string> cmd = {python, (src / batch.report).string(), dir.string(), "--source-dir", src.string()};
+    const std::vector<std::string> cmd = {python_program(), (src / batch.report).string(), dir.string(), "--source-dir", src.string()};
     std::string why;
     if (!fs::exists(src / batch.report)) {
         why = batch.report.string() + " missing";
@@ -212,6 +215,19 @@ int main(int argc, char** argv) {
     lab->add_option("--threads", threads, "threads per test")->check(CLI::Range(1, 256));
     lab->add_option("--jobs", jobs, "tests run at once (default: the number of cores)")->check(CLI::Range(0, 256));
 
+    auto* sweep = app.add_subcommand("sweep", "run a scenario over a grid of key values ([sweep]); under mpirun over the ranks");
+    sweep->add_option("file", file, "file with a [sweep] table (TOML)")->required();
+    sweep->add_option("--out", out, "output folder (default out/sweep-STEM)");
+    sweep->add_option("--jobs", jobs, "cases run at once (default: the number of cores; one per rank under mpirun)")
+        ->check(CLI::Range(0, 256));
+    sweep->add_option("--threads", threads, "threads per case")->check(CLI::Range(1, 256));
+
+    auto* calibrate = app.add_subcommand("calibrate", "fit micro-parameters to target properties ([calibrate])");
+    calibrate->add_option("file", file, "file with a [calibrate] table (TOML)")->required();
+    calibrate->add_option("--out", out, "output folder (default out/calibrate-STEM)");
+    calibrate->add_option("--jobs", jobs, "runs at once (default: the number of cores)")->check(CLI::Range(0, 256));
+    calibrate->add_option("--threads", threads, "threads per run")->check(CLI::Range(1, 256));
+
     bench::BenchOptions bo;
     auto* benchmark = app.add_subcommand("bench", "throughput benchmark against peer codes (docs/performance.md)");
     benchmark->add_option("problem", bo.problem, "hex2d (the LAMMPS problem) or lattice-bonded (the bonded lattice)")
@@ -252,6 +268,8 @@ int main(int argc, char** argv) {
     }
     if (*run) return cmd_run(file, out, sets, engine, resume);
     if (*check) return cmd_check(file, sets, engine);
+    if (*sweep) return sweep_command(file, out, {engine, jobs, stderr_is_terminal()});
+    if (*calibrate) return calibrate_command(file, out, {engine, jobs, stderr_is_terminal()}, source_dir());
     if (*paper) {
         const fs::path src = source_dir();
         return cmd_batch({"paper", paper_experiments(src), src / "experiments/paper", "report/make_report.py"}, only, out,

@@ -17,8 +17,21 @@ struct BatchOptions {
     bool terminal = false;  ///< progress on one rewritten stderr line; otherwise one line per finished experiment
 };
 
-/// Runs each file (run_experiment) into dir/STEM, `jobs` at a time. Never throws for a
-/// failing experiment: its result says why.
+/// One experiment of a batch: a file, the `--set` overrides it runs with, and its folder.
+struct BatchCase {
+    std::filesystem::path file;
+    std::vector<std::string> overrides;
+    std::filesystem::path dir;
+    std::string label;  ///< its name in progress lines
+};
+
+/// Runs each case (run_experiment) into its folder, `jobs` at a time. Never throws for a
+/// failing experiment: its result says why. `dembond sweep` and `dembond calibrate` run their
+/// cases through this.
+std::vector<RunResult> run_batch(const std::vector<BatchCase>& cases, const BatchOptions& options);
+
+/// Runs each file (run_experiment) into dir/STEM, `jobs` at a time: the cases of `dembond
+/// paper` and `dembond lab`.
 std::vector<RunResult> run_batch(const std::vector<std::filesystem::path>& files, const std::filesystem::path& dir,
                                  const BatchOptions& options);
 

@@ -14,25 +14,24 @@
 
 namespace dembond {
 
-std::vector<RunResult> run_batch(const std::vector<std::filesystem::path>& files, const std::filesystem::path& dir,
-                                 const BatchOptions& options) {
+std::vector<RunResult> run_batch(const std::vector<BatchCase>& cases, const BatchOptions& options) {
     const int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     std::mutex mutex;
-    std::vector<std::string> status(files.size(), "waiting");
-    std::vector<RunResult> results(files.size());
+    std::vector<std::string> status(cases.size(), "waiting");
+    std::vector<RunResult> results(cases.size());
     auto show = [&] {  // under the mutex
         if (!options.terminal) return;
         std::string line;
-        for (std::size_t k = 0; k < files.size(); ++k)
-            if (status[k] != "waiting" && status[k] != "done") line += fmt::format("{}: {}  ", files[k].stem().string(), status[k]);
+        for (std::size_t k = 0; k < cases.size(); ++k)
+            if (status[k] != "waiting" && status[k] != "done") line += fmt::format("{}: {}  ", cases[k].label, status[k]);
         const auto done = std::count(status.begin(), status.end(), "done");
-        fmt::print(stderr, "\r\033[K[{}/{}] {}", done, files.size(), line.substr(0, 200));
+        fmt::print(stderr, "\r\033[K[{}/{}] {}", done, cases.size(), line.substr(0, 200));
     };
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
-        for (std::size_t k; (k = next++) < files.size();) {
+        for (std::size_t k; (k = next++) < cases.size();) {
             RunOptions o;
-            o.out_dir = dir / files[k].stem();
+            o.out_dir = cases[k].dir;
             o.simulation = options.simulation;
             o.on_progress = [&, k](const Progress& p) {
                 std::lock_guard lock(mutex);
@@ -44,20 +43,27 @@ std::vector<RunResult> run_batch(const std::vector<std::filesystem::path>& files
                 status[k] = "starting";
                 show();
             }
-            results[k] = run_experiment(files[k], {}, o);
+            results[k] = run_experiment(cases[k].file, cases[k].overrides, o);
             std::lock_guard lock(mutex);
             status[k] = "done";
             if (!options.terminal)
-                fmt::print(stderr, "{}: {} ({:.1f} s){}\n", files[k].stem().string(), results[k].status,
+                fmt::print(stderr, "{}: {} ({:.1f} s){}\n", cases[k].label, results[k].status,
                            results[k].wall_seconds, results[k].error.empty() ? "" : ": " + results[k].error);
             show();
         }
     };
     std::vector<std::thread> pool;
-    for (int k = 0; k < std::min<int>(jobs, static_cast<int>(files.size())); ++k) pool.emplace_back(worker);
+    for (int k = 0; k < std::min<int>(jobs, static_cast<int>(cases.size())); ++k) pool.emplace_back(worker);
     for (auto& t : pool) t.join();
     if (options.terminal) fmt::print(stderr, "\r\033[K");
     return results;
+}
+
+std::vector<RunResult> run_batch(const std::vector<std::filesystem::path>& files, const std::filesystem::path& dir,
+                                 const BatchOptions& options) {
+    std::vector<BatchCase> cases;
+    for (const auto& f : files) cases.push_back({f, {}, dir / f.stem(), f.stem().string()});
+    return run_batch(cases, options);
 }
 
 std::vector<std::filesystem::path> experiment_files(const std::filesystem::path& folder, const std::vector<std::string>& order,

@@ -13,21 +13,12 @@
 #include "dembond/lab.hpp"
 #include "dembond/output.hpp"
 #include "dembond/trent_bond.hpp"
+#include "run/json_file.hpp"
 #include "run/output_dir.hpp"
 
 namespace dembond {
 
 namespace {
-
-nlohmann::json read_json(const std::filesystem::path& p) {
-    std::ifstream in(p);
-    if (!in) return nlohmann::json::object();
-    try {
-        return nlohmann::json::parse(in);
-    } catch (const std::exception&) {
-        return nlohmann::json::object();
-    }
-}
 
 struct Table {
     std::vector<std::string> header;
@@ -77,7 +68,7 @@ void lab_sweep_properties(const Scenario& base, const std::vector<std::filesyste
                             {"tests", nlohmann::json::array()}};
     std::vector<double> s3, s1_peak, s1_residual;
     for (std::size_t k = 0; k < dirs.size(); ++k) {
-        nlohmann::json p = read_json(dirs[k] / "properties.json");
+        nlohmann::json p = read_json_or_empty(dirs[k] / "properties.json");
         p["label"] = labels[k];
         props["tests"].push_back(p);
         if (p.contains("confining_stress") && p.contains("peak_deviator")) {
@@ -142,7 +133,7 @@ RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides,
             total.error = fmt::format("{} = {}: {}", e.sweep_column.empty() ? e.sweep_key : e.sweep_column, label, r.error);
             return total;
         }
-        const nlohmann::json run = read_json(dir / "summary.json");
+        const nlohmann::json run = read_json_or_empty(dir / "summary.json");
         if (k == 0 && run.contains("quasi_static_peak_force")) summary["quasi_static_peak_force"] = run["quasi_static_peak_force"];
         dirs.push_back(dir);
         labels.push_back(label);
@@ -224,7 +215,7 @@ RunResult run_experiment(const std::filesystem::path& file, const std::vector<st
         switch (s.experiment.kind) {
             case ExperimentSpec::Kind::run: {
                 r = run_scenario(s, o);
-                nlohmann::json run = read_json(o.out_dir / "summary.json");
+                nlohmann::json run = read_json_or_empty(o.out_dir / "summary.json");
                 run["title"] = s.experiment.title;
                 run["figure"] = s.experiment.figure;
                 write_file_atomically(o.out_dir / "summary.json", run.dump(2) + "\n");

@@ -13,4 +13,8 @@ namespace dembond {
 /// cannot be started.
 int run_program(const std::vector<std::string>& argv);
 
+/// The Python of the reports: Debian's /usr/bin/python3 (the one that sees python3-matplotlib)
+/// if present, else python3 from PATH.
+std::string python_program();
+
 }  // namespace dembond

@@ -480,17 +480,7 @@ void merge_into(toml::table& base, const toml::table& top) {
 /// file and merges this one on top, so that variants of an experiment state only what differs.
 toml::table parse_with_extends(const std::filesystem::path& file, int depth) {
     const std::string fname = file.string();
-    if (!std::filesystem::exists(file)) throw ScenarioError(fname, 0, "", "file not found");
-    // a regular file only (a FIFO blocked, a directory read as empty), valid UTF-8
-    const std::string text = input::read_regular_file(file, 16u << 20);
-    input::require_utf8(text, fname);
-    toml::table root;
-    try {
-        root = toml::parse(text, fname);
-    } catch (const toml::parse_error& e) {
-        throw ScenarioError(fname, static_cast<int>(e.source().begin.line), "",
-                            fmt::format("not valid TOML: {}", e.description()));
-    }
+    toml::table root = scenario_detail::parse_toml_file(file);
     const toml::node* ext = root.get("extends");
     if (!ext) return root;
     const int line = static_cast<int>(ext->source().begin.line);
@@ -602,6 +592,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
     }
     ColumnSet columns{s.regions, false, scenario_wall_names(s.packing, s.walls), s.lab.test};
     if (auto t = top.table("output")) read_output(*t, s.output, columns);
+    top.table("sweep");  // a sweep's own table, read by `dembond sweep` (include/dembond/sweep.hpp)
     columns.probe = s.output.probe.has_value();
     const std::vector<std::string> column_names = series_column_names(columns);
     for (auto& st : top.array_of_tables("stage")) {

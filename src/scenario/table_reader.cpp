@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "scenario/input_files.hpp"
+
 namespace dembond {
 
 ScenarioError::ScenarioError(const std::string& file, int line, const std::string& key, const std::string& message)
@@ -48,6 +50,20 @@ std::string Range::describe() const {
     if (has_lo) return fmt::format("a number {} {:g}{}", lo_open ? ">" : ">=", lo, u);
     if (has_hi) return fmt::format("a number {} {:g}{}", hi_open ? "<" : "<=", hi, u);
     return fmt::format("a number{}", *unit ? std::string(" in ") + unit : std::string());
+}
+
+toml::table parse_toml_file(const std::filesystem::path& file) {
+    const std::string fname = file.string();
+    if (!std::filesystem::exists(file)) throw ScenarioError(fname, 0, "", "file not found");
+    // a regular file only (a FIFO blocked, a directory read as empty), valid UTF-8
+    const std::string text = input::read_regular_file(file, 16u << 20);
+    input::require_utf8(text, fname);
+    try {
+        return toml::parse(text, fname);
+    } catch (const toml::parse_error& e) {
+        throw ScenarioError(fname, static_cast<int>(e.source().begin.line), "",
+                            fmt::format("not valid TOML: {}", e.description()));
+    }
 }
 
 TableReader::TableReader(const toml::table& table, std::string prefix, const std::string& file)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <optional>
 #include <set>
@@ -42,6 +43,10 @@ struct Range {
 /// instead of a file and line.
 inline std::string override_origin(const std::string& assignment) { return "--set " + assignment; }
 inline bool is_override_origin(std::string_view source) { return source.rfind("--set ", 0) == 0; }
+
+/// Parses a TOML file: a regular file of at most 16 MiB, valid UTF-8. Throws ScenarioError
+/// naming the file (and the line of a syntax error).
+toml::table parse_toml_file(const std::filesystem::path& file);
 
 class TableReader {
 public:

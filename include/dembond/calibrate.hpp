@@ -1,0 +1,56 @@
+// Calibration: `dembond calibrate FILE.toml` finds the micro-parameters (scenario keys such as
+// bonding.E, bonding.T) whose laboratory tests give target macro-properties (names of
+// properties.json: E50, ucs, tensile_strength, ...), with a derivative-free optimiser of NLopt
+// (BOBYQA by default) over the parameters scaled to [0, 1] (docs/calibration.md).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dembond/batch.hpp"
+
+namespace dembond {
+
+struct CalibrationParameter {
+    std::string key;     ///< a scenario key path, as --set takes it
+    double min = 0.0, max = 0.0;
+    bool log = false;    ///< scale = "log": searched in log10 of the value
+    double start = 0.0;  ///< the first point: `start`, or the middle of [min, max] on its scale
+    int line = 0;
+    /// The value at u in [0, 1] (0: min, 1: max) on the parameter's scale, and back.
+    double value(double u) const;
+    double unit(double value) const;
+};
+
+struct CalibrationTarget {
+    std::string name;    ///< a number of properties.json (E50), or TEST.NAME (ucs.E50) where tests share a name
+    double value = 0.0;
+    double weight = 1.0;
+    int line = 0;
+};
+
+struct CalibrationSpec {
+    std::filesystem::path file;
+    std::vector<std::filesystem::path> tests;  ///< scenario files, relative to `file`
+    std::vector<CalibrationParameter> parameters;  ///< in the order of their names
+    std::vector<CalibrationTarget> targets;        ///< in the order of their names
+    std::vector<std::int64_t> seeds{1};            ///< each evaluation runs every test with each seed
+    double tolerance = 0.03;                       ///< relative: |achieved - target| <= tolerance |target|
+    int budget = 100;                              ///< the most runs (evaluations x tests x seeds)
+    std::string method = "bobyqa";                 ///< bobyqa, cobyla, neldermead or sbplx (NLopt's LN_ methods)
+    int runs_per_evaluation() const { return static_cast<int>(tests.size() * seeds.size()); }
+};
+
+/// Reads FILE's [calibrate] table. Throws ScenarioError naming FILE:LINE: calibrate.KEY and
+/// what was expected; each test is checked with the parameters at their start (load_scenario).
+CalibrationSpec read_calibration(const std::filesystem::path& file);
+
+/// `dembond calibrate FILE [--out DIR] [--jobs N]`: writes DIR/calibration.json and
+/// DIR/index.html (report/make_calibration_report.py under source_dir), one folder per
+/// evaluation (DIR/eval-NNN/TEST-seed-S). Returns 0 when every target was reached within the
+/// tolerance, 1 when the budget ran out first or a run or the report failed, 2 for bad input.
+int calibrate_command(const std::filesystem::path& file, const std::filesystem::path& out, const BatchOptions& options,
+                      const std::filesystem::path& source_dir);
+
+}  // namespace dembond

@@ -1,0 +1,434 @@
+// `dembond calibrate` (include/dembond/calibrate.hpp, docs/calibration.md).
+//
+// Design: an evaluation is one point of the parameters: every test run with every seed, those
+// runs side by side (--jobs) or over the MPI ranks (src/run/farm.hpp), as one batch. NLopt's
+// BOBYQA asks for one point at a time, so the parallelism is within an evaluation. Every
+// evaluation uses the same seeds (common random numbers): the objective is a deterministic
+// function of the parameters, which a model-based optimiser needs, and the spread of a
+// property over the seeds is the sample noise the result reports.
+#include "dembond/calibrate.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <nlopt.hpp>
+
+#include "dembond/output.hpp"
+#include "dembond/run.hpp"
+#include "dembond/scenario.hpp"
+#include "dembond/sweep.hpp"
+#include "run/farm.hpp"
+#include "run/output_dir.hpp"
+#include "run/spawn.hpp"
+#include "scenario/input_files.hpp"
+#include "scenario/table_reader.hpp"
+
+namespace dembond {
+
+namespace fs = std::filesystem;
+using scenario_detail::Range;
+using scenario_detail::TableReader;
+
+double CalibrationParameter::value(double u) const {
+    return log ? std::pow(10.0, std::log10(min) + u * (std::log10(max) - std::log10(min))) : min + u * (max - min);
+}
+
+double CalibrationParameter::unit(double v) const {
+    return log ? (std::log10(v) - std::log10(min)) / (std::log10(max) - std::log10(min)) : (v - min) / (max - min);
+}
+
+namespace {
+
+const std::vector<std::string> kMethods = {"bobyqa", "cobyla", "neldermead", "sbplx"};
+
+nlopt::algorithm algorithm_of(const std::string& method) {
+    if (method == "cobyla") return nlopt::LN_COBYLA;
+    if (method == "neldermead") return nlopt::LN_NELDERMEAD;
+    if (method == "sbplx") return nlopt::LN_SBPLX;
+    return nlopt::LN_BOBYQA;
+}
+
+/// The --set overrides of a point: each parameter's value, then the seed.
+std::vector<std::string> point_overrides(const CalibrationSpec& spec, const std::vector<double>& values, std::int64_t seed) {
+    std::vector<std::string> o;
+    for (std::size_t i = 0; i < spec.parameters.size(); ++i)
+        o.push_back(spec.parameters[i].key + "=" + sweep_value_text(values[i]));
+    o.push_back(fmt::format("seed={}", seed));
+    return o;
+}
+
+/// A target found in the tests' records: which test, and the number's name there.
+struct Resolved {
+    std::size_t test = 0;
+    std::string number;
+};
+
+/// One evaluation of the objective, as history records it.
+struct Evaluation {
+    std::vector<double> values;      ///< the parameters
+    std::vector<double> achieved;    ///< per target: the mean over the seeds (NaN when missing)
+    std::vector<double> spread;      ///< per target: the standard deviation over the seeds
+    double objective = 0.0;
+    double max_relative_error = 0.0;
+    std::string status = "ok", error;
+};
+
+/// The search: its state between NLopt's calls of the objective.
+class Calibration {
+public:
+    Calibration(const CalibrationSpec& spec, const fs::path& dir, Farm& farm, const BatchOptions& options)
+        : spec_(spec), dir_(dir), farm_(farm), options_(options) {}
+
+    /// The weighted mean of the squared relative errors at u (the parameters on [0, 1]).
+    double objective(const std::vector<double>& u) {
+        Evaluation e;
+        for (std::size_t i = 0; i < u.size(); ++i) e.values.push_back(spec_.parameters[i].value(std::clamp(u[i], 0.0, 1.0)));
+        const int k = static_cast<int>(history_.size()) + 1;
+        std::vector<BatchCase> cases;
+        for (const fs::path& test : spec_.tests)
+            for (const std::int64_t seed : spec_.seeds) {
+                const std::string folder = fmt::format("eval-{:03d}/{}-seed-{}", k, test.stem().string(), seed);
+                cases.push_back({test, point_overrides(spec_, e.values, seed), dir_ / folder, folder});
+            }
+        const std::vector<nlohmann::json> records = farm_.run(cases, options_);
+        runs_ += static_cast<int>(cases.size());
+        for (const nlohmann::json& r : records)
+            if (r.at("status") != "ok" && e.status == "ok") {
+                e.status = r.at("status");
+                e.error = fmt::format("{}: {}", r.value("label", ""), r.value("error", ""));
+            }
+        if (resolved_.empty() && e.status == "ok") resolve(records);
+        double sum = 0.0, weights = 0.0;
+        for (std::size_t t = 0; t < spec_.targets.size(); ++t) {
+            const CalibrationTarget& target = spec_.targets[t];
+            std::vector<double> v;
+            if (!resolved_.empty())
+                for (std::size_t s = 0; s < spec_.seeds.size(); ++s) {
+                    const nlohmann::json& numbers = records[resolved_[t].test * spec_.seeds.size() + s].at("numbers");
+                    if (numbers.contains(resolved_[t].number)) v.push_back(numbers[resolved_[t].number].get<double>());
+                }
+            double mean = NAN, sd = NAN;
+            if (v.size() == spec_.seeds.size()) {
+                mean = 0.0;
+                for (double x : v) mean += x / static_cast<double>(v.size());
+                double var = 0.0;
+                for (double x : v) var += (x - mean) * (x - mean);
+                sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0;
+            }
+            e.achieved.push_back(mean);
+            e.spread.push_back(sd);
+            const double rel = (mean - target.value) / std::abs(target.value);
+            // a run that failed, or a property it did not give: far from any target, but finite
+            // (the optimiser's model stays defined): as if 10 times off
+            const double r = std::isfinite(rel) ? rel : 10.0;
+            sum += target.weight * r * r;
+            weights += target.weight;
+            e.max_relative_error = std::max(e.max_relative_error, std::abs(r));
+        }
+        e.objective = sum / weights;
+        history_.push_back(e);
+        if (best_ < 0 || e.objective < history_[best_].objective) best_ = static_cast<int>(history_.size()) - 1;
+        fmt::print(stderr, "calibrate: evaluation {} ({} runs): objective {:.4g}, largest relative error {:.3g}{}\n", k, runs_,
+                   e.objective, e.max_relative_error, e.status == "ok" ? "" : " (" + e.status + ": " + e.error + ")");
+        write_json();
+        if (e.status == "ok" && e.max_relative_error <= spec_.tolerance) {
+            stop_reason_ = "every target within the tolerance";
+            throw nlopt::forced_stop();
+        }
+        if (stop_requested()) {
+            stop_reason_ = "interrupted (Ctrl-C)";
+            throw nlopt::forced_stop();
+        }
+        if (runs_ + spec_.runs_per_evaluation() > spec_.budget) {
+            stop_reason_ = fmt::format("budget of {} runs spent", spec_.budget);
+            throw nlopt::forced_stop();
+        }
+        return e.objective;
+    }
+
+    bool converged() const { return best_ >= 0 && history_[best_].status == "ok" && history_[best_].max_relative_error <= spec_.tolerance; }
+    const std::string& error() const { return error_; }
+    void set_stop_reason(const std::string& why) {
+        if (stop_reason_.empty()) stop_reason_ = why;
+    }
+
+    /// calibration.json: best, achieved, targets, runs, history, and how sure the result is.
+    void write_json() const {
+        nlohmann::json j = {{"file", fs::absolute(spec_.file).string()}, {"method", spec_.method},
+                            {"tolerance", spec_.tolerance}, {"budget", spec_.budget}, {"runs", runs_},
+                            {"evaluations", history_.size()}, {"seeds", spec_.seeds}, {"stop_reason", stop_reason_},
+                            {"converged", converged()}, {"targets", nlohmann::json::object()},
+                            {"weights", nlohmann::json::object()}, {"bounds", nlohmann::json::object()},
+                            {"history", nlohmann::json::array()}};
+        for (const fs::path& t : spec_.tests) j["tests"].push_back(fs::absolute(t).string());
+        for (const CalibrationTarget& t : spec_.targets) {
+            j["targets"][t.name] = t.value;
+            j["weights"][t.name] = t.weight;
+        }
+        for (const CalibrationParameter& p : spec_.parameters)
+            j["bounds"][p.key] = {{"min", p.min}, {"max", p.max}, {"scale", p.log ? "log" : "linear"}, {"start", p.start}};
+        auto point = [&](const Evaluation& e, std::size_t k) {
+            nlohmann::json h = {{"evaluation", k + 1}, {"parameters", nlohmann::json::object()},
+                                {"achieved", nlohmann::json::object()}, {"spread", nlohmann::json::object()},
+                                {"objective", e.objective}, {"max_relative_error", e.max_relative_error},
+                                {"status", e.status}, {"error", e.error}};
+            for (std::size_t i = 0; i < spec_.parameters.size(); ++i) h["parameters"][spec_.parameters[i].key] = e.values[i];
+            for (std::size_t t = 0; t < spec_.targets.size(); ++t) {
+                h["achieved"][spec_.targets[t].name] = std::isfinite(e.achieved[t]) ? nlohmann::json(e.achieved[t]) : nullptr;
+                h["spread"][spec_.targets[t].name] = std::isfinite(e.spread[t]) ? nlohmann::json(e.spread[t]) : nullptr;
+            }
+            return h;
+        };
+        for (std::size_t k = 0; k < history_.size(); ++k) j["history"].push_back(point(history_[k], k));
+        if (best_ >= 0) {
+            const nlohmann::json b = point(history_[best_], static_cast<std::size_t>(best_));
+            j["best"] = b["parameters"];
+            j["achieved"] = b["achieved"];
+            j["best_evaluation"] = best_ + 1;
+            j["certainty"] = certainty(history_[best_]);
+        }
+        if (!error_.empty()) j["error"] = error_;
+        write_file_atomically(dir_ / "calibration.json", j.dump(2) + "\n");
+    }
+
+private:
+    /// Each target's test and number, from the first evaluation that ran: a bare name must be
+    /// a number of exactly one test's record; TEST.NAME picks the test.
+    void resolve(const std::vector<nlohmann::json>& records) {
+        std::vector<Resolved> found;
+        for (const CalibrationTarget& target : spec_.targets) {
+            std::vector<Resolved> hits;
+            std::string known;
+            for (std::size_t t = 0; t < spec_.tests.size(); ++t) {
+                const std::string stem = spec_.tests[t].stem().string();
+                const nlohmann::json& numbers = records[t * spec_.seeds.size()].at("numbers");
+                for (const auto& [name, value] : numbers.items()) {
+                    if (name.find('.') == std::string::npos) known += (known.empty() ? "" : ", ") + stem + "." + name;
+                    if (name == target.name || stem + "." + name == target.name) hits.push_back({t, name});
+                }
+            }
+            if (hits.size() != 1)
+                throw ScenarioError(spec_.file.string(), target.line, "calibrate.targets." + target.name,
+                                    hits.empty() ? fmt::format("no test gives this property (they give: {})", known)
+                                                 : fmt::format("given by several tests: name one as TEST.{}", target.name));
+            found.push_back(hits.front());
+        }
+        resolved_ = found;
+    }
+
+    /// How sure the best point is, per target: the relative error, the sample noise (the
+    /// spread over the seeds, relative) and whether the target lies within the tolerance by
+    /// more than twice the standard error of the mean.
+    nlohmann::json certainty(const Evaluation& e) const {
+        nlohmann::json c = nlohmann::json::object();
+        const double n = static_cast<double>(spec_.seeds.size());
+        bool sure = e.status == "ok", noisy = false;
+        for (std::size_t t = 0; t < spec_.targets.size(); ++t) {
+            const double target = spec_.targets[t].value;
+            const double rel = (e.achieved[t] - target) / std::abs(target);
+            const double noise = e.spread[t] / std::abs(target);
+            const double standard_error = noise / std::sqrt(n);
+            const bool within = std::abs(rel) <= spec_.tolerance;
+            const bool beyond_noise = std::abs(rel) + 2.0 * standard_error <= spec_.tolerance;
+            sure = sure && beyond_noise;
+            noisy = noisy || noise > spec_.tolerance;
+            c[spec_.targets[t].name] = {{"relative_error", std::isfinite(rel) ? nlohmann::json(rel) : nullptr},
+                                        {"relative_noise", std::isfinite(noise) ? nlohmann::json(noise) : nullptr},
+                                        {"within_tolerance", within}, {"within_tolerance_beyond_noise", beyond_noise}};
+        }
+        std::string summary;
+        if (spec_.seeds.size() < 2)
+            summary = "one seed per evaluation: the sample noise was not measured; the result holds for this sample "
+                      "(add seeds = [1, 2, 3] to measure it)";
+        else if (sure)
+            summary = fmt::format("every target within the tolerance by more than twice the standard error of the mean "
+                                  "over {} seeds", spec_.seeds.size());
+        else
+            summary = fmt::format("not every target is within the tolerance beyond twice the standard error over {} seeds",
+                                  spec_.seeds.size());
+        if (noisy) summary += "; the sample noise of some property exceeds the tolerance: a tighter fit is not meaningful";
+        return {{"summary", summary}, {"targets", c}, {"sure", sure && spec_.seeds.size() >= 2}};
+    }
+
+    const CalibrationSpec& spec_;
+    fs::path dir_;
+    Farm& farm_;
+    BatchOptions options_;
+    std::vector<Evaluation> history_;
+    std::vector<Resolved> resolved_;
+    int best_ = -1;
+    int runs_ = 0;
+    std::string stop_reason_, error_;
+};
+
+/// The entries of a table of tables or numbers, in name order, with the reader of each.
+std::vector<std::string> table_keys(const toml::table& root, const std::string& key) {
+    std::vector<std::string> keys;
+    if (const toml::table* t = root["calibrate"][key].as_table())
+        for (const auto& [k, v] : *t) keys.emplace_back(k.str());
+    return keys;
+}
+
+}  // namespace
+
+CalibrationSpec read_calibration(const fs::path& file) {
+    CalibrationSpec spec;
+    spec.file = file;
+    const std::string fname = file.string();
+    const toml::table root = scenario_detail::parse_toml_file(file);
+    const toml::table* table = root["calibrate"].as_table();
+    if (!table) throw ScenarioError(fname, 0, "calibrate", "missing: a [calibrate] table with tests, parameters and targets");
+    TableReader cal(*table, "calibrate", fname);
+    for (const std::string& t : cal.strings("tests")) {
+        const fs::path p = file.parent_path() / t;
+        if (const std::string why = input::not_a_regular_file(p); !why.empty())
+            cal.fail("tests", fmt::format("expected scenario files relative to {}: {}: {}", fname, p.string(), why));
+        spec.tests.push_back(p);
+    }
+    if (spec.tests.empty()) cal.fail("tests", "missing: expected an array of test scenario files, e.g. [\"ucs.toml\"]");
+    for (std::size_t i = 0; i < spec.tests.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+            if (spec.tests[i].stem() == spec.tests[j].stem())
+                cal.fail("tests", fmt::format("two tests named {}: each needs its own name (its folder)", spec.tests[i].stem().string()));
+
+    auto parameters = cal.table("parameters");
+    if (!parameters) cal.fail("parameters", "missing: expected parameters.\"KEY\" = {min = A, max = B, scale = \"log\"}");
+    for (const std::string& key : table_keys(root, "parameters")) {
+        auto p = parameters->table(key);
+        CalibrationParameter c;
+        c.key = key;
+        c.line = parameters->line_of(key);
+        c.log = p->string("scale", "linear", {"linear", "log"}) == "log";
+        const Range range = c.log ? Range::positive("") : Range::any("");
+        c.min = p->required_number("min", range);
+        c.max = p->required_number("max", range);
+        if (!(c.max > c.min)) p->fail("max", fmt::format("expected a number > min = {:g}, got {:g}", c.min, c.max));
+        c.start = p->number("start", c.value(0.5), Range::closed(c.min, c.max, ""));
+        p->finish();
+        spec.parameters.push_back(c);
+    }
+    if (spec.parameters.empty()) cal.fail("parameters", "expected at least one parameter to fit");
+    parameters->finish();
+
+    auto targets = cal.table("targets");
+    if (!targets) cal.fail("targets", "missing: expected targets = {NAME = value, ...} with names of properties.json");
+    for (const std::string& name : table_keys(root, "targets")) {
+        CalibrationTarget t;
+        t.name = name;
+        t.line = targets->line_of(name);
+        t.value = targets->required_number(name, Range::any(""));
+        if (t.value == 0.0) targets->fail(name, "expected a non-zero number (errors are relative to it)");
+        spec.targets.push_back(t);
+    }
+    if (spec.targets.empty()) cal.fail("targets", "expected at least one target");
+    targets->finish();
+    if (auto weights = cal.table("weights")) {
+        double total = 0.0;
+        for (CalibrationTarget& t : spec.targets) {
+            t.weight = weights->number(t.name, 1.0, Range::non_negative(""));
+            total += t.weight;
+        }
+        weights->finish();  // a weight for no target is an unknown key
+        if (!(total > 0.0)) cal.fail("weights", "expected weights that are not all zero");
+    }
+    spec.tolerance = cal.number("tolerance", 0.03, {0.0, 1.0, true, true, "(relative)"});
+    if (cal.has("seeds")) {
+        spec.seeds.clear();
+        for (const double s : cal.numbers("seeds", Range::closed(0.0, 9.0e15, "")))
+            if (s != std::floor(s)) cal.fail("seeds", "expected an array of integers (the scenario's seed)");
+            else spec.seeds.push_back(static_cast<std::int64_t>(s));
+        if (spec.seeds.empty()) cal.fail("seeds", "expected at least one seed");
+    }
+    spec.budget = static_cast<int>(cal.integer("budget", 100, spec.runs_per_evaluation(), 1000000));
+    spec.method = cal.string("method", "bobyqa", kMethods);
+    cal.finish();
+    // the tests with the parameters at their start: a key a test lacks is found now
+    std::vector<double> start;
+    for (const CalibrationParameter& p : spec.parameters) start.push_back(p.start);
+    for (const fs::path& test : spec.tests) try {
+            load_scenario(test, point_overrides(spec, start, spec.seeds.front()));
+        } catch (const ScenarioError& e) {
+            cal.fail("tests", fmt::format("{} with the parameters at their start: {}", test.string(), e.what()));
+        }
+    return spec;
+}
+
+int calibrate_command(const fs::path& file, const fs::path& out, const BatchOptions& options, const fs::path& source_dir) {
+    std::optional<Farm> farm;
+    CalibrationSpec spec;
+    try {
+        farm.emplace();
+        spec = read_calibration(file);
+    } catch (const std::exception& e) {
+        if (!farm || !farm->worker()) fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+    if (farm->worker()) {
+        farm->serve(options);
+        return 0;
+    }
+    const fs::path dir = out.empty() ? fs::path("out") / ("calibrate-" + file.stem().string()) : out;
+    std::optional<OutputDirLock> lock;
+    try {
+        check_output_dir(dir);
+        lock.emplace(dir);
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+    install_interrupt_handler();
+    const auto t0 = std::chrono::steady_clock::now();
+    Calibration search(spec, dir, *farm, options);
+    std::vector<double> u;
+    for (const CalibrationParameter& p : spec.parameters) u.push_back(p.unit(p.start));
+    nlopt::opt opt(algorithm_of(spec.method), static_cast<unsigned>(u.size()));
+    opt.set_lower_bounds(0.0);
+    opt.set_upper_bounds(1.0);
+    opt.set_min_objective(
+        [](const std::vector<double>& x, std::vector<double>&, void* data) { return static_cast<Calibration*>(data)->objective(x); },
+        &search);
+    opt.set_maxeval(spec.budget / spec.runs_per_evaluation());
+    opt.set_initial_step(0.25);  // a quarter of each range (on its scale): the first moves are bold
+    opt.set_xtol_abs(1e-4);      // a step of 1e-4 of a range no longer changes a property measurably
+    int status = 0;
+    try {
+        double f = 0.0;
+        const nlopt::result r = opt.optimize(u, f);
+        search.set_stop_reason(r == nlopt::MAXEVAL_REACHED ? "budget spent" : "the optimiser converged (steps below 1e-4 of each range)");
+    } catch (const nlopt::forced_stop&) {
+    } catch (const ScenarioError& e) {  // a target no test gives
+        fmt::print(stderr, "error: {}\n", e.what());
+        status = 2;
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: the optimiser stopped: {}\n", e.what());
+        search.set_stop_reason(std::string("optimiser: ") + e.what());
+        status = 1;
+    }
+    try {
+        search.write_json();
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 1;
+    }
+    if (status == 2) return 2;
+    // the report: convergence and the achieved-against-target table (no shell: src/run/spawn.cpp)
+    const fs::path script = source_dir / "report" / "make_calibration_report.py";
+    try {
+        if (const int rc = run_program({python_program(), script.string(), dir.string()}); rc != 0) {
+            fmt::print(stderr, "error: the report could not be made ({} exited with {})\n", script.string(), rc);
+            status = 1;
+        }
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: the report could not be made ({})\n", e.what());
+        status = 1;
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    fmt::print("calibrate: {}; {:.1f} s; results: {}, report: {}\n", search.converged() ? "every target reached" : "not converged",
+               wall, (dir / "calibration.json").string(), (dir / "index.html").string());
+    if (stop_requested()) return 130;
+    return status ? status : search.converged() ? 0 : 1;
+}
+
+}  // namespace dembond
