@@ -1,6 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB_RECURSE DEMBOND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER DEMBOND_TEST_SOURCES EXCLUDE REGEX "/sweep/")  # their own program, below
 add_executable(dembond_tests ${DEMBOND_TEST_SOURCES})
 target_link_libraries(dembond_tests PRIVATE dembond_lib GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(dembond_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
@@ -40,3 +41,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_paper_e2e.py)
            $<TARGET_FILE:dembond>)
   set_tests_properties(report.paper_e2e PROPERTIES TIMEOUT 600)
 endif()
+
+# `dembond sweep` and `dembond calibrate` (tests/sweep/): whole sweeps, an MPI run and a
+# calibration through the CLI, about 40 s; their own program, so that the path re-runs of
+# dembond_tests above do not repeat them (the cases' engine is covered there).
+add_executable(dembond_sweep_tests ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.cpp)
+target_link_libraries(dembond_sweep_tests PRIVATE dembond_lib GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(dembond_sweep_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(dembond_sweep_tests PRIVATE DEMBOND_BINARY="$<TARGET_FILE:dembond>")
+add_dependencies(dembond_sweep_tests dembond)
+gtest_discover_tests(dembond_sweep_tests TEST_PREFIX "sweep." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS sweep)

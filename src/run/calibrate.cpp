@@ -99,7 +99,13 @@ public:
                 e.status = r.at("status");
                 e.error = fmt::format("{}: {}", r.value("label", ""), r.value("error", ""));
             }
-        if (resolved_.empty() && e.status == "ok") resolve(records);
+        if (resolved_.empty() && e.status == "ok") try {
+                resolve(records);
+            } catch (const ScenarioError& err) {  // NLopt would turn it into "nlopt failure": kept here
+                error_ = err.what();
+                stop_reason_ = "a target no test gives";
+                throw nlopt::forced_stop();
+            }
         double sum = 0.0, weights = 0.0;
         for (std::size_t t = 0; t < spec_.targets.size(); ++t) {
             const CalibrationTarget& target = spec_.targets[t];
@@ -398,9 +404,10 @@ int calibrate_command(const fs::path& file, const fs::path& out, const BatchOpti
         const nlopt::result r = opt.optimize(u, f);
         search.set_stop_reason(r == nlopt::MAXEVAL_REACHED ? "budget spent" : "the optimiser converged (steps below 1e-4 of each range)");
     } catch (const nlopt::forced_stop&) {
-    } catch (const ScenarioError& e) {  // a target no test gives
-        fmt::print(stderr, "error: {}\n", e.what());
-        status = 2;
+        if (!search.error().empty()) {  // a target no test gives: bad input
+            fmt::print(stderr, "error: {}\n", search.error());
+            status = 2;
+        }
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: the optimiser stopped: {}\n", e.what());
         search.set_stop_reason(std::string("optimiser: ") + e.what());

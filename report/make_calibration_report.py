@@ -1,0 +1,114 @@
+#!/usr/bin/python3
+"""Build the report of `dembond calibrate`: the convergence of the search (objective and the
+largest relative error per evaluation) and the table of achieved against target properties at
+the best point, with the fitted parameters and how sure the result is, in DIR/index.html.
+
+    /usr/bin/python3 report/make_calibration_report.py DIR
+
+DIR holds calibration.json, as `dembond calibrate` writes it. Exit status 0 when the page was
+written, 1 when calibration.json could not be read, 2 on bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import json
+import math
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+plt.rcParams.update({"figure.dpi": 100, "savefig.dpi": 110, "font.size": 9, "axes.grid": True, "grid.alpha": 0.3})
+
+
+def convergence_figure(cal: dict, out: Path) -> None:
+    """Objective and largest relative error per evaluation (log scale), the tolerance dashed,
+    the best evaluation marked."""
+    history = cal.get("history", [])
+    k = [h["evaluation"] for h in history]
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.semilogy(k, [max(h["objective"], 1e-16) for h in history], "o-", ms=3, label="objective (mean squared relative error)")
+    ax.semilogy(k, [max(h["max_relative_error"], 1e-16) for h in history], "s-", ms=3, label="largest relative error")
+    ax.axhline(cal["tolerance"], color="k", ls="--", lw=1, label=f"tolerance {cal['tolerance']:g}")
+    if "best_evaluation" in cal:
+        b = history[cal["best_evaluation"] - 1]
+        ax.semilogy([b["evaluation"]], [max(b["max_relative_error"], 1e-16)], "r*", ms=12, label="best")
+    ax.set_xlabel("evaluation")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out)
+    plt.close(fig)
+
+
+def number(v) -> str:
+    return "—" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.5g}"
+
+
+def page(cal: dict, figure: str) -> str:
+    e = html.escape
+    certainty = cal.get("certainty", {})
+    per_target = certainty.get("targets", {})
+    rows = []
+    for name, target in cal["targets"].items():
+        achieved = cal.get("achieved", {}).get(name)
+        c = per_target.get(name, {})
+        rel = c.get("relative_error")
+        ok = c.get("within_tolerance")
+        noise = c.get("relative_noise")
+        rows.append(
+            f"<tr><td>{e(name)}</td><td>{number(target)}</td><td>{number(achieved)}</td>"
+            f"<td>{'—' if rel is None else f'{100 * rel:+.2f} %'}</td>"
+            f"<td>{'—' if noise is None else f'{100 * noise:.2f} %'}</td>"
+            f"<td class='{'ok' if ok else 'bad'}'>{'yes' if ok else 'no'}</td></tr>"
+        )
+    params = "".join(
+        f"<tr><td>{e(k)}</td><td>{number(v)}</td><td>{number(cal['bounds'][k]['min'])}</td>"
+        f"<td>{number(cal['bounds'][k]['max'])}</td><td>{e(cal['bounds'][k]['scale'])}</td>"
+        f"<td>{number(cal['bounds'][k]['start'])}</td></tr>"
+        for k, v in cal.get("best", {}).items()
+    )
+    verdict = "every target reached within the tolerance" if cal.get("converged") else "not converged"
+    return f"""<!doctype html>
+<html><head><meta charset="utf-8"><title>dembond calibrate</title>
+<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #ccc;padding:.2em .6em;text-align:right}}td:first-child{{text-align:left}}
+.ok{{background:#dfd}}.bad{{background:#fdd}}</style></head><body>
+<h1>Calibration: {e(verdict)}</h1>
+<p>{e(cal.get('method', ''))}, {cal.get('evaluations', 0)} evaluations, {cal.get('runs', 0)} runs of a budget of
+{cal.get('budget', 0)}; seeds {e(', '.join(str(s) for s in cal.get('seeds', [])))}; stopped: {e(cal.get('stop_reason', ''))}.
+{('<p class="bad">' + e(cal['error']) + '</p>') if cal.get('error') else ''}</p>
+<h2>Achieved against target (best evaluation {cal.get('best_evaluation', '—')})</h2>
+<table><tr><th>property</th><th>target</th><th>achieved</th><th>error</th><th>sample noise</th><th>within {100 * cal['tolerance']:g} %</th></tr>
+{''.join(rows)}</table>
+<p>How sure: {e(certainty.get('summary', ''))}.</p>
+<h2>Parameters</h2>
+<table><tr><th>key</th><th>best</th><th>min</th><th>max</th><th>scale</th><th>start</th></tr>{params}</table>
+<h2>Convergence</h2>
+<img src="{figure}" alt="convergence">
+<p>Every evaluation, its parameters and properties: <a href="calibration.json">calibration.json</a>;
+its runs: the folders eval-NNN/.</p>
+</body></html>
+"""
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("dir", type=Path)
+    args = parser.parse_args()
+    try:
+        cal = json.loads((args.dir / "calibration.json").read_text())
+    except (OSError, ValueError) as err:
+        print(f"make_calibration_report: {args.dir / 'calibration.json'}: {err}", file=sys.stderr)
+        return 1
+    convergence_figure(cal, args.dir / "convergence.png")
+    (args.dir / "index.html").write_text(page(cal, "convergence.png"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

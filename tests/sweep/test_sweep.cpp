@@ -1,0 +1,216 @@
+// `dembond sweep` and `dembond calibrate` (include/dembond/sweep.hpp, calibrate.hpp,
+// docs/calibration.md), on the tiny unconfined test tests/data/tiny_ucs.toml (about 1 s a run).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+#include "dembond/calibrate.hpp"
+#include "dembond/output.hpp"
+#include "dembond/scenario.hpp"
+#include "dembond/sweep.hpp"
+#include "run/farm.hpp"
+#include "support/builders.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace dembond;
+using dembond::testing::shell_quote;
+
+class Sweep : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = dembond::testing::fresh_dir("sweep");
+        fs::copy_file(dembond::testing::data_file("tiny_ucs.toml"), dir_ / "tiny_ucs.toml");
+    }
+    void TearDown() override {
+        if (!HasFailure()) fs::remove_all(dir_);
+    }
+    fs::path write(const std::string& name, const std::string& text) {
+        dembond::testing::write_text(dir_ / name, text);
+        return dir_ / name;
+    }
+    dembond::testing::CommandResult dembond(const std::string& args, const std::string& prefix = "") {
+        return dembond::testing::run_command(prefix + shell_quote(dembond::testing::dembond_binary()) + " " + args);
+    }
+    nlohmann::json json(const fs::path& p) { return nlohmann::json::parse(dembond::testing::read_text(p)); }
+    std::string q(const fs::path& p) { return shell_quote(p.string()); }
+    fs::path dir_;
+};
+
+TEST_F(Sweep, GridOfValuesAndRangesNamesEachCaseFromItsValues) {
+    const fs::path file = write("grid.toml", R"([sweep]
+scenario = "tiny_ucs.toml"
+keys."bonding.T" = { min = 1.0, max = 100.0, count = 3, scale = "log" }
+keys."material.friction" = { min = 0.2, max = 0.6, count = 3 }
+keys.seed = [1, 2]
+)");
+    const SweepSpec spec = read_sweep(file);
+    ASSERT_EQ(spec.keys.size(), 3u);  // in name order
+    EXPECT_EQ(spec.keys[0].key, "bonding.T");
+    EXPECT_EQ(spec.keys[0].values, (std::vector<std::string>{"1.0", "10.0", "100.0"}));  // 10^0, 10^1, 10^2
+    EXPECT_EQ(spec.keys[1].values, (std::vector<std::string>{"0.2", "0.4", "0.6"}));
+    EXPECT_EQ(spec.keys[2].values, (std::vector<std::string>{"1", "2"}));  // integers stay integers
+    const std::vector<SweepCase> cases = sweep_cases(spec);
+    ASSERT_EQ(cases.size(), 18u);  // 3 x 3 x 2, the last key fastest
+    EXPECT_EQ(cases[0].folder, "bonding.T=1.0_material.friction=0.2_seed=1");
+    EXPECT_EQ(cases[1].folder, "bonding.T=1.0_material.friction=0.2_seed=2");
+    EXPECT_EQ(cases[17].overrides, (std::vector<std::string>{"bonding.T=100.0", "material.friction=0.6", "seed=2"}));
+    // the texts read back as the numbers they stand for
+    EXPECT_EQ(sweep_value_text(1e9), "1000000000.0");
+    EXPECT_EQ(std::stod(sweep_value_text(0.1 + 0.2)), 0.1 + 0.2);
+}
+
+TEST_F(Sweep, BadSweepTableNamesFileLineAndKey) {
+    auto error = [&](const std::string& text) {
+        const fs::path f = write("bad.toml", text);
+        const auto r = dembond("sweep " + q(f) + " --out " + q(dir_ / "out"));
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        return r.output;
+    };
+    const std::string head = "[sweep]\nscenario = \"tiny_ucs.toml\"\n";
+    const std::string f = (dir_ / "bad.toml").string();
+    EXPECT_NE(error(head + "keys.\"bonding.T\" = { min = 1.0, max = 10.0, count = 1 }\n")
+                  .find(f + ":3: sweep.keys.bonding.T.count: expected an integer in [2, 10000], got 1"),
+              std::string::npos);
+    EXPECT_NE(error(head + "keys.\"bonding.T\" = { min = -1.0, max = 10.0, count = 3, scale = \"log\" }\n")
+                  .find(f + ":3: sweep.keys.bonding.T.min: expected a number > 0, got -1"),
+              std::string::npos);
+    EXPECT_NE(error(head + "keys.\"bonding.T\" = []\n").find(f + ":3: sweep.keys.bonding.T: expected at least one value"),
+              std::string::npos);
+    EXPECT_NE(error(head + "keys.\"bonding.T\" = [1.0]\nkind = 2\n").find(f + ":4: sweep.kind: unknown key"), std::string::npos);
+    // a value the scenario refuses, named at the key of the sweep file that set it
+    EXPECT_NE(error(head + "keys.\"material.friction\" = [0.5, -1.0]\n")
+                  .find(f + ":3: sweep.keys.material.friction: case material.friction=-1.0: "),
+              std::string::npos);
+    EXPECT_NE(error(head + "keys.\"bonding.Tx\" = [1.0]\n").find(f + ":3: sweep.keys.bonding.Tx: "), std::string::npos);
+    EXPECT_NE(error("[sweep]\nscenario = \"none.toml\"\nkeys.seed = [1]\n").find(f + ":2: sweep.scenario: "), std::string::npos);
+    EXPECT_FALSE(fs::exists(dir_ / "out" / "sweep.csv"));
+}
+
+TEST_F(Sweep, FailedCaseIsRecordedAndAReRunSkipsCompletedCases) {
+    // time.dt = 1 s is far above the stable step: that case fails when it runs, the other does not
+    const fs::path file = write("dt.toml", "[sweep]\nscenario = \"tiny_ucs.toml\"\nkeys.\"time.dt\" = [1.0e-7, 1.0]\n");
+    const fs::path out = dir_ / "out";
+    auto r = dembond("sweep " + q(file) + " --out " + q(out) + " --jobs 2");
+    ASSERT_EQ(r.exit_code, 1) << r.output;  // a failed case: exit 1, the others done
+    const auto csv = dembond::testing::read_csv(out / "sweep.csv");
+    ASSERT_EQ(csv.rows.size(), 2u);
+    EXPECT_EQ(csv.header[0], "time.dt");
+    EXPECT_EQ(csv.rows[0][csv.column("status")], "ok");
+    EXPECT_EQ(csv.rows[1][csv.column("status")], "failed");
+    ASSERT_GT(csv.column("ucs"), 0);
+    EXPECT_EQ(csv.rows[1][csv.column("ucs")], "");  // no properties for the failed case
+    const fs::path ok_case = out / "time.dt=1e-07";
+    const nlohmann::json props = json(ok_case / "properties.json");
+    EXPECT_EQ(csv.rows[0][csv.column("ucs")], format_number(props["ucs"].get<double>()));
+    EXPECT_EQ(csv.rows[0][csv.column("E50")], format_number(props["E50"].get<double>()));
+    EXPECT_NE(json(out / "sweep.json")["cases"][1]["error"].get<std::string>().find("time.dt"), std::string::npos);
+    const std::string first = dembond::testing::read_text(out / "sweep.csv");
+    const auto written = fs::last_write_time(ok_case / "series.csv");
+    // the re-run: the completed case is not run again, the failed one is, and the table is the same
+    r = dembond("sweep " + q(file) + " --out " + q(out) + " --jobs 2");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("1 of 2 cases already complete"), std::string::npos) << r.output;
+    EXPECT_EQ(fs::last_write_time(ok_case / "series.csv"), written);
+    EXPECT_EQ(dembond::testing::read_text(out / "sweep.csv"), first);
+    // a case whose folder holds another case's record (other overrides) is not taken as complete
+    auto record = json(ok_case / "case.json");
+    record["overrides"] = {"time.dt=2e-6"};
+    dembond::testing::write_text(ok_case / "case.json", record.dump());
+    r = dembond("sweep " + q(file) + " --out " + q(out) + " --jobs 2");
+    EXPECT_EQ(r.output.find("cases already complete in"), std::string::npos) << r.output;
+    EXPECT_NE(fs::last_write_time(ok_case / "series.csv"), written);
+    EXPECT_EQ(dembond::testing::read_text(out / "sweep.csv"), first);  // the engine is deterministic
+}
+
+TEST_F(Sweep, MpiRanksGiveTheSameTableAsALocalRun) {
+    if (!Farm::mpi_built()) GTEST_SKIP() << "dembond was built without MPI (libopenmpi-dev)";
+    if (dembond::testing::run_command("command -v mpirun").exit_code != 0) GTEST_SKIP() << "no mpirun (openmpi-bin)";
+    const fs::path file = write("t.toml", "[sweep]\nscenario = \"tiny_ucs.toml\"\nkeys.\"bonding.T\" = [5.0, 10.0, 20.0]\n");
+    auto local = dembond("sweep " + q(file) + " --out " + q(dir_ / "local") + " --jobs 2");
+    ASSERT_EQ(local.exit_code, 0) << local.output;
+    // three ranks on this machine, rank 0 working too; as root, mpirun needs --allow-run-as-root.
+    // LeakSanitizer (the sanitizer build) would report OpenMPI's own allocations at exit.
+    const auto mpi = dembond("sweep " + q(file) + " --out " + q(dir_ / "mpi"),
+                             "ASAN_OPTIONS=detect_leaks=0 mpirun --allow-run-as-root --oversubscribe -x ASAN_OPTIONS -np 3 ");
+    ASSERT_EQ(mpi.exit_code, 0) << mpi.output;
+    EXPECT_NE(mpi.output.find("3 cases over 3 MPI ranks"), std::string::npos) << mpi.output;
+    EXPECT_EQ(dembond::testing::read_text(dir_ / "mpi" / "sweep.csv"), dembond::testing::read_text(dir_ / "local" / "sweep.csv"));
+    EXPECT_EQ(dembond::testing::read_csv(dir_ / "mpi" / "sweep.csv").rows.size(), 3u);
+}
+
+TEST_F(Sweep, CalibrateRecoversThePropertiesOfARunWithKnownParameters) {
+    // the "measured" rock: the tiny test with known micro-parameters
+    const auto truth = dembond("run " + q(dir_ / "tiny_ucs.toml") + " --set material.kn=1.6e8 --set bonding.T=16.0 --out " +
+                               q(dir_ / "truth"));
+    ASSERT_EQ(truth.exit_code, 0) << truth.output;
+    const nlohmann::json props = json(dir_ / "truth" / "properties.json");
+    const double E50 = props["E50"], ucs = props["ucs"];
+    // started from the middle of the bounds on their log scales: kn = 1e8, T = 10
+    const fs::path file = write("cal.toml", fmt::format(R"([calibrate]
+tests = ["tiny_ucs.toml"]
+parameters."material.kn" = {{ min = 2.0e7, max = 5.0e8, scale = "log" }}
+parameters."bonding.T" = {{ min = 1.0, max = 100.0, scale = "log" }}
+targets = {{ E50 = {}, ucs = {} }}
+tolerance = 0.02
+budget = 40
+)",
+                                                        E50, ucs));
+    const auto r = dembond("calibrate " + q(file) + " --out " + q(dir_ / "cal") + " --jobs 2");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json c = json(dir_ / "cal" / "calibration.json");
+    EXPECT_TRUE(c["converged"].get<bool>());
+    EXPECT_NEAR(c["achieved"]["E50"].get<double>(), E50, 0.05 * E50);
+    EXPECT_NEAR(c["achieved"]["ucs"].get<double>(), ucs, 0.05 * ucs);
+    EXPECT_LE(c["runs"].get<int>(), 40);
+    EXPECT_EQ(c["history"].size(), c["runs"].get<std::size_t>());  // one test, one seed: a run per evaluation
+    EXPECT_NE(c["history"][0]["parameters"]["material.kn"].get<double>(), 1.6e8);
+    // the parameters found are the known ones, near enough (E50 ~ kn, ucs ~ sqrt(T))
+    EXPECT_NEAR(c["best"]["material.kn"].get<double>(), 1.6e8, 0.1 * 1.6e8);
+    EXPECT_NEAR(c["best"]["bonding.T"].get<double>(), 16.0, 0.1 * 16.0);
+    EXPECT_NE(c["certainty"]["summary"].get<std::string>().find("one seed"), std::string::npos);
+    const std::string page = dembond::testing::read_text(dir_ / "cal" / "index.html");
+    EXPECT_NE(page.find("Achieved against target"), std::string::npos);
+    EXPECT_TRUE(fs::exists(dir_ / "cal" / "convergence.png"));
+}
+
+TEST_F(Sweep, BadCalibrateTableNamesFileLineAndKey) {
+    const std::string f = (dir_ / "bad.toml").string();
+    auto error = [&](const std::string& text) {
+        write("bad.toml", text);
+        const auto r = dembond("calibrate " + q(dir_ / "bad.toml") + " --out " + q(dir_ / "out"));
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        return r.output;
+    };
+    const std::string tests = "[calibrate]\ntests = [\"tiny_ucs.toml\"]\n";
+    const std::string param = "parameters.\"bonding.T\" = { min = 1.0, max = 100.0, scale = \"log\" }\n";
+    const std::string target = "targets = { ucs = 1.0e7 }\n";
+    EXPECT_NE(error(tests + "parameters.\"bonding.T\" = { min = 10.0, max = 1.0 }\n" + target)
+                  .find(f + ":3: calibrate.parameters.bonding.T.max: expected a number > min = 10, got 1"),
+              std::string::npos);
+    EXPECT_NE(error(tests + "parameters.\"bonding.T\" = { min = 0.0, max = 1.0, scale = \"log\" }\n" + target)
+                  .find(f + ":3: calibrate.parameters.bonding.T.min: expected a number > 0, got 0"),
+              std::string::npos);
+    EXPECT_NE(error(tests + param).find(f + ":1: calibrate.targets: missing"), std::string::npos);
+    EXPECT_NE(error(tests + param + target + "weights = { E50 = 1.0 }\n").find(f + ":5: calibrate.weights.E50: unknown key"),
+              std::string::npos);
+    EXPECT_NE(error(tests + param + target + "tolerance = 2.0\n").find(f + ":5: calibrate.tolerance: expected a number in (0, 1)"),
+              std::string::npos);
+    EXPECT_NE(error(tests + param + target + "method = \"newton\"\n").find(f + ":5: calibrate.method: expected one of"),
+              std::string::npos);
+    EXPECT_NE(error("[calibrate]\ntests = [\"missing.toml\"]\n" + param + target).find(f + ":2: calibrate.tests: "),
+              std::string::npos);
+    EXPECT_NE(error(tests + "parameters.\"bonding.Tx\" = { min = 1.0, max = 2.0 }\n" + target).find(f + ":2: calibrate.tests: "),
+              std::string::npos);  // a key the test lacks: found with the parameters at their start
+    // a target no test gives: found after the first evaluation, at the target's line
+    EXPECT_NE(error(tests + param + "targets = { strength = 1.0e7 }\nbudget = 3\n")
+                  .find(f + ":4: calibrate.targets.strength: no test gives this property (they give: "),
+              std::string::npos);
+}
+
+}  // namespace
