@@ -88,13 +88,7 @@ int cmd_run(const std::string& file, std::string out, const std::vector<std::str
     }
     const fs::path dir = out.empty() ? fs::path("out") / s.name : fs::path(out);
     std::optional<OutputDirLock> lock;  // a second run into this folder is refused
-    try {
-        check_output_dir(dir);
-        lock.emplace(dir);
-    } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}\n", e.what());
-        return 2;
-    }
+    if (!claim_output_dir(dir, lock)) return 2;
     RunOptions o;
     o.out_dir = dir;
     o.simulation = engine;
@@ -138,13 +132,7 @@ int cmd_batch(const Batch& batch, const std::string& only, const std::string& ou
     }
     const fs::path dir = out.empty() ? fs::path("out") / batch.command : fs::path(out);
     std::optional<OutputDirLock> lock;  // a second batch into this folder is refused
-    try {
-        check_output_dir(dir);
-        lock.emplace(dir);
-    } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}\n", e.what());
-        return 2;
-    }
+    if (!claim_output_dir(dir, lock)) return 2;
     install_interrupt_handler();
     const bool tty = stderr_is_terminal();
     const auto t0 = std::chrono::steady_clock::now();

@@ -364,26 +364,10 @@ CalibrationSpec read_calibration(const fs::path& file) {
 int calibrate_command(const fs::path& file, const fs::path& out, const BatchOptions& options, const fs::path& source_dir) {
     std::optional<Farm> farm;
     CalibrationSpec spec;
-    try {
-        farm.emplace();
-        spec = read_calibration(file);
-    } catch (const std::exception& e) {
-        if (!farm || !farm->worker()) fmt::print(stderr, "error: {}\n", e.what());
-        return 2;
-    }
-    if (farm->worker()) {
-        farm->serve(options);
-        return 0;
-    }
+    if (const auto done = start_farmed_command(farm, [&] { spec = read_calibration(file); }, options)) return *done;
     const fs::path dir = out.empty() ? fs::path("out") / ("calibrate-" + file.stem().string()) : out;
-    std::optional<OutputDirLock> lock;
-    try {
-        check_output_dir(dir);
-        lock.emplace(dir);
-    } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}\n", e.what());
-        return 2;
-    }
+    std::optional<OutputDirLock> lock;  // a second calibration into this folder is refused
+    if (!claim_output_dir(dir, lock)) return 2;
     install_interrupt_handler();
     const auto t0 = std::chrono::steady_clock::now();
     Calibration search(spec, dir, *farm, options);

@@ -6,6 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fmt/format.h>
+
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,5 +53,24 @@ private:
     int rank_ = 0, size_ = 1;
     bool mpi_ = false;
 };
+
+/// The start of `dembond sweep` and `dembond calibrate` on every rank: starts the ranks into
+/// `farm`, reads the command's file (`read()`, which throws on bad input); on the other ranks
+/// then serves rank 0's cases until it is done. Returns the exit status when this rank is
+/// done (bad input: 2, printed once, by rank 0; a serving rank: 0), nothing on rank 0 with
+/// the file read.
+template <class Read>
+std::optional<int> start_farmed_command(std::optional<Farm>& farm, const Read& read, const BatchOptions& options) {
+    try {
+        farm.emplace();
+        read();
+    } catch (const std::exception& e) {
+        if (!farm || !farm->worker()) fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+    if (!farm->worker()) return std::nullopt;
+    farm->serve(options);
+    return 0;
+}
 
 }  // namespace dembond

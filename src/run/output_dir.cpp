@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "dembond/run.hpp"
+
 namespace dembond {
 
 namespace fs = std::filesystem;
@@ -74,6 +76,17 @@ OutputDirLock::~OutputDirLock() {
     if (it == g_held.end() || --it->second.count > 0) return;
     ::close(it->second.fd);  // releases the flock
     g_held.erase(it);
+}
+
+bool claim_output_dir(const fs::path& dir, std::optional<OutputDirLock>& lock) {
+    try {
+        check_output_dir(dir);
+        lock.emplace(dir);
+        return true;
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return false;
+    }
 }
 
 void clear_previous_outputs(const fs::path& dir, const std::string& cluster_file) {

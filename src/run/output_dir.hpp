@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -28,6 +29,12 @@ public:
 private:
     std::string key_;
 };
+
+/// A command's output folder (`dembond run`, `paper`, `lab`, `sweep`, `calibrate`): checked
+/// (check_output_dir, which creates it), then locked into `lock` for the command's lifetime, so
+/// that a second command into it is refused. Prints "error: ..." and returns false when the
+/// folder cannot be used (the command then exits 2).
+bool claim_output_dir(const std::filesystem::path& dir, std::optional<OutputDirLock>& lock);
 
 /// If `dir` holds an earlier run (its summary.json), removes that run's outputs: series.csv,
 /// breaks.csv, summary.json, checkpoint.bin, snapshots.pvd, snapshots/frame_NNNNN.vtp (and snapshots/ if it

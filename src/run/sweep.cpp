@@ -187,26 +187,10 @@ std::vector<SweepCase> sweep_cases(const SweepSpec& spec) {
 int sweep_command(const fs::path& file, const fs::path& out, const BatchOptions& options) {
     std::optional<Farm> farm;
     SweepSpec spec;
-    try {
-        farm.emplace();
-        spec = read_sweep(file);
-    } catch (const std::exception& e) {
-        if (!farm || !farm->worker()) fmt::print(stderr, "error: {}\n", e.what());
-        return 2;
-    }
-    if (farm->worker()) {
-        farm->serve(options);
-        return 0;
-    }
+    if (const auto done = start_farmed_command(farm, [&] { spec = read_sweep(file); }, options)) return *done;
     const fs::path dir = out.empty() ? fs::path("out") / ("sweep-" + file.stem().string()) : out;
     std::optional<OutputDirLock> lock;  // a second sweep into this folder is refused
-    try {
-        check_output_dir(dir);
-        lock.emplace(dir);
-    } catch (const std::exception& e) {
-        fmt::print(stderr, "error: {}\n", e.what());
-        return 2;
-    }
+    if (!claim_output_dir(dir, lock)) return 2;
     install_interrupt_handler();
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<SweepCase> cases = sweep_cases(spec);

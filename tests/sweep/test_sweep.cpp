@@ -60,6 +60,11 @@ keys.seed = [1, 2]
     EXPECT_EQ(cases[0].folder, "bonding.T=1.0_material.friction=0.2_seed=1");
     EXPECT_EQ(cases[1].folder, "bonding.T=1.0_material.friction=0.2_seed=2");
     EXPECT_EQ(cases[17].overrides, (std::vector<std::string>{"bonding.T=100.0", "material.friction=0.6", "seed=2"}));
+    // a scenario with its own [sweep] table: the scenario of the cases, its table ignored by a run
+    const fs::path inline_file =
+        write("inline.toml", dembond::testing::read_text(dir_ / "tiny_ucs.toml") + "\n[sweep]\nkeys.seed = [3, 4]\n");
+    EXPECT_EQ(read_sweep(inline_file).scenario, inline_file);
+    EXPECT_EQ(load_scenario(inline_file, sweep_cases(read_sweep(inline_file))[1].overrides).seed, 4u);
     // the texts read back as the numbers they stand for
     EXPECT_EQ(sweep_value_text(1e9), "1000000000.0");
     EXPECT_EQ(std::stod(sweep_value_text(0.1 + 0.2)), 0.1 + 0.2);
