@@ -70,6 +70,19 @@ keys.seed = [1, 2]
     EXPECT_EQ(std::stod(sweep_value_text(0.1 + 0.2)), 0.1 + 0.2);
 }
 
+TEST_F(Sweep, TheExampleFilesAreValid) {
+    // experiments/calibrate: read and checked against the lab tests they name (nothing runs)
+    const fs::path examples = fs::path(DEMBOND_SOURCE_DIR) / "experiments" / "calibrate";
+    const SweepSpec sweep = read_sweep(examples / "sweep-ucs.toml");
+    EXPECT_EQ(sweep_cases(sweep).size(), 9u);
+    const CalibrationSpec cal = read_calibration(examples / "lab.toml");
+    EXPECT_EQ(cal.tests.size(), 2u);
+    EXPECT_EQ(cal.parameters.size(), 3u);
+    EXPECT_EQ(cal.runs_per_evaluation(), 4);
+    EXPECT_EQ(cal.parameters[0].key, "bonding.E");  // in name order
+    EXPECT_NEAR(cal.parameters[0].value(cal.parameters[0].unit(5.0e8)), 5.0e8, 1.0);
+}
+
 TEST_F(Sweep, BadSweepTableNamesFileLineAndKey) {
     auto error = [&](const std::string& text) {
         const fs::path f = write("bad.toml", text);
