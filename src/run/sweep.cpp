@@ -233,7 +233,7 @@ int sweep_command(const fs::path& file, const fs::path& out, const BatchOptions&
         write_sweep_csv(spec, cases, records, dir / "sweep.csv");
         nlohmann::json summary = {{"file", fs::absolute(file).string()}, {"scenario", fs::absolute(spec.scenario).string()},
                                   {"keys", nlohmann::json::object()}, {"cases", nlohmann::json::array()},
-                                  {"ranks", farm->size()}, {"skipped", skipped}};
+                                  {"ranks", farm->size()}, {"mpi_built", Farm::mpi_built()}, {"skipped", skipped}};
         for (const SweepKey& k : spec.keys) summary["keys"][k.key] = k.values;
         for (std::size_t k = 0; k < cases.size(); ++k)
             summary["cases"].push_back({{"folder", cases[k].folder}, {"overrides", cases[k].overrides},
