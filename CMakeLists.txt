@@ -60,6 +60,27 @@ add_executable(dembond apps/dembond/main.cpp)
 target_link_libraries(dembond PRIVATE dembond_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(dembond PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
+# `import dembond` (python/, docs/python.md) when pybind11 and Python's headers are found. Not
+# with sanitizers (the sanitize preset) or the fuzzer: an ASan-instrumented extension cannot
+# be loaded by a plain python.
+if(NOT DEMBOND_SANITIZE AND NOT DEMBOND_FUZZ)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)  # Debian's python, which sees Debian's numpy and pytest
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    set(PYTHON_EXECUTABLE ${Python3_EXECUTABLE})
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND)
+    set_target_properties(dembond_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into a shared module
+    add_subdirectory(python)
+    set(DEMBOND_PYTHON ON)
+  else()
+    message(STATUS "pybind11 or Python headers not found: no Python module (scripts/setup-deps installs them)")
+  endif()
+endif()
+
 if(DEMBOND_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -40,3 +40,12 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_paper_e2e.py)
            $<TARGET_FILE:dembond>)
   set_tests_properties(report.paper_e2e PROPERTIES TIMEOUT 600)
 endif()
+
+# The Python module (tests/python, pytest; docs/python.md): against the CLI's files, hand-computed
+# steps, errors, Ctrl-C and the examples. Only where the module is built: not in the sanitize
+# preset, whose ASan-instrumented extension a plain python cannot load (CMakeLists.txt).
+if(DEMBOND_PYTHON)
+  add_test(NAME python.api COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.api PROPERTIES LABELS python TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEMBOND_BINARY=$<TARGET_FILE:dembond>;MPLBACKEND=Agg")
+endif()

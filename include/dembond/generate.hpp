@@ -55,6 +55,12 @@ void generate_deposition(World& world, const PackingSpec& spec, const DiskMateri
 /// Pairs already bonded are left as they are. Returns the number of bonds made.
 std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng);
 
+/// One bond between disks i and j, unstressed at their present distance: bond material
+/// `material` (an index into World::bond_materials), cement half-width alpha (over the
+/// pair's harmonic mean radius R) and an initial crack of crack_fraction * alpha; a Trent
+/// bond's stiffness from eq. 1, with the half-gap floored at min_delta. Returns its index.
+std::size_t add_bond(World& world, int material, int i, int j, double alpha, double crack_fraction, double min_delta);
+
 /// The whole initial World of a scenario: packing, material, groups, walls, bonds.
 World build_world(const Scenario& scenario);
 

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,9 +56,56 @@ void check_output_dir(const std::filesystem::path& dir);
 /// summary.json), never thrown, except a bad output folder (std::runtime_error).
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 
+/// A run driven from outside, step by step (the Python module, docs/python.md): the stage
+/// loop of run_scenario, which drives one to its end, so that both write the same files.
+/// Stages end and begin as their ends are reached; once the last has ended (or a stop was
+/// requested, or finish() is called) the run is finished and its summary written.
+class ScenarioRun {
+public:
+    /// Opens options.out_dir as run_scenario does (locks it; clears an earlier run's outputs,
+    /// or with options.resume continues from its checkpoint), writes summary.json, builds the
+    /// World and sets up the first stage. Throws ScenarioError for the scenario's errors (the
+    /// summary says "failed"), std::runtime_error for a folder that cannot be used.
+    ScenarioRun(Scenario scenario, RunOptions options);
+    ~ScenarioRun();
+    ScenarioRun(const ScenarioRun&) = delete;
+    ScenarioRun& operator=(const ScenarioRun&) = delete;
+
+    /// One pass of the stage loop: ends the present stage if its end is reached (then no
+    /// step is taken: false), else takes one step with its outputs (true). False once done.
+    /// An error (a blow-up, a write error, a stop quantity that does not exist) finishes the
+    /// run as failed and is rethrown.
+    bool advance();
+    /// Up to n steps, across stage ends; returns the steps taken (fewer once the run is done).
+    std::int64_t step(std::int64_t n);
+    /// To the end of the present stage.
+    void run_stage();
+    /// Ends the run now: the open stage ends with the reason "finished", the final row,
+    /// final_packing.csv and summary.json are written. Called by the destructor if needed.
+    const RunResult& finish();
+    bool done() const;
+    /// The run's result (status "running" until done).
+    const RunResult& result() const;
+
+    const Scenario& scenario() const;
+    /// The present stage's index into scenario().stages (its size once done).
+    std::size_t stage_index() const;
+    Simulation& simulation();
+    /// The series columns (their names and values now: sampler().sample(simulation())).
+    const class SeriesSampler& sampler() const;
+    /// Writes the run folder's checkpoint (include/dembond/checkpoint.hpp) now, as
+    /// [output] checkpoint_every does; ScenarioRun with options.resume continues from it.
+    void checkpoint();
+
+private:
+    std::unique_ptr<class Run> run_;
+};
+
 /// Ctrl-C: ask every running scenario to stop at the end of its current step.
 void request_stop();
 bool stop_requested();
+/// Withdraws a stop request (a Python session goes on after KeyboardInterrupt).
+void clear_stop_request();
 void install_interrupt_handler();
 
 /// A progress line for a terminal: stage, step, simulated time, rate, time left.

@@ -11,6 +11,39 @@
 
 namespace dembond {
 
+std::size_t add_bond(World& world, int material, int i, int j, double alpha, double crack_fraction, double min_delta) {
+    const auto& d = world.disks;
+    auto& b = world.bonds;
+    const BondMaterial& m = world.bond_materials.at(static_cast<std::size_t>(material));
+    const double ri = d.radius[i], rj = d.radius[j];
+    const double R = 2.0 * ri * rj / (ri + rj);  // [choice] harmonic mean radius of the pair
+    const double dist = norm(world.cell.minimum_image(d.position[j] - d.position[i]));
+    const double gap = dist - ri - rj;
+    const std::size_t n = b.size();
+    b.resize(n + 1);
+    b.i[n] = i;
+    b.j[n] = j;
+    b.material[n] = material;
+    b.radius[n] = R;
+    b.rest_length[n] = dist;
+    // eq. 1 needs a gap: touching or overlapping pairs get the floor min_delta
+    b.delta[n] = std::max(0.5 * gap / R, min_delta);
+    b.alpha[n] = alpha;
+    b.beta0[n] = b.beta[n] = crack_fraction * alpha;
+    b.breakable[n] = m.breakable ? 1 : 0;
+    if (m.model == BondModel::trent) {
+        const trent::Stiffness k0 = trent::intact_stiffness(m, R, b.alpha[n], b.delta[n]);
+        b.kn0[n] = k0.kn;
+        b.ks0[n] = k0.ks;
+        b.kr0[n] = k0.kr;
+    } else {
+        b.kn0[n] = m.kn;
+        b.ks0[n] = m.ks;
+        b.kr0[n] = m.kr;
+    }
+    return n;
+}
+
 std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng) {
     if (!spec.enabled) return 0;
     world.bond_materials.push_back(spec.material);
@@ -23,8 +56,8 @@ std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng)
     probe.disks = world.disks;
     NeighborList list(spec.gap_ratio * rmax + 1e-12 * rmax);
     list.update(probe, true);
-    auto& d = world.disks;
-    auto& b = world.bonds;
+    const auto& d = world.disks;
+    const auto& b = world.bonds;
     // a sample cemented again (a later stage's `bond = true`) keeps its bonds and gains only
     // the pairs not yet bonded
     auto key = [](std::int32_t i, std::int32_t j) {
@@ -38,31 +71,10 @@ std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng)
         if (!bonded.empty() && bonded.count(key(i, j))) continue;
         const double ri = d.radius[i], rj = d.radius[j];
         const double R = 2.0 * ri * rj / (ri + rj);  // [choice] harmonic mean radius of the pair
-        const double dist = norm(world.cell.minimum_image(d.position[j] - d.position[i]));
-        const double gap = dist - ri - rj;
+        const double gap = norm(world.cell.minimum_image(d.position[j] - d.position[i])) - ri - rj;
         if (gap >= spec.gap_ratio * R) continue;
-        const std::size_t n = b.size();
-        b.resize(n + 1);
-        b.i[n] = i;
-        b.j[n] = j;
-        b.material[n] = material;
-        b.radius[n] = R;
-        b.rest_length[n] = dist;
-        // eq. 1 needs a gap: touching or overlapping pairs get the floor min_delta
-        b.delta[n] = std::max(0.5 * gap / R, spec.min_delta);
-        b.alpha[n] = rng.draw(spec.alpha);
-        b.beta0[n] = b.beta[n] = rng.draw(spec.initial_crack) * b.alpha[n];
-        b.breakable[n] = spec.material.breakable ? 1 : 0;
-        if (spec.material.model == BondModel::trent) {
-            const trent::Stiffness k0 = trent::intact_stiffness(spec.material, R, b.alpha[n], b.delta[n]);
-            b.kn0[n] = k0.kn;
-            b.ks0[n] = k0.ks;
-            b.kr0[n] = k0.kr;
-        } else {
-            b.kn0[n] = spec.material.kn;
-            b.ks0[n] = spec.material.ks;
-            b.kr0[n] = spec.material.kr;
-        }
+        const double alpha = rng.draw(spec.alpha);
+        add_bond(world, material, i, j, alpha, rng.draw(spec.initial_crack), spec.min_delta);
         ++made;
     }
     return made;

@@ -36,6 +36,7 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 }  // namespace
 
 void request_stop() { g_stop.store(true); }
+void clear_stop_request() { g_stop.store(false); }
 bool stop_requested() { return g_stop.load(); }
 void install_interrupt_handler() {
     std::signal(SIGINT, on_interrupt);
@@ -271,13 +272,48 @@ private:
     nlohmann::json sample_;
 };
 
+}  // namespace
+
+/// The stage loop of a run, one pass at a time (ScenarioRun; run_scenario drives it to the end).
 class Run {
 public:
-    Run(const Scenario& s, const RunOptions& o) : s_(s), o_(o) {}
+    Run(Scenario s, RunOptions o) : s_(std::move(s)), o_(std::move(o)) {}
 
+    /// Locks and clears the folder (or keeps it for --resume). False (result() says why): the
+    /// folder is refused and nothing ran.
+    bool open_folder() {
+        check_output_dir(o_.out_dir);
+        try {
+            lock_.emplace(o_.out_dir);  // held until the run's last write (src/run/output_dir.cpp)
+            // --resume: a checkpoint of another scenario or version is refused before anything is
+            // touched; without one the run starts over
+            Checkpoint checkpoint;
+            if (!o_.resume || !read_checkpoint(o_.out_dir, scenario_fingerprint(s_), checkpoint))
+                clear_previous_outputs(o_.out_dir, s_.output.cluster_file);
+        } catch (const std::exception& e) {
+            result_.status = "failed";
+            result_.error = e.what();
+            result_.folder_refused = true;
+            finished_ = true;
+            return false;
+        }
+        return true;
+    }
+
+    /// The whole run, every error caught into the result (run_scenario).
     RunResult execute() {
-        const auto t0 = Clock::now();
-        RunResult result;
+        try {
+            if (start())
+                while (!finished_) advance();
+        } catch (const std::exception&) {  // already in the result and the summary
+        }
+        return result_;
+    }
+
+    /// The summary, the World and the first stage. False: failed (in the result and the summary).
+    bool start() {
+        run_clock_ = Clock::now();
+        result_.status = "running";
         summary_["name"] = s_.name;
         summary_["scenario"] = std::filesystem::absolute(s_.path).string();
         summary_["parameters"] = scenario_parameters(s_);
@@ -285,200 +321,280 @@ public:
         try {
             write_summary();
         } catch (const std::exception& e) {  // nothing ran, and there is no summary to say so
-            result.status = "failed";
-            result.error = e.what();
-            result.wall_seconds = seconds_since(t0);
-            return result;
+            result_.status = "failed";
+            result_.error = e.what();
+            result_.wall_seconds = seconds_since(run_clock_);
+            finished_ = true;
+            return false;
         }
+        guarded([&] { set_up(); });
+        return !finished_;
+    }
+
+    bool advance() {
+        bool stepped = false;
+        if (!finished_) guarded([&] { stepped = pass(); });
+        return stepped;
+    }
+    /// The run ends now, with the open stage (the script's finish).
+    const RunResult& finish() {
+        if (!finished_) guarded([&] {
+                if (stage_) end_stage("finished");
+                end_run();
+            });
+        return result_;
+    }
+    void checkpoint_now() {
+        if (!finished_ && stage_) guarded([&] { checkpoint(); });
+    }
+
+    bool done() const { return finished_; }
+    const RunResult& result() const { return result_; }
+    const Scenario& scenario() const { return s_; }
+    std::size_t stage_index() const { return si_; }
+    Simulation& simulation() { return *sim_; }
+    const SeriesSampler& sampler() const { return *sampler_; }
+
+private:
+    void write_summary() { write_file_atomically(o_.out_dir / "summary.json", summary_.dump(2) + "\n"); }
+
+    /// Runs `part`; an error ends the run as failed (result and summary) and is rethrown.
+    template <class Part>
+    void guarded(Part&& part) {
         try {
-            simulate();
-            result.status = interrupted_ ? "interrupted" : "ok";
+            part();
+            if (finished_) close(interrupted_ ? "interrupted" : "ok", "");
         } catch (const SetUpInterrupted& e) {  // Ctrl-C while the packing was being made
-            result.status = "interrupted";
-            result.error = e.what();
+            close("interrupted", e.what());
         } catch (const ScenarioError& e) {
-            result.status = "failed";
-            result.error = e.what();
-            result.scenario_error = true;
+            result_.scenario_error = true;
+            close("failed", e.what());
+            throw;
         } catch (const std::exception& e) {
-            result.status = "failed";
-            result.error = e.what();
+            close("failed", e.what());
+            throw;
         }
-        result.wall_seconds = seconds_since(t0);
-        summary_["status"] = result.status;
-        summary_["error"] = result.error;
-        summary_["wall_seconds"] = result.wall_seconds;
+    }
+
+    /// The run's status in its result and summary.json (a write error here is the run's
+    /// failure, never an abort).
+    void close(const std::string& status, const std::string& error) {
+        finished_ = true;
+        result_.status = status;
+        result_.error = error;
+        result_.wall_seconds = seconds_since(run_clock_);
+        summary_["status"] = result_.status;
+        summary_["error"] = result_.error;
+        summary_["wall_seconds"] = result_.wall_seconds;
         summary_["stages"] = stages_;
         summary_["warnings"] = warnings_;
-        result.warnings = warnings_;
+        result_.warnings = warnings_;
         try {
             write_summary();
-        } catch (const std::exception& e) {  // a write error is the run's failure, never an abort
-            result.error = result.status == "failed" ? result.error + "; then " + e.what() : std::string(e.what());
-            result.status = "failed";
-            summary_["status"] = result.status;
-            summary_["error"] = result.error;
+        } catch (const std::exception& e) {
+            result_.error = result_.status == "failed" ? result_.error + "; then " + e.what() : std::string(e.what());
+            result_.status = "failed";
+            summary_["status"] = result_.status;
+            summary_["error"] = result_.error;
             try {
                 write_summary();  // a smaller file may still fit
             } catch (const std::exception&) {
             }
         }
-        return result;
+        lock_.reset();
     }
 
-private:
-    void write_summary() { write_file_atomically(o_.out_dir / "summary.json", summary_.dump(2) + "\n"); }
-
-    void simulate() {
-        const ResumePoint resume = resume_point();  // --resume: the latest checkpoint (none: from the start)
-        Simulation sim(resume ? resume.world() : build_world(s_), o_.simulation);
-        World& w = sim.world();
-        if (!resume) set_up_time_step(sim);
+    /// Everything before the first stage: the World (or the checkpoint's), the outputs.
+    void set_up() {
+        resume_ = resume_point();  // --resume: the latest checkpoint (none: from the start)
+        sim_.emplace(resume_ ? resume_.world() : build_world(s_), o_.simulation);
+        World& w = sim_->world();
+        if (!resume_) set_up_time_step(*sim_);
         if (s_.output.probe) describe_probe_bond(w);
-        SeriesSampler sampler(w, s_.regions, s_.output.probe, s_.lab);
-        SeriesWriter series_file(o_.out_dir / "series.csv", sampler.names(), s_.output.columns, resume.series_at);
-        LabRecorder lab(s_.lab, sampler);
-        bool loading = false;  // in the lab's loading stage: its rows make the curves of properties.json
-        BreaksWriter breaks(o_.out_dir / "breaks.csv", resume.breaks_at);
-        HealthMonitor health(w);
-        // a series row, then the check of its energies (the offending row stays in the file)
-        auto row = [&](const std::string& stage, const std::vector<double>& values) {
-            series_file.row(w.step, w.time, stage, values);
-            health.check_row(w, sampler.names(), values);
-            if (loading) lab.add(values);
-        };
-        std::unique_ptr<SnapshotWriter> snaps;
-        if (s_.output.snapshots) snaps = std::make_unique<SnapshotWriter>(o_.out_dir);
-        if (resume) {
-            CheckpointReader in = resume.checkpoint.read("outputs");
-            sampler.load(in), lab.load(in), health.load(in);
-            if (snaps) snaps->load(in);
+        sampler_.emplace(w, s_.regions, s_.output.probe, s_.lab);
+        series_file_.emplace(o_.out_dir / "series.csv", sampler_->names(), s_.output.columns, resume_.series_at);
+        lab_.emplace(s_.lab, *sampler_);
+        breaks_.emplace(o_.out_dir / "breaks.csv", resume_.breaks_at);
+        health_.emplace(w);
+        if (s_.output.snapshots) snaps_ = std::make_unique<SnapshotWriter>(o_.out_dir);
+        if (resume_) {
+            CheckpointReader in = resume_.checkpoint.read("outputs");
+            sampler_->load(in), lab_->load(in), health_->load(in);
+            if (snaps_) snaps_->load(in);
             in.finish();
         }
-        const auto run_start = Clock::now();
-        auto last_progress = Clock::now();
-        std::vector<double> last;
+        simulate_start_ = Clock::now();
+        last_progress_ = Clock::now();
         // [output] record_from: the stages before it prepare the sample and are not recorded
-        std::size_t first_recorded = 0;
         for (std::size_t k = 0; k < s_.stages.size(); ++k)
-            if (s_.stages[k].name == s_.output.record_from) first_recorded = k;
+            if (s_.stages[k].name == s_.output.record_from) first_recorded_ = k;
+        si_ = resume_.stage;
+        if (si_ >= s_.stages.size()) end_run();
+    }
 
-        for (std::size_t si = resume.stage; si < s_.stages.size() && !interrupted_; ++si) {
-            const StageSpec& st = s_.stages[si];
-            const bool resuming = resume && si == resume.stage;  // the checkpoint's stage: its start is past
-            std::size_t bonds_made = resuming ? resume.bonds_made : 0;
-            if (st.bond && !resuming) bonds_made = cement(sim, si);
-            sim.set_controls(st.controls);
-            if (resuming) {
-                CheckpointReader in = resume.checkpoint.read("simulation");
-                sim.load_state(in);
-                in.finish();
-            }
-            loading = s_.lab.test != LabSpec::Test::none && st.name == s_.lab.loading_stage;
-            if (loading && !resuming) {
-                check_platens(w);
-                sampler.start_loading(w);
-                lab.start(st, sampler, w);
-            }
-            const bool recording = si >= first_recorded;
-            if (si == first_recorded && si > 0 && !resuming) {  // the clock starts with the recording
-                w.time = 0.0;
-                w.step = 0;
-            }
-            if (si == first_recorded && !s_.experiment.wave_group.empty() && !resuming) record_wave(sim, st);
-            const double t_start = resuming ? resume.t_start : w.time;
-            const std::int64_t step_start = resuming ? resume.step_start : w.step;
-            StopWatch stop(st.end, sampler, s_.path.string(), st);
-            const std::vector<int> stop_columns = stop.columns();
-            if (resuming) {
-                CheckpointReader in = resume.checkpoint.read("stop");
-                stop.load(in);
-                in.finish();
-            } else if (stop.needs_samples()) {
-                stop.start(sampler.sample(sim, stop_columns));
-            }
-            if (si == first_recorded && !resuming) {
-                row(st.name, sampler.sample(sim));
-                if (snaps) snaps->write(w);
-            }
-            // the latest checkpoint (include/dembond/checkpoint.hpp): the state between two steps
-            auto checkpoint = [&] {
-                series_file.csv().sync();
-                breaks.csv().sync();
-                Checkpoint c;
-                CheckpointWriter& run = c.section("run");
-                run.put(static_cast<std::uint64_t>(si)), run.put(t_start), run.put(step_start);
-                run.put(static_cast<std::uint64_t>(bonds_made)), run.put(series_file.csv().offset());
-                run.put(breaks.csv().offset()), run.put(summary_.dump()), run.put(stages_.dump()), run.put(warnings_);
-                sim.save_state(c.section("simulation"));
-                CheckpointWriter& out = c.section("outputs");
-                sampler.save(out), lab.save(out), health.save(out);
-                if (snaps) snaps->save(out);
-                stop.save(c.section("stop"));
-                write_checkpoint(o_.out_dir, c, resume.fingerprint);
-            };
-            const std::int64_t checkpoint_every = s_.output.checkpoint_every;
-            std::string reason;
-            const auto stage_wall = Clock::now();
-            // cheap enough to test a measured end every step on small samples
-            const std::int64_t check_every = w.disks.size() > 20000 ? 10 : 1;
-            while (true) {
-                const double elapsed = w.time - t_start;
-                const std::int64_t steps = w.step - step_start;
-                if (st.end.duration && elapsed >= *st.end.duration * (1.0 - 1e-12)) { reason = "duration"; break; }
-                if (st.end.steps && steps >= *st.end.steps) { reason = "steps"; break; }
-                if (stop.needs_samples() && steps > 0 && steps % check_every == 0) {
-                    reason = stop.check(sampler.sample(sim, stop_columns));
-                    if (!reason.empty()) break;
-                }
-                if (stop_requested()) {
-                    interrupted_ = true;
-                    reason = "interrupted";
-                    if (checkpoint_every > 0) checkpoint();  // --resume continues from here
-                    break;
-                }
-                sim.step();
-                health.check_step(w);
-                if (!w.breaks.empty()) {
-                    breaks.write(w.breaks);
-                    w.breaks.clear();
-                }
-                if (recording && w.step % s_.output.series_every == 0) row(st.name, sampler.sample(sim));
-                if (recording && snaps && s_.output.snapshot_every > 0 && w.step % s_.output.snapshot_every == 0) snaps->write(w);
-                if (checkpoint_every > 0 && w.step % checkpoint_every == 0) checkpoint();
-                if (o_.on_progress && seconds_since(last_progress) > 0.2) {
-                    last_progress = Clock::now();
-                    Progress p;
-                    p.stage = st.name;
-                    p.step = w.step;
-                    p.time = w.time;
-                    const double wall = seconds_since(stage_wall);
-                    p.steps_per_second = (w.step - step_start) / std::max(wall, 1e-9);
-                    if (st.end.duration) p.fraction = (w.time - t_start) / *st.end.duration;
-                    if (st.end.steps) p.fraction = std::max(p.fraction, double(w.step - step_start) / *st.end.steps);
-                    if (p.fraction > 0) p.seconds_left = wall * (1.0 - p.fraction) / p.fraction;
-                    o_.on_progress(p);
-                }
-            }
-            // the state at the stage's end, unless the step's row is already written (an
-            // interruption included: a second row for the same step would break "one row per
-            // output step")
-            if (recording && w.step % s_.output.series_every != 0)
-                row(st.name, last = sampler.sample(sim));
-            if (recording && snaps && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps->write(w);
-            if (st.name == s_.output.cluster_report && reason != "interrupted") write_cluster_report(w);
-            nlohmann::json stage = {{"name", st.name}, {"steps", w.step - step_start}, {"time", w.time - t_start},
-                                    {"end_reason", reason}, {"ke", kinetic_energy(w)}};
-            if (st.bond) stage["bonds_made"] = bonds_made;
-            report_servos(sim, st, stage);
-            stages_.push_back(stage);
-            summary_["stages"] = stages_;
-            write_summary();
+    /// A series row, then the check of its energies (the offending row stays in the file).
+    void row(const std::string& stage, const std::vector<double>& values) {
+        const World& w = sim_->world();
+        series_file_->row(w.step, w.time, stage, values);
+        health_->check_row(w, sampler_->names(), values);
+        if (loading_) lab_->add(values);
+    }
+
+    /// The open stage: where it started and what ends it.
+    struct OpenStage {
+        const StageSpec& spec;
+        StopWatch stop;
+        std::vector<int> stop_columns;
+        std::size_t bonds_made = 0;
+        double t_start = 0.0;
+        std::int64_t step_start = 0;
+        bool recording = false;
+        Clock::time_point wall_start = Clock::now();
+    };
+
+    void begin_stage() {
+        Simulation& sim = *sim_;
+        World& w = sim.world();
+        const StageSpec& st = s_.stages[si_];
+        const bool resuming = resume_ && si_ == resume_.stage;  // the checkpoint's stage: its start is past
+        std::size_t bonds_made = resuming ? resume_.bonds_made : 0;
+        if (st.bond && !resuming) bonds_made = cement(sim, si_);
+        sim.set_controls(st.controls);
+        if (resuming) {
+            CheckpointReader in = resume_.checkpoint.read("simulation");
+            sim.load_state(in);
+            in.finish();
         }
-        last = sampler.sample(sim);
+        loading_ = s_.lab.test != LabSpec::Test::none && st.name == s_.lab.loading_stage;
+        if (loading_ && !resuming) {
+            check_platens(w);
+            sampler_->start_loading(w);
+            lab_->start(st, *sampler_, w);
+        }
+        if (si_ == first_recorded_ && si_ > 0 && !resuming) {  // the clock starts with the recording
+            w.time = 0.0;
+            w.step = 0;
+        }
+        if (si_ == first_recorded_ && !s_.experiment.wave_group.empty() && !resuming) record_wave(sim, st);
+        stage_.emplace(OpenStage{st, StopWatch(st.end, *sampler_, s_.path.string(), st), {}, bonds_made,
+                                 resuming ? resume_.t_start : w.time, resuming ? resume_.step_start : w.step,
+                                 si_ >= first_recorded_});
+        stage_->stop_columns = stage_->stop.columns();
+        if (resuming) {
+            CheckpointReader in = resume_.checkpoint.read("stop");
+            stage_->stop.load(in);
+            in.finish();
+        } else if (stage_->stop.needs_samples()) {
+            stage_->stop.start(sampler_->sample(sim, stage_->stop_columns));
+        }
+        if (si_ == first_recorded_ && !resuming) {
+            row(st.name, sampler_->sample(sim));
+            if (snaps_) snaps_->write(w);
+        }
+        // cheap enough to test a measured end every step on small samples
+        check_every_ = w.disks.size() > 20000 ? 10 : 1;
+    }
+
+    /// The latest checkpoint (include/dembond/checkpoint.hpp): the state between two steps.
+    void checkpoint() {
+        const OpenStage& o = *stage_;
+        series_file_->csv().sync();
+        breaks_->csv().sync();
+        Checkpoint c;
+        CheckpointWriter& run = c.section("run");
+        run.put(static_cast<std::uint64_t>(si_)), run.put(o.t_start), run.put(o.step_start);
+        run.put(static_cast<std::uint64_t>(o.bonds_made)), run.put(series_file_->csv().offset());
+        run.put(breaks_->csv().offset()), run.put(summary_.dump()), run.put(stages_.dump()), run.put(warnings_);
+        sim_->save_state(c.section("simulation"));
+        CheckpointWriter& out = c.section("outputs");
+        sampler_->save(out), lab_->save(out), health_->save(out);
+        if (snaps_) snaps_->save(out);
+        o.stop.save(c.section("stop"));
+        write_checkpoint(o_.out_dir, c, resume_.fingerprint ? resume_.fingerprint : scenario_fingerprint(s_));
+    }
+
+    /// One pass of the stage loop: begin a stage if none is open; end it if its end is
+    /// reached; else one step and its outputs (true).
+    bool pass() {
+        if (!stage_) begin_stage();
+        Simulation& sim = *sim_;
+        World& w = sim.world();
+        OpenStage& o = *stage_;
+        const StageSpec& st = o.spec;
+        const std::int64_t checkpoint_every = s_.output.checkpoint_every;
+        const double elapsed = w.time - o.t_start;
+        const std::int64_t steps = w.step - o.step_start;
+        std::string reason;
+        if (st.end.duration && elapsed >= *st.end.duration * (1.0 - 1e-12))
+            reason = "duration";
+        else if (st.end.steps && steps >= *st.end.steps)
+            reason = "steps";
+        else if (o.stop.needs_samples() && steps > 0 && steps % check_every_ == 0)
+            reason = o.stop.check(sampler_->sample(sim, o.stop_columns));
+        if (reason.empty() && stop_requested()) {
+            interrupted_ = true;
+            reason = "interrupted";
+            if (checkpoint_every > 0) checkpoint();  // --resume continues from here
+        }
+        if (!reason.empty()) {
+            end_stage(reason);
+            if (interrupted_ || ++si_ >= s_.stages.size()) end_run();
+            return false;
+        }
+        sim.step();
+        health_->check_step(w);
+        if (!w.breaks.empty()) {
+            breaks_->write(w.breaks);
+            w.breaks.clear();
+        }
+        if (o.recording && w.step % s_.output.series_every == 0) row(st.name, sampler_->sample(sim));
+        if (o.recording && snaps_ && s_.output.snapshot_every > 0 && w.step % s_.output.snapshot_every == 0) snaps_->write(w);
+        if (checkpoint_every > 0 && w.step % checkpoint_every == 0) checkpoint();
+        if (o_.on_progress && seconds_since(last_progress_) > 0.2) {
+            last_progress_ = Clock::now();
+            Progress p;
+            p.stage = st.name;
+            p.step = w.step;
+            p.time = w.time;
+            const double wall = seconds_since(o.wall_start);
+            p.steps_per_second = (w.step - o.step_start) / std::max(wall, 1e-9);
+            if (st.end.duration) p.fraction = (w.time - o.t_start) / *st.end.duration;
+            if (st.end.steps) p.fraction = std::max(p.fraction, double(w.step - o.step_start) / *st.end.steps);
+            if (p.fraction > 0) p.seconds_left = wall * (1.0 - p.fraction) / p.fraction;
+            o_.on_progress(p);
+        }
+        return true;
+    }
+
+    void end_stage(const std::string& reason) {
+        Simulation& sim = *sim_;
+        World& w = sim.world();
+        const OpenStage& o = *stage_;
+        const StageSpec& st = o.spec;
+        // the state at the stage's end, unless the step's row is already written (an
+        // interruption included: a second row for the same step would break "one row per
+        // output step")
+        if (o.recording && w.step % s_.output.series_every != 0) row(st.name, sampler_->sample(sim));
+        if (o.recording && snaps_ && (s_.output.snapshot_every == 0 || w.step % s_.output.snapshot_every != 0)) snaps_->write(w);
+        if (st.name == s_.output.cluster_report && reason != "interrupted") write_cluster_report(w);
+        nlohmann::json stage = {{"name", st.name}, {"steps", w.step - o.step_start}, {"time", w.time - o.t_start},
+                                {"end_reason", reason}, {"ke", kinetic_energy(w)}};
+        if (st.bond) stage["bonds_made"] = o.bonds_made;
+        report_servos(sim, st, stage);
+        stages_.push_back(stage);
+        summary_["stages"] = stages_;
+        write_summary();
+        stage_.reset();
+    }
+
+    /// After the last stage: the final values, final_packing.csv, the lab's properties.
+    void end_run() {
+        Simulation& sim = *sim_;
+        const World& w = sim.world();
+        const std::vector<double> last = sampler_->sample(sim);
         nlohmann::json final;
-        for (std::size_t k = 0; k < sampler.names().size(); ++k)
-            final[sampler.names()[k]] = std::isfinite(last[k]) ? nlohmann::json(last[k]) : nlohmann::json(nullptr);
+        for (std::size_t k = 0; k < sampler_->names().size(); ++k)
+            final[sampler_->names()[k]] = std::isfinite(last[k]) ? nlohmann::json(last[k]) : nlohmann::json(nullptr);
         summary_["final"] = final;
         summary_["steps"] = w.step;
         summary_["simulated_time"] = w.time;
@@ -487,7 +603,7 @@ private:
         if (s_.lab.test != LabSpec::Test::none && !interrupted_) {
             nlohmann::json props;
             try {
-                props = lab.properties();
+                props = lab_->properties();
             } catch (const std::exception& e) {  // e.g. no peak: the run stands, its properties do not
                 props = {{"error", e.what()}};
                 warnings_.push_back(fmt::format("properties.json: {}", e.what()));
@@ -495,7 +611,9 @@ private:
             write_file_atomically(o_.out_dir / "properties.json", props.dump(2) + "\n");
             summary_["properties"] = props;
         }
-        summary_["run_seconds"] = seconds_since(run_start);
+        summary_["run_seconds"] = seconds_since(simulate_start_);
+        si_ = s_.stages.size();
+        finished_ = true;
     }
 
     /// ucs, brazilian: each platen must bear on the specimen when loading starts (a platen far
@@ -672,34 +790,66 @@ private:
         }
     }
 
-    const Scenario& s_;
-    const RunOptions& o_;
+    const Scenario s_;
+    const RunOptions o_;
+    std::optional<OutputDirLock> lock_;
+    RunResult result_;
+    bool finished_ = false;
+    Clock::time_point run_clock_, simulate_start_, last_progress_;
     nlohmann::json summary_;
     nlohmann::json stages_ = nlohmann::json::array();
     std::vector<std::string> warnings_;
     bool interrupted_ = false;
+    ResumePoint resume_;
+    std::optional<Simulation> sim_;
+    std::optional<SeriesSampler> sampler_;
+    std::optional<SeriesWriter> series_file_;
+    std::optional<LabRecorder> lab_;
+    bool loading_ = false;  ///< in the lab's loading stage: its rows make the curves of properties.json
+    std::optional<BreaksWriter> breaks_;
+    std::optional<HealthMonitor> health_;
+    std::unique_ptr<SnapshotWriter> snaps_;
+    std::size_t first_recorded_ = 0;
+    std::size_t si_ = 0;                  ///< the present stage
+    std::optional<OpenStage> stage_;      ///< begun and not yet ended
+    std::int64_t check_every_ = 1;
 };
 
-}  // namespace
-
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
-    check_output_dir(options.out_dir);
-    std::optional<OutputDirLock> lock;  // held until the run's last write (src/run/output_dir.cpp)
-    try {
-        lock.emplace(options.out_dir);
-        // --resume: a checkpoint of another scenario or version is refused before anything is
-        // touched; without one the run starts over
-        Checkpoint checkpoint;
-        if (!options.resume || !read_checkpoint(options.out_dir, scenario_fingerprint(scenario), checkpoint))
-            clear_previous_outputs(options.out_dir, scenario.output.cluster_file);
-    } catch (const std::exception& e) {
-        RunResult refused;
-        refused.status = "failed";
-        refused.error = e.what();
-        refused.folder_refused = true;
-        return refused;
-    }
-    return Run(scenario, options).execute();
+    Run run(scenario, options);
+    if (!run.open_folder()) return run.result();
+    return run.execute();
 }
+
+ScenarioRun::ScenarioRun(Scenario scenario, RunOptions options)
+    : run_(std::make_unique<Run>(std::move(scenario), std::move(options))) {
+    if (!run_->open_folder()) throw std::runtime_error(run_->result().error);
+    if (!run_->start() && run_->result().status == "failed") throw std::runtime_error(run_->result().error);
+}
+ScenarioRun::~ScenarioRun() {
+    try {
+        run_->finish();
+    } catch (const std::exception&) {  // recorded in summary.json; a destructor does not throw
+    }
+}
+bool ScenarioRun::advance() { return run_->advance(); }
+std::int64_t ScenarioRun::step(std::int64_t n) {
+    std::int64_t taken = 0;
+    while (taken < n && !run_->done())
+        if (run_->advance()) ++taken;
+    return taken;
+}
+void ScenarioRun::run_stage() {
+    const std::size_t stage = run_->stage_index();
+    while (!run_->done() && run_->stage_index() == stage) run_->advance();
+}
+const RunResult& ScenarioRun::finish() { return run_->finish(); }
+bool ScenarioRun::done() const { return run_->done(); }
+const RunResult& ScenarioRun::result() const { return run_->result(); }
+const Scenario& ScenarioRun::scenario() const { return run_->scenario(); }
+std::size_t ScenarioRun::stage_index() const { return run_->stage_index(); }
+Simulation& ScenarioRun::simulation() { return run_->simulation(); }
+const SeriesSampler& ScenarioRun::sampler() const { return run_->sampler(); }
+void ScenarioRun::checkpoint() { run_->checkpoint_now(); }
 
 }  // namespace dembond

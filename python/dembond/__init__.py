@@ -1,0 +1,303 @@
+"""dembond from Python: a TOML scenario's run driven step by step (docs/python.md).
+
+    import dembond
+    sim = dembond.Simulation(dembond.load("tests/data/two_stage.toml"), out="out/two-stage")
+    sim.run()                      # every stage: the same files as `dembond run`
+
+The stage loop, its outputs and checkpoints are the CLI's (include/dembond/run.hpp,
+ScenarioRun); this package adds the Pythonic surface.
+"""
+import json
+import math
+import os
+import shutil
+import tempfile
+
+import numpy as np
+
+from . import _dembond
+from ._dembond import Scenario, ScenarioError
+
+__all__ = ["load", "Simulation", "Scenario", "ScenarioError", "read_series", "read_run"]
+
+
+def _toml_value(value):
+    """A Python value as the TOML text of a --set line."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"set: {value!r} is not a finite number")
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"set: {value!r} ({type(value).__name__}) is not a TOML value (bool, int, float, str or list)")
+
+
+def load(path, set=None):
+    """Reads and checks a scenario, with `set` = {"key.path": value} applied like the CLI's
+    --set key.path=value. Raises ScenarioError (with .file, .line, .key) as `dembond check`
+    reports it."""
+    sets = [] if set is None else [f"{key}={_toml_value(value)}" for key, value in dict(set).items()]
+    return _dembond._load(os.fspath(path), sets)
+
+
+def _columns(header, rows):
+    """CSV rows as a dict of numpy columns: numbers as float (int where every value is one),
+    other columns as str; a pandas DataFrame when pandas is installed."""
+    table = {}
+    for k, name in enumerate(header):
+        values = [r[k] for r in rows]
+        try:
+            column = np.array([float(v) for v in values])
+            if column.size and np.all(np.isfinite(column)) and np.all(column == np.round(column)) and \
+                    all("." not in v and "e" not in v.lower() for v in values):
+                column = column.astype(np.int64)
+        except ValueError:
+            column = np.array(values, dtype=str)
+        table[name] = column
+    try:
+        import pandas
+    except ImportError:
+        return table
+    return pandas.DataFrame(table)
+
+
+def read_series(path):
+    """A series.csv (or any of a run's CSV files) as a dict of numpy columns, or a pandas
+    DataFrame when pandas is installed. Lines starting with '#' are notes."""
+    with open(path, newline="") as f:
+        lines = [line.rstrip("\n") for line in f if line.strip() and not line.startswith("#")]
+    if not lines:
+        raise ValueError(f"{path}: no header line")
+    header = lines[0].split(",")
+    rows = [line.split(",") for line in lines[1:]]
+    for n, r in enumerate(rows, start=2):
+        if len(r) != len(header):
+            raise ValueError(f"{path}: row {n} has {len(r)} fields, the header {len(header)}")
+    return _columns(header, rows)
+
+
+def read_run(folder):
+    """A run folder read back: {"summary": dict, "series": columns, "breaks": columns,
+    "final_packing": columns, "properties": dict or None} (docs/output-format.md)."""
+    folder = os.fspath(folder)
+    with open(os.path.join(folder, "summary.json")) as f:
+        run = {"summary": json.load(f)}
+    for name in ("series", "breaks", "final_packing"):
+        path = os.path.join(folder, name + ".csv")
+        run[name] = read_series(path) if os.path.exists(path) else None
+    path = os.path.join(folder, "properties.json")
+    run["properties"] = json.load(open(path)) if os.path.exists(path) else None
+    return run
+
+
+class Simulation:
+    """A run of a scenario into the folder `out` (None: a new temporary folder), stepped from
+    Python. Stages end and begin as in `dembond run`; once the last stage has ended the run is
+    finished (summary.json, final_packing.csv written)."""
+
+    def __init__(self, scenario, out=None, threads=1, _resume=False):
+        if isinstance(scenario, (str, os.PathLike)):
+            scenario = load(scenario)
+        if not isinstance(scenario, Scenario):
+            raise TypeError(f"Simulation: expected a dembond.Scenario or a path, got {type(scenario).__name__}")
+        if out is None:
+            out = tempfile.mkdtemp(prefix=f"dembond-{scenario.name}-")
+        self.scenario = scenario
+        self.out = os.fspath(out)
+        self._run = _dembond._Run(scenario, self.out, int(threads), _resume)
+
+    @classmethod
+    def restore(cls, path, threads=1):
+        """Continues the run whose folder (or its checkpoint.bin) is `path` from its latest
+        checkpoint, as `dembond run FILE --resume DIR` does: the scenario and its --set lines
+        are those its summary.json names. Controls changed by a script are not part of a
+        checkpoint: the stage's own apply again."""
+        folder = os.fspath(path)
+        if os.path.basename(folder) == "checkpoint.bin":
+            folder = os.path.dirname(folder) or "."
+        if not os.path.exists(os.path.join(folder, "checkpoint.bin")):
+            raise FileNotFoundError(f"{folder}: no checkpoint.bin to restore")
+        with open(os.path.join(folder, "summary.json")) as f:
+            summary = json.load(f)
+        sets = summary["parameters"].get("overrides", [])
+        scenario = _dembond._load(summary["scenario"], sets)
+        return cls(scenario, out=folder, threads=threads, _resume=True)
+
+    # -- running -------------------------------------------------------------------------
+    def step(self, n=1):
+        """Up to n steps (across stage ends); returns the steps taken (fewer once done)."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+            raise TypeError(f"step: n must be an int, got {type(n).__name__}")
+        return self._run.step(int(n))
+
+    def run_stage(self, name=None):
+        """Runs the present stage to its end; with `name`, runs on until that stage has ended."""
+        if name is None:
+            self._run.run_stage()
+            return
+        if name not in self.scenario.stages:
+            raise ValueError(f"run_stage: no stage \"{name}\" (stages: {', '.join(self.scenario.stages)})")
+        if self.stage is None or self.scenario.stages.index(name) < self._run.stage_index:
+            raise ValueError(f"run_stage: stage \"{name}\" has already ended")
+        while self.stage != name:
+            self._run.run_stage()
+        self._run.run_stage()
+
+    def run(self, until=None, every=1, callback=None):
+        """Runs the stages. Without arguments: to the end, as `dembond run`. With `callback`
+        and/or `until` (functions of the Simulation), every `every` steps callback(sim) is
+        called, then until(sim) is asked: True stops (the run stays open, to be stepped on or
+        finished). Returns True if `until` stopped it, False if the run ended."""
+        if until is None and callback is None:
+            self._run.run_to_end()
+            return False
+        if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+            raise ValueError(f"run: every must be an int >= 1, got {every!r}")
+        try:
+            while not self._run.done:
+                self._run.step(int(every))
+                if callback is not None:
+                    callback(self)
+                if until is not None and until(self):
+                    return True
+        except KeyboardInterrupt:  # raised in a callback: the run ends as on Ctrl-C in a step
+            self._run.interrupt()
+            raise
+        return False
+
+    def finish(self):
+        """Ends the run now (the open stage ends "finished"); returns the result."""
+        return self._run.finish()
+
+    def checkpoint(self, path=None):
+        """Writes the run folder's checkpoint.bin now. With `path`: then copies the run folder
+        there, a branch point that Simulation.restore(path) continues from. Returns the folder."""
+        self._run.checkpoint()
+        if path is None or os.path.abspath(path) == os.path.abspath(self.out):
+            return self.out
+        shutil.copytree(self.out, path, dirs_exist_ok=True, ignore=shutil.ignore_patterns(".dembond.lock"))
+        return os.fspath(path)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.finish()
+        return False
+
+    # -- state -----------------------------------------------------------------------------
+    done = property(lambda self: self._run.done, doc="every stage has ended (or the run was finished)")
+    result = property(lambda self: self._run.result, doc="status, error, warnings, wall_seconds")
+    stage = property(lambda self: self._run.stage, doc="the present stage's name (None once done)")
+    time = property(lambda self: self._run.time, doc="simulated time, s")
+    step_count = property(lambda self: self._run.step_count, doc="steps since the run's (or recording's) start")
+    dt = property(lambda self: self._run.dt, doc="time step, s")
+    radius = property(lambda self: self._run.radius, doc="(N,) m, a view")
+    mass = property(lambda self: self._run.mass, doc="(N,) kg per m of thickness, a copy")
+    force = property(lambda self: self._run.force, doc="(N, 2) N/m, a view")
+    moment = property(lambda self: self._run.moment, doc="(N,) N m/m, a view")
+    theta = property(lambda self: self._run.theta, doc="(N,) accumulated rotation, rad, a view")
+    cell = property(lambda self: self._run.cell, doc="the cell matrix h (columns: the cell's edges), m, a copy")
+    groups = property(lambda self: self._run.groups, doc="the group names")
+
+    def _set_x(self, value):
+        self._run.x = value
+
+    def _set_v(self, value):
+        self._run.v = value
+
+    def _set_omega(self, value):
+        self._run.omega = value
+
+    x = property(lambda self: self._run.x, _set_x, doc="(N, 2) positions, m, a writable view")
+    v = property(lambda self: self._run.v, _set_v, doc="(N, 2) velocities (about the cell's mean field), m/s, a writable view")
+    omega = property(lambda self: self._run.omega, _set_omega, doc="(N,) rad/s, a writable view")
+
+    def group(self, name):
+        """A boolean mask of the disks in the group."""
+        return self._run.group_mask(name)
+
+    def bonds(self):
+        """The bonds now, a dict of arrays: i, j, beta_over_alpha, intact (crack not grown past
+        its initial length), fn, fs, moment, alpha, beta, radius. Broken bonds are gone."""
+        return self._run.bonds()
+
+    def contacts(self):
+        """The touching pairs now, a dict of arrays: i, j, overlap (m), fs (shear force, N/m)."""
+        return self._run.contacts()
+
+    def stress(self):
+        """Average stress of eq. 6 (tension positive, Pa): {"total", "contact", "bond"} 2x2 arrays."""
+        return self._run.stress()
+
+    def sample(self):
+        """The series columns (docs/output-format.md) for the present state, as a dict."""
+        return self._run.sample()
+
+    def series(self):
+        """The series.csv rows written so far, as a dict of numpy columns (or a DataFrame)."""
+        return read_series(os.path.join(self.out, "series.csv"))
+
+    # -- changes between steps -----------------------------------------------------------------
+    def set_cell(self, **controls):
+        """The cell's loading from now on, with the keys of [stage.cell]: rate_xx, rate_yy,
+        rate_xy (1/s), stress_xx, stress_yy, stress_xy (Pa, tension positive), pressure (Pa),
+        max_rate (1/s); a value None releases that component. The servos restart."""
+        for key, value in controls.items():
+            if key == "max_rate":
+                self._run.set_cell("max_rate", "rate", float(value))
+                continue
+            if key == "pressure":
+                mode, component = ("none" if value is None else "stress"), "pressure"
+            else:
+                mode, _, component = key.partition("_")
+                if mode not in ("rate", "stress") or component not in ("xx", "yy", "xy"):
+                    raise ValueError(f"set_cell: unknown key {key!r}: expected rate_xx, stress_yy, ..., pressure, max_rate")
+                if value is None:
+                    mode = "none"
+            self._run.set_cell(component, mode, 0.0 if value is None else float(value))
+
+    def set_wall(self, name, velocity=None, force=None, stress=None, max_speed=None):
+        """A wall's control from now on: a velocity (m/s), or a servo to a compressive force (N/m)
+        or stress (Pa) capped at max_speed (m/s)."""
+        self._run.set_wall(name, velocity, force, stress, max_speed)
+
+    def fix(self, group, velocity=(0.0, 0.0), omega=0.0):
+        """Prescribes the group's velocity (m/s) and angular velocity (rad/s) from now on."""
+        self._run.fix(group, tuple(velocity), float(omega))
+
+    def free(self, group):
+        """Releases a group prescribed by fix() or by the stage."""
+        self._run.free(group)
+
+    def set_damping(self, local):
+        """Cundall's local damping from now on, in [0, 1)."""
+        self._run.set_damping(float(local))
+
+    def set_material(self, **values):
+        """Disk material parameters (kn, ks, wall_kn in N/m^2; friction; damping_ratio)."""
+        for key, value in values.items():
+            self._run.set_material(key, float(value))
+
+    def set_bond_material(self, material=0, **values):
+        """Bond material parameters (T in J/m^2, crack_speed in m/s, tensile_strength in N/m,
+        damping_ratio) of bond material `material` (0: the scenario's [bonding])."""
+        for key, value in values.items():
+            self._run.set_bond_material(key, float(value), int(material))
+
+    def break_bond(self, k):
+        """Removes bond k (an index into bonds())."""
+        self._run.break_bond(int(k))
+
+    def add_bond(self, i, j, alpha=0.5, crack_fraction=0.0, material=0):
+        """Bonds disks i and j, unstressed at their present distance; returns its index."""
+        return self._run.add_bond(int(i), int(j), float(alpha), float(crack_fraction), int(material))
+
+    def __repr__(self):
+        return f"<dembond.Simulation {self.scenario.name} stage={self.stage} step={self.step_count} out={self.out}>"

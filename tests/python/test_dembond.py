@@ -1,0 +1,219 @@
+# The Python module (docs/python.md) against the CLI and against hand-computed values.
+import filecmp
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import dembond
+
+HERE = pathlib.Path(__file__).resolve().parent
+SOURCE = HERE.parents[1]
+TWO_STAGE = SOURCE / "tests/data/two_stage.toml"
+FREE_DISKS = HERE / "data/free_disks.toml"
+
+# the files a run writes whose bytes do not depend on the wall clock (summary.json holds the
+# run's seconds: compared without them)
+SAME_BYTES = ["series.csv", "breaks.csv", "final_packing.csv", "snapshots.pvd"]
+
+
+def run_cli(cli, scenario, out, *sets):
+    args = [cli, "run", str(scenario), "--out", str(out)]
+    for s in sets:
+        args += ["--set", s]
+    subprocess.run(args, check=True, capture_output=True)
+
+
+def assert_same_run(a, b):
+    a, b = pathlib.Path(a), pathlib.Path(b)
+    for name in SAME_BYTES:
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    frames = sorted(p.name for p in (a / "snapshots").glob("*.vtp"))
+    assert frames and frames == sorted(p.name for p in (b / "snapshots").glob("*.vtp"))
+    for f in frames:
+        assert filecmp.cmp(a / "snapshots" / f, b / "snapshots" / f, shallow=False), f
+    sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
+    for s in (sa, sb):
+        for clock in ("wall_seconds", "run_seconds"):
+            s.pop(clock)
+    assert sa == sb
+
+
+def test_run_writes_the_cli_files(cli, tmp_path):
+    run_cli(cli, TWO_STAGE, tmp_path / "cli", "bonding.kn=4e7")
+    sim = dembond.Simulation(dembond.load(TWO_STAGE, set={"bonding.kn": 4e7}), out=tmp_path / "py")
+    assert sim.run() is False
+    assert sim.done and sim.result["status"] == "ok" and sim.stage is None
+    assert_same_run(tmp_path / "cli", tmp_path / "py")
+
+
+def test_stepping_in_pieces_writes_the_cli_files(cli, tmp_path):
+    run_cli(cli, TWO_STAGE, tmp_path / "cli")
+    sim = dembond.Simulation(dembond.load(TWO_STAGE), out=tmp_path / "py")
+    assert sim.stage == "compact"
+    assert sim.step(7) == 7 and sim.step_count == 7
+    sim.run_stage()  # to the end of "compact": 300 steps
+    assert sim.step_count == 300
+    assert sim.step(1) == 1 and sim.stage == "shear"  # the stage end is passed first
+    seen = []
+    stopped = sim.run(until=lambda s: s.step_count >= 450, every=50, callback=lambda s: seen.append(s.step_count))
+    assert stopped and seen == [351, 401, 451]
+    sim.run()
+    assert sim.step_count == 600 and sim.step(5) == 0
+    assert_same_run(tmp_path / "cli", tmp_path / "py")
+
+
+def test_views_reflect_steps(tmp_path):
+    sim = dembond.Simulation(TWO_STAGE, out=tmp_path)
+    x, v, force = sim.x, sim.v, sim.force
+    assert x.shape == (60, 2) and v.shape == (60, 2) and sim.omega.shape == (60,)
+    assert not x.flags.owndata and x.flags.writeable  # a view into the World
+    before = x.copy()
+    sim.step(20)
+    assert not np.array_equal(before, x), "the view shows the positions after the steps"
+    assert np.array_equal(x, sim.x) and np.array_equal(force, sim.force)
+    assert np.all((sim.radius >= 0.9e-3) & (sim.radius <= 1.1e-3))
+    np.testing.assert_allclose(sim.mass, 2650 * np.pi * sim.radius ** 2, rtol=1e-12)
+    stress = sim.stress()
+    np.testing.assert_allclose(stress["total"], stress["contact"] + stress["bond"], rtol=1e-12, atol=1e-9)
+    row = sim.sample()
+    assert row["s11"] == pytest.approx(stress["total"][0, 0], rel=1e-12)
+    bonds = sim.bonds()
+    assert set(bonds) >= {"i", "j", "beta_over_alpha", "intact", "fn", "fs", "moment"}
+    assert len(bonds["i"]) == row["bonds_intact"] > 0 and bonds["intact"].dtype == bool
+    assert np.all(sim.contacts()["overlap"] > 0)
+    h = sim.cell
+    assert h.shape == (2, 2) and h[0, 0] < h[1, 1] * 10  # compacted, finite
+    series = sim.series()
+    assert list(series["step"]) == [0] and series["stage"][0] == "compact"
+
+
+def test_a_velocity_set_from_python_moves_a_free_disk_by_v_dt(tmp_path):
+    sim = dembond.Simulation(FREE_DISKS, out=tmp_path)
+    assert sim.dt == 1e-6
+    sim.v[0] = (0.5, -0.25)        # through the view
+    sim.v = np.array([[0.5, -0.25], [0.0, 2.0]])  # and by assignment
+    x0 = sim.x.copy()
+    sim.step(1)
+    np.testing.assert_array_equal(sim.x, x0 + sim.v * 1e-6)
+    np.testing.assert_array_equal(sim.v, [[0.5, -0.25], [0.0, 2.0]])  # no force: no change
+    sim.fix("left", velocity=(-1.0, 0.0))  # a prescribed group takes its velocity
+    x1 = sim.x.copy()
+    sim.step(1)
+    assert sim.x[0, 0] == x1[0, 0] - 1e-6 and sim.x[1, 1] == x1[1, 1] + 2e-6
+
+
+def test_changes_between_steps(tmp_path):
+    sim = dembond.Simulation(TWO_STAGE, out=tmp_path)
+    sim.step(10)
+    n = len(sim.bonds()["i"])
+    first = (sim.bonds()["i"][0], sim.bonds()["j"][0])
+    sim.break_bond(0)
+    assert len(sim.bonds()["i"]) == n - 1
+    k = sim.add_bond(*first)
+    b = sim.bonds()
+    assert len(b["i"]) == n and (b["i"][k], b["j"][k]) == first
+    assert b["fn"][k] == 0.0  # unstressed at its present distance
+    sim.set_material(friction=0.1)
+    sim.set_bond_material(tensile_strength=1e9)
+    sim.set_cell(rate_xx=None, rate_yy=None, stress_xx=-1e4, stress_yy=-1e4, max_rate=5.0)
+    sim.set_damping(0.5)
+    sim.step(10)
+    assert sim.step_count == 20
+
+
+def test_errors_carry_file_line_and_key(tmp_path):
+    bad = HERE / "data/bad_kn.toml"
+    with pytest.raises(dembond.ScenarioError) as e:
+        dembond.load(bad)
+    assert e.value.file == str(bad) and e.value.line == 4 and e.value.key == "material.kn"
+    assert str(e.value).startswith(f"{bad}:4: material.kn:")
+    with pytest.raises(dembond.ScenarioError) as e:
+        dembond.load(TWO_STAGE, set={"material.kn": -3})
+    assert e.value.key == "material.kn" and "--set" in e.value.file
+    assert isinstance(e.value, ValueError)
+
+
+def test_wrong_types_and_shapes_are_python_errors(tmp_path):
+    sim = dembond.Simulation(FREE_DISKS, out=tmp_path)
+    with pytest.raises(ValueError, match=r"\(2, 2\)"):
+        sim.v = np.zeros((3, 2))
+    with pytest.raises(ValueError):
+        sim.omega = np.zeros((2, 2))
+    with pytest.raises(TypeError):
+        sim.step("ten")
+    with pytest.raises(ValueError):
+        sim.step(-1)
+    with pytest.raises(KeyError):
+        sim.fix("nobody")
+    with pytest.raises(IndexError):
+        sim.break_bond(0)  # no bonds
+    with pytest.raises(ValueError):
+        sim.set_cell(rate_zz=1.0)
+    with pytest.raises(TypeError):
+        dembond.load(TWO_STAGE, set={"seed": object()})
+    with pytest.raises(TypeError):
+        dembond.Simulation(42)
+    with pytest.raises(RuntimeError, match="in use"):
+        dembond.Simulation(FREE_DISKS, out=tmp_path)  # the folder is locked by `sim`
+
+
+def test_checkpoint_and_restore_continue_the_same_run(cli, tmp_path):
+    run_cli(cli, TWO_STAGE, tmp_path / "cli")
+    sim = dembond.Simulation(TWO_STAGE, out=tmp_path / "py")
+    sim.step(350)
+    branch = sim.checkpoint(tmp_path / "branch")
+    sim.run()
+    resumed = dembond.Simulation.restore(branch)
+    assert resumed.step_count == 350 and resumed.stage == "shear"
+    resumed.run()
+    for d in ("py", "branch"):
+        for name in ["series.csv", "breaks.csv", "final_packing.csv"]:
+            assert (tmp_path / d / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), (d, name)
+
+
+INTERRUPTED = textwrap.dedent("""
+    import sys, dembond
+    sim = dembond.Simulation(sys.argv[1], out=sys.argv[2])
+    sim.step(5)
+    print("stepping", flush=True)
+    try:
+        sim.step(10**9)
+    except KeyboardInterrupt:
+        print("KeyboardInterrupt", sim.result["status"], sim.done, flush=True)
+        sys.exit(3)
+""")
+
+
+def test_ctrl_c_interrupts_a_step_loop_with_complete_files(pythonpath, tmp_path):
+    env = dict(os.environ, PYTHONPATH=pythonpath)
+    p = subprocess.Popen([sys.executable, "-c", INTERRUPTED, str(SOURCE / "tests/data/long_run.toml"), str(tmp_path)],
+                         stdout=subprocess.PIPE, text=True, env=env)
+    assert p.stdout.readline().strip() == "stepping"
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    assert p.returncode == 3 and out.strip() == "KeyboardInterrupt interrupted True"
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and summary["stages"][-1]["end_reason"] == "interrupted"
+    text = (tmp_path / "series.csv").read_text()
+    assert text.endswith("\n")
+    lines = text.splitlines()
+    assert len(lines) > 6 and len({line.count(",") for line in lines}) == 1  # whole rows only
+    steps = [int(line.split(",")[0]) for line in lines[1:]]
+    assert steps == list(range(len(steps))) and steps[-1] == summary["steps"]  # a row every step, the last one once
+    assert (tmp_path / "final_packing.csv").read_text().count("\n") == 200 + 2
+
+
+@pytest.mark.parametrize("example", ["cyclic_loading.py", "live_plot.py", "sweep.py", "read_run.py"])
+def test_examples_run(example, pythonpath, tmp_path):
+    env = dict(os.environ, PYTHONPATH=pythonpath, MPLBACKEND="Agg", DEMBOND_EXAMPLE_QUICK="1")
+    r = subprocess.run([sys.executable, str(SOURCE / "examples/python" / example), str(tmp_path)],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip(), "an example prints what it found"
