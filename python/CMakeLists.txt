@@ -1,7 +1,7 @@
 # The Python module `dembond` (docs/python.md): the package folder python/dembond/ in the
 # build tree, holding __init__.py and the compiled _dembond extension, so that
 # PYTHONPATH=build/release/python python3 -c "import dembond" works.
-pybind11_add_module(_dembond module.cpp)
+pybind11_add_module(_dembond NO_EXTRAS module.cpp)  # NO_EXTRAS: no link-time optimisation (its serial-LTRANS warning)
 target_link_libraries(_dembond PRIVATE dembond_lib)
 target_include_directories(_dembond PRIVATE ${CMAKE_SOURCE_DIR}/src)
 set(DEMBOND_PYTHON_PACKAGE ${CMAKE_BINARY_DIR}/python/dembond)

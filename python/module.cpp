@@ -2,6 +2,8 @@
 // (include/dembond/run.hpp, ScenarioRun) and numpy views of its World. The Pythonic surface
 // (keyword arguments, run(until, every, callback), series as numpy columns) is in
 // python/dembond/__init__.py; this file only exposes what needs C++.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>

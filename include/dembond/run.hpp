@@ -71,8 +71,10 @@ public:
     ScenarioRun(const ScenarioRun&) = delete;
     ScenarioRun& operator=(const ScenarioRun&) = delete;
 
-    /// One pass of the stage loop: ends the present stage if its end is reached (then no
-    /// step is taken: false), else takes one step with its outputs (true). False once done.
+    /// One pass of the stage loop: ends the present stage if its end is reached and begins
+    /// the next (then no step is taken: false), else takes one step with its outputs (true).
+    /// False once done. A stage is open from the end of the previous one (or construction)
+    /// on, so that controls a script sets between passes apply to it.
     /// An error (a blow-up, a write error, a stop quantity that does not exist) finishes the
     /// run as failed and is rethrown.
     bool advance();

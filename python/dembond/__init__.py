@@ -12,6 +12,7 @@ import math
 import os
 import shutil
 import tempfile
+import weakref
 
 import numpy as np
 
@@ -96,6 +97,19 @@ def read_run(folder):
     return run
 
 
+def _delegated(name, doc, writable=False):
+    """A Simulation property that is the compiled run's (python/module.cpp)."""
+    def get(self):
+        return getattr(self._run, name)
+
+    def put(self, value):
+        setattr(self._run, name, value)
+    return property(get, put if writable else None, doc=doc)
+
+
+_open_folders = {}  # realpath of a run folder -> weak reference to its Simulation
+
+
 class Simulation:
     """A run of a scenario into the folder `out` (None: a new temporary folder), stepped from
     Python. Stages end and begin as in `dembond run`; once the last stage has ended the run is
@@ -110,7 +124,15 @@ class Simulation:
             out = tempfile.mkdtemp(prefix=f"dembond-{scenario.name}-")
         self.scenario = scenario
         self.out = os.fspath(out)
+        # the folder's lock (src/run/output_dir.cpp) is counted within a process: a second open
+        # Simulation of this process into the same folder is refused here
+        key = os.path.realpath(self.out)
+        other = _open_folders.get(key)
+        if other is not None and other() is not None and not other()._run.done:
+            raise RuntimeError(f"the output folder {self.out} is in use by another dembond run "
+                               f"(a Simulation of this process): finish it, or give another folder")
         self._run = _dembond._Run(scenario, self.out, int(threads), _resume)
+        _open_folders[key] = weakref.ref(self)
 
     @classmethod
     def restore(cls, path, threads=1):
@@ -192,32 +214,22 @@ class Simulation:
         return False
 
     # -- state -----------------------------------------------------------------------------
-    done = property(lambda self: self._run.done, doc="every stage has ended (or the run was finished)")
-    result = property(lambda self: self._run.result, doc="status, error, warnings, wall_seconds")
-    stage = property(lambda self: self._run.stage, doc="the present stage's name (None once done)")
-    time = property(lambda self: self._run.time, doc="simulated time, s")
-    step_count = property(lambda self: self._run.step_count, doc="steps since the run's (or recording's) start")
-    dt = property(lambda self: self._run.dt, doc="time step, s")
-    radius = property(lambda self: self._run.radius, doc="(N,) m, a view")
-    mass = property(lambda self: self._run.mass, doc="(N,) kg per m of thickness, a copy")
-    force = property(lambda self: self._run.force, doc="(N, 2) N/m, a view")
-    moment = property(lambda self: self._run.moment, doc="(N,) N m/m, a view")
-    theta = property(lambda self: self._run.theta, doc="(N,) accumulated rotation, rad, a view")
-    cell = property(lambda self: self._run.cell, doc="the cell matrix h (columns: the cell's edges), m, a copy")
-    groups = property(lambda self: self._run.groups, doc="the group names")
-
-    def _set_x(self, value):
-        self._run.x = value
-
-    def _set_v(self, value):
-        self._run.v = value
-
-    def _set_omega(self, value):
-        self._run.omega = value
-
-    x = property(lambda self: self._run.x, _set_x, doc="(N, 2) positions, m, a writable view")
-    v = property(lambda self: self._run.v, _set_v, doc="(N, 2) velocities (about the cell's mean field), m/s, a writable view")
-    omega = property(lambda self: self._run.omega, _set_omega, doc="(N,) rad/s, a writable view")
+    done = _delegated("done", "every stage has ended (or the run was finished)")
+    result = _delegated("result", "status, error, warnings, wall_seconds")
+    stage = _delegated("stage", "the present stage's name (None once done)")
+    time = _delegated("time", "simulated time, s")
+    step_count = _delegated("step_count", "steps since the run's (or recording's) start")
+    dt = _delegated("dt", "time step, s")
+    x = _delegated("x", "(N, 2) positions, m, a writable view", writable=True)
+    v = _delegated("v", "(N, 2) velocities (about the cell's mean field), m/s, a writable view", writable=True)
+    omega = _delegated("omega", "(N,) angular velocities, rad/s, a writable view", writable=True)
+    radius = _delegated("radius", "(N,) m, a view")
+    mass = _delegated("mass", "(N,) kg per m of thickness, a copy")
+    force = _delegated("force", "(N, 2) N/m, a view")
+    moment = _delegated("moment", "(N,) N m/m, a view")
+    theta = _delegated("theta", "(N,) accumulated rotation, rad, a view")
+    cell = _delegated("cell", "the cell matrix h (columns: the cell's edges), m, a copy")
+    groups = _delegated("groups", "the group names")
 
     def group(self, name):
         """A boolean mask of the disks in the group."""

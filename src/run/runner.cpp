@@ -344,8 +344,9 @@ public:
             });
         return result_;
     }
+    /// A checkpoint between two passes.
     void checkpoint_now() {
-        if (!finished_ && stage_) guarded([&] { checkpoint(); });
+        if (!finished_) guarded([&] { checkpoint(); });
     }
 
     bool done() const { return finished_; }
@@ -429,7 +430,8 @@ private:
         for (std::size_t k = 0; k < s_.stages.size(); ++k)
             if (s_.stages[k].name == s_.output.record_from) first_recorded_ = k;
         si_ = resume_.stage;
-        if (si_ >= s_.stages.size()) end_run();
+        if (si_ < s_.stages.size()) begin_stage();
+        else end_run();
     }
 
     /// A series row, then the check of its energies (the offending row stays in the file).
@@ -513,10 +515,10 @@ private:
         write_checkpoint(o_.out_dir, c, resume_.fingerprint ? resume_.fingerprint : scenario_fingerprint(s_));
     }
 
-    /// One pass of the stage loop: begin a stage if none is open; end it if its end is
-    /// reached; else one step and its outputs (true).
+    /// One pass of the stage loop: the open stage ends if its end is reached (and the next
+    /// begins, so that what a script changes next applies to it); else one step and its
+    /// outputs (true).
     bool pass() {
-        if (!stage_) begin_stage();
         Simulation& sim = *sim_;
         World& w = sim.world();
         OpenStage& o = *stage_;
@@ -539,6 +541,7 @@ private:
         if (!reason.empty()) {
             end_stage(reason);
             if (interrupted_ || ++si_ >= s_.stages.size()) end_run();
+            else begin_stage();
             return false;
         }
         sim.step();
@@ -811,7 +814,7 @@ private:
     std::unique_ptr<SnapshotWriter> snaps_;
     std::size_t first_recorded_ = 0;
     std::size_t si_ = 0;                  ///< the present stage
-    std::optional<OpenStage> stage_;      ///< begun and not yet ended
+    std::optional<OpenStage> stage_;      ///< begun and not yet ended: open while the run is not finished
     std::int64_t check_every_ = 1;
 };
 

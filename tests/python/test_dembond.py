@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 
 import numpy as np
 import pytest
@@ -46,7 +47,7 @@ def assert_same_run(a, b):
 
 
 def test_run_writes_the_cli_files(cli, tmp_path):
-    run_cli(cli, TWO_STAGE, tmp_path / "cli", "bonding.kn=4e7")
+    run_cli(cli, TWO_STAGE, tmp_path / "cli", "bonding.kn=40000000.0")  # the --set line load() writes
     sim = dembond.Simulation(dembond.load(TWO_STAGE, set={"bonding.kn": 4e7}), out=tmp_path / "py")
     assert sim.run() is False
     assert sim.done and sim.result["status"] == "ok" and sim.stage is None
@@ -129,11 +130,11 @@ def test_changes_between_steps(tmp_path):
 
 
 def test_errors_carry_file_line_and_key(tmp_path):
-    bad = HERE / "data/bad_kn.toml"
+    bad = SOURCE / "tests/data/bad_kn.toml"
     with pytest.raises(dembond.ScenarioError) as e:
         dembond.load(bad)
-    assert e.value.file == str(bad) and e.value.line == 4 and e.value.key == "material.kn"
-    assert str(e.value).startswith(f"{bad}:4: material.kn:")
+    assert e.value.file == str(bad) and e.value.line == 9 and e.value.key == "material.kn"
+    assert str(e.value).startswith(f"{bad}:9: material.kn:")
     with pytest.raises(dembond.ScenarioError) as e:
         dembond.load(TWO_STAGE, set={"material.kn": -3})
     assert e.value.key == "material.kn" and "--set" in e.value.file
@@ -182,8 +183,8 @@ INTERRUPTED = textwrap.dedent("""
     import sys, dembond
     sim = dembond.Simulation(sys.argv[1], out=sys.argv[2])
     sim.step(5)
-    print("stepping", flush=True)
     try:
+        print("stepping", flush=True)
         sim.step(10**9)
     except KeyboardInterrupt:
         print("KeyboardInterrupt", sim.result["status"], sim.done, flush=True)
@@ -196,6 +197,7 @@ def test_ctrl_c_interrupts_a_step_loop_with_complete_files(pythonpath, tmp_path)
     p = subprocess.Popen([sys.executable, "-c", INTERRUPTED, str(SOURCE / "tests/data/long_run.toml"), str(tmp_path)],
                          stdout=subprocess.PIPE, text=True, env=env)
     assert p.stdout.readline().strip() == "stepping"
+    time.sleep(0.5)  # well inside the step loop (the status "interrupted" shows the signal reached it there)
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
     assert p.returncode == 3 and out.strip() == "KeyboardInterrupt interrupted True"
@@ -207,7 +209,7 @@ def test_ctrl_c_interrupts_a_step_loop_with_complete_files(pythonpath, tmp_path)
     assert len(lines) > 6 and len({line.count(",") for line in lines}) == 1  # whole rows only
     steps = [int(line.split(",")[0]) for line in lines[1:]]
     assert steps == list(range(len(steps))) and steps[-1] == summary["steps"]  # a row every step, the last one once
-    assert (tmp_path / "final_packing.csv").read_text().count("\n") == 200 + 2
+    assert (tmp_path / "final_packing.csv").read_text().count("\n") == 2 + 1 + 200  # two notes, the header, the disks
 
 
 @pytest.mark.parametrize("example", ["cyclic_loading.py", "live_plot.py", "sweep.py", "read_run.py"])
