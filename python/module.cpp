@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -68,7 +69,7 @@ void assign(std::vector<double>& into, const py::array_t<double, py::array::c_st
 }
 
 /// Drives the run while `more` holds, with the GIL released; between passes the GIL is taken
-/// to run Python's signal handlers. Ctrl-C (KeyboardInterrupt) stops the run as the CLI's
+/// now and then to run Python's signal handlers. Ctrl-C (KeyboardInterrupt) stops the run as the CLI's
 /// Ctrl-C does (the stage ends "interrupted", files complete), then the exception is raised.
 /// Returns the steps taken.
 template <class More>
@@ -77,8 +78,14 @@ std::int64_t drive(ScenarioRun& run, More&& more) {
     std::int64_t taken = 0;
     {
         py::gil_scoped_release free_gil;
+        // the GIL is taken to look for signals every 20 ms, not every step: taking it costs
+        // about as much as a step of a small sample
+        using Clock = std::chrono::steady_clock;
+        auto last_look = Clock::now();
         while (more(taken)) {
             if (run.advance()) ++taken;
+            if (Clock::now() - last_look < std::chrono::milliseconds(20)) continue;
+            last_look = Clock::now();
             py::gil_scoped_acquire gil;
             if (PyErr_CheckSignals() != 0) {  // KeyboardInterrupt is now pending
                 interrupted = true;
