@@ -86,13 +86,15 @@ TEST(ScenarioRun, FinishEndsTheOpenStageAndWritesTheFinalFiles) {
     EXPECT_TRUE(fs::exists(dir / "final_packing.csv"));
 }
 
-TEST(ScenarioRun, AScenarioErrorInAStageIsThrownAndRecorded) {
-    Scenario s = load_scenario(testing::data_file("two_stage.toml"), {"stage.shear.until={quantity=\"nothing\", above=1}"});
+TEST(ScenarioRun, AnErrorInAStepIsThrownAndRecorded) {
+    // a time step far above the stable one, forced: the blow-up check stops the run
+    const Scenario s = load_scenario(testing::data_file("two_stage.toml"), {"time.dt=1e-3", "time.force=true"});
     const fs::path dir = testing::fresh_dir("scenario-run-error");
     ScenarioRun run(s, options_for(dir));
-    EXPECT_THROW(run.step(1000), ScenarioError);
+    EXPECT_THROW(run.step(1000), std::runtime_error);
     EXPECT_TRUE(run.done());
     EXPECT_EQ(run.result().status, "failed");
+    EXPECT_EQ(run.step(1), 0);
     EXPECT_EQ(nlohmann::json::parse(testing::read_text(dir / "summary.json"))["status"], "failed");
 }
 
