@@ -213,24 +213,7 @@ class Simulation:
         self.finish()
         return False
 
-    # -- state -----------------------------------------------------------------------------
-    done = _delegated("done", "every stage has ended (or the run was finished)")
-    result = _delegated("result", "status, error, warnings, wall_seconds")
-    stage = _delegated("stage", "the present stage's name (None once done)")
-    time = _delegated("time", "simulated time, s")
-    step_count = _delegated("step_count", "steps since the run's (or recording's) start")
-    dt = _delegated("dt", "time step, s")
-    x = _delegated("x", "(N, 2) positions, m, a writable view", writable=True)
-    v = _delegated("v", "(N, 2) velocities (about the cell's mean field), m/s, a writable view", writable=True)
-    omega = _delegated("omega", "(N,) angular velocities, rad/s, a writable view", writable=True)
-    radius = _delegated("radius", "(N,) m, a view")
-    mass = _delegated("mass", "(N,) kg per m of thickness, a copy")
-    force = _delegated("force", "(N, 2) N/m, a view")
-    moment = _delegated("moment", "(N,) N m/m, a view")
-    theta = _delegated("theta", "(N,) accumulated rotation, rad, a view")
-    cell = _delegated("cell", "the cell matrix h (columns: the cell's edges), m, a copy")
-    groups = _delegated("groups", "the group names")
-
+    # -- state (the properties of _STATE below) --------------------------------------------
     def group(self, name):
         """A boolean mask of the disks in the group."""
         return self._run.group_mask(name)
@@ -313,3 +296,25 @@ class Simulation:
 
     def __repr__(self):
         return f"<dembond.Simulation {self.scenario.name} stage={self.stage} step={self.step_count} out={self.out}>"
+
+# The Simulation's properties that are the compiled run's: name, doc, writable.
+_STATE = [
+    ("done", "every stage has ended (or the run was finished)", False),
+    ("result", "status, error, warnings, wall_seconds", False),
+    ("stage", "the present stage's name (None once done)", False),
+    ("time", "simulated time, s", False),
+    ("step_count", "steps since the run's (or recording's) start", False),
+    ("dt", "time step, s", False),
+    ("x", "(N, 2) positions, m, a writable view", True),
+    ("v", "(N, 2) velocities (about the cell's mean field), m/s, a writable view", True),
+    ("omega", "(N,) angular velocities, rad/s, a writable view", True),
+    ("radius", "(N,) m, a view", False),
+    ("mass", "(N,) kg per m of thickness, a copy", False),
+    ("force", "(N, 2) N/m, a view", False),
+    ("moment", "(N,) N m/m, a view", False),
+    ("theta", "(N,) accumulated rotation, rad, a view", False),
+    ("cell", "the cell matrix h (columns: the cell's edges), m, a copy", False),
+    ("groups", "the group names", False),
+]
+for _name, _doc, _writable in _STATE:
+    setattr(Simulation, _name, _delegated(_name, _doc, _writable))
