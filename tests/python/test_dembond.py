@@ -52,6 +52,9 @@ def test_run_writes_the_cli_files(cli, tmp_path):
     assert sim.run() is False
     assert sim.done and sim.result["status"] == "ok" and sim.stage is None
     assert_same_run(tmp_path / "cli", tmp_path / "py")
+    threaded = dembond.Simulation(dembond.load(TWO_STAGE, set={"bonding.kn": 4e7}), out=tmp_path / "py2", threads=2)
+    threaded.run()
+    assert_same_run(tmp_path / "cli", tmp_path / "py2")  # the same bits for any thread count
 
 
 def test_stepping_in_pieces_writes_the_cli_files(cli, tmp_path):
