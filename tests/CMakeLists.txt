@@ -47,5 +47,5 @@ endif()
 if(DEMBOND_PYTHON)
   add_test(NAME python.api COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.api PROPERTIES LABELS python TIMEOUT 300
-                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEMBOND_BINARY=$<TARGET_FILE:dembond>;MPLBACKEND=Agg")
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEMBOND_BINARY=$<TARGET_FILE:dembond>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
 endif()
