@@ -51,3 +51,11 @@ target_include_directories(dembond_sweep_tests PRIVATE ${CMAKE_SOURCE_DIR}/src $
 target_compile_definitions(dembond_sweep_tests PRIVATE DEMBOND_BINARY="$<TARGET_FILE:dembond>")
 add_dependencies(dembond_sweep_tests dembond)
 gtest_discover_tests(dembond_sweep_tests TEST_PREFIX "sweep." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS sweep)
+# The Python module (tests/python, pytest; docs/python.md): against the CLI's files, hand-computed
+# steps, errors, Ctrl-C and the examples. Only where the module is built: not in the sanitize
+# preset, whose ASan-instrumented extension a plain python cannot load (CMakeLists.txt).
+if(DEMBOND_PYTHON)
+  add_test(NAME python.api COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.api PROPERTIES LABELS python TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEMBOND_BINARY=$<TARGET_FILE:dembond>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+endif()
