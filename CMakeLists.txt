@@ -45,6 +45,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # the binary snapshots (src/output/vtk_writer.cpp)
 
 # The engine library: one folder per duty under src/ (see docs/design.md).
 file(GLOB_RECURSE DEMBOND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
@@ -52,7 +53,7 @@ add_library(dembond_lib STATIC ${DEMBOND_SOURCES})
 target_include_directories(dembond_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dembond_lib PUBLIC fmt::fmt Threads::Threads
-                                  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+                                  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ZLIB::ZLIB)
 target_compile_definitions(dembond_lib PUBLIC DEMBOND_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(dembond_lib PRIVATE DEMBOND_VERSION="${PROJECT_VERSION}")
 

@@ -60,22 +60,34 @@ private:
 
 std::string format_number(double v);
 
-/// Snapshots as VTK XML PolyData frames plus a ParaView .pvd collection.
+/// How snapshot arrays are stored: zlib-compressed binary (appended raw data), or ASCII text.
+enum class VtkFormat { binary, ascii };
+/// "binary" or "ascii"; else std::invalid_argument.
+VtkFormat parse_vtk_format(const std::string& name);
+
+/// Snapshots as VTK XML PolyData frames (disks, bonds, contact network, cell outline) plus a
+/// ParaView .pvd collection (docs/output-format.md).
 class SnapshotWriter {
 public:
-    explicit SnapshotWriter(const std::filesystem::path& run_dir);
+    explicit SnapshotWriter(const std::filesystem::path& run_dir, VtkFormat format = VtkFormat::binary);
     void write(const World& world);
+    /// Follows the disks across periodic boundaries for the frames' `displacement` (since the
+    /// first frame): call after every step.
+    void follow(const World& world);
     int frames() const { return static_cast<int>(times_.size()); }
-    /// The frames written (the collection file's entries), for a checkpoint.
+    /// The frames written (the collection file's entries) and the displacements, for a checkpoint.
     template <class Out>
-    void save(Out& out) const { out.put(times_), out.put(files_); }
+    void save(Out& out) const { out.put(times_), out.put(files_), out.put(last_), out.put(displacement_); }
     template <class In>
-    void load(In& in) { in.get(times_), in.get(files_); }
+    void load(In& in) { in.get(times_), in.get(files_), in.get(last_), in.get(displacement_); }
 
 private:
     std::filesystem::path dir_, pvd_;
+    VtkFormat format_;
     std::vector<double> times_;
     std::vector<std::string> files_;
+    std::vector<Vec2> last_;          ///< positions at the last follow(), m
+    std::vector<Vec2> displacement_;  ///< since the first frame, m (unwrapped)
 };
 
 /// breaks.csv: one row per broken bond, written as they happen.

@@ -130,6 +130,7 @@ struct OutputSpec {
     std::int64_t series_every = 100;     ///< steps between series rows
     std::int64_t snapshot_every = 0;     ///< steps between snapshots (0: first and last frame of each stage)
     bool snapshots = true;
+    std::string vtk_format = "binary";   ///< snapshot arrays: "binary" (zlib-compressed) or "ascii"
     std::int64_t checkpoint_every = 0;   ///< steps between checkpoints (0: none); --resume continues from the latest
     std::optional<std::pair<int, int>> probe;  ///< pair probe columns
     std::string probe_file;              ///< where `probe` is set, for an index past the packing

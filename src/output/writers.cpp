@@ -34,6 +34,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 std::string format_number(double v) {
     if (std::isnan(v)) return "nan";
     if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    if (v == 0.0) return "0";  // -0 too: a signed zero is noise of the arithmetic, not a value
     return fmt::format("{:.10g}", v);
 }
 

@@ -13,6 +13,7 @@
 #include "dembond/lab.hpp"
 #include "dembond/output.hpp"
 #include "dembond/trent_bond.hpp"
+#include "output/json_text.hpp"
 #include "run/output_dir.hpp"
 
 namespace dembond {
@@ -99,7 +100,7 @@ void lab_sweep_properties(const Scenario& base, const std::vector<std::filesyste
             props["fit_error"] = e.what();
         }
     }
-    write_file_atomically(out / "properties.json", props.dump(2) + "\n");
+    write_file_atomically(out / "properties.json", json_text(props));
     summary["properties"] = props;
 }
 
@@ -227,7 +228,7 @@ RunResult run_experiment(const std::filesystem::path& file, const std::vector<st
                 nlohmann::json run = read_json(o.out_dir / "summary.json");
                 run["title"] = s.experiment.title;
                 run["figure"] = s.experiment.figure;
-                write_file_atomically(o.out_dir / "summary.json", run.dump(2) + "\n");
+                write_file_atomically(o.out_dir / "summary.json", json_text(run));
                 return r;
             }
             case ExperimentSpec::Kind::bond_stiffness: r = bond_stiffness_table(s, o); break;
@@ -247,7 +248,7 @@ RunResult run_experiment(const std::filesystem::path& file, const std::vector<st
     summary["error"] = r.error;
     summary["wall_seconds"] = r.wall_seconds;
     try {
-        write_file_atomically(o.out_dir / "summary.json", summary.dump(2) + "\n");
+        write_file_atomically(o.out_dir / "summary.json", json_text(summary));
     } catch (const std::exception& e) {  // in a `dembond paper` worker thread an escape would abort
         r.error = r.status == "failed" ? r.error + "; then " + e.what() : std::string(e.what());
         r.status = "failed";

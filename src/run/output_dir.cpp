@@ -25,10 +25,14 @@ struct Held {
 std::mutex g_mutex;
 std::map<std::string, Held> g_held;  // canonical folder -> the lock this process holds on it
 
-bool is_frame_name(const std::string& name) {  // frame_NNNNN.vtp, as SnapshotWriter names them
-    if (name.size() < 11 || name.rfind("frame_", 0) != 0 || name.substr(name.size() - 4) != ".vtp") return false;
-    const std::string digits = name.substr(6, name.size() - 10);
-    return !digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos;
+// KIND_NNNNN.vtp for the four datasets SnapshotWriter writes per frame
+bool is_frame_name(const std::string& name) {
+    for (const std::string kind : {"frame_", "bonds_", "contacts_", "cell_"}) {
+        if (name.size() < kind.size() + 5 || name.rfind(kind, 0) != 0 || name.substr(name.size() - 4) != ".vtp") continue;
+        const std::string digits = name.substr(kind.size(), name.size() - kind.size() - 4);
+        return !digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos;
+    }
+    return false;
 }
 bool is_plain_name(const std::string& name) {
     return !name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos;

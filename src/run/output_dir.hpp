@@ -30,8 +30,8 @@ private:
 };
 
 /// If `dir` holds an earlier run (its summary.json), removes that run's outputs: series.csv,
-/// breaks.csv, summary.json, checkpoint.bin, snapshots.pvd, snapshots/frame_NNNNN.vtp (and snapshots/ if it
-/// is left empty), the cluster report named in the old summary and `cluster_file`, and the
+/// breaks.csv, summary.json, checkpoint.bin, snapshots.pvd, snapshots/{frame,bonds,contacts,cell}_NNNNN.vtp (and
+/// snapshots/ if it is left empty), the cluster report named in the old summary and `cluster_file`, and the
 /// .tmp of each. Nothing else is touched. Throws std::runtime_error if a removal fails.
 void clear_previous_outputs(const std::filesystem::path& dir, const std::string& cluster_file);
 

@@ -18,6 +18,7 @@
 #include "dembond/simulation.hpp"
 #include "dembond/trent_bond.hpp"
 #include "dembond/wave_speed.hpp"
+#include "output/json_text.hpp"
 #include "run/health.hpp"
 #include "run/output_dir.hpp"
 
@@ -327,7 +328,7 @@ public:
     }
 
 private:
-    void write_summary() { write_file_atomically(o_.out_dir / "summary.json", summary_.dump(2) + "\n"); }
+    void write_summary() { write_file_atomically(o_.out_dir / "summary.json", json_text(summary_)); }
 
     void simulate() {
         const ResumePoint resume = resume_point();  // --resume: the latest checkpoint (none: from the start)
@@ -348,7 +349,7 @@ private:
             if (loading) lab.add(values);
         };
         std::unique_ptr<SnapshotWriter> snaps;
-        if (s_.output.snapshots) snaps = std::make_unique<SnapshotWriter>(o_.out_dir);
+        if (s_.output.snapshots) snaps = std::make_unique<SnapshotWriter>(o_.out_dir, parse_vtk_format(s_.output.vtk_format));
         if (resume) {
             CheckpointReader in = resume.checkpoint.read("outputs");
             sampler.load(in), lab.load(in), health.load(in);
@@ -439,6 +440,7 @@ private:
                 }
                 sim.step();
                 health.check_step(w);
+                if (snaps) snaps->follow(w);
                 if (!w.breaks.empty()) {
                     breaks.write(w.breaks);
                     w.breaks.clear();
@@ -492,7 +494,7 @@ private:
                 props = {{"error", e.what()}};
                 warnings_.push_back(fmt::format("properties.json: {}", e.what()));
             }
-            write_file_atomically(o_.out_dir / "properties.json", props.dump(2) + "\n");
+            write_file_atomically(o_.out_dir / "properties.json", json_text(props));
             summary_["properties"] = props;
         }
         summary_["run_seconds"] = seconds_since(run_start);

@@ -398,6 +398,7 @@ void read_output(TableReader& t, OutputSpec& o, ColumnSet columns) {
     o.series_every = t.integer("every", 100, 1, INT64_MAX);
     o.snapshot_every = t.integer("snapshot_every", 0, 0, INT64_MAX);
     o.snapshots = t.boolean("snapshots", true);
+    o.vtk_format = t.string("vtk_format", "binary", {"binary", "ascii"});
     o.checkpoint_every = t.integer("checkpoint_every", 0, 0, INT64_MAX);
     const auto probe = disk_indices(t, "probe");
     if (!probe.empty()) {
