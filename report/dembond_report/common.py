@@ -12,6 +12,7 @@ import json
 import math
 import traceback
 import xml.etree.ElementTree as ET
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
@@ -23,6 +24,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
+
+from . import vtk  # noqa: E402
 
 plt.rcParams.update({
     "figure.dpi": 100,
@@ -202,7 +205,7 @@ def sibling(run_dir, name: str) -> Path:
 
 
 # --------------------------------------------------------------------------------------
-# Snapshots (.vtp, VTK XML PolyData, ASCII)
+# Snapshots (.vtp, VTK XML PolyData, ASCII or binary)
 # --------------------------------------------------------------------------------------
 
 @dataclass
@@ -236,87 +239,72 @@ def minimum_image(d: np.ndarray, h: np.ndarray | None, periodic) -> np.ndarray:
     return s @ np.asarray(h).T
 
 
-def _array(elem) -> np.ndarray:
-    text = elem.text or ""
-    return np.array(text.split(), dtype=float)
-
-
-def _named_arrays(parent) -> dict:
-    if parent is None:
-        return {}
-    return {a.get("Name"): a for a in parent.findall("DataArray")}
-
-
 def read_vtp(path) -> Snapshot:
-    """Parse one snapshot written as in docs/output-format.md."""
+    """Parse one snapshot (the disks' frame_NNNNN.vtp and its bonds_NNNNN.vtp) written as in
+    docs/output-format.md, ASCII or binary. Frames of older runs, with the bonds as lines of the
+    frame itself, are read too."""
     path = Path(path)
     if not path.is_file():
         raise ReportError(f"missing snapshot {path.name}")
-    return _read_vtp_cached(str(path), path.stat().st_mtime)
+    bonds_path = vtk.companion(path, "bonds")
+    stamp = bonds_path.stat().st_mtime if bonds_path.is_file() else 0.0
+    return _read_vtp_cached(str(path), path.stat().st_mtime, stamp)
 
 
 @functools.lru_cache(maxsize=8)
-def _read_vtp_cached(path_text: str, mtime: float) -> Snapshot:
+def _read_vtp_cached(path_text: str, mtime: float, bonds_mtime: float) -> Snapshot:
     path = Path(path_text)
     try:
-        root = ET.parse(path).getroot()
-    except (ET.ParseError, OSError) as exc:
+        frame = vtk.VtkFile(path)
+        x = frame.points()[:, :2]
+        n = len(x)
+        pdata = frame.arrays("PointData")
+
+        def point(name, comps=1, default=0.0):
+            if name not in pdata:
+                return np.full((n, comps) if comps > 1 else n, default, dtype=float)
+            return frame.named("PointData", name, comps).astype(float)
+
+        bonds, intact = np.zeros((0, 2), dtype=int), np.zeros(0)
+        nverts = int(frame.piece().get("NumberOfVerts", 0))
+        if frame.lines():  # an older frame: the bonds are its lines, joining the disks' points
+            bonds = np.array([[c[0], c[-1]] for c in frame.lines()], dtype=int).reshape(-1, 2)
+            cdata = frame.arrays("CellData")
+            intact = (frame.values(cdata["intact_fraction"])[nverts:nverts + len(bonds)] if "intact_fraction" in cdata
+                      else np.ones(len(bonds)))
+        elif vtk.companion(path, "bonds").is_file():
+            # one cell per bond, two for a bond drawn by halves across a periodic boundary
+            b = vtk.VtkFile(vtk.companion(path, "bonds"))
+            first = np.unique(b.named("CellData", "bond"), return_index=True)[1] if b.lines() else np.zeros(0, int)
+            bonds = np.stack([b.named("CellData", "i")[first], b.named("CellData", "j")[first]], axis=1).astype(int) \
+                if len(first) else bonds
+            intact = b.named("CellData", "intact_fraction")[first].astype(float) if len(first) else intact
+        fields = frame.arrays("FieldData")
+        cell_h = frame.values(fields["cell_h"]).astype(float).reshape(2, 2) if "cell_h" in fields else None
+        periodic = tuple(bool(v) for v in frame.values(fields["periodic"])) if "periodic" in fields else (False, False)
+        time = float(frame.values(fields["TimeValue"])[0]) if "TimeValue" in fields else 0.0
+    except (vtk.VtkError, OSError, KeyError, ValueError, zlib.error) as exc:
         raise ReportError(f"cannot read snapshot {path.name}: {exc}") from None
-    piece = root.find(".//Piece")
-    if piece is None:
-        raise ReportError(f"snapshot {path.name} has no Piece")
-    n = int(piece.get("NumberOfPoints", 0))
-    nverts = int(piece.get("NumberOfVerts", 0))
-    pts = piece.find("Points/DataArray")
-    x = _array(pts).reshape(-1, 3)[:, :2] if pts is not None and n else np.zeros((0, 2))
-
-    lines = _named_arrays(piece.find("Lines"))
-    bonds = np.zeros((0, 2), dtype=int)
-    if "connectivity" in lines and "offsets" in lines:
-        conn = _array(lines["connectivity"]).astype(int)
-        offs = _array(lines["offsets"]).astype(int)
-        starts = np.concatenate([[0], offs[:-1]])
-        bonds = np.array([[conn[a], conn[b - 1]] for a, b in zip(starts, offs)], dtype=int)
-        bonds = bonds.reshape(-1, 2)
-
-    pdata = _named_arrays(piece.find("PointData"))
-    cdata = _named_arrays(piece.find("CellData"))
-
-    def point(name, comps=1, default=0.0):
-        if name not in pdata:
-            return np.full((n, comps) if comps > 1 else n, default, dtype=float)
-        a = _array(pdata[name])
-        return a.reshape(-1, comps) if comps > 1 else a
-
-    def line_cell(name, default):
-        if name not in cdata:
-            return np.full(len(bonds), default, dtype=float)
-        return _array(cdata[name])[nverts:nverts + len(bonds)]
-
-    fdata = _named_arrays(root.find(".//FieldData"))
-    cell_h = _array(fdata["cell_h"]).reshape(2, 2) if "cell_h" in fdata else None
-    periodic = tuple(bool(v) for v in _array(fdata["periodic"])) if "periodic" in fdata else (False, False)
-    time = float(_array(fdata["TimeValue"])[0]) if "TimeValue" in fdata else 0.0
     return Snapshot(
-        x=x, radius=point("radius"), cluster=point("cluster", default=-1).astype(int),
-        velocity=point("velocity", 3)[:, :2], bonds=bonds,
-        intact_fraction=line_cell("intact_fraction", 1.0),
+        x=x.astype(float), radius=point("radius"), cluster=point("cluster", default=-1).astype(int),
+        velocity=point("velocity", 3)[:, :2], bonds=bonds, intact_fraction=intact,
         time=time, cell_h=cell_h, periodic=periodic)
 
 
 def snapshot_files(run_dir) -> list:
-    """The snapshot files of a run in time order (from snapshots.pvd, else by name)."""
+    """The disks' snapshot files of a run in time order (part 0 of snapshots.pvd, else by name)."""
     run_dir = Path(run_dir)
     pvd = run_dir / "snapshots.pvd"
     if pvd.is_file():
         try:
-            files = [run_dir / ds.get("file") for ds in ET.parse(pvd).getroot().iter("DataSet")]
+            files = [run_dir / ds.get("file") for ds in ET.parse(pvd).getroot().iter("DataSet")
+                     if ds.get("part", "0") == "0"]
             files = [f for f in files if f.is_file()]
             if files:
                 return files
         except ET.ParseError:
             pass
-    return sorted((run_dir / "snapshots").glob("*.vtp"))
+    return sorted((run_dir / "snapshots").glob("frame_*.vtp"))
 
 
 def snapshot(run_dir, which: int) -> Snapshot:

@@ -35,14 +35,14 @@ void append(std::string& text, fmt::format_string<Args...> format, Args&&... arg
 struct Array {
     std::string name;
     int components = 1;
+    bool integer = false;            ///< the values are `whole`, else `real`
     std::vector<double> real;
     std::vector<std::int32_t> whole;
-    bool integer() const { return real.empty() && !whole.empty(); }
-    std::size_t values() const { return integer() ? whole.size() : real.size(); }
+    std::size_t values() const { return integer ? whole.size() : real.size(); }
 };
 
-Array reals(std::string name, int components) { return Array{std::move(name), components, {}, {}}; }
-Array integers(std::string name) { return Array{std::move(name), 1, {}, {}}; }
+Array reals(std::string name, int components) { return Array{std::move(name), components, false, {}, {}}; }
+Array integers(std::string name) { return Array{std::move(name), 1, true, {}, {}}; }
 
 /// A 2D vector as VTK's three components (z = 0).
 void push(Array& a, Vec2 v) { a.real.insert(a.real.end(), {v.x, v.y, 0.0}); }
@@ -113,7 +113,7 @@ public:
 
 private:
     std::string array(const Array& a) {
-        const bool integer = a.integer();
+        const bool integer = a.integer;
         std::string x = fmt::format("<DataArray type=\"{}\"", integer ? "Int32" : binary_ ? "Float32" : "Float64");
         if (!a.name.empty()) append(x, " Name=\"{}\"", a.name);
         if (a.components != 1) append(x, " NumberOfComponents=\"{}\"", a.components);

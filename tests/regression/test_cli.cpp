@@ -268,7 +268,7 @@ TEST_F(Cli, TwoStageRunWritesTheDocumentedOutputs) {
     const nlohmann::json frames = nlohmann::json::parse(v.output);
     EXPECT_EQ(frames.at("frames"), 5);
     EXPECT_EQ(frames.at("steps"), (std::vector<int>{0, 200, 300, 400, 600}));
-    EXPECT_EQ(frames.at("lines")[0], s.at("bonds_initial"));
+    EXPECT_EQ(frames.at("bonds")[0], s.at("bonds_initial"));
     EXPECT_NEAR(frames.at("times")[4].get<double>(), 600 * dt, 1e-12);
 }
 
