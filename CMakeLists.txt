@@ -60,6 +60,14 @@ target_compile_definitions(dembond_lib PRIVATE DEMBOND_VERSION="${PROJECT_VERSIO
 add_executable(dembond apps/dembond/main.cpp)
 target_link_libraries(dembond PRIVATE dembond_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(dembond PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# `dembond --version`: the commit the build was configured from ("unknown" outside a git checkout)
+execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short=12 HEAD OUTPUT_VARIABLE DEMBOND_COMMIT
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DEMBOND_COMMIT)
+  set(DEMBOND_COMMIT unknown)
+endif()
+target_compile_definitions(dembond PRIVATE DEMBOND_VERSION="${PROJECT_VERSION}" DEMBOND_COMMIT="${DEMBOND_COMMIT}"
+                                           DEMBOND_BUILD_TYPE="$<CONFIG>")
 
 if(DEMBOND_TESTS)
   enable_testing()

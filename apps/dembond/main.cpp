@@ -4,10 +4,14 @@
 //   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
 //   dembond lab [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
 //   dembond bench hex2d|lattice-bonded [--steps S] [--threads N] [--cells N] [--reference] [--no-simd]
+//   dembond --version
+// Exit status (README.md): 0 ok, 1 a run failed, 2 bad input, 64 a usage error, 130 interrupted.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
@@ -19,6 +23,7 @@
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
+#include "engine/fast_path.hpp"
 #include "run/output_dir.hpp"
 #include "run/spawn.hpp"
 
@@ -33,6 +38,38 @@ fs::path source_dir() {
 }
 
 bool stderr_is_terminal() { return isatty(STDERR_FILENO) != 0; }
+
+/// A command line that names no command, an unknown one, or options it does not take
+/// (sysexits.h's EX_USAGE): apart from 2, a scenario or packing that is bad input.
+constexpr int kExitUsage = 64;
+
+std::string version_text() {
+    return fmt::format("dembond {} (commit {}, {} build, SIMD: {})", DEMBOND_VERSION, DEMBOND_COMMIT, DEMBOND_BUILD_TYPE,
+                       FastPath::simd_available() ? "AVX-512 kernels" : "none, scalar loops");
+}
+
+/// The command line parsed; returns the exit status if the program should stop here (help,
+/// version, a usage error), else -1. An unknown command is named as such, with the list.
+int parse_command_line(CLI::App& app, int argc, char** argv) {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    if (argc == 1) {
+        fmt::print(stderr, "error: no command given; the commands are: {} (dembond --help)\n", fmt::join(names, ", "));
+        return kExitUsage;
+    }
+    if (argv[1][0] != '-' && std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+        fmt::print(stderr, "error: unknown command \"{}\"; the commands are: {} (dembond --help)\n", argv[1],
+                   fmt::join(names, ", "));
+        return kExitUsage;
+    }
+    try {
+        app.parse(argc, argv);
+        return -1;
+    } catch (const CLI::ParseError& e) {
+        const int rc = app.exit(e);  // prints the help, the version or the error
+        return rc == 0 ? 0 : kExitUsage;
+    }
+}
 
 int cmd_check(const std::string& file, const std::vector<std::string>& sets, const SimulationOptions& engine) {
     try {
@@ -184,6 +221,7 @@ int cmd_batch(const Batch& batch, const std::string& only, const std::string& ou
 int main(int argc, char** argv) {
     CLI::App app{"dembond: 2D distinct elements with Trent bonds (cemented granular material)"};
     app.require_subcommand(1);
+    app.set_version_flag("--version", version_text(), "print the version, the commit, the build type and the SIMD kernels");
     std::string file, out, only, resume;
     std::vector<std::string> sets;
     int threads = 1, jobs = 0;
@@ -225,7 +263,7 @@ int main(int argc, char** argv) {
     bool no_simd = false;
     benchmark->add_flag("--no-simd", no_simd, "fast path without its AVX-512 kernels (the scalar loops)");
 
-    CLI11_PARSE(app, argc, argv);
+    if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
     if (*benchmark) {
         try {
             bo.simd = !no_simd;

@@ -12,11 +12,21 @@ World build_world(const Scenario& s) {
     world.disk_material = s.material;
     Random rng(s.seed);
     const PackingSpec& p = s.packing;
-    switch (p.kind) {
-        case PackingSpec::Kind::random: generate_random(world, p, s.material.density, rng); break;
-        case PackingSpec::Kind::hex: generate_hex(world, p, s.material.density); break;
-        case PackingSpec::Kind::file: generate_from_file(world, p, s.material.density); break;
-        case PackingSpec::Kind::deposition: generate_deposition(world, p, s.material, rng); break;
+    try {
+        switch (p.kind) {
+            case PackingSpec::Kind::random: generate_random(world, p, s.material.density, rng); break;
+            case PackingSpec::Kind::hex: generate_hex(world, p, s.material.density); break;
+            case PackingSpec::Kind::file: generate_from_file(world, p, s.material.density); break;
+            case PackingSpec::Kind::deposition: generate_deposition(world, p, s.material, rng); break;
+        }
+    } catch (const ScenarioError&) {
+        throw;
+    } catch (const SetUpInterrupted&) {
+        throw;
+    } catch (const std::runtime_error& e) {
+        // a packing the [packing] keys ask for and no generator can make (e.g. a random packing
+        // too dense to place) is bad input, for `dembond run` as for `dembond check` (exit 2)
+        throw ScenarioError(s.path.string(), 0, "packing", e.what());
     }
     world.h_reference = world.cell.h();
     for (const WallSpec& w : s.walls) {

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Checks a run's snapshots against docs/output-format.md (ASCII or binary frames).
 
-Usage: check_vtk.py RUN_DIR DISKS
+Usage: check_vtk.py RUN_DIR DISKS [REFERENCE_RUN_DIR]
 Parses RUN_DIR/snapshots.pvd and every dataset it lists (the reader is the report's,
 report/dembond_report/vtk.py: XML plus zlib-compressed appended arrays); checks the PolyData
 structure, the DataArray names, types, component counts and value counts, that bonds join
@@ -9,7 +9,10 @@ disks of one cluster, that no bond or contact line crosses the periodic cell (ea
 shorter than the pair's distance across the boundary allows) and that the cell outline is
 the frame's cell; prints one JSON line {"frames": N, "times": [...], "lines": [...],
 "bonds": [...], "contacts": [...], "steps": [...], "format": "binary"|"ascii"} and exits 0,
-or prints the first problem and exits 1. Used by tests/regression/test_cli.cpp.
+or prints the first problem and exits 1. With REFERENCE_RUN_DIR (the same run written in the
+other encoding) every dataset's points and arrays must also match the reference's to the
+precision of Float32 (binary frames store 7 significant digits). Used by
+tests/regression/test_cli.cpp.
 """
 import json
 import os
@@ -138,8 +141,27 @@ def check_frame(paths, disks, time):
             "step": int(frame.values(fields["step"])[0]), "format": "binary" if binary else "ascii"}
 
 
+def compare(path, reference_path):
+    """The points and every PointData and CellData array of two encodings of one dataset agree."""
+    a, b = vtk.VtkFile(path), vtk.VtkFile(reference_path)
+    pairs = [("points", a.points(), b.points())]
+    if a.lines() != b.lines():
+        fail(f"{path}: the lines differ from {reference_path}'s")
+    for section in ("PointData", "CellData"):
+        arrays, ref = a.arrays(section), b.arrays(section)
+        if sorted(arrays) != sorted(ref):
+            fail(f"{path}: {section} arrays {sorted(arrays)} differ from {sorted(ref)}")
+        pairs += [(name, a.values(arrays[name]), b.values(ref[name])) for name in arrays]
+    for name, x, y in pairs:
+        x, y = np.asarray(x, float), np.asarray(y, float)
+        scale = np.abs(y).max() if len(y) else 0.0
+        if x.shape != y.shape or (len(y) and np.abs(x - y).max() > 2e-7 * scale):
+            fail(f"{path}: {name} differs from {reference_path}'s")
+
+
 def main():
     run_dir, disks = sys.argv[1], int(sys.argv[2])
+    reference = sys.argv[3] if len(sys.argv) > 3 else None
     try:
         pvd = vtk.ET.parse(os.path.join(run_dir, "snapshots.pvd")).getroot()
     except (OSError, vtk.ET.ParseError) as exc:
@@ -174,6 +196,10 @@ def main():
         out["steps"].append(info["step"])
     if sorted(order) != order:
         fail("frames are not in time order")
+    if reference:
+        for files in frames.values():
+            for path in files.values():
+                compare(path, os.path.join(reference, os.path.relpath(path, run_dir)))
     on_disk = [f for f in os.listdir(os.path.join(run_dir, "snapshots")) if f.endswith(".vtp")]
     if len(on_disk) != len(PARTS) * len(order):
         fail(f"{len(on_disk)} .vtp files but {len(order)} frames of {len(PARTS)} datasets in snapshots.pvd")

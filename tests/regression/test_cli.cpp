@@ -177,16 +177,82 @@ TEST_F(Cli, OutputFolderThatCannotBeWritten) {
     expect_contains(r.output, "cannot create the output folder " + out);
 }
 
-TEST_F(Cli, UsageErrors) {
-    auto r = dembond("run");
-    EXPECT_NE(r.exit_code, 0);
-    EXPECT_LT(r.exit_code, 128) << r.output;
-    r = dembond("frobnicate x.toml");
-    EXPECT_NE(r.exit_code, 0);
-    EXPECT_LT(r.exit_code, 128) << r.output;
-    r = dembond("run " + shell_quote(data_file("two_stage.toml").string()) + " --threads 0");
-    EXPECT_NE(r.exit_code, 0);
-    EXPECT_LT(r.exit_code, 128) << r.output;
+// ---- exit status (README.md: 0 ok, 1 a run failed, 2 bad input, 64 a usage error, 130 interrupted;
+// 130 is InterruptLeavesCompleteFiles's) --------------------------------------------------------
+
+TEST_F(Cli, UsageErrorsExit64) {
+    const std::string file = shell_quote(data_file("two_stage.toml").string());
+    const std::vector<std::string> usage_errors{"", "run", "run " + file + " --threads 0", "run " + file + " --bogus", "check",
+                                                "frobnicate x.toml", "--no-such-option"};
+    for (const std::string& args : usage_errors) {
+        const auto r = dembond(args);
+        EXPECT_EQ(r.exit_code, 64) << "dembond " << args << ": " << r.output;
+    }
+    auto r = dembond("frobnicate x.toml");
+    expect_contains(r.output, "unknown command \"frobnicate\"; the commands are: run, check, paper, lab, bench");
+    r = dembond("");
+    expect_contains(r.output, "no command given; the commands are: run, check");
+    EXPECT_FALSE(fs::exists("x.toml"));
+}
+
+TEST_F(Cli, HelpAndVersionExit0) {
+    auto r = dembond("--help");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    expect_contains(r.output, "check");
+    r = dembond("run --help");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    r = dembond("--version");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    // "dembond 0.1.0 (commit 0123456789ab, Release build, SIMD: ...)"
+    expect_contains(r.output, "dembond 0.");
+    expect_contains(r.output, "commit ");
+    expect_contains(r.output, " build, SIMD: ");
+}
+
+TEST_F(Cli, TheSameBadInputExits2InCheckAndRun) {
+    // a random packing too dense to place (random sequential addition jams near 0.54 for many
+    // equal disks): bad input, not a failed run (`run` exited 1 here, `check` 2)
+    const std::string file = shell_quote(data_file("two_stage.toml").string()) +
+                             " --set packing.solid_fraction=0.54 --set packing.count=2000 --set packing.radius=1e-3";
+    const auto c = dembond("check " + file);
+    EXPECT_EQ(c.exit_code, 2) << c.output;
+    expect_contains(c.output, "packing: random packing: could not place disk");
+    const auto r = dembond("run " + file + " --out " + shell_quote((dir_ / "o").string()));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    expect_contains(r.output, "packing: random packing: could not place disk");
+    for (const char* bad : {"bad_kn.toml", "missing_packing_file.toml", "bad_packing_file.toml", "dt_too_large.toml"}) {
+        const std::string f = shell_quote(data_file(bad).string());
+        EXPECT_EQ(dembond("check " + f).exit_code, 2) << bad;
+        EXPECT_EQ(dembond("run " + f + " --out " + shell_quote((dir_ / bad).string())).exit_code, 2) << bad;
+    }
+}
+
+TEST_F(Cli, ARunThatFailsExits1) {
+    // the scenario is sound; the run diverges at its first step (test_robustness.cpp has the others)
+    const auto r = dembond("run " + shell_quote(data_file("two_stage.toml").string()) + " --out " +
+                           shell_quote((dir_ / "o").string()) + " --set 'stage.compact.gravity=[0, 1e300]'");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    expect_contains(r.output, "error: the run diverged at step 1");
+}
+
+TEST_F(Cli, NoNegativeZeroInTextOutputs) {
+    // this run's series.csv and summary.json held -0 (e.g. "e12" while nothing sheared, "-0.0" in
+    // the final values): a signed zero of the arithmetic, written as 0
+    const fs::path out = dir_ / "run";
+    const auto r = dembond("run " + shell_quote(data_file("two_stage.toml").string()) + " --out " +
+                           shell_quote(out.string()) + " --set output.snapshots=false");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (const char* name : {"series.csv", "summary.json", "final_packing.csv", "breaks.csv"}) {
+        const std::string text = testing::read_text(out / name);
+        for (std::size_t at = text.find("-0"); at != std::string::npos; at = text.find("-0", at + 1)) {
+            // "-0" as a whole number ("-0", "-0.0"), not "-0.25" or "1e-05"
+            std::size_t end = at + 2;
+            while (end < text.size() && (text[end] == '0' || text[end] == '.')) ++end;
+            const bool whole = (at == 0 || std::string(",[: \n").find(text[at - 1]) != std::string::npos) &&
+                               (end == text.size() || std::string(",]}\n ").find(text[end]) != std::string::npos);
+            EXPECT_FALSE(whole) << name << " has a -0 at byte " << at << ": " << text.substr(at > 20 ? at - 20 : 0, 40);
+        }
+    }
 }
 
 // ---- a two-stage run and its outputs -------------------------------------------------------
@@ -269,7 +335,29 @@ TEST_F(Cli, TwoStageRunWritesTheDocumentedOutputs) {
     EXPECT_EQ(frames.at("frames"), 5);
     EXPECT_EQ(frames.at("steps"), (std::vector<int>{0, 200, 300, 400, 600}));
     EXPECT_EQ(frames.at("bonds")[0], s.at("bonds_initial"));
+    EXPECT_GT(frames.at("lines")[0].get<int>(), frames.at("bonds")[0].get<int>())
+        << "some bonds cross the periodic boundary: each is drawn as two halves";
+    EXPECT_EQ(frames.at("format")[0], "binary");
     EXPECT_NEAR(frames.at("times")[4].get<double>(), 600 * dt, 1e-12);
+}
+
+TEST_F(Cli, AsciiSnapshotsHoldTheBinaryOnesValues) {
+    // [output] vtk_format = "ascii": the same datasets as the default binary frames, every
+    // value equal to Float32 precision (tests/data/check_vtk.py's comparison)
+    const std::string file = shell_quote(data_file("two_stage.toml").string());
+    for (const char* format : {"binary", "ascii"}) {
+        const auto r = dembond("run " + file + " --out " + shell_quote((dir_ / format).string()) +
+                               " --set 'output.vtk_format=\"" + format + "\"'");
+        ASSERT_EQ(r.exit_code, 0) << r.output;
+    }
+    const auto v = testing::run_command("/usr/bin/python3 " + shell_quote(data_file("check_vtk.py").string()) + " " +
+                                        shell_quote((dir_ / "ascii").string()) + " 60 " +
+                                        shell_quote((dir_ / "binary").string()));
+    ASSERT_EQ(v.exit_code, 0) << v.output;
+    EXPECT_EQ(nlohmann::json::parse(v.output).at("format")[0], "ascii");
+    const auto bad = dembond("check " + file + " --set 'output.vtk_format=\"xml\"'");
+    EXPECT_EQ(bad.exit_code, 2) << bad.output;
+    expect_contains(bad.output, "output.vtk_format");
 }
 
 TEST_F(Cli, SetOverridesTheRun) {
