@@ -40,3 +40,12 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_paper_e2e.py)
            $<TARGET_FILE:dembond>)
   set_tests_properties(report.paper_e2e PROPERTIES TIMEOUT 600)
 endif()
+
+# scripts/render on one frame of a real run: ParaView's pvbatch (under xvfb-run without a
+# display) draws it, the test checks the picture (tests/render/test_render.py); a skip when
+# pvbatch is absent. Not under the sanitizers: ParaView's libraries are not instrumented.
+if(NOT DEMBOND_SANITIZE)
+  add_test(NAME render.frame COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/render/test_render.py
+           $<TARGET_FILE:dembond>)
+  set_tests_properties(render.frame PROPERTIES LABELS render SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

@@ -1,0 +1,166 @@
+"""Renders one snapshot of a dembond run with ParaView (run by scripts/render under pvbatch).
+
+Usage: pvbatch render_frame.py RUN_DIR [--frame K] [--color FIELD] [--layers LIST] [--size W H] -o PNG
+
+Reads frame K of RUN_DIR/snapshots.pvd (0 the first, -1 the last; default -1): the disks
+(frame_K), the bonds (bonds_K), the contact network (contacts_K) and the cell (cell_K), as
+written in docs/output-format.md. Draws the disks as filled circles of their radius coloured by
+FIELD (a PointData array, vectors by magnitude: radius, velocity, velocity_fluctuation, omega,
+force, moment, displacement, cluster, id; "none": one grey), the intact bonds coloured by their
+damage (beta_over_alpha, 0 intact to 1 broken), the network by the force magnitude (N/m), and the
+cell's outline, seen from +z with a parallel projection framing the cell and every disk. LIST
+picks layers from disks,bonds,network,cell (default all). Prints one JSON line: the frame's file,
+the number of disks, their total area (m^2), the view [xmin, xmax, ymin, ymax] (m) and the
+image size, from which a test can check the picture's coverage.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+import xml.etree.ElementTree as ET
+
+from paraview import servermanager as sm
+from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetColorTransferFunction, Glyph, Render,
+                             SaveScreenshot, Show, XMLPolyDataReader, _DisableFirstRenderCameraReset)
+
+LAYERS = ("disks", "bonds", "network", "cell")
+PARTS = {"disks": "0", "bonds": "1", "network": "2", "cell": "3"}
+
+
+def fail(message):
+    print("render: " + message, file=sys.stderr)
+    sys.exit(2)
+
+
+def frame_files(run_dir, frame):
+    """{layer: file} of frame `frame` of the run's snapshots.pvd."""
+    pvd = os.path.join(run_dir, "snapshots.pvd")
+    try:
+        sets = ET.parse(pvd).getroot().iter("DataSet")
+    except (OSError, ET.ParseError) as exc:
+        fail(f"cannot read {pvd}: {exc}")
+    frames = {}
+    for ds in sets:
+        frames.setdefault(ds.get("timestep"), {})[ds.get("part", "0")] = os.path.join(run_dir, ds.get("file"))
+    times = sorted(frames, key=float)
+    if not times:
+        fail(f"{pvd} lists no frames")
+    if not -len(times) <= frame < len(times):
+        fail(f"--frame {frame}: the run has {len(times)} frames (0 to {len(times) - 1}, or -1 the last)")
+    parts = frames[times[frame]]
+    files = {layer: parts.get(part) for layer, part in PARTS.items()}
+    if files["disks"] is None:
+        fail(f"{pvd}: frame {frame} has no disks (part 0)")
+    return files
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("run_dir")
+    p.add_argument("--frame", type=int, default=-1)
+    p.add_argument("--color", default="displacement")
+    p.add_argument("--layers", default=",".join(LAYERS))
+    p.add_argument("--size", type=int, nargs=2, default=[1200, 1200], metavar=("W", "H"))
+    p.add_argument("-o", "--output", required=True)
+    a = p.parse_args()
+    layers = a.layers.split(",")
+    if any(layer not in LAYERS for layer in layers):
+        fail(f"--layers {a.layers}: expected a comma-separated choice of {','.join(LAYERS)}")
+    if not all(16 <= s <= 8192 for s in a.size):
+        fail(f"--size {a.size[0]} {a.size[1]}: expected pixels in [16, 8192]")
+    files = frame_files(a.run_dir, a.frame)
+    for layer in layers:
+        if files[layer] is None or not os.path.isfile(files[layer]):
+            fail(f"frame {a.frame} has no {layer} dataset (a run of an older dembond?)")
+
+    _DisableFirstRenderCameraReset()  # the camera is set below: it frames the cell
+    view = GetActiveViewOrCreate("RenderView")
+    view.ViewSize = a.size
+    view.OrientationAxesVisibility = 0
+    view.Background = [1.0, 1.0, 1.0]
+    if hasattr(view, "UseColorPaletteForBackground"):
+        view.UseColorPaletteForBackground = 0
+
+    disks = XMLPolyDataReader(FileName=[files["disks"]])
+    data = sm.Fetch(disks)
+    n = data.GetNumberOfPoints()
+    radius = data.GetPointData().GetArray("radius")
+    if radius is None:
+        fail(f"{files['disks']} has no radius")
+    radii = [radius.GetValue(k) for k in range(n)]
+    xs = [data.GetPoint(k) for k in range(n)]
+    # the view: the cell and every disk, whole (a disk's centre is in the cell, its rim may not be)
+    cell = sm.Fetch(XMLPolyDataReader(FileName=[files["cell"]])) if files["cell"] else None
+    corners = [cell.GetPoint(k) for k in range(cell.GetNumberOfPoints())] if cell else []
+    lo_x = min([x[0] - r for x, r in zip(xs, radii)] + [c[0] for c in corners])
+    hi_x = max([x[0] + r for x, r in zip(xs, radii)] + [c[0] for c in corners])
+    lo_y = min([x[1] - r for x, r in zip(xs, radii)] + [c[1] for c in corners])
+    hi_y = max([x[1] + r for x, r in zip(xs, radii)] + [c[1] for c in corners])
+    # margins so that the view's aspect is the image's
+    cx, cy = (lo_x + hi_x) / 2, (lo_y + hi_y) / 2
+    half_h = max((hi_y - lo_y) / 2, (hi_x - lo_x) / 2 * a.size[1] / a.size[0]) * 1.02
+    half_w = half_h * a.size[0] / a.size[1]
+    depth = 10 * half_h  # lines drawn in front of the disks
+    if "disks" in layers:
+        # a sphere seen from +z in flat colour is a filled circle; its silhouette, the equator, is
+        # a 48-gon (vtkSphereSource's rings are PhiResolution - 1 steps apart: 3 puts one on the
+        # equator; 4 drew the disks at sin 60 deg of their radius)
+        glyph = Glyph(Input=disks, GlyphType="Sphere")
+        glyph.GlyphType.ThetaResolution = 48
+        glyph.GlyphType.PhiResolution = 3
+        glyph.OrientationArray = ["POINTS", "No orientation array"]
+        glyph.ScaleArray = ["POINTS", "radius"]
+        glyph.ScaleFactor = 2.0  # the glyph's sphere has a unit diameter
+        glyph.GlyphMode = "All Points"
+        shown = Show(glyph, view)
+        if a.color == "none":
+            shown.ColorArrayName = ["POINTS", ""]
+            shown.AmbientColor = shown.DiffuseColor = [0.35, 0.35, 0.35]
+        else:
+            arrays = data.GetPointData()
+            if arrays.GetArray(a.color) is None:
+                names = [arrays.GetArrayName(k) for k in range(arrays.GetNumberOfArrays())]
+                fail(f"--color {a.color}: the disks have no such array; expected none or one of {', '.join(names)}")
+            vector = arrays.GetArray(a.color).GetNumberOfComponents() > 1
+            ColorBy(shown, ("POINTS", a.color, "Magnitude") if vector else ("POINTS", a.color))
+            GetColorTransferFunction(a.color).ApplyPreset("Viridis (matplotlib)", True)
+            shown.RescaleTransferFunctionToDataRange(True, False)
+            shown.SetScalarBarVisibility(view, True)
+        shown.Ambient, shown.Diffuse = 1.0, 0.0  # flat colours: a 2D picture
+    for layer, field, width, z in (("network", "magnitude", 1.5, 0.5), ("bonds", "beta_over_alpha", 2.5, 0.6)):
+        if layer not in layers:
+            continue
+        lines = Show(XMLPolyDataReader(FileName=[files[layer]]), view)
+        lines.Position = [0.0, 0.0, z * depth]
+        lines.LineWidth = width
+        ColorBy(lines, ("CELLS", field))
+        lut = GetColorTransferFunction(field)
+        if layer == "bonds":
+            lut.ApplyPreset("Cool to Warm", True)
+            lut.RescaleTransferFunction(0.0, 1.0)
+        else:
+            lut.ApplyPreset("Inferno (matplotlib)", True)
+            lines.RescaleTransferFunctionToDataRange(True, False)
+        lines.SetScalarBarVisibility(view, True)
+    if "cell" in layers:
+        outline = Show(XMLPolyDataReader(FileName=[files["cell"]]), view)
+        outline.ColorArrayName = ["POINTS", ""]
+        outline.AmbientColor = outline.DiffuseColor = [0.0, 0.0, 0.0]
+        outline.LineWidth = 1.5
+        outline.Position = [0.0, 0.0, 0.7 * depth]
+
+    view.CameraParallelProjection = 1
+    view.CameraFocalPoint = [cx, cy, 0.0]
+    view.CameraPosition = [cx, cy, 2 * depth]
+    view.CameraViewUp = [0.0, 1.0, 0.0]
+    view.CameraParallelScale = half_h
+    Render(view)
+    SaveScreenshot(a.output, view, ImageResolution=a.size)
+    print(json.dumps({"frame": files["disks"], "disks": n, "disk_area": sum(math.pi * r * r for r in radii),
+                      "view": [cx - half_w, cx + half_w, cy - half_h, cy + half_h], "size": a.size}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Renders one frame of a small real run with the shipped scripts/render (ParaView's pvbatch)
+and checks the pictures (ctest label `render`; exits 77, a skip, without pvbatch).
+
+Usage: test_render.py DEMBOND_BINARY
+
+1. `dembond run tests/data/two_stage.toml` (60 bonded disks in a periodic cell, 600 steps).
+2. The whole picture of its last frame (disks coloured by displacement, bonds by damage, the
+   force network, the cell): not blank, many colours.
+3. The disks alone in one grey on white, framed by the script's reported view: the grey
+   pixels' share of the image is the disks' total area over the view's (so the image shows the
+   60 disks, whole, at their size), to 1.5 %, less than one disk's share (1.7 %): the edges'
+   antialiasing, the 48-gons and the disks' overlaps make 0.5 %.
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+from matplotlib import image
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.normpath(os.path.join(HERE, "..", ".."))
+RENDER = os.path.join(SOURCE, "scripts", "render")
+
+
+def fail(message):
+    print("FAIL: " + message)
+    sys.exit(1)
+
+
+def render(run, png, *args):
+    r = subprocess.run([RENDER, run, "-o", png, *args], capture_output=True, text=True, timeout=120)
+    if r.returncode != 0 or not os.path.isfile(png):
+        fail(f"scripts/render {' '.join(args)} exited {r.returncode}:\n{r.stderr[-3000:]}")
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def main():
+    if shutil.which("pvbatch") is None:
+        print("SKIP: pvbatch not found: install python3-paraview and xvfb (scripts/setup-deps --render)")
+        sys.exit(77)
+    dembond = sys.argv[1]
+    with tempfile.TemporaryDirectory(prefix="dembond-render-") as tmp:
+        run = os.path.join(tmp, "run")
+        r = subprocess.run([dembond, "run", os.path.join(SOURCE, "tests", "data", "two_stage.toml"), "--out", run],
+                           capture_output=True, text=True, timeout=120)
+        if r.returncode != 0:
+            fail(f"dembond run exited {r.returncode}: {r.stderr}")
+
+        full = os.path.join(tmp, "full.png")
+        info = render(run, full, "--size", "600", "600")
+        rgb = image.imread(full)[:, :, :3]
+        if info["disks"] != 60:
+            fail(f"the frame has {info['disks']} disks, expected 60")
+        background = np.all(rgb > 0.98, axis=2)
+        colours = len(np.unique((rgb[~background] * 31).astype(int).reshape(-1, 3), axis=0))
+        print(f"whole picture: {1 - background.mean():.3f} of the pixels drawn, {colours} colours")
+        if background.mean() > 0.9 or colours < 20:
+            fail("the whole picture is (nearly) blank")
+
+        disks = os.path.join(tmp, "disks.png")
+        info = render(run, disks, "--layers", "disks", "--color", "none", "--size", "800", "800")
+        rgb = image.imread(disks)[:, :, :3]
+        xmin, xmax, ymin, ymax = info["view"]
+        expected = info["disk_area"] / ((xmax - xmin) * (ymax - ymin))
+        # a pixel's share of grey: 1 on a disk (0.35 grey), 0 on the white background
+        covered = float(np.clip((1.0 - rgb.mean(axis=2)) / (1.0 - 0.35), 0.0, 1.0).mean())
+        print(f"disks: coverage {covered:.4f}, expected {expected:.4f} for {info['disks']} disks")
+        if abs(covered - expected) > 0.015 * expected:
+            fail(f"the disks cover {covered:.4f} of the image, their area {expected:.4f}: "
+                 f"about {covered / expected * info['disks']:.1f} disks drawn, expected {info['disks']}")
+    print("ok")
+
+
+if __name__ == "__main__":
+    main()
