@@ -4,7 +4,9 @@ and checks the pictures (ctest label `render`; exits 77, a skip, without pvbatch
 
 Usage: test_render.py DEMBOND_BINARY
 
-1. `dembond run tests/data/two_stage.toml` (60 bonded disks in a periodic cell, 600 steps).
+1. `dembond run tests/data/two_stage.toml` (60 bonded disks in a periodic cell, 600 steps),
+   binary frames, and again with `output.vtk_format = "ascii"`: ParaView's reader finds the
+   same points, cells and values in both (tests/render/paraview_reads.py, under pvpython).
 2. The whole picture of its last frame (disks coloured by displacement, bonds by damage, the
    force network, the cell): not blank, many colours.
 3. The disks alone in one grey on white, framed by the script's reported view: the grey
@@ -50,6 +52,16 @@ def main():
                            capture_output=True, text=True, timeout=120)
         if r.returncode != 0:
             fail(f"dembond run exited {r.returncode}: {r.stderr}")
+        ascii_run = os.path.join(tmp, "ascii")
+        r = subprocess.run([dembond, "run", os.path.join(SOURCE, "tests", "data", "two_stage.toml"), "--out", ascii_run,
+                            "--set", 'output.vtk_format="ascii"'], capture_output=True, text=True, timeout=120)
+        if r.returncode != 0:
+            fail(f"dembond run (ascii) exited {r.returncode}: {r.stderr}")
+        r = subprocess.run(["pvpython", os.path.join(HERE, "paraview_reads.py"), run, ascii_run, "4"],
+                           capture_output=True, text=True, timeout=120)
+        print(r.stdout.strip())
+        if r.returncode != 0 or not r.stdout.strip().endswith("ok"):
+            fail(f"ParaView's reader: {r.stdout[-2000:]} {r.stderr[-2000:]}")
 
         full = os.path.join(tmp, "full.png")
         info = render(run, full, "--size", "600", "600")

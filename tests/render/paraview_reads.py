@@ -1,0 +1,38 @@
+"""Run by pvpython (tests/render/test_render.py): ParaView's own reader, vtkXMLPolyDataReader,
+reads every dataset of a binary frame and of the same frame written as ASCII, and finds the
+same points, cells and array values (to Float32's precision).
+
+Usage: pvpython paraview_reads.py BINARY_RUN ASCII_RUN FRAME
+Prints one line per dataset and "ok", or the first difference and exits 1.
+"""
+import os
+import sys
+
+import numpy as np
+from paraview import servermanager as sm
+from paraview.simple import XMLPolyDataReader
+from vtk.numpy_interface import dataset_adapter as dsa
+
+binary_run, ascii_run, frame = sys.argv[1], sys.argv[2], int(sys.argv[3])
+for kind in ("frame", "bonds", "contacts", "cell"):
+    name = f"snapshots/{kind}_{frame:05d}.vtp"
+    a, b = (dsa.WrapDataObject(sm.Fetch(XMLPolyDataReader(FileName=[os.path.join(run, name)])))
+            for run in (binary_run, ascii_run))
+    if a.GetNumberOfPoints() != b.GetNumberOfPoints() or a.GetNumberOfCells() != b.GetNumberOfCells() \
+            or a.GetNumberOfPoints() == 0:
+        print(f"{name}: {a.GetNumberOfPoints()} points, {a.GetNumberOfCells()} cells in binary, "
+              f"{b.GetNumberOfPoints()} and {b.GetNumberOfCells()} in ASCII")
+        sys.exit(1)
+    pairs = [("points", a.Points, b.Points)]
+    for data_a, data_b in ((a.PointData, b.PointData), (a.CellData, b.CellData)):
+        if sorted(data_a.keys()) != sorted(data_b.keys()):
+            print(f"{name}: arrays {sorted(data_a.keys())} and {sorted(data_b.keys())}")
+            sys.exit(1)
+        pairs += [(key, data_a[key], data_b[key]) for key in data_a.keys()]
+    for key, x, y in pairs:
+        x, y = np.asarray(x, float), np.asarray(y, float)
+        if x.shape != y.shape or np.abs(x - y).max() > 2e-7 * max(np.abs(y).max(), 1e-300):
+            print(f"{name}: {key} differs")
+            sys.exit(1)
+    print(f"{name}: {a.GetNumberOfPoints()} points, {a.GetNumberOfCells()} cells, {len(pairs) - 1} arrays agree")
+print("ok")
