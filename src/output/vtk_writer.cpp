@@ -12,8 +12,9 @@
 #include <fmt/format.h>
 #include <zlib.h>
 
+#include <array>
 #include <bit>
-#include <cstring>
+#include <cmath>
 #include <stdexcept>
 
 #include "contact/hertz_mindlin.hpp"
@@ -319,16 +320,15 @@ void SnapshotWriter::write(const World& w) {
     }
     const std::string fields = field_data(w);
     const std::string number = fmt::format("{:05d}", frames());
-    const std::array<std::pair<const char*, PolyData>, 4> datasets{{{"frame", disks_data(w, displacement_)},
-                                                                    {"bonds", bonds_data(w)},
-                                                                    {"contacts", network_data(w)},
-                                                                    {"cell", cell_data(w)}}};
+    std::array<std::pair<const char*, PolyData>, 4> datasets{{{"frame", disks_data(w, displacement_)},
+                                                              {"bonds", bonds_data(w)},
+                                                              {"contacts", network_data(w)},
+                                                              {"cell", cell_data(w)}}};
     std::vector<std::string> names;
-    for (const auto& [kind, data] : datasets) {
-        PolyData p = data;
-        p.field_data = fields;
+    for (auto& [kind, data] : datasets) {
+        data.field_data = fields;
         const std::string name = fmt::format("{}_{}.vtp", kind, number);
-        write_file_atomically(dir_ / name, Encoder(format_).file(p));
+        write_file_atomically(dir_ / name, Encoder(format_).file(data));
         names.push_back(name);
     }
     times_.push_back(w.time);
