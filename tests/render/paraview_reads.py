@@ -1,6 +1,7 @@
 """Run by pvpython (tests/render/test_render.py): ParaView's own reader, vtkXMLPolyDataReader,
 reads every dataset of a binary frame and of the same frame written as ASCII, and finds the
-same points, cells and array values (to Float32's precision).
+same points, cells and array values (to Float32's precision); and its PVD reader opens the
+binary run's snapshots.pvd as the four named blocks at every frame's time.
 
 Usage: pvpython paraview_reads.py BINARY_RUN ASCII_RUN FRAME
 Prints one line per dataset and "ok", or the first difference and exits 1.
@@ -10,7 +11,7 @@ import sys
 
 import numpy as np
 from paraview import servermanager as sm
-from paraview.simple import XMLPolyDataReader
+from paraview.simple import PVDReader, XMLPolyDataReader
 from vtk.numpy_interface import dataset_adapter as dsa
 
 binary_run, ascii_run, frame = sys.argv[1], sys.argv[2], int(sys.argv[3])
@@ -35,4 +36,13 @@ for kind in ("frame", "bonds", "contacts", "cell"):
             print(f"{name}: {key} differs")
             sys.exit(1)
     print(f"{name}: {a.GetNumberOfPoints()} points, {a.GetNumberOfCells()} cells, {len(pairs) - 1} arrays agree")
+collection = PVDReader(FileName=os.path.join(binary_run, "snapshots.pvd"))
+times = list(collection.TimestepValues)
+collection.UpdatePipeline(times[frame])
+blocks = sm.Fetch(collection)
+names = [blocks.GetMetaData(k).Get(blocks.NAME()) for k in range(blocks.GetNumberOfBlocks())]
+if names != ["disks", "bonds", "contacts", "cell"] or len(times) <= frame:
+    print(f"snapshots.pvd: blocks {names}, {len(times)} times")
+    sys.exit(1)
+print(f"snapshots.pvd: {len(times)} times, blocks {', '.join(names)}")
 print("ok")
