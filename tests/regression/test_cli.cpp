@@ -1,8 +1,9 @@
 // The `dembond` command line and its outputs (docs/output-format.md, docs/scenario.md):
 // `dembond check` and `dembond run` on good and bad scenario files (exit status 2 with a
 // message naming file, line, key, expectation and unit), a two-stage run's series.csv,
-// summary.json, breaks.csv and VTK snapshots (parsed by Python's xml.etree through
-// tests/data/check_vtk.py), and Ctrl-C leaving complete files behind.
+// summary.json, breaks.csv and VTK snapshots, binary and ASCII (read by tests/data/check_vtk.py),
+// the exit status of each kind of outcome, no -0 in text outputs, and Ctrl-C leaving complete
+// files behind.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
