@@ -305,9 +305,15 @@ SnapshotWriter::SnapshotWriter(const std::filesystem::path& run_dir, VtkFormat f
 void SnapshotWriter::follow(const World& w) {
     const auto& x = w.disks.position;
     if (last_.size() != x.size()) return;  // before the first frame
+    // A step moves a disk far less than half the cell, so the minimum image of its change of
+    // position removes a wrap. Most steps wrap no disk: a change shorter than a quarter of the
+    // cell's narrowest width is the motion itself (the test is 20 times cheaper than the image).
+    const Mat2& h = w.cell.h();
+    const double widest = std::max(std::hypot(h.xx, h.yx), std::hypot(h.xy, h.yy));
+    const double quarter = widest > 0.0 ? 0.25 * w.cell.area() / widest : 0.0;
     for (std::size_t k = 0; k < x.size(); ++k) {
-        // a step moves a disk far less than half the cell: the minimum image removes a wrap
-        displacement_[k] += w.cell.minimum_image(x[k] - last_[k]);
+        const Vec2 d = x[k] - last_[k];
+        displacement_[k] += std::abs(d.x) + std::abs(d.y) < quarter ? d : w.cell.minimum_image(d);
         last_[k] = x[k];
     }
 }
