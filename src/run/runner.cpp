@@ -18,6 +18,7 @@
 #include "dembond/simulation.hpp"
 #include "dembond/trent_bond.hpp"
 #include "dembond/wave_speed.hpp"
+#include "output/json_text.hpp"
 #include "run/health.hpp"
 #include "run/output_dir.hpp"
 
@@ -357,7 +358,7 @@ public:
     const SeriesSampler& sampler() const { return *sampler_; }
 
 private:
-    void write_summary() { write_file_atomically(o_.out_dir / "summary.json", summary_.dump(2) + "\n"); }
+    void write_summary() { write_file_atomically(o_.out_dir / "summary.json", json_text(summary_)); }
 
     /// Runs `part`; an error ends the run as failed (result and summary) and is rethrown.
     template <class Part>
@@ -417,7 +418,7 @@ private:
         lab_.emplace(s_.lab, *sampler_);
         breaks_.emplace(o_.out_dir / "breaks.csv", resume_.breaks_at);
         health_.emplace(w);
-        if (s_.output.snapshots) snaps_ = std::make_unique<SnapshotWriter>(o_.out_dir);
+        if (s_.output.snapshots) snaps_ = std::make_unique<SnapshotWriter>(o_.out_dir, parse_vtk_format(s_.output.vtk_format));
         if (resume_) {
             CheckpointReader in = resume_.checkpoint.read("outputs");
             sampler_->load(in), lab_->load(in), health_->load(in);
@@ -546,6 +547,7 @@ private:
         }
         sim.step();
         health_->check_step(w);
+        if (snaps_) snaps_->follow(w);
         if (!w.breaks.empty()) {
             breaks_->write(w.breaks);
             w.breaks.clear();
@@ -611,7 +613,7 @@ private:
                 props = {{"error", e.what()}};
                 warnings_.push_back(fmt::format("properties.json: {}", e.what()));
             }
-            write_file_atomically(o_.out_dir / "properties.json", props.dump(2) + "\n");
+            write_file_atomically(o_.out_dir / "properties.json", json_text(props));
             summary_["properties"] = props;
         }
         summary_["run_seconds"] = seconds_since(simulate_start_);

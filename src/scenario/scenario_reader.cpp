@@ -398,6 +398,7 @@ void read_output(TableReader& t, OutputSpec& o, ColumnSet columns) {
     o.series_every = t.integer("every", o.series_every, 1, INT64_MAX);
     o.snapshot_every = t.integer("snapshot_every", o.snapshot_every, 0, INT64_MAX);
     o.snapshots = t.boolean("snapshots", o.snapshots);
+    o.vtk_format = t.string("vtk_format", o.vtk_format, {"binary", "ascii"});
     o.checkpoint_every = t.integer("checkpoint_every", o.checkpoint_every, 0, INT64_MAX);
     const auto probe = disk_indices(t, "probe");
     if (!probe.empty()) {
