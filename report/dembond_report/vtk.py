@@ -100,3 +100,23 @@ def companion(frame_path, kind: str) -> Path:
     """The file of dataset `kind` (bonds, contacts, cell) written with the disks' frame_NNNNN.vtp."""
     frame_path = Path(frame_path)
     return frame_path.with_name(frame_path.name.replace("frame_", kind + "_", 1))
+
+
+# Binary frames store Float32; every array but the points and the radius is also rounded to
+# FIELD_BITS significant bits (src/output/vtk_writer.cpp, docs/output-format.md).
+FIELD_BITS = 12
+GEOMETRY = ("points", "radius")
+
+
+def binary_matches_exact(name, binary, exact) -> bool:
+    """Whether the values of array `name` of a binary frame are those of the ASCII (Float64)
+    frame of the same state, as far as the binary encoding keeps them: to Float32 (2e-7 of the
+    array's largest value), and for the field arrays each value within 2^-FIELD_BITS of its own
+    size on top."""
+    binary, exact = np.asarray(binary, float), np.asarray(exact, float)
+    if binary.shape != exact.shape:
+        return False
+    if not len(exact):
+        return True
+    own = 0.0 if name in GEOMETRY else 2.0 ** -FIELD_BITS * (1 + 2.0 ** -10)
+    return bool(np.all(np.abs(binary - exact) <= own * np.abs(exact) + 2e-7 * np.abs(exact).max()))

@@ -37,13 +37,33 @@ struct Array {
     std::string name;
     int components = 1;
     bool integer = false;            ///< the values are `whole`, else `real`
+    bool geometry = false;           ///< positions and radii: every bit of Float32 (others are rounded, kFieldBits)
     std::vector<double> real;
     std::vector<std::int32_t> whole;
     std::size_t values() const { return integer ? whole.size() : real.size(); }
 };
 
-Array reals(std::string name, int components) { return Array{std::move(name), components, false, {}, {}}; }
-Array integers(std::string name) { return Array{std::move(name), 1, true, {}, {}}; }
+Array reals(std::string name, int components) { return Array{std::move(name), components, false, false, {}, {}}; }
+Array geometry(std::string name, int components) { return Array{std::move(name), components, false, true, {}, {}}; }
+Array integers(std::string name) { return Array{std::move(name), 1, true, false, {}, {}}; }
+
+// Binary frames keep the field arrays (velocities, forces, damage, ...) to 12 significant bits,
+// a relative error of at most 2^-12 = 2.4e-4, far below what a colour map or a glyph shows: the
+// low 12 bits of each Float32 are then zero and zlib stores them in almost nothing, which makes
+// a frame about a third smaller than with every bit. Positions and radii keep all 24 bits (a
+// glyph's place and size must not move by a pixel at any zoom). The exact state is checkpoint.bin.
+constexpr int kFieldBits = 12;  // significant bits kept, the leading one included
+
+/// `value` to the nearest Float32 with `bits` significant bits (ties away from zero; a carry into
+/// the exponent gives the next power of two, as it should). Zero, infinities and NaN pass through.
+float round_significand(float value, int bits) {
+    const int dropped = 24 - bits;
+    auto u = std::bit_cast<std::uint32_t>(value);
+    if ((u & 0x7f800000u) == 0x7f800000u) return value;
+    u += 1u << (dropped - 1);
+    u &= ~((1u << dropped) - 1u);
+    return std::bit_cast<float>(u);
+}
 
 /// A 2D vector as VTK's three components (z = 0).
 void push(Array& a, Vec2 v) { a.real.insert(a.real.end(), {v.x, v.y, 0.0}); }
@@ -90,7 +110,7 @@ public:
         x += ">\n<PolyData>\n" + p.field_data;
         append(x, "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
                p.points.size(), p.verts, p.line_ends.size());
-        Array points = reals("", 3);
+        Array points = geometry("", 3);
         for (Vec2 v : p.points) push(points, v);
         x += "<Points>\n" + array(points) + "</Points>\n";
         x += "<PointData>\n";
@@ -123,7 +143,9 @@ private:
             if (integer) {
                 append_compressed(blob_, a.whole.data(), a.whole.size() * sizeof(std::int32_t));
             } else {
-                const std::vector<float> single(a.real.begin(), a.real.end());
+                std::vector<float> single(a.real.begin(), a.real.end());
+                if (!a.geometry)
+                    for (float& v : single) v = round_significand(v, kFieldBits);
                 append_compressed(blob_, single.data(), single.size() * sizeof(float));
             }
             return x;
@@ -220,7 +242,7 @@ PolyData disks_data(const World& w, const std::vector<Vec2>& displacement) {
     PolyData p;
     p.points = d.position;
     p.verts = n;
-    Array radius = reals("radius", 1), velocity = reals("velocity", 3), fluctuation = reals("velocity_fluctuation", 3);
+    Array radius = geometry("radius", 1), velocity = reals("velocity", 3), fluctuation = reals("velocity_fluctuation", 3);
     Array omega = reals("omega", 1), force = reals("force", 3), moment = reals("moment", 1);
     Array moved = reals("displacement", 3), cluster = integers("cluster"), id = integers("id");
     for (std::size_t k = 0; k < n; ++k) {

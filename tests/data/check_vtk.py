@@ -11,7 +11,8 @@ the frame's cell; prints one JSON line {"frames": N, "times": [...], "lines": [.
 "bonds": [...], "contacts": [...], "steps": [...], "format": "binary"|"ascii"} and exits 0,
 or prints the first problem and exits 1. With REFERENCE_RUN_DIR (the same run written in the
 other encoding) every dataset's points and arrays must also match the reference's to the
-precision of Float32 (binary frames store 7 significant digits). Used by
+precision of a binary frame: positions and radii as Float32 (7 significant digits), every other
+array to 12 significant bits (each value within 2^-12 of its own size). Used by
 tests/regression/test_cli.cpp.
 """
 import json
@@ -153,9 +154,8 @@ def compare(path, reference_path):
             fail(f"{path}: {section} arrays {sorted(arrays)} differ from {sorted(ref)}")
         pairs += [(name, a.values(arrays[name]), b.values(ref[name])) for name in arrays]
     for name, x, y in pairs:
-        x, y = np.asarray(x, float), np.asarray(y, float)
-        scale = np.abs(y).max() if len(y) else 0.0
-        if x.shape != y.shape or (len(y) and np.abs(x - y).max() > 2e-7 * scale):
+        binary, exact = (x, y) if a.root.get("compressor") else (y, x)
+        if not vtk.binary_matches_exact(name, binary, exact):
             fail(f"{path}: {name} differs from {reference_path}'s")
 
 

@@ -169,15 +169,20 @@ TEST(QuasiStatic, CompactionBondsCarryEarlyLoadAndLeavePermanentStrain) {
     clean_up(r);
 }
 
-// Figs. 10-11 in small: compaction to 50 kPa, then pure shear with the servo on p.
+// Figs. 10-11 in small: compaction to 50 kPa, a hold there, then pure shear with the servo on p.
 TEST(QuasiStatic, ShearServoHoldsMeanStress) {
     const RunOutput r = run_small("shear-nc", {"packing.count=80", "packing.solid_fraction=0.5", "output.every=50",
                                    "stage.compact.cell.rate_xx=-10.0", "stage.compact.cell.rate_yy=-10.0",
-                                   "stage.shear.cell.max_rate=5.0",
+                                   "stage.shear.cell.max_rate=5.0", "stage.hold.steps=20000",
                                    "stage.shear.until={quantity=\"gamma\", above=0.04}"});
     check_bookkeeping(r);
     const Series& s = r.series;
     const auto shear = s.in("shear");
+    const auto hold = s.in("hold");
+    ASSERT_FALSE(hold.empty());
+    // the hold brings the sample to rest at the target before shear starts: gamma does not move
+    EXPECT_NEAR(s["p"][hold.back()] / 5.0e4, 1.0, 0.02);
+    EXPECT_NEAR(s["gamma"][hold.back()], s["gamma"][hold.front()], 1e-12);
     ASSERT_GT(shear.size(), 20u);
     // skip the first tenth of the shear: the servo takes over from the strain-rate compaction
     const std::vector<std::size_t> held(shear.begin() + shear.size() / 10, shear.end());
@@ -205,7 +210,7 @@ TEST(QuasiStatic, ShearServoHoldsMeanStress) {
         disks += std::stoi(c[1]);
         ++rows;
     }
-    EXPECT_EQ(rows, static_cast<int>(s["clusters"][s.in("compact").back()]));
+    EXPECT_EQ(rows, static_cast<int>(s["clusters"][hold.back()]));  // cluster_report = "hold"
     EXPECT_LE(disks, 80);
     clean_up(r);
 }

@@ -1,6 +1,7 @@
 """Run by pvpython (tests/render/test_render.py): ParaView's own reader, vtkXMLPolyDataReader,
 reads every dataset of a binary frame and of the same frame written as ASCII, and finds the
-same points, cells and array values (to Float32's precision); and its PVD reader opens the
+same points, cells and array values (as far as the binary encoding keeps them,
+dembond_report.vtk.binary_matches_exact); and its PVD reader opens the
 binary run's snapshots.pvd as the four named blocks at every frame's time.
 
 Usage: pvpython paraview_reads.py BINARY_RUN ASCII_RUN FRAME
@@ -13,6 +14,9 @@ import numpy as np
 from paraview import servermanager as sm
 from paraview.simple import PVDReader, XMLPolyDataReader
 from vtk.numpy_interface import dataset_adapter as dsa
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "report"))
+from dembond_report.vtk import binary_matches_exact  # noqa: E402
 
 binary_run, ascii_run, frame = sys.argv[1], sys.argv[2], int(sys.argv[3])
 for kind in ("frame", "bonds", "contacts", "cell"):
@@ -31,8 +35,7 @@ for kind in ("frame", "bonds", "contacts", "cell"):
             sys.exit(1)
         pairs += [(key, data_a[key], data_b[key]) for key in data_a.keys()]
     for key, x, y in pairs:
-        x, y = np.asarray(x, float), np.asarray(y, float)
-        if x.shape != y.shape or np.abs(x - y).max() > 2e-7 * max(np.abs(y).max(), 1e-300):
+        if not binary_matches_exact(key, np.asarray(x, float), np.asarray(y, float)):
             print(f"{name}: {key} differs")
             sys.exit(1)
     print(f"{name}: {a.GetNumberOfPoints()} points, {a.GetNumberOfCells()} cells, {len(pairs) - 1} arrays agree")
