@@ -131,7 +131,9 @@ def check_frame(paths, disks, time):
     check_arrays(network, "CellData", [("bonded", 1, True), ("fn", 1, False), ("fs", 1, False), ("magnitude", 1, False)],
                  len(nlines), real)
     magnitude = np.hypot(network.named("CellData", "fn").astype(float), network.named("CellData", "fs").astype(float))
-    if np.any(np.abs(network.named("CellData", "magnitude") - magnitude) > 1e-6 * (1 + magnitude)):
+    # binary: fn, fs and magnitude each rounded to vtk.FIELD_BITS significant bits
+    rounding = 3 * 2.0 ** -vtk.FIELD_BITS if real == "Float32" else 0.0
+    if np.any(np.abs(network.named("CellData", "magnitude") - magnitude) > rounding * magnitude + 1e-6 * (1 + magnitude)):
         fail(f"{network.path}: magnitude should be |(fn, fs)|")
 
     outline = vtk.VtkFile(paths["cell"])
