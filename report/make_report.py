@@ -16,6 +16,7 @@ import concurrent.futures as cf
 import csv
 import datetime
 import html
+import json
 import multiprocessing
 import numbers
 import os
@@ -28,6 +29,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from dembond_report import PAPER_ORDER, lookup  # noqa: E402
 from dembond_report import common as c  # noqa: E402
+from dembond_report import seed_study  # noqa: E402
 
 MAX_TABLE_ROWS = 200
 
@@ -133,6 +135,18 @@ def build_section(run_dir: str, source_dir: str) -> dict:
         if (run_dir / name).is_file():
             sec["tables"].append(_table(run_dir / name))
     return sec
+
+
+def study_table(out_dir: Path):
+    """`dembond paper --full`: the table of its seed and size study (DIR/study), which the
+    shear-oc section then shows in place of the stored one."""
+    manifest = out_dir / "study" / "study.json"
+    if not manifest.is_file():
+        return
+    provenance = json.loads(manifest.read_text())
+    if seed_study.write(out_dir / "study", out_dir / "study", provenance) and (out_dir / "shear-oc").is_dir():
+        for name in ("seeds.csv", "seeds.json"):
+            shutil.copyfile(out_dir / "study" / name, out_dir / "shear-oc" / name)
 
 
 def build_sections(out_dir: Path, source_dir: Path, jobs: int) -> dict:
@@ -339,6 +353,7 @@ def main(argv=None) -> int:
         print(f"make_report: no such folder {args.out_dir}", file=sys.stderr)
         return 2
     out_dir = args.out_dir.resolve()
+    study_table(out_dir)
     sections = build_sections(out_dir, args.source_dir.resolve(), args.jobs)
     index = out_dir / "index.html"
     index.write_text(page(sections, out_dir), encoding="utf-8")

@@ -11,17 +11,20 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <ctime>
 #include <iostream>
 
 #include "bench/bench.hpp"
 #include "dembond/batch.hpp"
 #include "dembond/experiment.hpp"
 #include "dembond/generate.hpp"
+#include "dembond/output.hpp"
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
@@ -151,6 +154,8 @@ struct Batch {
     std::vector<fs::path> files;
     fs::path folder;                      ///< where the files live (for messages)
     fs::path report;                      ///< the report script, relative to the source folder
+    std::vector<BatchCase> study = {};    ///< `paper --full`: the seed and size study's runs, in DIR/study
+    nlohmann::json study_manifest = {};   ///< written to DIR/study/study.json: what made the study
 };
 
 int cmd_batch(const Batch& batch, const std::string& only, const std::string& out, const SimulationOptions& engine,
@@ -173,14 +178,26 @@ int cmd_batch(const Batch& batch, const std::string& only, const std::string& ou
     install_interrupt_handler();
     const bool tty = stderr_is_terminal();
     const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<RunResult> results = run_batch(files, dir, {engine, jobs, tty});
+    // the study's runs first: each is longer than any experiment of the batch
+    std::vector<BatchCase> cases = batch.study;
+    for (const auto& f : files) cases.push_back({f, {}, dir / f.stem(), f.stem().string()});
+    if (!batch.study.empty()) {
+        try {
+            fs::create_directories(dir / "study");
+            write_file_atomically(dir / "study" / "study.json", batch.study_manifest.dump(1) + "\n");
+        } catch (const std::exception& e) {
+            fmt::print(stderr, "error: {}: {}\n", (dir / "study" / "study.json").string(), e.what());
+            return 1;
+        }
+    }
+    const std::vector<RunResult> results = run_batch(cases, {engine, jobs, tty});
     int failed = 0;
-    for (std::size_t k = 0; k < files.size(); ++k) {
+    for (std::size_t k = 0; k < cases.size(); ++k) {
         if (tty || results[k].status != "ok")
-            fmt::print("{:<20} {:<12} {:6.1f} s {}\n", files[k].stem().string(), results[k].status,
-                       results[k].wall_seconds, results[k].error);
+            fmt::print("{:<20} {:<12} {:6.1f} s {}\n", cases[k].label, results[k].status, results[k].wall_seconds,
+                       results[k].error);
         for (const std::string& warning : results[k].warnings)
-            fmt::print(stderr, "warning: {}: {}\n", files[k].stem().string(), warning);
+            fmt::print(stderr, "warning: {}: {}\n", cases[k].label, warning);
         failed += results[k].status != "ok";
     }
     // the report: figures and index.html, started without a shell (src/run/spawn.cpp): any
@@ -201,7 +218,8 @@ int cmd_batch(const Batch& batch, const std::string& only, const std::string& ou
         ++failed;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    fmt::print("{}: {} experiments, {} failed, {:.1f} s; report: {}\n", batch.command, files.size(), failed, wall,
+    fmt::print("{}: {} experiments{}, {} failed, {:.1f} s; report: {}\n", batch.command, files.size(),
+               batch.study.empty() ? "" : fmt::format(" and {} study runs", batch.study.size()), failed, wall,
                (dir / "index.html").string());
     if (stop_requested()) return 130;
     return failed ? 1 : 0;
@@ -234,6 +252,12 @@ int main(int argc, char** argv) {
     paper->add_option("--out", out, "output folder (default out/paper)");
     paper->add_option("--threads", threads, "threads per experiment")->check(CLI::Range(1, 256));
     paper->add_option("--jobs", jobs, "experiments run at once (default: the number of cores)")->check(CLI::Range(0, 256));
+    bool full = false;
+    ShearStudy study;
+    paper->add_flag("--full", full, "also the seed and size study of the shear claims (20 runs of 2000 disks, hours of CPU; docs/quasi-static.md)");
+    paper->add_option("--study-seeds", study.seeds, "--full: the seeds (default 1 2 3 4 5)")->expected(1, 1000)->delimiter(',');
+    paper->add_option("--study-disks", study.disks, "--full: disks per sample (default 2000)")->check(CLI::Range(50, 10000000));
+    paper->add_option("--study-gamma", study.gamma, "--full: shear strain at which shear stops (default 0.8)")->check(CLI::Range(0.01, 10.0));
 
     auto* lab = app.add_subcommand("lab", "run the laboratory tests (biaxial, ucs, brazilian) and write their report");
     lab->add_option("--only", only, "comma-separated test names (biaxial, ucs, brazilian)");
@@ -300,8 +324,18 @@ int main(int argc, char** argv) {
     if (*calibrate) return calibrate_command(file, out, {engine, jobs, stderr_is_terminal()}, source_dir());
     if (*paper) {
         const fs::path src = source_dir();
-        return cmd_batch({"paper", paper_experiments(src), src / "experiments/paper", "report/make_report.py"}, only, out,
-                         engine, jobs);
+        Batch batch{"paper", paper_experiments(src), src / "experiments/paper", "report/make_report.py"};
+        if (full) {
+            batch.study = shear_study_cases(src, (out.empty() ? fs::path("out") / "paper" : fs::path(out)) / "study", study);
+            const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+            char date[32];
+            std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+            batch.study_manifest = {{"command", fmt::format("dembond paper --full --study-seeds {} --study-disks {} --study-gamma {}",
+                                                            fmt::join(study.seeds, ","), study.disks, study.gamma)},
+                                    {"version", version_text()}, {"started", date}, {"seeds", study.seeds},
+                                    {"disks", study.disks}, {"gamma", study.gamma}};
+        }
+        return cmd_batch(batch, only, out, engine, jobs);
     }
     if (*lab) {
         const fs::path src = source_dir();

@@ -45,6 +45,19 @@ std::vector<std::filesystem::path> experiment_files(const std::filesystem::path&
 /// naming an unknown one.
 std::vector<std::filesystem::path> pick_experiments(const std::vector<std::filesystem::path>& files, const std::string& only);
 
+/// The seed and size study of the paper's shear claims (`dembond paper --full`,
+/// docs/quasi-static.md): shear-nc, shear-oc and their unbonded twins from experiments/paper,
+/// each for every seed at `disks` disks, sheared to `gamma`, without snapshots, into
+/// dir/NAME/seedS-nN. The same overrides as experiments/paper/studies/seed-study, so that the
+/// stored results under experiments/paper/results/ are what `--full` gives.
+struct ShearStudy {
+    std::vector<int> seeds{1, 2, 3, 4, 5};
+    int disks = 2000;
+    double gamma = 0.8;
+};
+std::vector<BatchCase> shear_study_cases(const std::filesystem::path& source_dir, const std::filesystem::path& dir,
+                                         const ShearStudy& study = {});
+
 /// The laboratory tests: experiments/lab/{biaxial,ucs,brazilian}.toml (prepare.toml, which
 /// makes the stored samples, is not one of them).
 std::vector<std::filesystem::path> lab_experiments(const std::filesystem::path& source_dir);

@@ -13,6 +13,7 @@ shear-nc, shear-oc-unbonded -> shear-nc-unbonded).
 from __future__ import annotations
 
 import functools
+import json
 from pathlib import Path
 
 import numpy as np
@@ -57,7 +58,7 @@ def shear_numbers(t):
     shear stage (None where it has too few rows)."""
     s = shear_stage(t)
     g, tau, ev, p = s["gamma"], s["tau"], s["ev"], s["p"]
-    res = dict.fromkeys(("residual", "peak", "start", "level", "dev", "servo", "gamma_max"))
+    res = dict.fromkeys(("residual", "peak", "gamma_peak", "start", "level", "dev", "servo", "gamma_max"))
     if len(g) < 3 or np.max(g) <= 0:
         return res
     gmax = float(np.max(g))
@@ -67,7 +68,8 @@ def shear_numbers(t):
     smooth = c.running_mean(tau, max(1, len(tau) // SMOOTH))
     k = c.slope(g[tail], tau[tail])
     res.update(
-        residual=residual, peak=float(np.max(smooth)), start=float(np.mean(tau[head])),
+        residual=residual, peak=float(np.max(smooth)), gamma_peak=float(g[int(np.argmax(smooth))]),
+        start=float(np.mean(tau[head])),
         level=None if k is None else c.ratio(abs(k) * RESIDUAL_SPAN * gmax, residual),
         dev=float(ev[-1] - ev[0]), servo=c.ratio(float(np.std(p)), float(np.mean(p))),
         gamma_max=gmax)
@@ -97,7 +99,7 @@ def compactness(clusters):
 
 # ------------------------------------------------------------------------- figures
 
-STAGE_COLORS = {"compact": "tab:blue", "unload": "tab:orange", "shear": "tab:red"}
+STAGE_COLORS = {"compact": "tab:blue", "hold": "tab:green", "unload": "tab:orange", "shear": "tab:red"}
 
 
 def _nc_reference(run_dir):
@@ -225,6 +227,19 @@ STUDY_CLAIMS = (
 )
 
 
+def _study_source(path: Path) -> str:
+    """Where the seed study's table comes from, from seeds.json (seed_study.write): stored in
+    the repository, or made by this run's `dembond paper --full`."""
+    try:
+        p = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return "seeds.csv"
+    when = str(p.get("started", "?"))[:10]
+    if p.get("stored"):
+        return f"stored study, {when}, {p.get('version', '?')}: experiments/paper/results/seeds.csv"
+    return f"this run's study (dembond paper --full), {when}: study/seeds.csv"
+
+
 def seed_study_claims(run_dir):
     """The stored seed and size study (seeds.csv), if the run folder has it: for each sample
     size on its own (sizes are not pooled) and each claim, n, the mean, its 95 % interval and
@@ -232,6 +247,7 @@ def seed_study_claims(run_dir):
     path = Path(run_dir) / "seeds.csv"
     if not path.is_file():
         return []
+    source = _study_source(Path(run_dir) / "seeds.json")
     t = dict(c.read_csv(path, ("seed", "peak_over_residual")))
     if "unbonded_peak_over_residual" in t:
         t["bonded_minus_unbonded"] = t["peak_over_residual"] - t["unbonded_peak_over_residual"]
@@ -251,7 +267,7 @@ def seed_study_claims(run_dir):
             holds = decide(lo, hi)
             interval = f"95 % interval {c.fmt(lo)} to {c.fmt(hi)}" if n > 1 else "no interval from one seed"
             size = "" if disks is None else f" at {disks:g} disks"
-            out.append(c.claim(f"{quantity}, {n} seed{'s' if n != 1 else ''}{size} (seeds.csv)",
+            out.append(c.claim(f"{quantity}, {n} seed{'s' if n != 1 else ''}{size} ({source})",
                                f"mean {c.fmt(mean)}, {interval}: {st.VERDICT_WORDS[holds]}", paper, holds))
     return out
 
@@ -357,7 +373,7 @@ EXPERIMENTS = [
         oc=True, bonded=True, figs=PAPER_FIGS["oc"],
         # the seed and size study (experiments/paper/studies/seed-study; its peak_over_residual
         # column is this experiment's ratio)
-        stored=("seeds.csv",)),
+        stored=("seeds.csv", "seeds.json")),
     _experiment(
         "shear-nc-unbonded", "§3.2 (text)", "Normally consolidated shear without bonds",
         "No figure in the paper: the normally consolidated test of Figs. 10–11 without bonds, the "

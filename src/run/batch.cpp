@@ -100,6 +100,21 @@ std::vector<std::filesystem::path> pick_experiments(const std::vector<std::files
     return picked;
 }
 
+std::vector<BatchCase> shear_study_cases(const std::filesystem::path& source_dir, const std::filesystem::path& dir,
+                                         const ShearStudy& study) {
+    std::vector<BatchCase> cases;
+    for (const int seed : study.seeds)
+        for (const char* name : {"shear-nc", "shear-oc", "shear-nc-unbonded", "shear-oc-unbonded"}) {
+            const std::string sample = fmt::format("seed{}-n{}", seed, study.disks);
+            cases.push_back({source_dir / "experiments" / "paper" / (std::string(name) + ".toml"),
+                             {fmt::format("seed={}", seed), fmt::format("packing.count={}", study.disks),
+                              "output.snapshots=false", fmt::format("stage.shear.until.above={}", study.gamma)},
+                             dir / name / sample,
+                             fmt::format("{} {}", name, sample)});
+        }
+    return cases;
+}
+
 std::vector<std::filesystem::path> lab_experiments(const std::filesystem::path& source_dir) {
     return experiment_files(source_dir / "experiments" / "lab", {"biaxial", "ucs", "brazilian"}, {"prepare"});
 }

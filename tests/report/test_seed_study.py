@@ -1,0 +1,114 @@
+#!/usr/bin/python3
+"""Test of the seed and size study's table (report/dembond_report/seed_study.py) and of how the
+report shows it (make_report.study_table, shear.seed_study_claims), on run folders whose shear
+curves are made so that every number of the table is known by hand.
+
+    /usr/bin/python3 tests/report/test_seed_study.py
+
+Per seed s = 1, 2, 3 at 100 disks, sheared to gamma = 0.8: the normally consolidated residual is
+10 kPa (tau constant), the over-consolidated tau 12.5 kPa x (1 + 0.01 (s - 2)) up to gamma = 0.4
+and 10 kPa after, so its peak over the NC residual is 1.2375, 1.25, 1.2625 (mean 1.25, Student's
+t interval 1.25 -+ 4.303 x 0.0125 / sqrt(3)); without bonds tau is 8 kPa throughout (ratio 1).
+Seed 4 lacks its unbonded runs and seed 5's shear-oc failed: neither is a row. Prints one line
+per check and exits non-zero if one fails.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+sys.path.insert(0, str(ROOT / "report"))
+
+import make_report  # noqa: E402
+from dembond_report import seed_study, shear  # noqa: E402
+
+failures = 0
+
+
+def check(what: str, ok: bool, detail=""):
+    global failures
+    print(f"{'ok  ' if ok else 'FAIL'} {what}{'' if ok else f': {detail}'}")
+    failures += not ok
+
+
+def write_run(folder: Path, tau_of_gamma, dev: float, status="ok"):
+    """A run folder: compaction rows (gamma 0), then 161 shear rows to gamma = 0.8 in which ev
+    changes linearly by dev, and the clusters before shear."""
+    folder.mkdir(parents=True)
+    (folder / "summary.json").write_text(json.dumps({"status": status}))
+    with open(folder / "series.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["stage", "ev", "p", "tau", "gamma", "bonds_intact"])
+        for k in range(5):
+            w.writerow(["compact", 0.01 * k, 1e4 * k, 0.0, 0.0, 100 - k])
+        for k in range(161):
+            g = 0.005 * k
+            w.writerow(["shear", 0.04 + dev * g / 0.8, 5.0e4, tau_of_gamma(g), g, 90])
+    with open(folder / "clusters_before_shear.csv", "w", newline="") as f:
+        f.write("cluster,size,gyration_radius,x,y,spans\n0,4,2.0,0,0,0\n1,9,3.0,0,0,0\n")
+
+
+def main() -> int:
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "paper"
+        study = out / "study"
+        for seed in range(1, 6):
+            sample = f"seed{seed}-n100"
+            plateau = 12500.0 * (1 + 0.01 * (seed - 2))
+            write_run(study / "shear-nc" / sample, lambda g: 1.0e4, dev=0.02)
+            write_run(study / "shear-oc" / sample, lambda g, h=plateau: h if g < 0.4 else 1.0e4, dev=-0.01,
+                      status="failed" if seed == 5 else "ok")
+            if seed != 4:
+                for name in ("shear-nc-unbonded", "shear-oc-unbonded"):
+                    write_run(study / name / sample, lambda g: 8000.0, dev=0.0)
+        (out / "shear-oc").mkdir()
+        manifest = {"command": "dembond paper --full --study-seeds 1,2,3,4,5 --study-disks 100 --study-gamma 0.8",
+                    "version": "dembond test", "started": "2026-12-15T18:00:00Z"}
+        (study / "study.json").write_text(json.dumps(manifest))
+
+        check("samples with all four run folders", seed_study.samples(study) == [(s, 100) for s in (1, 2, 3, 5)],
+              seed_study.samples(study))
+        make_report.study_table(out)
+        with open(study / "seeds.csv") as f:
+            rows = list(csv.DictReader(f))
+        check("one row per complete sample (seed 4 incomplete, seed 5 failed)", [r["seed"] for r in rows] == ["1", "2", "3"],
+              [r["seed"] for r in rows])
+        ratios = [float(r["peak_over_residual"]) for r in rows]
+        check("OC peak over NC residual by hand", all(abs(a - b) < 1e-9 for a, b in zip(ratios, (1.2375, 1.25, 1.2625))),
+              ratios)
+        check("unbonded ratio 1", all(float(r["unbonded_peak_over_residual"]) == 1.0 for r in rows))
+        check("volume changes and their signs", all(abs(float(r["nc_dev"]) - 0.02) < 1e-12 and abs(float(r["oc_dev"]) + 0.01) < 1e-12
+                                                  and r["nc_contracts"] == "1" and r["oc_dilates"] == "1" for r in rows))
+        check("peak position before gamma = 0.4", all(float(r["oc_gamma_peak"]) < 0.4 for r in rows))
+        check("sheared to 0.8", all(abs(float(r["gamma_max"]) - 0.8) < 1e-12 for r in rows))
+        check("state before shear: the last compaction row", all(float(r["nc_bonds_before"]) == 96 for r in rows))
+        check("seeds.json is the manifest", json.loads((study / "seeds.json").read_text()) == manifest)
+        for name in ("seeds.csv", "seeds.json"):
+            check(f"{name} copied into shear-oc", (out / "shear-oc" / name).read_bytes() == (study / name).read_bytes())
+
+        claims = shear.seed_study_claims(out / "shear-oc")
+        by_text = {cl["quantity"]: cl for cl in claims}
+        peak = [cl for q, cl in by_text.items() if q.startswith("OC peak / NC residual, 3 seeds at 100 disks")]
+        half = 4.302652729911275 * 0.0125 / math.sqrt(3)
+        check("claims labelled as this run's study", all("this run's study (dembond paper --full), 2026-12-15" in q
+                                                         for q in by_text), list(by_text))
+        check("1.25 claim reproduced with the hand interval",
+              bool(peak) and peak[0]["holds"] is True and f"{1.25 - half:.3g}" in peak[0]["ours"]
+              and f"{1.25 + half:.3g}" in peak[0]["ours"], peak)
+        unbonded = [cl for q, cl in by_text.items() if q.startswith("without bonds")]
+        check("no-effect-without-bonds claim: all equal to 1, reproduced", bool(unbonded) and unbonded[0]["holds"] is True,
+              unbonded)
+        summary = (study / "summary.md").read_text()
+        check("summary names the command", manifest["command"] in summary, summary[:300])
+    print(f"{'FAILED' if failures else 'passed'}: {failures} failure(s)")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
