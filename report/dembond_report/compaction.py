@@ -153,6 +153,74 @@ def compaction_claims(run_dir):
     return out
 
 
+# compaction-cemented: cemented at rest under a small pressure, then compacted (an elastic branch)
+ELASTIC_MIN = 10.0  # the first bond breaks at more than 10 x the cementing pressure
+MODULUS_MIN = 10.0  # the initial modulus is more than 10 x that of the loose bonded sample
+
+
+def _initial_modulus(t):
+    """dp/dεv of the compact stage before its first bond breaks (at least its first three
+    rows), and the pressure at that first break (None if none breaks)."""
+    k = _compact(t)
+    if len(k["ev"]) < 3:
+        return None, None
+    broke = np.nonzero(k["bonds_broken"] > k["bonds_broken"][0])[0]
+    end = max(3, int(broke[0])) if len(broke) else len(k["ev"])
+    first_break = float(k["p"][broke[0]]) if len(broke) else None
+    return c.slope(k["ev"][:end], k["p"][:end]), first_break
+
+
+def cemented_numbers(run_dir):
+    t = _series(run_dir)
+    summary = c.read_summary(run_dir)
+    m = c.rows_where(t, "stage", "compact")
+    first = int(np.nonzero(m)[0][0]) if m.any() else None
+    res = {"bonds_per_disk": None, "p_cement": None, "modulus": None, "first_break": None, "loose_modulus": None}
+    if first is None:
+        return res
+    res["bonds_per_disk"] = c.ratio(float(t["bonds_intact"][first]), float(summary.get("disks") or 0))
+    res["p_cement"] = float(t["p"][first - 1]) if first > 0 else None
+    res["modulus"], res["first_break"] = _initial_modulus(t)
+    loose = c.sibling(run_dir, "compaction") / "series.csv"
+    if loose.is_file():
+        lt = _compact(c.read_csv(loose, COLUMNS))
+        early = _window(lt["ev"], 0.0, EARLY, float(lt["ev"][0]), float(np.max(lt["ev"])))
+        res["loose_modulus"] = c.slope(lt["ev"][early], lt["p"][early])
+    return res
+
+
+def cemented_claims(run_dir):
+    n = cemented_numbers(run_dir)
+    general = compaction_numbers(_series(run_dir))
+    return [
+        c.claim("bonds per disk when cemented", n["bonds_per_disk"], "(compaction: cemented at set-up, loose)", None),
+        c.claim("p_bond / p over the first 10 % of the compaction", general["bond_share_early"],
+                "> 0.5: the bonds carry the load first", c.above(general["bond_share_early"], 0.5)),
+        c.claim("p at the first bond break / cementing pressure",
+                c.ratio(n["first_break"], n["p_cement"]) if n["first_break"] else "no bond breaks",
+                f"an elastic branch (> {ELASTIC_MIN:g})",
+                c.above(c.ratio(n["first_break"], n["p_cement"]), ELASTIC_MIN) if n["first_break"] else True),
+        c.claim("initial modulus dp/dεv (Pa) / that of the loose sample (compaction)",
+                f"{c.fmt(n['modulus'])} / {c.fmt(n['loose_modulus'])}", f"stiffer (> {MODULUS_MIN:g}x)",
+                c.above(c.ratio(n["modulus"], n["loose_modulus"]), MODULUS_MIN)),
+        c.claim("bonds broken, start → end (never falls)",
+                f"{c.fmt(general['broken_first'])} → {c.fmt(general['broken_last'])}", "bonds break as it compacts",
+                general["broken_rises"]),
+        c.claim("εv after unloading / largest εv (over the compaction from cementing)",
+                _permanent_since_cementing(run_dir), "(compaction: a large permanent part)", None),
+    ]
+
+
+def _permanent_since_cementing(run_dir):
+    t = _series(run_dir)
+    m = c.rows_where(t, "stage", "compact")
+    u = c.rows_where(t, "stage", "unload")
+    if not m.any() or not u.any():
+        return None
+    ev0 = float(t["ev"][np.nonzero(m)[0][0]])
+    return c.ratio(float(t["ev"][u][-1]) - ev0, float(np.max(t["ev"][m])) - ev0)
+
+
 EXPERIMENTS = [
     c.Experiment(
         "compaction", "Figs. 7–9", "Isotropic compaction of a bonded random assembly",
@@ -169,6 +237,18 @@ EXPERIMENTS = [
                            "parts (left); broken and intact bonds and clusters (right).",
          "fig09_final": "Our Fig. 9: the final assembly; disks of one cluster share a colour and "
                         "carry its number."}),
+    c.Experiment(
+        "compaction-cemented", "Figs. 7–9, elastic branch", "Isotropic compaction of an assembly cemented after compaction",
+        "Not an experiment of the paper: the sample of Figs. 7–9 is first compacted without bonds to "
+        "10 kPa and brought to rest, then cemented by the same rule and compacted to 20 MPa and "
+        "unloaded. It asks whether bonds formed in a packing that already carries its contacts give "
+        "the elastic start the paper describes, which the loose bonded sample does not show (its first "
+        "bond breaks at a few kPa).",
+        compaction_figures, cemented_claims,
+        {"fig07_initial": "The assembly at its first frame (still unbonded: it is cemented later).",
+         "fig08_pressure": "Pressure against volumetric strain: the unbonded compaction to 10 kPa, the "
+                           "rest, then the cemented compaction (nearly vertical) and its unloading.",
+         "fig09_final": "The final assembly; disks of one cluster share a colour."}),
 ]
 
 figures, claims, verdict = c.module_api(EXPERIMENTS)

@@ -250,7 +250,7 @@ RunResult run_experiment(const std::filesystem::path& file, const std::vector<st
 std::vector<std::filesystem::path> paper_experiments(const std::filesystem::path& source_dir) {
     // the paper's order; files not listed here follow in name order
     return experiment_files(source_dir / "experiments" / "paper",
-                            {"bond-stiffness", "bond-rate", "bond-cycle", "compaction", "shear-nc", "shear-oc",
+                            {"bond-stiffness", "bond-rate", "bond-cycle", "compaction", "compaction-cemented", "shear-nc", "shear-oc",
                              "shear-nc-unbonded", "shear-oc-unbonded", "wave-soft", "wave-stiff", "wave-breakable"});
 }
 
