@@ -170,6 +170,15 @@ def _initial_modulus(t):
     return c.slope(k["ev"][:end], k["p"][:end]), first_break
 
 
+def early_modulus(t):
+    """dp/dεv over the first EARLY share of the compact stage's strain range."""
+    k = _compact(t)
+    if len(k["ev"]) < 2:
+        return None
+    early = _window(k["ev"], 0.0, EARLY, float(k["ev"][0]), float(np.max(k["ev"])))
+    return c.slope(k["ev"][early], k["p"][early])
+
+
 def cemented_numbers(run_dir):
     t = _series(run_dir)
     summary = c.read_summary(run_dir)
@@ -178,14 +187,13 @@ def cemented_numbers(run_dir):
     res = {"bonds_per_disk": None, "p_cement": None, "modulus": None, "first_break": None, "loose_modulus": None}
     if first is None:
         return res
-    res["bonds_per_disk"] = c.ratio(float(t["bonds_intact"][first]), float(summary.get("disks") or 0))
+    # bonds per disk: each bond counts for both its disks (the bond network's coordination)
+    res["bonds_per_disk"] = c.ratio(2.0 * float(t["bonds_intact"][first]), float(summary.get("disks") or 0))
     res["p_cement"] = float(t["p"][first - 1]) if first > 0 else None
     res["modulus"], res["first_break"] = _initial_modulus(t)
     loose = c.sibling(run_dir, "compaction") / "series.csv"
     if loose.is_file():
-        lt = _compact(c.read_csv(loose, COLUMNS))
-        early = _window(lt["ev"], 0.0, EARLY, float(lt["ev"][0]), float(np.max(lt["ev"])))
-        res["loose_modulus"] = c.slope(lt["ev"][early], lt["p"][early])
+        res["loose_modulus"] = early_modulus(c.read_csv(loose, COLUMNS))
     return res
 
 
@@ -193,7 +201,8 @@ def cemented_claims(run_dir):
     n = cemented_numbers(run_dir)
     general = compaction_numbers(_series(run_dir))
     return [
-        c.claim("bonds per disk when cemented", n["bonds_per_disk"], "(compaction: cemented at set-up, loose)", None),
+        c.claim("bonds per disk (2 x bonds / disks) when cemented", n["bonds_per_disk"],
+                "(compaction: 2.3, cemented loose at set-up)", None),
         c.claim("p_bond / p over the first 10 % of the compaction", general["bond_share_early"],
                 "> 0.5: the bonds carry the load first", c.above(general["bond_share_early"], 0.5)),
         c.claim("p at the first bond break / cementing pressure",
