@@ -70,14 +70,16 @@ target_link_libraries(dembond_lib PRIVATE NLopt::nlopt)
 add_executable(dembond apps/dembond/main.cpp)
 target_link_libraries(dembond PRIVATE dembond_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(dembond PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# `dembond --version`: the commit the build was configured from ("unknown" outside a git checkout)
-execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short=12 HEAD OUTPUT_VARIABLE DEMBOND_COMMIT
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT DEMBOND_COMMIT)
-  set(DEMBOND_COMMIT unknown)
-endif()
-target_compile_definitions(dembond PRIVATE DEMBOND_VERSION="${PROJECT_VERSION}" DEMBOND_COMMIT="${DEMBOND_COMMIT}"
-                                           DEMBOND_BUILD_TYPE="$<CONFIG>")
+# `dembond --version`: the commit the binary was built from, looked up at every build
+# (cmake/write_commit.cmake), not only when CMake configures
+set(DEMBOND_COMMIT_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/dembond_commit.hpp)
+add_custom_target(dembond_commit
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${DEMBOND_COMMIT_HEADER}
+                          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/write_commit.cmake
+                  BYPRODUCTS ${DEMBOND_COMMIT_HEADER} VERBATIM)
+add_dependencies(dembond dembond_commit)
+target_include_directories(dembond PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(dembond PRIVATE DEMBOND_VERSION="${PROJECT_VERSION}" DEMBOND_BUILD_TYPE="$<CONFIG>")
 
 # `import dembond` (python/, docs/python.md) when pybind11 and Python's headers are found. Not
 # with sanitizers (the sanitize preset) or the fuzzer: an ASan-instrumented extension cannot

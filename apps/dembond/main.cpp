@@ -21,6 +21,7 @@
 #include <iostream>
 
 #include "bench/bench.hpp"
+#include "dembond_commit.hpp"  // DEMBOND_COMMIT, written at build time (cmake/write_commit.cmake)
 #include "dembond/batch.hpp"
 #include "dembond/experiment.hpp"
 #include "dembond/generate.hpp"

@@ -208,6 +208,9 @@ TEST_F(Cli, HelpAndVersionExit0) {
     expect_contains(r.output, "dembond 0.");
     expect_contains(r.output, "commit ");
     expect_contains(r.output, " build, SIMD: ");
+    // the commit is the checkout's at build time, not at configure time (cmake/write_commit.cmake)
+    const auto head = testing::run_command("git -C " + shell_quote(DEMBOND_SOURCE_DIR) + " rev-parse --short=12 HEAD 2>/dev/null");
+    if (head.exit_code == 0 && head.output.size() >= 12) expect_contains(r.output, "commit " + head.output.substr(0, 12));
 }
 
 TEST_F(Cli, TheSameBadInputExits2InCheckAndRun) {
