@@ -237,8 +237,11 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
     IntegrateOut out;
 #if DEMBOND_AVX512
     __m512d simd_max = _mm512_setzero_pd();
-    constexpr bool kSimd = kPlain && K != CellKind::general;
-    const bool simd = kSimd && a.simd && cell.h().xy == 0.0 && cell.h().yx == 0.0;
+    constexpr bool kSimd = K != CellKind::general;
+    const bool rectangular = kSimd && a.simd && cell.h().xy == 0.0 && cell.h().yx == 0.0;
+    const bool simd = kPlain && rectangular;
+    // the damped kernel: local damping, no gravity; groups with a prescribed disk go scalar
+    const bool simd_damped = !kPlain && rectangular && alpha > 0.0 && a.no_gravity;
 #endif
     for (std::size_t b0 = k0; b0 < k1; b0 += B) {
         const std::size_t b1 = std::min(k1, b0 + B);
@@ -252,6 +255,16 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
                 // 4 disks at a time; a group the kernel declines goes through the scalar body
                 if (simd && k >= group_end && k + 4 <= b1) {
                     if (integrate4_avx512<K, kTrack>(a, k, out, simd_max)) {
+                        k += 3;
+                        continue;
+                    }
+                    group_end = k + 4;
+                }
+                if (simd_damped && k >= group_end && k + 4 <= b1) {
+                    double work[4];
+                    const bool free = !a.pre || (a.pre[k] | a.pre[k + 1] | a.pre[k + 2] | a.pre[k + 3]) == 0;
+                    if (free && integrate4_avx512<K, kTrack, true>(a, k, out, simd_max, work)) {
+                        for (double term : work) damping -= term;  // in disk order, as below
                         k += 3;
                         continue;
                     }
