@@ -363,9 +363,16 @@ PYBIND11_MODULE(_dembond, m) {
             if (material < 0 || static_cast<std::size_t>(material) >= mats.size())
                 throw py::index_error(fmt::format("set_bond_material: no bond material {} ({} defined)", material, mats.size()));
             BondMaterial& m = mats[material];
-            double* field = key == "T" ? &m.T : key == "crack_speed" ? &m.crack_speed : key == "tensile_strength" ? &m.tensile_strength
-                          : key == "damping_ratio" ? &m.damping_ratio : nullptr;
-            if (!field) throw py::key_error(fmt::format("set_bond_material: \"{}\": expected T, crack_speed, tensile_strength or damping_ratio", key));
+            if (key != "T" && key != "crack_speed" && key != "tensile_strength" && key != "damping_ratio")
+                throw py::key_error(fmt::format("set_bond_material: \"{}\": expected T, crack_speed, tensile_strength or damping_ratio", key));
+            // T and crack_speed belong to the Trent bond, tensile_strength to the linear one
+            double* field = key == "damping_ratio" ? &m.damping_ratio
+                          : visit_bond_law(m,
+                                [&](TrentCement& c) { return key == "T" ? &c.T : key == "crack_speed" ? &c.crack_speed : nullptr; },
+                                [&](LinearBondSprings& l) { return key == "tensile_strength" ? &l.tensile_strength : nullptr; });
+            if (!field)
+                throw py::key_error(fmt::format("set_bond_material: \"{}\" is not a parameter of bond material {}, a {} bond", key,
+                                                material, bond_model_name(m)));
             if (!(value >= 0.0) || std::isnan(value))
                 throw py::value_error(fmt::format("set_bond_material: {} = {}: expected a number >= 0", key, value));
             *field = value;

@@ -2,9 +2,12 @@
 // the ranges given here and reports them in these terms.
 #pragma once
 
+#include <concepts>
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 namespace dembond {
 
@@ -32,11 +35,6 @@ struct DiskMaterial {
     double shear_damping_ratio = 0.0;  ///< viscous shear damping of a contact, fraction of critical, in [0, 1)
 };
 
-enum class BondModel : std::uint8_t {
-    linear,  ///< constant springs kn, ks, kr with an optional tensile force cap (plumbing and peers)
-    trent,   ///< the Trent bond: fibre-integral stiffness (eq. 1), Griffith fracture (eq. 5), finite crack speed (eqs. 2-4)
-};
-
 /// How the bond stiffness falls with the crack half-length beta (docs/model.md §7).
 enum class DamageLaw : std::uint8_t {
     linear,  ///< the paper's eq. 2: factor 1 - beta/alpha on kn, ks and kr
@@ -52,11 +50,11 @@ enum class BondStressMeasure : std::uint8_t {
 enum class BreakMode : std::uint8_t { tension, shear, mixed };
 const char* to_string(BreakMode mode);
 
-/// Parameters shared by a family of bonds. Per-bond geometry (alpha, delta, initial crack)
-/// lives in the bond arrays of the World.
-struct BondMaterial {
-    BondModel model = BondModel::trent;
-    // Trent bond (docs/model.md §5-§9)
+/// The Trent cement bond's parameters (docs/model.md §5-§9): fibre-integral stiffness
+/// (eq. 1), Griffith fracture (eq. 5), finite crack speed (eqs. 2-4). The functions of
+/// dembond::trent take these and nothing else.
+struct TrentCement {
+    static constexpr const char* name = "trent";  ///< bonding.model in a scenario and summary.json
     double E = 1.0e9;                ///< cement (constrained) modulus, Pa, > 0
     double nu = 0.25;                ///< cement Poisson ratio, in [0, 0.5)
     double T = 1.0;                  ///< surface energy, J/m^2, > 0
@@ -68,14 +66,56 @@ struct BondMaterial {
     /// breaking exactly at alpha would make the breaking opening depend on the time step
     /// (docs/bond-model.md); a small fixed residual makes it a property of the bond. In [0, 0.5).
     double residual_ligament = 0.01;
-    // linear bond
+};
+
+/// A bond of constant springs kn, ks, kr with an optional tensile force cap (for testing the
+/// plumbing and for the peer benchmarks).
+struct LinearBondSprings {
+    static constexpr const char* name = "linear";  ///< bonding.model in a scenario and summary.json
     double kn = 1.0e9;               ///< N/m^2
     double ks = 0.5e9;               ///< N/m^2
     double kr = 0.0;                 ///< bending stiffness, N m/rad per m = N/rad
-    double tensile_strength = std::numeric_limits<double>::infinity();  ///< linear bond: max tensile force, N/m
-    // both
+    double tensile_strength = std::numeric_limits<double>::infinity();  ///< max tensile force, N/m
+};
+
+/// Parameters shared by a family of bonds: the fields every law reads, and exactly one law's
+/// own parameters. Per-bond geometry (alpha, delta, initial crack) lives in the bond arrays of
+/// the World. Code that depends on the law goes through visit_bond_law, the one place the
+/// law is told apart.
+struct BondMaterial {
+    std::variant<TrentCement, LinearBondSprings> law = TrentCement{};
     bool breakable = true;
     double damping_ratio = 0.0;      ///< viscous damping of the bond's normal and shear springs, fraction of critical
 };
+
+/// Calls on_trent(const TrentCement&) or on_linear(const LinearBondSprings&), whichever law
+/// the material holds (both return the same type); with a non-const material the law is
+/// passed by non-const reference. A plain branch on the variant's alternative, so that the
+/// bond loops inline both calls (docs/design.md: no virtual call in a loop).
+template <class Material, class OnTrent, class OnLinear>
+    requires std::same_as<std::remove_const_t<Material>, BondMaterial>
+decltype(auto) visit_bond_law(Material& m, OnTrent&& on_trent, OnLinear&& on_linear) {
+    if (auto* trent = std::get_if<TrentCement>(&m.law)) return on_trent(*trent);
+    return on_linear(*std::get_if<LinearBondSprings>(&m.law));
+}
+
+/// The material's parameters of law `Law` if it holds that law, else that law's defaults: for
+/// the records that list both laws' fields whichever the material holds (summary.json's
+/// parameters.bonding, checkpoint.bin), so that their layout does not depend on the law.
+template <class Law>
+    requires std::same_as<Law, TrentCement> || std::same_as<Law, LinearBondSprings>
+Law law_or_defaults(const BondMaterial& m) {
+    auto same_or_defaults = []<class Held>(const Held& held) {
+        if constexpr (std::same_as<Held, Law>) return held;
+        else return Law{};
+    };
+    return visit_bond_law(m, same_or_defaults, same_or_defaults);
+}
+
+/// bonding.model of the material's law: "trent" or "linear".
+inline const char* bond_model_name(const BondMaterial& m) {
+    return visit_bond_law(m, [](const TrentCement&) { return TrentCement::name; },
+                          [](const LinearBondSprings&) { return LinearBondSprings::name; });
+}
 
 }  // namespace dembond

@@ -38,7 +38,7 @@ struct Stiffness {
     double ks = 0.0;  ///< N/m^2: G K(alpha, 0, delta), G = E / (2 (1 + nu))  [choice: fibres in simple shear]
     double kr = 0.0;  ///< N/rad: E R^2 B(alpha, 0, delta)
 };
-Stiffness intact_stiffness(const BondMaterial& m, double R, double alpha, double delta);
+Stiffness intact_stiffness(const TrentCement& m, double R, double alpha, double delta);
 
 /// Remaining fraction of the intact stiffness at crack half-length beta (both / R).
 /// Linear law (eq. 2): 1 - beta/alpha for every mode. Exact law: K(beta)/K(0) for normal
@@ -62,19 +62,19 @@ struct BondStress {
     double normal = 0.0;
     double shear = 0.0;   ///< sigma_s = fs / w; Pa
 };
-BondStress bond_stress(const BondMaterial& m, double R, double alpha, double beta,
+BondStress bond_stress(const TrentCement& m, double R, double alpha, double beta,
                        double fn, double fs, double moment);
 /// sigma_e: the square root of the criterion's left side, sigma_n+^2 + sigma_s^2 / (2 (1 + nu)), Pa.
-double effective_stress(const BondMaterial& m, const BondStress& s);
+double effective_stress(const TrentCement& m, const BondStress& s);
 /// effective_stress(m, s) < strength, the same outcome for every input, computed without
 /// hypot wherever the squares settle it (the criterion's test in every step of every bond).
-bool below_strength(const BondMaterial& m, const BondStress& s, double strength);
+bool below_strength(const TrentCement& m, const BondStress& s, double strength);
 /// S(c): the square root of the criterion's right side, pi T E / (2 (1 - nu^2) c), Pa;
 /// c = beta R is the crack half-length in m. Infinite for c = 0.
-double griffith_strength(const BondMaterial& m, double c);
+double griffith_strength(const TrentCement& m, double c);
 /// Which term of the criterion's left side dominates: tension when sigma_n+^2 is at least 90%
 /// of it, shear when sigma_s^2 / (2 (1 + nu)) is, mixed otherwise (tension for a zero stress).
-BreakMode dominant_mode(const BondMaterial& m, const BondStress& s);
+BreakMode dominant_mode(const TrentCement& m, const BondStress& s);
 
 // ---- one time step of one bond (docs/model.md §9) -----------------------------------------
 
@@ -121,7 +121,7 @@ struct StepResult {
 /// then no growth, full growth d dt, or arrest inside the step where sigma_e = S (a
 /// bracketed root to round-off); a crack that reaches alpha breaks the bond (forces zero,
 /// all stored energy released). `breakable = false` skips fracture entirely.
-StepResult advance(const BondMaterial& m, const Geometry& g, const Stiffness& intact,
+StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& intact,
                    double beta, const Displacements& u, double dt, bool breakable);
 
 }  // namespace dembond::trent

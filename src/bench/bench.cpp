@@ -171,13 +171,12 @@ World make_bonded_lattice(int nx, std::uint64_t seed) {
     // Unbreakable Trent bonds with all three springs (normal, shear, bending). nu = 0 gives
     // ks / kn = 1 / (2 (1 + nu)) = 1/2; E is chosen so that kn0 = E K(alpha, 0, delta) = 1000.
     // The disks touch, so delta takes the bonding rule's floor min_delta.
+    const double alpha = 0.5, delta = BondingSpec{}.min_delta;
     BondMaterial m;
-    m.model = BondModel::trent;
-    m.nu = 0.0;
+    const TrentCement cement{.E = 1000.0 / trent::tension_integral(alpha, 0.0, delta), .nu = 0.0};
+    m.law = cement;
     m.breakable = false;
     m.damping_ratio = 0.0;
-    const double alpha = 0.5, delta = BondingSpec{}.min_delta;
-    m.E = 1000.0 / trent::tension_integral(alpha, 0.0, delta);
     w.bond_materials.push_back(m);
     auto idx = [nx](int i, int j) { return static_cast<std::int32_t>(j * nx + i); };
     std::vector<std::pair<std::int32_t, std::int32_t>> pairs;  // lattice.py's order
@@ -194,7 +193,7 @@ World make_bonded_lattice(int nx, std::uint64_t seed) {
     auto& b = w.bonds;
     b.resize(pairs.size());
     const double R = r;  // harmonic mean of two equal radii
-    const trent::Stiffness k0 = trent::intact_stiffness(m, R, alpha, delta);
+    const trent::Stiffness k0 = trent::intact_stiffness(cement, R, alpha, delta);
     for (std::size_t q = 0; q < pairs.size(); ++q) {
         const auto [i, j] = pairs[q];
         b.i[q] = i;
@@ -267,12 +266,8 @@ BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const Simulatio
     bonding.gap_ratio = 0.5;
     bonding.alpha = Distribution{0.5, 0.5};
     bonding.initial_crack = Distribution{0.2, 0.9};
-    bonding.material.model = BondModel::trent;
-    bonding.material.E = 5.0e7;
-    bonding.material.nu = 0.25;
-    bonding.material.T = 1.0;
-    bonding.material.crack_speed = 100.0;
-    bonding.material.stress_measure = BondStressMeasure::nominal;
+    bonding.material.law = TrentCement{.E = 5.0e7, .nu = 0.25, .T = 1.0, .crack_speed = 100.0,
+                                       .stress_measure = BondStressMeasure::nominal};
     bonding.material.breakable = true;
     bond_close_pairs(w, bonding, rng);
     w.dt = out.dt;

@@ -3,7 +3,8 @@
 // Griffith strength S(0) infinite, eq. 5; or cracked, with the linear damage law, below the
 // criterion) is the secant law of eqs. 3-4 with the damage factors of the current crack, and
 // nothing else happens. Every other case goes to
-// update_bond (src/bond/bond_law.hpp), the single definition of the law.
+// update_trent_bond (src/bond/bond_law.hpp), the single definition of the law; a linear bond
+// goes to update_linear_bond.
 //
 // The shortcut returns the same fn, fs, moment, beta, released, surface and broken as
 // update_bond, to the bit (tests/unit/bond/test_bond_fast.cpp checks it on random inputs;
@@ -16,13 +17,13 @@
 
 namespace dembond {
 
-inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in) {
-    if (m.model == BondModel::trent && in.beta < in.alpha) {
+inline BondUpdate update_trent_bond_fast(const TrentCement& m, const BondInput& in) {
+    if (in.beta < in.alpha) {
         // trent::damage_factors: exactly 1 for beta <= 0; 1 - beta/alpha for the linear law
         double factor;
         if (in.beta <= 0.0) factor = 1.0;
         else if (m.damage_law == DamageLaw::linear) factor = 1.0 - in.beta / in.alpha;
-        else return update_bond(m, in);
+        else return update_trent_bond(m, in);
         BondUpdate out;
         const trent::SecantForces f = trent::secant_forces(trent::DamageFactors{factor, factor, factor},
                                                            trent::Stiffness{in.kn0, in.ks0, in.kr0},
@@ -38,14 +39,20 @@ inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in) {
             // are the ones advance computes, from the same functions.
             const trent::BondStress s = trent::bond_stress(m, in.R, in.alpha, in.beta, out.fn, out.fs, out.moment);
             if (trent::below_strength(m, s, trent::griffith_strength(m, in.beta * in.R))) return out;
-            return update_bond(m, in);
+            return update_trent_bond(m, in);
         }
         // Intact and breakable: S(0) is infinite, so the criterion sigma_e >= S cannot hold
         // while the stresses are finite (hypot of two numbers below 1e300 is finite).
         const trent::BondStress s = trent::bond_stress(m, in.R, in.alpha, in.beta, out.fn, out.fs, out.moment);
         if (std::abs(s.normal) < 1e300 && std::abs(s.shear) < 1e300 && 1.0 + m.nu > 0.0) return out;
     }
-    return update_bond(m, in);
+    return update_trent_bond(m, in);
+}
+
+inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in) {
+    return visit_bond_law(
+        m, [&](const TrentCement& cement) { return update_trent_bond_fast(cement, in); },
+        [&](const LinearBondSprings& springs) { return update_linear_bond(springs, in); });
 }
 
 }  // namespace dembond

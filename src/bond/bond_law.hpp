@@ -1,6 +1,7 @@
-// The bond laws the engine can plug into its bond loop, selected per bond material by a
-// switch outside any virtual call (docs/design.md, principle 3): the Trent bond (trent_*.cpp) and
-// a linear bond with constant springs (for testing the plumbing and for peer benchmarks).
+// The bond laws the engine can plug into its bond loop, selected per bond material by
+// visit_bond_law, a branch outside any virtual call (docs/design.md, principle 3): the Trent bond
+// (trent_*.cpp, TrentCement) and a linear bond with constant springs (LinearBondSprings, for
+// testing the plumbing and for peer benchmarks).
 #pragma once
 
 #include "dembond/trent_bond.hpp"
@@ -33,27 +34,41 @@ struct BondInput {
 /// damage law with its crack (docs/model.md §7, either law), 1 for the linear bond. What the
 /// servos' plant (Simulation::control_cell) and the wave-speed estimate (wave_speed.cpp) read.
 inline trent::DamageFactors present_stiffness_factors(const BondMaterial& m, double alpha, double beta, double delta) {
-    if (m.model == BondModel::linear) return {};
-    return trent::damage_factors(m.damage_law, alpha, beta, delta);
+    return visit_bond_law(
+        m, [&](const TrentCement& cement) { return trent::damage_factors(cement.damage_law, alpha, beta, delta); },
+        [](const LinearBondSprings&) { return trent::DamageFactors{}; });
 }
 
-inline BondUpdate update_bond(const BondMaterial& m, const BondInput& in) {
+/// The intact stiffness of a new bond: eq. 1 and its shear and bending analogues for the
+/// Trent bond, the material's springs for the linear bond.
+inline trent::Stiffness intact_bond_stiffness(const BondMaterial& m, double R, double alpha, double delta) {
+    return visit_bond_law(
+        m, [&](const TrentCement& cement) { return trent::intact_stiffness(cement, R, alpha, delta); },
+        [](const LinearBondSprings& springs) { return trent::Stiffness{springs.kn, springs.ks, springs.kr}; });
+}
+
+/// The linear bond: constant springs, broken (all its energy released) when the tension
+/// passes the material's cap.
+inline BondUpdate update_linear_bond(const LinearBondSprings& springs, const BondInput& in) {
     BondUpdate out;
-    if (m.model == BondModel::linear) {
-        out.fn = in.kn0 * in.un;
-        out.fs = in.ks0 * in.us;
-        out.moment = in.kr0 * in.theta_r;
-        out.energy = 0.5 * (out.fn * in.un + out.fs * in.us + out.moment * in.theta_r);
-        if (in.breakable && out.fn > m.tensile_strength) {
-            out.broken = true;
-            out.released = out.energy;
-            out.fn = out.fs = out.moment = out.energy = 0.0;
-        }
-        return out;
+    out.fn = in.kn0 * in.un;
+    out.fs = in.ks0 * in.us;
+    out.moment = in.kr0 * in.theta_r;
+    out.energy = 0.5 * (out.fn * in.un + out.fs * in.us + out.moment * in.theta_r);
+    if (in.breakable && out.fn > springs.tensile_strength) {
+        out.broken = true;
+        out.released = out.energy;
+        out.fn = out.fs = out.moment = out.energy = 0.0;
     }
+    return out;
+}
+
+/// The Trent bond: one step of trent::advance.
+inline BondUpdate update_trent_bond(const TrentCement& cement, const BondInput& in) {
     const trent::StepResult r =
-        trent::advance(m, trent::Geometry{in.R, in.alpha, in.delta}, trent::Stiffness{in.kn0, in.ks0, in.kr0},
+        trent::advance(cement, trent::Geometry{in.R, in.alpha, in.delta}, trent::Stiffness{in.kn0, in.ks0, in.kr0},
                        in.beta, trent::Displacements{in.un, in.us, in.theta_r}, in.dt, in.breakable);
+    BondUpdate out;
     out.fn = r.fn;
     out.fs = r.fs;
     out.moment = r.moment;
@@ -64,6 +79,12 @@ inline BondUpdate update_bond(const BondMaterial& m, const BondInput& in) {
     out.broken = r.growth == trent::Growth::broken;
     out.mode = r.mode;
     return out;
+}
+
+inline BondUpdate update_bond(const BondMaterial& m, const BondInput& in) {
+    return visit_bond_law(
+        m, [&](const TrentCement& cement) { return update_trent_bond(cement, in); },
+        [&](const LinearBondSprings& springs) { return update_linear_bond(springs, in); });
 }
 
 }  // namespace dembond

@@ -37,7 +37,7 @@ struct Trial {
 // kEffective: also sigma_e (else left at 0: the first trial of a step needs only whether it
 // is below the strength, below_strength).
 template <bool kEffective = true>
-Trial evaluate(const BondMaterial& m, const Geometry& g, const Stiffness& intact, double beta,
+Trial evaluate(const TrentCement& m, const Geometry& g, const Stiffness& intact, double beta,
                const Displacements& u) {
     Trial t;
     t.beta = beta;
@@ -127,7 +127,7 @@ double brent_root(const F& h, double lo, double hi, double h_lo, double h_hi) {
 }
 
 StepResult result_from(const Trial& t, const Displacements& u, Growth growth,
-                       const BondMaterial& m) {
+                       const TrentCement& m) {
     StepResult r;
     r.beta = t.beta;
     r.fn = t.fn;
@@ -146,7 +146,7 @@ StepResult result_from(const Trial& t, const Displacements& u, Growth growth,
 // The bending term is the extreme-fibre stress M h / I of a rectangle of width 2 h,
 // I = (2 h)^3 / 12, i.e. 3 |M| / (2 h^2); its sign is dropped because one edge is always
 // in tension, whichever way the bond is bent.
-BondStress bond_stress(const BondMaterial& m, double R, double alpha, double beta, double fn,
+BondStress bond_stress(const TrentCement& m, double R, double alpha, double beta, double fn,
                        double fs, double moment) {
     const double half_width = m.stress_measure == BondStressMeasure::ligament
                                   ? (alpha - beta) * R
@@ -164,7 +164,7 @@ BondStress bond_stress(const BondMaterial& m, double R, double alpha, double bet
 
 // Left side of eq. 5, square-rooted. Only tension drives the crack (sigma_n+ = max(sigma_n, 0)):
 // a closed crack is not opened by compression.
-double effective_stress(const BondMaterial& m, const BondStress& s) {
+double effective_stress(const TrentCement& m, const BondStress& s) {
     const double tension = std::max(s.normal, 0.0);
     return std::hypot(tension, s.shear / std::sqrt(2.0 * (1.0 + m.nu)));
 }
@@ -176,7 +176,7 @@ double effective_stress(const BondMaterial& m, const BondStress& s) {
 // S^2 (1 -+ 1e-12) the comparison's outcome is settled without it; inside that band, and
 // for stresses or strengths so large or small that the squares overflow or lose precision
 // (or are NaN), hypot decides as before.
-bool below_strength(const BondMaterial& m, const BondStress& s, double strength) {
+bool below_strength(const TrentCement& m, const BondStress& s, double strength) {
     const double tension = std::max(s.normal, 0.0);
     const double shear = s.shear / std::sqrt(2.0 * (1.0 + m.nu));
     const double q = tension * tension + shear * shear;
@@ -191,12 +191,12 @@ bool below_strength(const BondMaterial& m, const BondStress& s, double strength)
 // Right side of eq. 5, square-rooted, exactly as the paper prints it: pi T E / (2 (1 - nu^2) c).
 // (The textbook plane-strain Griffith stress has 2 T E / (pi (1 - nu^2) c) instead; the ratio
 // pi^2 / 4 only rescales T. See docs/bond-model.md.)
-double griffith_strength(const BondMaterial& m, double c) {
+double griffith_strength(const TrentCement& m, double c) {
     if (!(c > 0.0)) return infinity;  // beta = 0: a perfect bond has no flaw to grow
     return std::sqrt(std::numbers::pi * m.T * m.E / (2.0 * (1.0 - m.nu * m.nu) * c));
 }
 
-BreakMode dominant_mode(const BondMaterial& m, const BondStress& s) {
+BreakMode dominant_mode(const TrentCement& m, const BondStress& s) {
     const double tension = std::max(s.normal, 0.0);
     const double tension_term = tension * tension;
     const double shear_term = s.shear * s.shear / (2.0 * (1.0 + m.nu));
@@ -210,7 +210,7 @@ BreakMode dominant_mode(const BondMaterial& m, const BondStress& s) {
 }
 
 // One step of one bond (docs/model.md §9, paper eqs. 2-4).
-StepResult advance(const BondMaterial& m, const Geometry& g, const Stiffness& intact,
+StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& intact,
                    double beta, const Displacements& u, double dt, bool breakable) {
     if (beta >= g.alpha) {  // already broken (the engine should have removed it): inert
         StepResult r;
@@ -226,7 +226,7 @@ StepResult advance(const BondMaterial& m, const Geometry& g, const Stiffness& in
     old_trial.effective = effective_stress(m, old_trial.stress);
 
     // (2) The criterion holds: the tips run at d for the whole step, unless they get through.
-    // "Through" is alpha (1 - residual_ligament) (BondMaterial::residual_ligament): a tip that
+    // "Through" is alpha (1 - residual_ligament) (TrentCement::residual_ligament): a tip that
     // gets there with the criterion still holding breaks the bond. With a residual > 0 that
     // test is made at the threshold itself, so the breaking opening does not depend on dt.
     const double limit = g.alpha * (1.0 - m.residual_ligament);

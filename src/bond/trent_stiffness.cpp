@@ -224,7 +224,7 @@ double bending_integral_quadrature(double alpha, double beta, double delta) {
     return integrate([delta](double y) { return y * y / fibre_gap(y, delta); }, beta, alpha);
 }
 
-Stiffness intact_stiffness(const BondMaterial& m, double R, double alpha, double delta) {
+Stiffness intact_stiffness(const TrentCement& m, double R, double alpha, double delta) {
     const double K = tension_integral(alpha, 0.0, delta);
     const double shear_modulus = m.E / (2.0 * (1.0 + m.nu));  // [choice] fibres in simple shear
     Stiffness s;

@@ -637,7 +637,9 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
     const auto& materials = world.bond_materials;
     p.flags.resize(materials.size());
     for (std::size_t q = 0; q < materials.size(); ++q)
-        p.flags[q] = {materials[q].model == BondModel::trent, materials[q].breakable,
+        p.flags[q] = {visit_bond_law(materials[q], [](const TrentCement&) { return true; },
+                                     [](const LinearBondSprings&) { return false; }),
+                      materials[q].breakable,
                       controls.viscous_damping.value_or(materials[q].damping_ratio)};
 #if DEMBOND_AVX512
     for (const MaterialFlags& f : p.flags) {

@@ -6,7 +6,7 @@
 #include <unordered_set>
 
 #include "dembond/generate.hpp"
-#include "dembond/trent_bond.hpp"
+#include "bond/bond_law.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {
@@ -31,16 +31,10 @@ std::size_t add_bond(World& world, int material, int i, int j, double alpha, dou
     b.alpha[n] = alpha;
     b.beta0[n] = b.beta[n] = crack_fraction * alpha;
     b.breakable[n] = m.breakable ? 1 : 0;
-    if (m.model == BondModel::trent) {
-        const trent::Stiffness k0 = trent::intact_stiffness(m, R, b.alpha[n], b.delta[n]);
-        b.kn0[n] = k0.kn;
-        b.ks0[n] = k0.ks;
-        b.kr0[n] = k0.kr;
-    } else {
-        b.kn0[n] = m.kn;
-        b.ks0[n] = m.ks;
-        b.kr0[n] = m.kr;
-    }
+    const trent::Stiffness k0 = intact_bond_stiffness(m, R, b.alpha[n], b.delta[n]);
+    b.kn0[n] = k0.kn;
+    b.ks0[n] = k0.ks;
+    b.kr0[n] = k0.kr;
     return n;
 }
 

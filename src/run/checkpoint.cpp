@@ -175,15 +175,45 @@ template <class IO, class DM>
 void disk_material(IO& io, DM& m) {
     for (auto* p : {&m.density, &m.kn, &m.ks, &m.friction, &m.damping_ratio, &m.shear_damping_ratio, &m.wall_kn}) io(*p);
 }
-template <class IO, class BM>
-void bond_material(IO& io, BM& m) {
-    io(m.model);
-    for (auto* p : {&m.E, &m.nu, &m.T, &m.crack_speed}) io(*p);
-    io(m.damage_law);
-    io(m.stress_measure);
-    for (auto* p : {&m.residual_ligament, &m.kn, &m.ks, &m.kr, &m.tensile_strength}) io(*p);
-    io(m.breakable);
-    io(m.damping_ratio);
+// A bond material as checkpoint.bin stores it: a model tag (kLinearBondTag, kTrentBondTag),
+// the Trent cement's fields and the linear springs' fields whichever the law (the law the
+// material does not hold is stored as its defaults), then the shared fields. The layout of the
+// record from before the law was a variant, so that checkpoints keep their bytes.
+struct BondMaterialRecord {
+    std::uint8_t model = 0;
+    TrentCement trent;
+    LinearBondSprings linear;
+    bool breakable = true;
+    double damping_ratio = 0.0;
+};
+constexpr std::uint8_t kLinearBondTag = 0, kTrentBondTag = 1;
+
+BondMaterialRecord record_of(const BondMaterial& m) {
+    return {visit_bond_law(m, [](const TrentCement&) { return kTrentBondTag; },
+                           [](const LinearBondSprings&) { return kLinearBondTag; }),
+            law_or_defaults<TrentCement>(m), law_or_defaults<LinearBondSprings>(m), m.breakable, m.damping_ratio};
+}
+
+BondMaterial material_of(const BondMaterialRecord& r) {
+    BondMaterial m;
+    if (r.model == kTrentBondTag) m.law = r.trent;
+    else if (r.model == kLinearBondTag) m.law = r.linear;
+    else throw CheckpointError(fmt::format("a bond material has model tag {}: expected {} (linear) or {} (trent)",
+                                           int(r.model), int(kLinearBondTag), int(kTrentBondTag)));
+    m.breakable = r.breakable;
+    m.damping_ratio = r.damping_ratio;
+    return m;
+}
+
+template <class IO, class Record>
+void bond_material(IO& io, Record& r) {
+    io(r.model);
+    for (auto* p : {&r.trent.E, &r.trent.nu, &r.trent.T, &r.trent.crack_speed}) io(*p);
+    io(r.trent.damage_law);
+    io(r.trent.stress_measure);
+    for (auto* p : {&r.trent.residual_ligament, &r.linear.kn, &r.linear.ks, &r.linear.kr, &r.linear.tensile_strength}) io(*p);
+    io(r.breakable);
+    io(r.damping_ratio);
 }
 // one list of the World's fields for both directions
 template <class IO, class W>
@@ -220,7 +250,10 @@ void save_world(CheckpointWriter& out, const World& w) {
         out.put(static_cast<std::uint8_t>(wall.active)); out.put(wall.force);
     }
     out.put(static_cast<std::uint64_t>(w.bond_materials.size()));
-    for (const BondMaterial& m : w.bond_materials) bond_material(io, m);
+    for (const BondMaterial& m : w.bond_materials) {
+        const BondMaterialRecord r = record_of(m);
+        bond_material(io, r);
+    }
     out.put(static_cast<std::uint64_t>(w.breaks.size()));
     for (const BreakRecord& r : w.breaks) {
         out.put(r.step); out.put(r.time); out.put(r.i); out.put(r.j); out.put(r.position); out.put(r.mode);
@@ -240,7 +273,11 @@ void load_world(CheckpointReader& in, World& w) {
         in.get(wall.force);
     }
     w.bond_materials.resize(in.get<std::uint64_t>());
-    for (BondMaterial& m : w.bond_materials) bond_material(io, m);
+    for (BondMaterial& m : w.bond_materials) {
+        BondMaterialRecord r;
+        bond_material(io, r);
+        m = material_of(r);
+    }
     w.breaks.resize(in.get<std::uint64_t>());
     for (BreakRecord& r : w.breaks) {
         in.get(r.step); in.get(r.time); in.get(r.i); in.get(r.j); in.get(r.position); in.get(r.mode);

@@ -107,9 +107,10 @@ RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides,
         const std::string label = e.sweep_labels.empty() ? format_number(v) : e.sweep_labels[k];
         std::vector<std::string> ov = overrides;
         double value = v;
-        if (e.sweep_scale == "bonding.crack_speed") value *= base.bonding.material.crack_speed;
-        else if (e.sweep_scale == "bonding.E") value *= base.bonding.material.E;
-        else if (e.sweep_scale == "bonding.T") value *= base.bonding.material.T;
+        const TrentCement base_cement = law_or_defaults<TrentCement>(base.bonding.material);  // scales are Trent keys
+        if (e.sweep_scale == "bonding.crack_speed") value *= base_cement.crack_speed;
+        else if (e.sweep_scale == "bonding.E") value *= base_cement.E;
+        else if (e.sweep_scale == "bonding.T") value *= base_cement.T;
         // "key=TEMPLATE": the value replaces {} in the template (e.g. a vector component)
         std::vector<std::string> keys{e.sweep_key};
         keys.insert(keys.end(), e.sweep_more_keys.begin(), e.sweep_more_keys.end());

@@ -93,11 +93,13 @@ nlohmann::json scenario_parameters(const Scenario& s) {
                      {"friction", s.material.friction}, {"damping_ratio", s.material.damping_ratio}};
     if (s.bonding.enabled) {
         const BondMaterial& m = s.bonding.material;
-        p["bonding"] = {{"model", m.model == BondModel::trent ? "trent" : "linear"},
-                        {"gap_ratio", s.bonding.gap_ratio}, {"E", m.E}, {"nu", m.nu}, {"T", m.T},
-                        {"crack_speed", m.crack_speed}, {"breakable", m.breakable},
-                        {"damage_law", m.damage_law == DamageLaw::exact ? "exact" : "linear"},
-                        {"stress_measure", m.stress_measure == BondStressMeasure::ligament ? "ligament" : "nominal"},
+        // the Trent keys whichever the law (a linear bond lists the Trent defaults), as always
+        const TrentCement c = law_or_defaults<TrentCement>(m);
+        p["bonding"] = {{"model", bond_model_name(m)},
+                        {"gap_ratio", s.bonding.gap_ratio}, {"E", c.E}, {"nu", c.nu}, {"T", c.T},
+                        {"crack_speed", c.crack_speed}, {"breakable", m.breakable},
+                        {"damage_law", c.damage_law == DamageLaw::exact ? "exact" : "linear"},
+                        {"stress_measure", c.stress_measure == BondStressMeasure::ligament ? "ligament" : "nominal"},
                         {"alpha", {s.bonding.alpha.min, s.bonding.alpha.max}},
                         {"initial_crack", {s.bonding.initial_crack.min, s.bonding.initial_crack.max}}};
     }
@@ -784,13 +786,18 @@ private:
             const BondMaterial& m = w.bond_materials[b.material[k]];
             nlohmann::json j = {{"R", b.radius[k]}, {"alpha", b.alpha[k]}, {"delta", b.delta[k]},
                                 {"beta0", b.beta0[k]}, {"kn0", b.kn0[k]}, {"ks0", b.ks0[k]}, {"kr0", b.kr0[k]}};
-            if (m.model == BondModel::trent && b.beta0[k] > 0.0) {
-                const double half = (m.stress_measure == BondStressMeasure::ligament ? b.alpha[k] - b.beta0[k] : b.alpha[k]) *
-                                    b.radius[k];
-                const double force = 2.0 * half * trent::griffith_strength(m, b.beta0[k] * b.radius[k]);
-                j["quasi_static_peak_force"] = force;
-                summary_["quasi_static_peak_force"] = force;
-            }
+            visit_bond_law(
+                m,
+                [&](const TrentCement& cement) {
+                    if (!(b.beta0[k] > 0.0)) return;
+                    const double half =
+                        (cement.stress_measure == BondStressMeasure::ligament ? b.alpha[k] - b.beta0[k] : b.alpha[k]) *
+                        b.radius[k];
+                    const double force = 2.0 * half * trent::griffith_strength(cement, b.beta0[k] * b.radius[k]);
+                    j["quasi_static_peak_force"] = force;
+                    summary_["quasi_static_peak_force"] = force;
+                },
+                [](const LinearBondSprings&) {});
             summary_["probe_bond"] = j;
         }
     }

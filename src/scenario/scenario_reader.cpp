@@ -247,27 +247,32 @@ void read_material(TableReader& t, DiskMaterial& m) {
 void read_bonding(TableReader& t, BondingSpec& b, bool cement_later) {
     b.enabled = t.boolean("enabled", !cement_later);
     BondMaterial& m = b.material;
-    const std::string model = t.string("model", "trent", {"trent", "linear"});
-    m.model = model == "linear" ? BondModel::linear : BondModel::trent;
+    const std::string model = t.string("model", TrentCement::name, {TrentCement::name, LinearBondSprings::name});
     b.gap_ratio = t.number("gap_ratio", b.gap_ratio, Range::non_negative("(fraction of R)"));
     b.min_delta = t.number("min_delta", b.min_delta, Range::positive("(fraction of R)"));
     b.alpha = t.distribution("alpha", b.alpha, {0.0, 1.0, true, false, "(fraction of R)"});
     b.initial_crack = t.distribution("initial_crack", b.initial_crack, Range::half_open(0.0, 1.0, "(fraction of alpha)"));
-    m.E = t.number("E", m.E, Range::positive("Pa"));
-    m.nu = t.number("nu", m.nu, Range::half_open(0.0, 0.5, ""));
-    m.T = t.number("T", m.T, Range::positive("J/m^2"));
-    m.crack_speed = t.number("crack_speed", m.crack_speed, Range::positive("m/s"));
+    // Both laws' keys are read (and checked) whichever the model, in the order they always
+    // were; the material keeps the chosen law's.
+    TrentCement cement = law_or_defaults<TrentCement>(m);
+    cement.E = t.number("E", cement.E, Range::positive("Pa"));
+    cement.nu = t.number("nu", cement.nu, Range::half_open(0.0, 0.5, ""));
+    cement.T = t.number("T", cement.T, Range::positive("J/m^2"));
+    cement.crack_speed = t.number("crack_speed", cement.crack_speed, Range::positive("m/s"));
     const std::string law = t.string("damage_law", "linear", {"linear", "exact"});
-    m.damage_law = law == "exact" ? DamageLaw::exact : DamageLaw::linear;
+    cement.damage_law = law == "exact" ? DamageLaw::exact : DamageLaw::linear;
     const std::string measure = t.string("stress_measure", "nominal", {"nominal", "ligament"});
-    m.stress_measure = measure == "ligament" ? BondStressMeasure::ligament : BondStressMeasure::nominal;
-    m.residual_ligament = t.number("residual_ligament", m.residual_ligament, Range::half_open(0.0, 0.5, "(fraction of alpha)"));
+    cement.stress_measure = measure == "ligament" ? BondStressMeasure::ligament : BondStressMeasure::nominal;
+    cement.residual_ligament = t.number("residual_ligament", cement.residual_ligament, Range::half_open(0.0, 0.5, "(fraction of alpha)"));
     m.breakable = t.boolean("breakable", m.breakable);
     m.damping_ratio = t.number("damping_ratio", m.damping_ratio, Range::half_open(0.0, 1.0, "(fraction of critical)"));
-    m.kn = t.number("kn", m.kn, Range::positive("N/m^2"));
-    m.ks = t.number("ks", m.kn * 0.5, Range::non_negative("N/m^2"));
-    m.kr = t.number("kr", m.kr, Range::non_negative("N/rad"));
-    m.tensile_strength = t.number("tensile_strength", m.tensile_strength, Range::positive("N/m"));
+    LinearBondSprings springs = law_or_defaults<LinearBondSprings>(m);
+    springs.kn = t.number("kn", springs.kn, Range::positive("N/m^2"));
+    springs.ks = t.number("ks", springs.kn * 0.5, Range::non_negative("N/m^2"));
+    springs.kr = t.number("kr", springs.kr, Range::non_negative("N/rad"));
+    springs.tensile_strength = t.number("tensile_strength", springs.tensile_strength, Range::positive("N/m"));
+    if (model == LinearBondSprings::name) m.law = springs;
+    else m.law = cement;
     t.finish();
 }
 

@@ -126,6 +126,8 @@ def test_changes_between_steps(tmp_path):
     assert b["fn"][k] == 0.0  # unstressed at its present distance
     sim.set_material(friction=0.1)
     sim.set_bond_material(tensile_strength=1e9)
+    with pytest.raises(KeyError, match="not a parameter of bond material 0, a linear bond"):
+        sim.set_bond_material(T=2.0)  # a Trent parameter; two_stage.toml's bonds are linear
     sim.set_cell(rate_xx=None, rate_yy=None, stress_xx=-1e4, stress_yy=-1e4, max_rate=5.0)
     sim.set_damping(0.5)
     sim.step(10)

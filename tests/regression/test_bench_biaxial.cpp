@@ -38,7 +38,7 @@ TEST(BenchBiaxialBonded, SampleIsCompactedAndCemented) {
         EXPECT_LE(w.bonds.beta0[k], 0.9 * w.bonds.alpha[k]);
         EXPECT_EQ(w.bonds.breakable[k], 1);
     }
-    EXPECT_EQ(w.bond_materials.at(0).stress_measure, BondStressMeasure::nominal);
+    EXPECT_EQ(std::get<TrentCement>(w.bond_materials.at(0).law).stress_measure, BondStressMeasure::nominal);
     // the mean stress at cementing (the bonds unstressed as made): within 20 % of p0
     Simulation sim(w, o);
     const Mat2 st = sim.average_stress();

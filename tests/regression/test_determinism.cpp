@@ -280,14 +280,11 @@ TEST(Determinism, BreakingBondsGravityWallPrescribed) {
     World w = bench::make_bonded_lattice(80, 9);
     BondMaterial& trent = w.bond_materials[0];
     trent.breakable = true;
-    trent.T = 2e-4;
-    trent.crack_speed = 20.0;
+    std::get<TrentCement>(trent.law).T = 2e-4;
+    std::get<TrentCement>(trent.law).crack_speed = 20.0;
+    const LinearBondSprings springs{.kn = 800.0, .ks = 300.0, .kr = 5.0, .tensile_strength = 0.2};
     BondMaterial linear;
-    linear.model = BondModel::linear;
-    linear.kn = 800.0;
-    linear.ks = 300.0;
-    linear.kr = 5.0;
-    linear.tensile_strength = 0.2;
+    linear.law = springs;
     linear.damping_ratio = 0.1;
     w.bond_materials.push_back(linear);
     auto& b = w.bonds;
@@ -295,9 +292,9 @@ TEST(Determinism, BreakingBondsGravityWallPrescribed) {
         b.breakable[k] = k % 3 == 0 ? 0 : 1;  // unbreakable ones between the others
         if (k % 5 == 0) {
             b.material[k] = 1;
-            b.kn0[k] = linear.kn;
-            b.ks0[k] = linear.ks;
-            b.kr0[k] = linear.kr;
+            b.kn0[k] = springs.kn;
+            b.ks0[k] = springs.ks;
+            b.kr0[k] = springs.kr;
         } else if (k % 7 == 0) {
             b.beta0[k] = b.beta[k] = 0.3 * b.alpha[k];  // cracked from the start
         }
@@ -331,7 +328,7 @@ TEST(Determinism, BondsInAnyOrder) {
     World w = bench::make_bonded_lattice(80, 21);
     BondMaterial& trent = w.bond_materials[0];
     trent.breakable = true;
-    trent.T = 2e-4;
+    std::get<TrentCement>(trent.law).T = 2e-4;
     auto& b = w.bonds;
     Random rng(4);
     for (std::size_t k = b.size(); k-- > 1;) {

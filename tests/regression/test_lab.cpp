@@ -282,7 +282,7 @@ TEST_F(Lab, BondsMadeOnAStressedSampleStartUnstressed) {
     ASSERT_LT(before.trace(), -1e4) << "the sample is compressed";
     BondingSpec rule;
     rule.enabled = true;
-    rule.material.model = BondModel::trent;
+    rule.material.law = TrentCement{};
     rule.alpha = {0.2, 0.2};
     Random rng(1);
     const std::size_t made = bond_close_pairs(w, rule, rng);

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <fcntl.h>
 #include <random>
 #include <thread>
@@ -215,7 +216,9 @@ TEST(Checkpoint, WorldRoundTripKeepsEveryBit) {
     w.strain = Mat2{0.1, -0.2, 0.3, 0.4};
     w.breaks.push_back(BreakRecord{3, 0.5, 1, 2, {0.25, 0.75}, BreakMode::shear});
     w.bond_materials.push_back(BondMaterial{});
-    w.bond_materials.back().tensile_strength = 12.0;
+    w.bond_materials.back().law = TrentCement{.T = 3.0};
+    w.bond_materials.push_back(BondMaterial{});
+    w.bond_materials.back().law = LinearBondSprings{.tensile_strength = 12.0};
     CheckpointWriter out;
     save_world(out, w);
     CheckpointReader in(out.data(), "world");
@@ -231,7 +234,9 @@ TEST(Checkpoint, WorldRoundTripKeepsEveryBit) {
     EXPECT_EQ(r.walls[0].name, "floor");
     EXPECT_FALSE(r.walls[0].active);
     EXPECT_EQ(r.breaks[0].mode, BreakMode::shear);
-    EXPECT_EQ(r.bond_materials.back().tensile_strength, 12.0);
+    ASSERT_EQ(r.bond_materials.size(), 3u);  // add_linear_bond's, then the two above
+    EXPECT_EQ(std::get<TrentCement>(r.bond_materials[1].law).T, 3.0);
+    EXPECT_EQ(std::get<LinearBondSprings>(r.bond_materials[2].law).tensile_strength, 12.0);
     // a section cut short, or with bytes left over, is an error
     CheckpointReader shorter(out.data().substr(0, out.data().size() - 3), "world");
     World s;
@@ -239,6 +244,40 @@ TEST(Checkpoint, WorldRoundTripKeepsEveryBit) {
     CheckpointReader longer(out.data() + "x", "world");
     load_world(longer, s);
     EXPECT_THROW(longer.finish(), CheckpointError);
+}
+
+TEST(Checkpoint, BondMaterialRecordKeepsItsLayoutAndRefusesAnUnknownLaw) {
+    // One bond material and no breaks: the material's record (a model tag; E, nu, T,
+    // crack_speed; damage_law, stress_measure; residual_ligament, kn, ks, kr,
+    // tensile_strength; breakable; damping_ratio: 1 + 32 + 2 + 40 + 1 + 8 = 84 bytes, the
+    // layout from before the law was a variant) ends just before the count of breaks (8 bytes).
+    for (const bool trent : {true, false}) {
+        World w;
+        BondMaterial m;
+        if (trent) m.law = TrentCement{.T = 3.0};
+        else m.law = LinearBondSprings{.kn = 2e8};
+        w.bond_materials.push_back(m);
+        CheckpointWriter out;
+        save_world(out, w);
+        std::string bytes = out.data();
+        const std::size_t tag = bytes.size() - 8 - 84;
+        double T = 0.0, kn = 0.0;
+        std::memcpy(&T, bytes.data() + tag + 1 + 16, sizeof T);
+        std::memcpy(&kn, bytes.data() + tag + 1 + 32 + 2 + 8, sizeof kn);
+        EXPECT_EQ(bytes[tag], trent ? 1 : 0) << "the tags: 0 linear, 1 trent";
+        EXPECT_EQ(T, trent ? 3.0 : TrentCement{}.T) << "the law not held is stored as its defaults";
+        EXPECT_EQ(kn, trent ? LinearBondSprings{}.kn : 2e8);
+        bytes[tag] = 7;
+        CheckpointReader in(bytes, "world");
+        World r;
+        try {
+            load_world(in, r);
+            ADD_FAILURE() << "a bond material with model tag 7 was accepted";
+        } catch (const CheckpointError& e) {
+            EXPECT_NE(std::string(e.what()).find("a bond material has model tag 7: expected 0 (linear) or 1 (trent)"),
+                      std::string::npos) << e.what();
+        }
+    }
 }
 
 }  // namespace

@@ -54,16 +54,12 @@ inline std::size_t add_disk(World& w, Vec2 x, double r, Vec2 v = {}, double omeg
     return k;
 }
 
-/// Adds a linear bond (BondModel::linear) between i and j, its rest length given (the
+/// Adds a linear bond (LinearBondSprings) between i and j, its rest length given (the
 /// present centre distance if rest_length <= 0). Returns the bond index.
 inline std::size_t add_linear_bond(World& w, int i, int j, double kn, double ks, double kr, double rest_length = -1.0,
                                    double tensile_strength = INFINITY, bool breakable = true) {
     BondMaterial m;
-    m.model = BondModel::linear;
-    m.kn = kn;
-    m.ks = ks;
-    m.kr = kr;
-    m.tensile_strength = tensile_strength;
+    m.law = LinearBondSprings{.kn = kn, .ks = ks, .kr = kr, .tensile_strength = tensile_strength};
     m.breakable = breakable;
     w.bond_materials.push_back(m);
     const std::size_t k = w.bonds.size();

@@ -28,10 +28,7 @@ World bonded_pair(double beta0_fraction = 0.2, bool breakable = true) {
     w.disks.groups[1] = 2u;
     BondingSpec spec;
     spec.enabled = true;
-    spec.material.E = 1e9;
-    spec.material.nu = 0.25;
-    spec.material.T = 10.0;
-    spec.material.crack_speed = 10.0;
+    spec.material.law = TrentCement{.E = 1e9, .nu = 0.25, .T = 10.0, .crack_speed = 10.0};
     spec.material.breakable = breakable;
     spec.alpha = {0.5, 0.5};
     spec.initial_crack = {beta0_fraction, beta0_fraction};
@@ -114,7 +111,7 @@ TEST(BondInEngine, EnergyBalanceOfOneBondPulledToFailure) { pull_to_failure(0.01
 TEST(BondInEngine, PeakForceRisesWithTheLoadingRate) {
     // lambda = v/d = 0.001, 0.02, 0.1 with d = 10 m/s. The quasi-static strength of the
     // initial crack: 2 alpha R S(beta0 R) with S from eq. 5.
-    BondMaterial m;
+    TrentCement m;
     m.E = 1e9;
     m.nu = 0.25;
     m.T = 10.0;

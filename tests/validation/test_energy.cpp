@@ -107,10 +107,7 @@ TEST(Energy, BondedHexLatticeWithoutDamping) {
     BondingSpec bonding;
     bonding.enabled = true;
     bonding.gap_ratio = 0.2;
-    bonding.material.model = BondModel::linear;
-    bonding.material.kn = 5e7;
-    bonding.material.ks = 2e7;
-    bonding.material.kr = 20.0;  // N/rad: comparable to ks R^2 = 20
+    bonding.material.law = LinearBondSprings{.kn = 5e7, .ks = 2e7, .kr = 20.0};  // kr in N/rad: comparable to ks R^2 = 20
     bonding.material.breakable = false;
     Random rng(1);
     const std::size_t bonds = bond_close_pairs(w, bonding, rng);

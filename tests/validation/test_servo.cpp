@@ -147,9 +147,7 @@ TEST(Servo, HoldsTheMeanStressThroughACollapseOfTheBonds) {
     run_stage(sim, sc.stages[0]);
     BondingSpec rule;
     rule.enabled = true;
-    rule.material.model = BondModel::linear;
-    rule.material.kn = 2e8;  // twice the contact stiffness: the bonds carry most of the load
-    rule.material.ks = 1e8;
+    rule.material.law = LinearBondSprings{.kn = 2e8, .ks = 1e8};  // kn twice the contact stiffness: the bonds carry most of the load
     rule.material.breakable = false;
     rule.gap_ratio = 0.1;
     Random rng(7);

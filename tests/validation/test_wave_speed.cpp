@@ -45,10 +45,7 @@ double disk_mass() { return kDensity * std::numbers::pi * kRadius * kRadius; }
 
 BondMaterial linear_bond(double kn, double ks) {
     BondMaterial m;
-    m.model = BondModel::linear;
-    m.kn = kn;
-    m.ks = ks;
-    m.kr = 0.0;
+    m.law = LinearBondSprings{.kn = kn, .ks = ks, .kr = 0.0};
     m.breakable = false;
     return m;
 }
@@ -210,13 +207,12 @@ TEST(WaveSpeed, LatticeWithShearSprings) {
 // A lattice of intact Trent bonds: kn = E K(alpha, 0, delta) from eq. 1, ks = G K; the wave
 // speed follows from the bond's own stiffness.
 TEST(WaveSpeed, TrentBondLattice) {
+    const TrentCement cement{.E = 1e8, .nu = 0.25};
     BondMaterial m;
-    m.model = BondModel::trent;
-    m.E = 1e8;
-    m.nu = 0.25;
+    m.law = cement;
     m.breakable = false;
     const double delta = 0.5 * (kSpacing - 2 * kRadius) / kRadius;
-    const trent::Stiffness k0 = trent::intact_stiffness(m, kRadius, 0.5, delta);
+    const trent::Stiffness k0 = trent::intact_stiffness(cement, kRadius, 0.5, delta);
     const double cl = analytic_cl(k0.kn, k0.ks);
     const double h = kSpacing * std::sqrt(3.0) / 2.0;
     const World w = triangular_lattice(4, 170, true, false, m);

@@ -18,17 +18,20 @@ TEST(BondFast, EqualsTheLawOnRandomBonds) {
     Random rng(2024);
     int compared = 0, broken = 0;
     for (int trial = 0; trial < 200000; ++trial) {
+        TrentCement cement;
+        cement.damage_law = trial % 3 == 0 ? DamageLaw::exact : DamageLaw::linear;
+        cement.stress_measure = trial % 4 == 0 ? BondStressMeasure::ligament : BondStressMeasure::nominal;
+        cement.E = std::pow(10.0, rng.uniform(6.0, 10.0));
+        cement.nu = rng.uniform(0.0, 0.49);
+        cement.T = std::pow(10.0, rng.uniform(-2.0, 2.0));
+        cement.crack_speed = rng.uniform(10.0, 500.0);
+        LinearBondSprings springs;
+        springs.tensile_strength = rng.uniform(1.0, 1e3);
         BondMaterial m;
-        m.model = trial % 11 == 0 ? BondModel::linear : BondModel::trent;
-        m.damage_law = trial % 3 == 0 ? DamageLaw::exact : DamageLaw::linear;
-        m.stress_measure = trial % 4 == 0 ? BondStressMeasure::ligament : BondStressMeasure::nominal;
-        m.E = std::pow(10.0, rng.uniform(6.0, 10.0));
-        m.nu = rng.uniform(0.0, 0.49);
-        m.T = std::pow(10.0, rng.uniform(-2.0, 2.0));
-        m.crack_speed = rng.uniform(10.0, 500.0);
-        m.tensile_strength = rng.uniform(1.0, 1e3);
+        if (trial % 11 == 0) m.law = springs;  // a linear bond, its springs those of the cement below
+        else m.law = cement;
         const double R = rng.uniform(0.5e-3, 2e-3), alpha = rng.uniform(0.05, 0.9), delta = rng.uniform(0.005, 0.4);
-        const trent::Stiffness k = trent::intact_stiffness(m, R, alpha, delta);
+        const trent::Stiffness k = trent::intact_stiffness(cement, R, alpha, delta);
         // intact, cracked, at and past the width, and the odd negative zero
         const int kind = trial % 6;
         const double beta = kind <= 1 ? 0.0 : kind == 2 ? -0.0 : kind == 5 ? alpha * rng.uniform(1.0, 1.2)
@@ -55,7 +58,7 @@ TEST(BondFast, EqualsTheLawOnRandomBonds) {
 TEST(BondFast, UnbreakableIntactTrentIsTheSecantLaw) {
     BondMaterial m;
     m.breakable = false;
-    const trent::Stiffness k = trent::intact_stiffness(m, 1e-3, 0.5, 0.05);
+    const trent::Stiffness k = trent::intact_stiffness(TrentCement{}, 1e-3, 0.5, 0.05);
     const BondInput in{1e-3, 0.5, 0.05, k.kn, k.ks, k.kr, 0.0, 2e-7, -1e-7, 3e-4, 1e-6, false};
     const BondUpdate u = update_bond_fast(m, in);
     EXPECT_EQ(u.fn, k.kn * 2e-7);

@@ -22,7 +22,7 @@ using namespace dembond::trent;
 // d = 100 m/s. The crack grows by d dt / R = 1e-3 (dt = 1e-8 s) or 1e-2 (dt = 1e-7 s) of R
 // per step; kn0 = 6.318e9 N/m^2.
 struct Bond {
-    BondMaterial m;
+    TrentCement m;
     Geometry g{1.0e-3, 0.5, 0.05};
     Stiffness k;
     Bond(BondStressMeasure measure = BondStressMeasure::nominal,
@@ -65,7 +65,7 @@ constexpr double fine_dt = 1.0e-8;  // growth 1e-3 per step
 // ---- stresses and strength ----------------------------------------------------------------
 
 TEST(TrentFracture, GriffithStrengthHandValue) {
-    BondMaterial m;
+    TrentCement m;
     m.E = 1.0e9;
     m.nu = 0.25;
     m.T = 2.0;
@@ -77,7 +77,7 @@ TEST(TrentFracture, GriffithStrengthHandValue) {
 }
 
 TEST(TrentFracture, BondStressWithBendingByHand) {
-    BondMaterial m;
+    TrentCement m;
     const double R = 1.0e-3, alpha = 0.5;
     // nominal: h = alpha R = 5e-4; sigma_n = 1000 / 1e-3 + 3 * 0.01 / (2 * 2.5e-7) = 1.06e6.
     BondStress s = bond_stress(m, R, alpha, 0.25, 1000.0, 500.0, 0.01);
@@ -103,7 +103,7 @@ TEST(TrentFracture, BelowStrengthIsTheHypotComparison) {
     // below_strength settles sigma_e < S from the squares where they can; it must agree with
     // the hypot comparison everywhere, most of all at strengths a few ulps from sigma_e and
     // where the squares overflow, underflow or are NaN
-    BondMaterial m;
+    TrentCement m;
     m.nu = 0.25;
     std::uint64_t state = 12345;
     auto uniform = [&state] {  // splitmix64 in [0, 1)
@@ -140,7 +140,7 @@ TEST(TrentFracture, BelowStrengthIsTheHypotComparison) {
 }
 
 TEST(TrentFracture, EffectiveStressAndMode) {
-    BondMaterial m;
+    TrentCement m;
     m.nu = 0.25;
     // sqrt(3e6^2 + 4e6^2 / 2.5) = 3.924283374e6.
     EXPECT_NEAR(effective_stress(m, {3.0e6, 4.0e6}), 3.924283374069717e6, 1e-6);

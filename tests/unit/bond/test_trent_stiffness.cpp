@@ -93,7 +93,7 @@ TEST(TrentStiffness, HandValuesForFullWidthBond) {
 }
 
 TEST(TrentStiffness, IntactStiffnessByHand) {
-    BondMaterial m;
+    TrentCement m;
     m.E = 1.0e9;
     m.nu = 0.25;
     const double R = 2.0e-3;

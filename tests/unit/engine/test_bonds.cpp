@@ -1,4 +1,4 @@
-// The bond plumbing with the linear bond (BondModel::linear): force kn un along the line
+// The bond plumbing with the linear bond (LinearBondSprings): force kn un along the line
 // of centres, shear and bending springs, breakage at the tensile strength, the break
 // record and breaks.csv; clusters as connected components of the intact-bond graph.
 #include <gtest/gtest.h>

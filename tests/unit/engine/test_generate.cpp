@@ -97,8 +97,7 @@ TEST(Generate, BondingRuleBondsPairsCloserThanTheGapRatio) {
     BondingSpec b;
     b.enabled = true;
     b.gap_ratio = 0.5;
-    b.material.model = BondModel::linear;
-    b.material.kn = 3e7;
+    b.material.law = LinearBondSprings{.kn = 3e7};
     Random rng(1);
     ASSERT_EQ(bond_close_pairs(w, b, rng), 1u);
     EXPECT_EQ(w.bonds.i[0], 0);

@@ -74,7 +74,7 @@ TEST(Stress, ContactPartByHand) {
 }
 
 TEST(Stress, BondPartByHandAndContactBetweenBondedDisks) {
-    // The same cell; linear bonds (BondModel::linear), kn = 1e8 N/m^2, ks = 5e7 N/m^2:
+    // The same cell; linear bonds (LinearBondSprings), kn = 1e8 N/m^2, ks = 5e7 N/m^2:
     //   bond A 0-1: disks at (2, 2) and (4.5, 2) mm, rest length 2.4 mm: un = +0.1 mm,
     //     fn = 1e4 N/m (tension); shear displacement set to us = 10 um: fs = 500 N/m.
     //     Force on i: +fn n + fs t = (1e4, 500) (n = (1, 0), t = (0, 1)); l = (2.5, 0) mm:

@@ -106,16 +106,16 @@ const std::map<std::string, Accessor>& accessors() {
         {"bonding.min_delta", [](const Scenario& s) { return s.bonding.min_delta; }},
         {"bonding.alpha", [](const Scenario& s) { return s.bonding.alpha.min; }},
         {"bonding.initial_crack", [](const Scenario& s) { return s.bonding.initial_crack.min; }},
-        {"bonding.E", [](const Scenario& s) { return s.bonding.material.E; }},
-        {"bonding.nu", [](const Scenario& s) { return s.bonding.material.nu; }},
-        {"bonding.T", [](const Scenario& s) { return s.bonding.material.T; }},
-        {"bonding.crack_speed", [](const Scenario& s) { return s.bonding.material.crack_speed; }},
-        {"bonding.residual_ligament", [](const Scenario& s) { return s.bonding.material.residual_ligament; }},
+        {"bonding.E", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).E; }},
+        {"bonding.nu", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).nu; }},
+        {"bonding.T", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).T; }},
+        {"bonding.crack_speed", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).crack_speed; }},
+        {"bonding.residual_ligament", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).residual_ligament; }},
         {"bonding.breakable", [](const Scenario& s) { return double(s.bonding.material.breakable); }},
         {"bonding.damping_ratio", [](const Scenario& s) { return s.bonding.material.damping_ratio; }},
-        {"bonding.kn", [](const Scenario& s) { return s.bonding.material.kn; }},
-        {"bonding.kr", [](const Scenario& s) { return s.bonding.material.kr; }},
-        {"bonding.tensile_strength", [](const Scenario& s) { return s.bonding.material.tensile_strength; }},
+        {"bonding.kn", [](const Scenario& s) { return law_or_defaults<LinearBondSprings>(s.bonding.material).kn; }},
+        {"bonding.kr", [](const Scenario& s) { return law_or_defaults<LinearBondSprings>(s.bonding.material).kr; }},
+        {"bonding.tensile_strength", [](const Scenario& s) { return law_or_defaults<LinearBondSprings>(s.bonding.material).tensile_strength; }},
         {"output.every", [](const Scenario& s) { return double(s.output.series_every); }},
         {"output.snapshots", [](const Scenario& s) { return double(s.output.snapshots); }},
         {"output.snapshot_every", [](const Scenario& s) { return double(s.output.snapshot_every); }},
@@ -137,6 +137,11 @@ TEST(DocumentedDefaults, ScenarioKeyTablesMatchTheStructsAndTheReader) {
     testing::write_text(file, "[packing]\ngenerator = \"hex\"\nnx = 4\nny = 4\nspacing = 2e-3\nradius = 1e-3\n"
                               "[bonding]\nmodel = \"trent\"\n[[stage]]\nname = \"a\"\nsteps = 1\n");
     const Scenario read = load_scenario(file);
+    // the same with the linear bond, whose keys the Trent material above does not keep
+    const auto linear_file = dir / "minimal-linear.toml";
+    testing::write_text(linear_file, "[packing]\ngenerator = \"hex\"\nnx = 4\nny = 4\nspacing = 2e-3\nradius = 1e-3\n"
+                                     "[bonding]\nmodel = \"linear\"\n[[stage]]\nname = \"a\"\nsteps = 1\n");
+    const Scenario read_linear = load_scenario(linear_file);
     const Scenario constructed;
     std::set<std::string> documented;
     for (const DocRow& row : table_rows("scenario.md", "key", "default")) {
@@ -155,6 +160,8 @@ TEST(DocumentedDefaults, ScenarioKeyTablesMatchTheStructsAndTheReader) {
                                                         << ": the struct's default differs from the documented one";
             EXPECT_EQ(it->second(read), *value) << "docs/scenario.md:" << row.line << ": " << key
                                                  << ": the reader's default differs from the documented one";
+            EXPECT_EQ(it->second(read_linear), *value) << "docs/scenario.md:" << row.line << ": " << key
+                                                        << ": the reader's default (linear bond) differs from the documented one";
         }
     }
     for (const auto& [key, accessor] : accessors())
