@@ -101,7 +101,8 @@ decltype(auto) visit_bond_law(Material& m, OnTrent&& on_trent, OnLinear&& on_lin
 
 /// The material's parameters of law `Law` if it holds that law, else that law's defaults: for
 /// the records that list both laws' fields whichever the material holds (summary.json's
-/// parameters.bonding, checkpoint.bin), so that their layout does not depend on the law.
+/// parameters.bonding, checkpoint.bin), so that their layout does not depend on the law, and
+/// for the scenario reader, which reads and checks both laws' keys whichever the model.
 template <class Law>
     requires std::same_as<Law, TrentCement> || std::same_as<Law, LinearBondSprings>
 Law law_or_defaults(const BondMaterial& m) {
