@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <functional>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -43,11 +42,29 @@ std::vector<std::string> split(const std::string& s, const std::string& by) {
     return parts;
 }
 
+// (plain string scanning, not <regex>: libstdc++'s regex warns under the sanitizer build)
 std::vector<std::string> backquoted(const std::string& cell) {
     std::vector<std::string> names;
-    static const std::regex name("`([^`]+)`");
-    for (std::sregex_iterator it(cell.begin(), cell.end(), name), end; it != end; ++it) names.push_back((*it)[1]);
+    for (std::size_t open = cell.find('`'); open != std::string::npos;) {
+        const std::size_t close = cell.find('`', open + 1);
+        if (close == std::string::npos) break;
+        if (close > open + 1) names.push_back(cell.substr(open + 1, close - open - 1));
+        open = cell.find('`', close + 1);
+    }
     return names;
+}
+
+/// The table name of a heading "## `[name]` ..." or "## `[[name]]` ...", else "".
+std::string section_of(const std::string& line) {
+    std::size_t k = 4;
+    if (line.rfind("## `", 0) != 0 || k >= line.size() || line[k] != '[') return "";
+    while (k < line.size() && line[k] == '[') ++k;
+    const std::size_t start = k;
+    while (k < line.size() && ((line[k] >= 'a' && line[k] <= 'z') || line[k] == '_')) ++k;
+    if (k == start || k >= line.size() || line[k] != ']') return "";
+    const std::string name = line.substr(start, k - start);
+    while (k < line.size() && line[k] == ']') ++k;
+    return k < line.size() && line[k] == '`' ? name : "";
 }
 
 /// The rows of every table whose header's first two cells are `first` and `second`.
@@ -56,10 +73,8 @@ std::vector<DocRow> table_rows(const std::string& doc, const std::string& first,
     std::istringstream in(testing::read_text(std::filesystem::path(DEMBOND_SOURCE_DIR) / "docs" / doc));
     std::string line, section;
     bool in_table = false;
-    static const std::regex heading("^## `\\[+([a-z_]+)\\]+`.*");
     for (int number = 1; std::getline(in, line); ++number) {
-        std::smatch m;
-        if (line.rfind("## ", 0) == 0) section = std::regex_match(line, m, heading) ? std::string(m[1]) : "";
+        if (line.rfind("## ", 0) == 0) section = section_of(line);
         if (line.rfind("|", 0) != 0) {
             in_table = false;
             continue;
