@@ -720,14 +720,17 @@ private:
         return made;
     }
 
-    /// The stage's servo loops in its summary, and a warning when a cap bound: a servo at
-    /// its cap does not hold its target, and the rows written meanwhile show it.
+    /// The stage's servo loops in its summary, and a warning when a cap bound after the target
+    /// was reached in more than kCappedWarning of the stage's steps: a servo at its cap does not
+    /// hold its target, and the rows written meanwhile show it. Below that share (a few steps
+    /// after a collapse of bonds) the counts in summary.json say it without a warning.
+    static constexpr double kCappedWarning = 0.005;
     void report_servos(const Simulation& sim, const StageSpec& st, nlohmann::json& stage) {
         nlohmann::json loops = nlohmann::json::array();
         for (const ServoReport& r : sim.servo_reports()) {
             loops.push_back({{"loop", r.loop}, {"steps", r.steps}, {"capped_steps", r.capped_steps},
                              {"capped_after_settle", r.capped_after_settle}});
-            if (r.capped_after_settle == 0) continue;
+            if (double(r.capped_after_settle) <= kCappedWarning * double(std::max<std::int64_t>(r.steps, 1))) continue;
             const std::string cap = r.loop.rfind("wall.", 0) == 0 ? "max_speed" : "max_rate";
             warnings_.push_back(fmt::format("stage {}: the {} servo sat at its cap ({}) in {} of {} steps ({:.1f} %) after "
                                             "reaching its target; the controlled stress lagged meanwhile: raise {} or "
