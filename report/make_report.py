@@ -142,9 +142,20 @@ def study_table(out_dir: Path):
     shear-oc section then shows in place of the stored one."""
     manifest = out_dir / "study" / "study.json"
     if not manifest.is_file():
+        # no study in this batch: a table an earlier --full left in shear-oc gives way to the stored one
+        shown = out_dir / "shear-oc" / "seeds.json"
+        try:
+            stale = shown.is_file() and not json.loads(shown.read_text()).get("stored")
+        except ValueError:
+            stale = True
+        if stale:
+            for name in ("seeds.csv", "seeds.json"):
+                (out_dir / "shear-oc" / name).unlink(missing_ok=True)
         return
     provenance = json.loads(manifest.read_text())
-    if seed_study.write(out_dir / "study", out_dir / "study", provenance) and (out_dir / "shear-oc").is_dir():
+    # only the samples this --full run made (an earlier one into the same folder may have left others)
+    only = [(int(s), int(provenance["disks"])) for s in provenance.get("seeds", [])] if "disks" in provenance else None
+    if seed_study.write(out_dir / "study", out_dir / "study", provenance, only) and (out_dir / "shear-oc").is_dir():
         for name in ("seeds.csv", "seeds.json"):
             shutil.copyfile(out_dir / "study" / name, out_dir / "shear-oc" / name)
 

@@ -182,14 +182,18 @@ int cmd_batch(const Batch& batch, const std::string& only, const std::string& ou
     // the study's runs first: each is longer than any experiment of the batch
     std::vector<BatchCase> cases = batch.study;
     for (const auto& f : files) cases.push_back({f, {}, dir / f.stem(), f.stem().string()});
-    if (!batch.study.empty()) {
-        try {
+    // DIR/study/study.json says "this batch ran the study": written by --full, removed otherwise
+    // (else the report would show an earlier --full's study as this run's)
+    try {
+        if (!batch.study.empty()) {
             fs::create_directories(dir / "study");
             write_file_atomically(dir / "study" / "study.json", batch.study_manifest.dump(1) + "\n");
-        } catch (const std::exception& e) {
-            fmt::print(stderr, "error: {}: {}\n", (dir / "study" / "study.json").string(), e.what());
-            return 1;
+        } else {
+            fs::remove(dir / "study" / "study.json");
         }
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}: {}\n", (dir / "study" / "study.json").string(), e.what());
+        return 1;
     }
     const std::vector<RunResult> results = run_batch(cases, {engine, jobs, tty});
     int failed = 0;

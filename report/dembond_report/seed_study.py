@@ -68,10 +68,13 @@ def _ratio(a, b):
     return a / b if ok else float("nan")
 
 
-def rows(runs_dir) -> list[dict]:
-    """One row per complete sample: the columns of seeds.csv."""
+def rows(runs_dir, only=None) -> list[dict]:
+    """One row per complete sample (of those in `only`, a list of (seed, disks), if given):
+    the columns of seeds.csv."""
     out = []
     for seed, disks in samples(runs_dir):
+        if only is not None and (seed, disks) not in only:
+            continue
         n = {name: sample_numbers(Path(runs_dir) / name / f"seed{seed}-n{disks}") for name in EXPERIMENTS}
         if any(v is None for v in n.values()):
             continue
@@ -137,10 +140,10 @@ def summary_text(table: list[dict], provenance: dict) -> str:
     return "\n".join(lines)
 
 
-def write(runs_dir, out_dir, provenance: dict) -> list[dict]:
-    """seeds.csv, seeds.json (the provenance) and summary.md of the runs under runs_dir, in
-    out_dir; returns the rows (none: nothing is written)."""
-    table = rows(runs_dir)
+def write(runs_dir, out_dir, provenance: dict, only=None) -> list[dict]:
+    """seeds.csv, seeds.json (the provenance) and summary.md of the runs under runs_dir (of
+    the samples in `only`, if given), in out_dir; returns the rows (none: nothing is written)."""
+    table = rows(runs_dir, only)
     if not table:
         return table
     out_dir = Path(out_dir)

@@ -50,8 +50,9 @@ Array integers(std::string name) { return Array{std::move(name), 1, true, false,
 // Binary frames keep the field arrays (velocities, forces, damage, ...) to 12 significant bits,
 // a relative error of at most 2^-12 = 2.4e-4, far below what a colour map or a glyph shows: the
 // low 12 bits of each Float32 are then zero and zlib stores them in almost nothing, which makes
-// a frame about a third smaller than with every bit. Positions and radii keep all 24 bits (a
-// glyph's place and size must not move by a pixel at any zoom). The exact state is checkpoint.bin.
+// a frame about a fifth smaller than with every bit (docs/output-format.md). Positions and
+// radii keep all 24 bits (a glyph's place and size must not move by a pixel at any zoom). The
+// exact state is checkpoint.bin.
 constexpr int kFieldBits = 12;  // significant bits kept, the leading one included
 
 /// `value` to the nearest Float32 with `bits` significant bits (ties away from zero; a carry into

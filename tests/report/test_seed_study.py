@@ -69,7 +69,7 @@ def main() -> int:
                     write_run(study / name / sample, lambda g: 8000.0, dev=0.0)
         (out / "shear-oc").mkdir()
         manifest = {"command": "dembond paper --full --study-seeds 1,2,3,4,5 --study-disks 100 --study-gamma 0.8",
-                    "version": "dembond test", "started": "2026-12-15T18:00:00Z"}
+                    "version": "dembond test", "started": "2026-12-15T18:00:00Z", "seeds": [1, 2, 3, 4, 5], "disks": 100}
         (study / "study.json").write_text(json.dumps(manifest))
 
         check("samples with all four run folders", seed_study.samples(study) == [(s, 100) for s in (1, 2, 3, 5)],
@@ -94,7 +94,8 @@ def main() -> int:
 
         claims = shear.seed_study_claims(out / "shear-oc")
         by_text = {cl["quantity"]: cl for cl in claims}
-        peak = [cl for q, cl in by_text.items() if q.startswith("OC peak / NC residual, 3 seeds at 100 disks")]
+        peak = [cl for cl in claims if cl["quantity"].startswith("OC peak / NC residual, 3 seeds at 100 disks")
+                and cl["paper"].startswith("1.25")]
         half = 4.302652729911275 * 0.0125 / math.sqrt(3)
         check("claims labelled as this run's study", all("this run's study (dembond paper --full), 2026-12-15" in q
                                                          for q in by_text), list(by_text))
@@ -104,8 +105,22 @@ def main() -> int:
         unbonded = [cl for q, cl in by_text.items() if q.startswith("without bonds")]
         check("no-effect-without-bonds claim: all equal to 1, reproduced", bool(unbonded) and unbonded[0]["holds"] is True,
               unbonded)
+        above = [cl for cl in claims if cl["quantity"].startswith("OC peak / NC residual, 3 seeds")
+                 and cl["paper"].startswith("> 1")]
+        check("> 1 claim reproduced too", bool(above) and above[0]["holds"] is True, above)
+        # a later --full with other seeds into the same folder: only its own samples are tabulated
+        manifest2 = dict(manifest, seeds=[2, 3])
+        (study / "study.json").write_text(json.dumps(manifest2))
+        make_report.study_table(out)
+        with open(study / "seeds.csv") as f:
+            check("only the manifest's samples", [r["seed"] for r in csv.DictReader(f)] == ["2", "3"])
+        # a batch without the study: the table of the earlier --full leaves shear-oc
+        (study / "study.json").unlink()
+        make_report.study_table(out)
+        check("no study: shear-oc's table of the earlier --full removed (the stored one is copied instead)",
+              not (out / "shear-oc" / "seeds.csv").exists() and not (out / "shear-oc" / "seeds.json").exists())
         summary = (study / "summary.md").read_text()
-        check("summary names the command", manifest["command"] in summary, summary[:300])
+        check("summary names the command", manifest2["command"] in summary, summary[:300])
     print(f"{'FAILED' if failures else 'passed'}: {failures} failure(s)")
     return 1 if failures else 0
 
