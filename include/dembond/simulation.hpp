@@ -20,6 +20,7 @@
 
 namespace dembond {
 
+class DamageFactorMemo;
 class NeighborList;
 class StepPath;
 class CheckpointWriter;
@@ -105,6 +106,9 @@ private:
     void wall_forces(double dt);
     void control_cell();
     void control_walls(double dt);
+    /// The memo of the exact damage law's factors (made when first needed), or null when no
+    /// bond material uses that law.
+    DamageFactorMemo* exact_damage_memo();
 
     World world_;
     SimulationOptions options_;
@@ -115,6 +119,7 @@ private:
     std::size_t touching_ = 0;
     std::vector<std::uint8_t> prescribed_;     ///< per disk: index+1 of its prescribed-velocity control, 0 if free
     std::vector<std::uint8_t> bond_broken_;    ///< scratch flags for this step's breaks
+    std::unique_ptr<DamageFactorMemo> damage_memo_;  ///< derived, never saved: see exact_damage_memo
     std::array<ServoLoop, 4> cell_loops_;      ///< xx, yy, xy, pressure
     std::vector<ServoLoop> wall_loops_;        ///< parallel to controls_.walls
     std::vector<double> wall_lengths_;         ///< parallel to controls_.walls

@@ -1,8 +1,8 @@
 // A shortcut for the common case of the bond update, for the threaded engine path: a Trent
 // bond whose crack does not grow in this step (unbreakable; intact: beta = 0 makes the
-// Griffith strength S(0) infinite, eq. 5; or cracked, with the linear damage law, below the
-// criterion) is the secant law of eqs. 3-4 with the damage factors of the current crack, and
-// nothing else happens. Every other case goes to
+// Griffith strength S(0) infinite, eq. 5; or cracked and below the criterion, with the linear
+// damage law or with the exact one through the bond's DamageFactorMemo entry) is the secant law
+// of eqs. 3-4 with the damage factors of the current crack, and nothing else happens. Every other case goes to
 // update_trent_bond (src/bond/bond_law.hpp), the single definition of the law; a linear bond
 // goes to update_linear_bond.
 //
@@ -17,16 +17,20 @@
 
 namespace dembond {
 
-inline BondUpdate update_trent_bond_fast(const TrentCement& m, const BondInput& in) {
+// memo: bond k's entry (DamageFactorMemo), or null, where the exact law takes the full update.
+inline BondUpdate update_trent_bond_fast(const TrentCement& m, const BondInput& in, DamageFactorMemo* memo = nullptr,
+                                         std::size_t k = 0) {
     if (in.beta < in.alpha) {
         // trent::damage_factors: exactly 1 for beta <= 0; 1 - beta/alpha for the linear law
-        double factor;
-        if (in.beta <= 0.0) factor = 1.0;
-        else if (m.damage_law == DamageLaw::linear) factor = 1.0 - in.beta / in.alpha;
+        trent::DamageFactors factors;
+        if (in.beta <= 0.0) factors = trent::DamageFactors{};
+        else if (m.damage_law == DamageLaw::linear) {
+            const double remaining = 1.0 - in.beta / in.alpha;
+            factors = trent::DamageFactors{remaining, remaining, remaining};
+        } else if (memo) factors = memo->factors(k, m.damage_law, in.alpha, in.beta, in.delta);
         else return update_trent_bond(m, in);
         BondUpdate out;
-        const trent::SecantForces f = trent::secant_forces(trent::DamageFactors{factor, factor, factor},
-                                                           trent::Stiffness{in.kn0, in.ks0, in.kr0},
+        const trent::SecantForces f = trent::secant_forces(factors, trent::Stiffness{in.kn0, in.ks0, in.kr0},
                                                            trent::Displacements{in.un, in.us, in.theta_r});
         out.fn = f.fn;
         out.fs = f.fs;
@@ -49,9 +53,10 @@ inline BondUpdate update_trent_bond_fast(const TrentCement& m, const BondInput& 
     return update_trent_bond(m, in);
 }
 
-inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in) {
+inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in, DamageFactorMemo* memo = nullptr,
+                                   std::size_t k = 0) {
     return visit_bond_law(
-        m, [&](const TrentCement& cement) { return update_trent_bond_fast(cement, in); },
+        m, [&](const TrentCement& cement) { return update_trent_bond_fast(cement, in, memo, k); },
         [&](const LinearBondSprings& springs) { return update_linear_bond(springs, in); });
 }
 

@@ -4,6 +4,7 @@
 // testing the plumbing and for peer benchmarks).
 #pragma once
 
+#include "bond/damage_memo.hpp"
 #include "dembond/trent_bond.hpp"
 
 namespace dembond {
@@ -32,10 +33,16 @@ struct BondInput {
 
 /// The present stiffness of a bond over its intact stiffness, per mode: the Trent bond's
 /// damage law with its crack (docs/model.md §7, either law), 1 for the linear bond. What the
-/// servos' plant (Simulation::control_cell) and the wave-speed estimate (wave_speed.cpp) read.
-inline trent::DamageFactors present_stiffness_factors(const BondMaterial& m, double alpha, double beta, double delta) {
+/// servos' plant (Simulation::control_cell) and the wave-speed estimate (wave_speed.cpp) read;
+/// with a memo, bond k's exact-law factors come through its entry (the same bits).
+inline trent::DamageFactors present_stiffness_factors(const BondMaterial& m, double alpha, double beta, double delta,
+                                                      DamageFactorMemo* memo = nullptr, std::size_t k = 0) {
     return visit_bond_law(
-        m, [&](const TrentCement& cement) { return trent::damage_factors(cement.damage_law, alpha, beta, delta); },
+        m,
+        [&](const TrentCement& cement) {
+            return memo ? memo->factors(k, cement.damage_law, alpha, beta, delta)
+                        : trent::damage_factors(cement.damage_law, alpha, beta, delta);
+        },
         [](const LinearBondSprings&) { return trent::DamageFactors{}; });
 }
 

@@ -665,7 +665,8 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
                         bd.alpha.data(), bd.delta.data(), bd.rest_length.data(), bd.kn0.data(), bd.ks0.data(),
                         bd.kr0.data(), bd.beta.data(), bd.shear.data(), bd.rolling.data(), bd.fn.data(),
                         bd.fs.data(), bd.moment.data(), p.flags.data(), materials.data(), s.x, s.v, s.w, s.r, s.im,
-                        s.L, s.zero_L, s.cell, s.dt};
+                        s.L, s.zero_L, s.cell, s.dt, pass.damage_memo};
+    if (pass.damage_memo) pass.damage_memo->resize(nbonds);
     p.force = d.force.data();
     p.moment = d.moment.data();
     p.history = P.shear_force.data();

@@ -198,6 +198,7 @@ struct BondSetup {
     bool zero_L;
     Cell cell;
     double dt;
+    DamageFactorMemo* damage_memo = nullptr;  // the exact law's factors by bond (owners only)
 };
 
 struct BondOut {
@@ -246,7 +247,8 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
         u.beta = beta;
     } else {
         u = update_bond_fast(s.materials[mat], BondInput{s.radius[k], s.alpha[k], s.delta[k], s.kn0[k], s.ks0[k], s.kr0[k],
-                                                    beta, un, us, theta_r, s.dt, breakable});
+                                                    beta, un, us, theta_r, s.dt, breakable},
+                             kOwner ? s.damage_memo : nullptr, k);
         if (u.broken) {
             o.mid = s.x[i] + n * li;
             return false;

@@ -18,6 +18,7 @@
 #include <stdexcept>
 
 #include "bond/bond_law.hpp"
+#include "bond/damage_memo.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "contact/linear_contact.hpp"
 #include "engine/step_path.hpp"
@@ -134,7 +135,7 @@ void Simulation::step() {
 
 void Simulation::compute_forces(bool advance) {
     // a refresh has no displacement increments: the forces of the present configuration only
-    const ForcePass pass{advance ? world_.dt : 0.0, advance};
+    const ForcePass pass{advance ? world_.dt : 0.0, advance, exact_damage_memo()};
     const ForceSums sums = path_->forces(world_, controls_, pass, bond_broken_, neighbors_->rebuilds());
     stress_ = sums.stress;
     touching_ = sums.touching;
@@ -197,6 +198,17 @@ void Simulation::wall_forces(double dt) {
     }
 }
 
+DamageFactorMemo* Simulation::exact_damage_memo() {
+    const bool exact = std::any_of(world_.bond_materials.begin(), world_.bond_materials.end(), [](const BondMaterial& m) {
+        return visit_bond_law(
+            m, [](const TrentCement& cement) { return cement.damage_law == DamageLaw::exact; },
+            [](const LinearBondSprings&) { return false; });
+    });
+    if (!exact) return nullptr;
+    if (!damage_memo_) damage_memo_ = std::make_unique<DamageFactorMemo>();
+    return damage_memo_.get();
+}
+
 // ---- 4. loading controls --------------------------------------------------------------
 
 void Simulation::control_cell() {
@@ -238,9 +250,11 @@ void Simulation::control_cell() {
             }
         }
         const auto& bd = world_.bonds;
+        DamageFactorMemo* memo = exact_damage_memo();
+        if (memo) memo->resize(bd.size());
         for (std::size_t k = 0; k < bd.size(); ++k) {
             const BondMaterial& m = world_.bond_materials[bd.material[k]];
-            const double factor = present_stiffness_factors(m, bd.alpha[k], bd.beta[k], bd.delta[k]).normal;
+            const double factor = present_stiffness_factors(m, bd.alpha[k], bd.beta[k], bd.delta[k], memo, k).normal;
             K += bd.kn0[k] * factor * bd.rest_length[k] * bd.rest_length[k];
             if (components) {
                 const Vec2 b = world_.cell.minimum_image(d.position[bd.j[k]] - d.position[bd.i[k]]);

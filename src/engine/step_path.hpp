@@ -18,6 +18,7 @@
 
 namespace dembond {
 
+class DamageFactorMemo;
 class NeighborList;
 class ThreadPool;
 struct SimulationOptions;
@@ -29,6 +30,8 @@ struct ForcePass {
     double dt = 0.0;
     /// Count the energy dissipated by dashpots and by friction (a step; not a refresh).
     bool energy = false;
+    /// The exact damage law's factors per bond, kept between steps (null: computed each time).
+    DamageFactorMemo* damage_memo = nullptr;
 };
 
 /// What a force evaluation reports besides the forces on the disks.

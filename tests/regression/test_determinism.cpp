@@ -392,6 +392,30 @@ TEST(Determinism, BiaxialBondedBenchmarkPhysics) {
     EXPECT_EQ(b.size() + static_cast<std::size_t>(ref->world().bonds_broken), bonds);
 }
 
+TEST(Determinism, ExactDamageLawUnderTheServo) {
+    // the same kind of sample with damage_law = "exact": the fast path and the servo's plant
+    // take its factors through the per-bond memo (src/bond/damage_memo.hpp), the reference
+    // recomputes them every time; cracks grow and bonds break (entries go stale, bonds are
+    // renumbered) while compared
+    SimulationOptions o;
+    o.reference = true;
+    bench::BiaxialSample sample = bench::make_biaxial_bonded(2000, 5, o);
+    for (BondMaterial& m : sample.world.bond_materials) std::get<TrentCement>(m.law).damage_law = DamageLaw::exact;
+    const std::size_t bonds = sample.world.bonds.size();
+    Controls shear = sample.shear;
+    shear.cell.xx.rate *= 150.0;
+    shear.cell.yy.rate *= 150.0;
+    shear.cell.max_rate *= 150.0;
+    Case c{"exact-law", std::move(sample.world), shear, sample.dt, 150};
+    const auto ref = expect_same_on_every_path(c, 25);
+    const auto& b = ref->world().bonds;
+    std::size_t growing = 0;
+    for (std::size_t k = 0; k < b.size(); ++k) growing += b.beta[k] > b.beta0[k] ? 1 : 0;
+    EXPECT_GT(growing, 10u) << "cracks grew while compared";
+    EXPECT_GT(ref->world().bonds_broken, 0) << "bonds broke while compared";
+    EXPECT_EQ(b.size() + static_cast<std::size_t>(ref->world().bonds_broken), bonds);
+}
+
 // ---- run level: series.csv and the snapshots, 1 and 2 threads and the reference ---------
 
 TEST(Determinism, ScenarioOutputsAreByteIdentical) {

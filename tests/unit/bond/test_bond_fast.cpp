@@ -16,6 +16,10 @@ bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 TEST(BondFast, EqualsTheLawOnRandomBonds) {
     Random rng(2024);
+    // a few memo entries shared by all trials: each call meets a stale entry (another bond's
+    // arguments) first, then the entry it just filled
+    DamageFactorMemo memo;
+    memo.resize(7);
     int compared = 0, broken = 0;
     for (int trial = 0; trial < 200000; ++trial) {
         TrentCement cement;
@@ -40,11 +44,15 @@ TEST(BondFast, EqualsTheLawOnRandomBonds) {
         const BondInput in{R, alpha, delta, k.kn, k.ks, k.kr, beta,
                            scale * rng.uniform(-1.0, 1.0), scale * rng.uniform(-1.0, 1.0),
                            scale / R * rng.uniform(-1.0, 1.0), rng.uniform(1e-8, 1e-5), trial % 2 == 0};
-        const BondUpdate a = update_bond(m, in), b = update_bond_fast(m, in);
-        ASSERT_TRUE(same(a.fn, b.fn) && same(a.fs, b.fs) && same(a.moment, b.moment) && same(a.beta, b.beta) &&
-                    same(a.released, b.released) && same(a.surface, b.surface) && a.broken == b.broken)
-            << "trial " << trial << ": fn " << a.fn << " vs " << b.fn << ", fs " << a.fs << " vs " << b.fs << ", beta "
-            << a.beta << " vs " << b.beta << ", broken " << a.broken << " vs " << b.broken;
+        const BondUpdate a = update_bond(m, in);
+        const std::size_t entry = static_cast<std::size_t>(trial % 7);
+        for (const BondUpdate& b : {update_bond_fast(m, in), update_bond_fast(m, in, &memo, entry),
+                                    update_bond_fast(m, in, &memo, entry)})
+            ASSERT_TRUE(same(a.fn, b.fn) && same(a.fs, b.fs) && same(a.moment, b.moment) && same(a.beta, b.beta) &&
+                        same(a.released, b.released) && same(a.surface, b.surface) && a.broken == b.broken)
+                << "trial " << trial << ": fn " << a.fn << " vs " << b.fn << ", fs " << a.fs << " vs " << b.fs
+                << ", beta " << a.beta << " vs " << b.beta << ", broken " << a.broken << " vs " << b.broken;
+        const BondUpdate b = update_bond_fast(m, in);
         if (a.broken) {
             EXPECT_EQ(a.mode, b.mode) << "trial " << trial;
             ++broken;
@@ -53,6 +61,30 @@ TEST(BondFast, EqualsTheLawOnRandomBonds) {
     }
     EXPECT_EQ(compared, 200000);
     EXPECT_GT(broken, 100) << "the random bonds should include some that break";
+}
+
+// The memo returns trent::damage_factors' bits for the arguments it is asked about, whatever its
+// entry held before (another crack, another bond), and leaves the linear law alone.
+TEST(BondFast, DamageMemoGivesTheExactLawOfItsArguments) {
+    DamageFactorMemo memo;
+    memo.resize(2);
+    const auto same_factors = [](const trent::DamageFactors& x, const trent::DamageFactors& y) {
+        return same(x.normal, y.normal) && same(x.shear, y.shear) && same(x.bending, y.bending);
+    };
+    for (const double beta : {0.1, 0.2, 0.2, 0.1, 0.0, 0.5, 0.3}) {
+        const trent::DamageFactors want = trent::damage_factors(DamageLaw::exact, 0.5, beta, 0.05);
+        EXPECT_TRUE(same_factors(memo.factors(0, DamageLaw::exact, 0.5, beta, 0.05), want)) << beta;
+        // the same crack with another gap, in the same entry
+        const trent::DamageFactors other = trent::damage_factors(DamageLaw::exact, 0.5, beta, 0.01);
+        EXPECT_TRUE(same_factors(memo.factors(0, DamageLaw::exact, 0.5, beta, 0.01), other)) << beta;
+    }
+    // exact at beta = 0.25 of 0.5 is not the linear 0.5 (the laws differ at this width)
+    const trent::DamageFactors exact = memo.factors(1, DamageLaw::exact, 0.5, 0.25, 0.05);
+    const trent::DamageFactors linear = memo.factors(1, DamageLaw::linear, 0.5, 0.25, 0.05);
+    EXPECT_EQ(linear.normal, 0.5);
+    EXPECT_LT(exact.normal, 0.45);
+    // an index past the entries is computed directly
+    EXPECT_TRUE(same_factors(memo.factors(9, DamageLaw::exact, 0.5, 0.25, 0.05), exact));
 }
 
 TEST(BondFast, UnbreakableIntactTrentIsTheSecantLaw) {
