@@ -56,6 +56,13 @@ struct PrescribedVelocity {
     double omega = 0.0;      ///< rad/s
 };
 
+/// A constant force on a group of disks, shared equally by them: a stress step on a boundary
+/// row is its stress times the row's width (docs/waves.md). Its work counts as boundary work.
+struct GroupForce {
+    int group = 0;           ///< group bit index
+    Vec2 force;              ///< total on the group, N/m
+};
+
 struct Controls {
     Vec2 gravity;                        ///< m/s^2
     double local_damping = 0.0;          ///< Cundall's alpha_loc in [0, 1)
@@ -63,6 +70,7 @@ struct Controls {
     CellControl cell;
     std::vector<WallControl> walls;
     std::vector<PrescribedVelocity> prescribed;
+    std::vector<GroupForce> forces;
 };
 
 /// A measured quantity (a series.csv column) crossing a value.

@@ -86,6 +86,9 @@ struct BondingSpec {
     BondMaterial material;
     Distribution alpha{0.5, 0.5};      ///< cement half-width / R
     Distribution initial_crack{0.0, 0.0};  ///< initial beta as a fraction of alpha
+    /// Bonds with a disk in one of these groups never crack (a loaded boundary row tied to the
+    /// sample, so that a test breaks the sample rather than its interface with the loading).
+    std::vector<std::string> unbreakable_groups;
 };
 
 struct GroupSpec {
@@ -124,6 +127,7 @@ struct StageSpec {
     StageEnd end;
     bool bond = false;                          ///< apply the [bonding] rule at the stage's start
     int line = 0;
+    std::vector<std::string> force_groups = {}; ///< parallel to controls.forces
 };
 
 struct OutputSpec {

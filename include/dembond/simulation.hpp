@@ -104,6 +104,7 @@ private:
     /// of the present configuration (no increments, no energies).
     void compute_forces(bool advance);
     void wall_forces(double dt);
+    void applied_force_work();
     void control_cell();
     void control_walls(double dt);
     /// The memo of the exact damage law's factors (made when first needed), or null when no
@@ -118,6 +119,7 @@ private:
     StressSums stress_;
     std::size_t touching_ = 0;
     std::vector<std::uint8_t> prescribed_;     ///< per disk: index+1 of its prescribed-velocity control, 0 if free
+    std::vector<Vec2> applied_;                ///< per disk: its share of the stage's group forces (empty: none)
     std::vector<std::uint8_t> bond_broken_;    ///< scratch flags for this step's breaks
     std::unique_ptr<DamageFactorMemo> damage_memo_;  ///< derived, never saved: see exact_damage_memo
     std::array<ServoLoop, 4> cell_loops_;      ///< xx, yy, xy, pressure

@@ -9,7 +9,10 @@ Reads, in DIR/NAME/:
                          vy_region_2_weak; the weak run's breaks.csv (x, y, mode) and last snapshot
                          from weak/ if that folder exists, else from DIR/wave-breakable/;
                          strong/, intermediate/, weak/breaks.csv counted if present
-wave-stiff is compared with DIR/wave-soft.
+  wave-soft-stress,      as wave-soft, with boundary_force (N/m) in place of boundary_velocity
+  wave-stiff-stress      (a stress step); the boundary speed is then the loaded row's plateau
+wave-stiff is compared with DIR/wave-soft, wave-stiff-stress with DIR/wave-soft-stress and
+wave-soft-stress with DIR/wave-soft; "stronger" is judged in stress and in velocity.
 """
 
 from __future__ import annotations
@@ -29,6 +32,8 @@ STIFF_SPEED_MIN = 2.0  # "much" faster with 15 x stiffer bonds (sqrt(15) if the 
 DIFFER_MIN = 0.10  # region-2 histories differ by more than 10 %
 PAPER_REGIONS = (1, 2, 3, 6)  # the regions drawn in Figs. 15-16
 STRENGTHS = ("strong", "intermediate", "weak")
+STIFFNESS_RATIO = 15.0  # wave-stiff's bond modulus over wave-soft's
+IMPEDANCE_TOL = 0.25  # a velocity or stress ratio within 25 % of the impedance ratio sqrt(15)
 
 
 def _series(run_dir):
@@ -99,12 +104,31 @@ def rise_time(t, y, t_arrival):
     return None if hit is None else max(0.0, hit - t_arrival)
 
 
+def _rising_row_velocity(t, arr):
+    """Median |vy| of region 1 (the loaded row) over the second half of the front's rise to the
+    top region, before any reflection gets back (m/s); None if the front did not get there."""
+    cols = region_columns(t)
+    top = max(cols) if cols else None
+    t_top = arr.get(top) if top is not None else None
+    if t_top is None or 1 not in cols:
+        return None
+    window = (t["time"] >= 0.5 * t_top) & (t["time"] <= t_top)
+    return float(np.median(np.abs(t[cols[1]][window]))) if window.any() else None
+
+
 def wave_numbers(run_dir):
     """Boundary speed, arrivals, fitted wave speed, peaks and rise times of a wave run."""
     t = _series(run_dir)
     summary = c.read_summary(run_dir)
     vb, vb_source = boundary_speed(summary, t)
     arr = arrivals(t, vb)
+    if vb_source == "region-1 plateau":
+        # a stress step: the row's late plateau includes the reflections; once the arrivals are
+        # known, its velocity before the first one comes back, and the arrivals again from that
+        rising = _rising_row_velocity(t, arr)
+        if rising:
+            vb, vb_source = rising, "region-1 velocity while the front rises"
+            arr = arrivals(t, vb)
     bands = regions(summary)
     cols = region_columns(t)
     pts = [(arr[k], 0.5 * (bands[k][0] + bands[k][1])) for k in arr if arr[k] is not None and k in bands]
@@ -116,6 +140,40 @@ def wave_numbers(run_dir):
         "rise": {k: rise_time(t, t[col], arr[k]) for k, col in cols.items()},
         "top": max(cols) if cols else None,
     }
+
+
+def _width(summary):
+    """Width of the loaded row: region 1's extent along x (m)."""
+    band = regions(summary).get(1)
+    if band is None or band[2].get("xmin") is None or band[2].get("xmax") is None:
+        return None
+    return float(band[2]["xmax"]) - float(band[2]["xmin"])
+
+
+def boundary_stress(run_dir, n=None):
+    """Mean tensile stress the boundary row applies (Pa) until the front reaches the top
+    region: a stress step's force over the width, or for a velocity step the boundary work
+    over the row's displacement v t and the width (docs/waves.md §3)."""
+    summary = c.read_summary(run_dir)
+    width = _width(summary)
+    if not width:
+        return None
+    force = c.summary_value(summary, "boundary_force")
+    if isinstance(force, (list, tuple)) and len(force) == 2:
+        return math.hypot(*force) / width
+    n = n or wave_numbers(run_dir)
+    t = _series(run_dir)
+    t_top = n["arrivals"].get(n["top"]) if n["top"] is not None else None
+    if t_top is None or not n["vb"] or "w_boundary" not in t:
+        return None
+    work = float(np.interp(t_top, t["time"], t["w_boundary"]))
+    return work / (n["vb"] * t_top * width)
+
+
+def loaded_row_velocity(run_dir, n=None):
+    """Median |vy| of the loaded row while the front rises (m/s, _rising_row_velocity)."""
+    n = n or wave_numbers(run_dir)
+    return _rising_row_velocity(_series(run_dir), n["arrivals"])
 
 
 # ------------------------------------------------------------------------- figures
@@ -326,6 +384,50 @@ def stiff_claims(run_dir):
         rr = c.ratio(n["rise"].get(top), s["rise"].get(top))
         out.append(c.claim(f"rise time in region {top}, stiff / soft", rr, "< 1: a sharper wave",
                            c.below(rr, 1.0)))
+    stress = c.ratio(boundary_stress(run_dir, n), boundary_stress(soft_dir, s))
+    out.append(c.claim("mean boundary stress while the front rises, stiff / soft (velocity step)", stress,
+                       f"> 1: a stronger wave in stress (√15 = {math.sqrt(STIFFNESS_RATIO):.2f}: the same "
+                       "velocity through a √15 higher impedance)", c.above(stress, 1.0)))
+    return out
+
+
+def soft_stress_claims(run_dir):
+    """The stress step of wave-soft's own mean stress gives wave-soft's velocity."""
+    n = wave_numbers(run_dir)
+    out = _speed_claims(n)
+    soft_dir = c.sibling(run_dir, "wave-soft")
+    if not (soft_dir / "series.csv").is_file():
+        out.append(c.claim("comparison with wave-soft", None, "wave-soft not run", None))
+        return out
+    s = wave_numbers(soft_dir)
+    sigma, sigma_v = boundary_stress(run_dir, n), boundary_stress(soft_dir, s)
+    out.append(c.claim("stress step (this run) / wave-soft's mean boundary stress", c.ratio(sigma, sigma_v),
+                       "1: the step is the velocity run's stress", None))
+    r = c.ratio(loaded_row_velocity(run_dir, n), s["vb"])
+    out.append(c.claim("loaded row's |vy| under the stress step / wave-soft's boundary speed", r,
+                       f"1 (± {IMPEDANCE_TOL:.0%}): stress = impedance x velocity either way",
+                       c.within(r, 1.0, IMPEDANCE_TOL)))
+    return out
+
+
+def stiff_stress_claims(run_dir):
+    """The same stress through the stiffer deposit: a faster front, a smaller velocity."""
+    n = wave_numbers(run_dir)
+    out = _speed_claims(n)
+    soft_dir = c.sibling(run_dir, "wave-soft-stress")
+    if not (soft_dir / "series.csv").is_file():
+        out.append(c.claim("comparison with wave-soft-stress", None, "wave-soft-stress not run", None))
+        return out
+    s = wave_numbers(soft_dir)
+    speed = c.ratio(n["speed"], s["speed"])
+    out.append(c.claim("wave speed stiff / soft, stress step", speed,
+                       f"much faster (> {STIFF_SPEED_MIN:g})", c.above(speed, STIFF_SPEED_MIN)))
+    r = c.ratio(loaded_row_velocity(run_dir, n), loaded_row_velocity(soft_dir, s))
+    expected = 1.0 / math.sqrt(STIFFNESS_RATIO)
+    out.append(c.claim("loaded row's |vy|, stiff / soft, the same stress step", r,
+                       f"1/√15 = {expected:.2f} (± {IMPEDANCE_TOL:.0%}): under a stress step the stiffer "
+                       "deposit's wave is weaker in velocity; the paper's 'much stronger' holds in stress "
+                       "under a velocity step (wave-stiff)", c.within(r, expected, IMPEDANCE_TOL)))
     return out
 
 
@@ -379,6 +481,25 @@ EXPERIMENTS = [
         {"fig14_deposit": "The deposit of this run with its six regions.",
          "fig16_histories": "Our Fig. 16: mean vertical velocity in regions 1, 2, 3 and 6; dashed, the "
                             "soft-bond run.",
+         "arrivals": ARRIVALS_CAPTION}),
+    c.Experiment(
+        "wave-soft-stress", "Figs. 15–16", "The wave of wave-soft launched by a stress step",
+        "Not in the paper: the boundary row of wave-soft pulled by a constant force (the mean stress "
+        "with which it pulls at 1 m/s in wave-soft) instead of moved at a constant velocity, to tell "
+        "what 'stronger' means when the stiffness changes.",
+        lambda d: wave_figures(d, "stress_histories", reference="wave-soft"), soft_stress_claims,
+        {"fig14_deposit": "The deposit of this run with its six regions.",
+         "stress_histories": "Mean vertical velocity in regions 1, 2, 3 and 6 under the stress step; "
+                             "dashed, wave-soft (the velocity step).",
+         "arrivals": ARRIVALS_CAPTION}),
+    c.Experiment(
+        "wave-stiff-stress", "Fig. 16", "The stress step through 15 times stiffer bonds",
+        "Not in the paper: the stress step of wave-soft-stress through the deposit of wave-stiff. The "
+        "same stress moves the particles of the stiffer deposit √15 times less.",
+        lambda d: wave_figures(d, "stress_histories", reference="wave-soft-stress"), stiff_stress_claims,
+        {"fig14_deposit": "The deposit of this run with its six regions.",
+         "stress_histories": "Mean vertical velocity in regions 1, 2, 3 and 6 under the stress step; "
+                             "dashed, the soft-bond run under the same step.",
          "arrivals": ARRIVALS_CAPTION}),
     c.Experiment(
         "wave-breakable", "Fig. 17", "The wave with breakable bonds of three strengths",

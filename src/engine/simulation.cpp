@@ -78,6 +78,22 @@ void Simulation::set_controls(const Controls& controls) {
         for (std::size_t k = 0; k < world_.disks.size(); ++k)
             if (world_.disks.groups[k] & bit) prescribed_[k] = static_cast<std::uint8_t>(c + 1);
     }
+    // the group forces: the present forces change with them at once (the next step uses them)
+    std::vector<Vec2> applied;
+    for (const GroupForce& gf : controls_.forces) {
+        if (gf.group < 0 || gf.group >= 32) throw std::invalid_argument("a force control refers to an unknown group");
+        const std::uint32_t bit = 1u << gf.group;
+        std::size_t members = 0;
+        for (std::size_t k = 0; k < world_.disks.size(); ++k) members += (world_.disks.groups[k] & bit) ? 1 : 0;
+        if (members == 0) throw std::invalid_argument("a force control's group has no disks");
+        applied.resize(world_.disks.size());
+        const Vec2 share = gf.force * (1.0 / static_cast<double>(members));
+        for (std::size_t k = 0; k < world_.disks.size(); ++k)
+            if (world_.disks.groups[k] & bit) applied[k] += share;
+    }
+    for (std::size_t k = 0; k < applied_.size(); ++k) world_.disks.force[k] -= applied_[k];
+    for (std::size_t k = 0; k < applied.size(); ++k) world_.disks.force[k] += applied[k];
+    applied_ = std::move(applied);
     if (!controls_.cell.active()) world_.velocity_gradient = Mat2{};
     for (ServoLoop& loop : cell_loops_) loop.reset();
     wall_loops_.assign(controls_.walls.size(), ServoLoop{});
@@ -125,6 +141,7 @@ void Simulation::refresh_forces() {
 void Simulation::step() {
     if (!(world_.dt > 0.0)) throw std::logic_error("time step not set");
     path_->integrate(world_, controls_, prescribed_, *neighbors_);  // 1, 2
+    applied_force_work();
     compute_forces(true);                                           // 3
     control_cell();                                                 // 4
     world_.time += world_.dt;
@@ -140,6 +157,16 @@ void Simulation::compute_forces(bool advance) {
     stress_ = sums.stress;
     touching_ = sums.touching;
     wall_forces(pass.dt);
+    for (std::size_t k = 0; k < applied_.size(); ++k) world_.disks.force[k] += applied_[k];
+}
+
+// The group forces' work in the step just integrated: each disk moved by its new (mid-step)
+// velocity times dt, so a constant force does f . v dt (a prescribed disk's velocity is its
+// prescribed one; the agent holding it is counted by the integration).
+void Simulation::applied_force_work() {
+    double work = 0.0;
+    for (std::size_t k = 0; k < applied_.size(); ++k) work += dot(applied_[k], world_.disks.velocity[k]);
+    world_.boundary_work += work * world_.dt;
 }
 
 void Simulation::wall_forces(double dt) {

@@ -59,6 +59,9 @@ std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng)
     };
     std::unordered_set<std::uint64_t> bonded;
     for (std::size_t k = 0; k < b.size(); ++k) bonded.insert(key(b.i[k], b.j[k]));
+    std::uint32_t tied = 0;  // the groups whose bonds never crack
+    for (const std::string& name : spec.unbreakable_groups)
+        if (const int g = world.group_index(name); g >= 0) tied |= 1u << g;
     std::size_t made = 0;
     for (std::size_t k = 0; k < probe.pairs.size(); ++k) {
         const int i = probe.pairs.i[k], j = probe.pairs.j[k];
@@ -68,7 +71,8 @@ std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng)
         const double gap = norm(world.cell.minimum_image(d.position[j] - d.position[i])) - ri - rj;
         if (gap >= spec.gap_ratio * R) continue;
         const double alpha = rng.draw(spec.alpha);
-        add_bond(world, material, i, j, alpha, rng.draw(spec.initial_crack), spec.min_delta);
+        const std::size_t n = add_bond(world, material, i, j, alpha, rng.draw(spec.initial_crack), spec.min_delta);
+        if ((d.groups[i] | d.groups[j]) & tied) world.bonds.breakable[n] = 0;
         ++made;
     }
     return made;

@@ -252,7 +252,8 @@ std::vector<std::filesystem::path> paper_experiments(const std::filesystem::path
     // the paper's order; files not listed here follow in name order
     return experiment_files(source_dir / "experiments" / "paper",
                             {"bond-stiffness", "bond-rate", "bond-cycle", "compaction", "compaction-cemented", "shear-nc", "shear-oc",
-                             "shear-nc-unbonded", "shear-oc-unbonded", "wave-soft", "wave-stiff", "wave-breakable"});
+                             "shear-nc-unbonded", "shear-oc-unbonded", "wave-soft", "wave-stiff", "wave-soft-stress", "wave-stiff-stress",
+                             "wave-breakable"});
 }
 
 }  // namespace dembond

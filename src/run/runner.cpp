@@ -102,6 +102,7 @@ nlohmann::json scenario_parameters(const Scenario& s) {
                         {"stress_measure", c.stress_measure == BondStressMeasure::ligament ? "ligament" : "nominal"},
                         {"alpha", {s.bonding.alpha.min, s.bonding.alpha.max}},
                         {"initial_crack", {s.bonding.initial_crack.min, s.bonding.initial_crack.max}}};
+        if (!s.bonding.unbreakable_groups.empty()) p["bonding"]["unbreakable_groups"] = s.bonding.unbreakable_groups;
     }
     {  // how the disks were made; a packing file's leading '#' lines say where it came from
         const PackingSpec& k = s.packing;
@@ -755,7 +756,7 @@ private:
                                       {"clusters", shapes.size()}};
     }
 
-    /// [experiment] wave_group: the boundary velocity and the affine estimate of the wave speed
+    /// [experiment] wave_group: the boundary velocity (or force) and the affine estimate of the wave speed
     /// (include/dembond/wave_speed.hpp) of the sample as it is when recording starts.
     void record_wave(const Simulation& sim, const StageSpec& st) {
         const World& w = sim.world();
@@ -763,6 +764,9 @@ private:
         for (std::size_t p = 0; p < st.prescribed_groups.size(); ++p)
             if (st.prescribed_groups[p] == e.wave_group)
                 summary_["boundary_velocity"] = {st.controls.prescribed[p].velocity.x, st.controls.prescribed[p].velocity.y};
+        for (std::size_t p = 0; p < st.force_groups.size(); ++p)
+            if (st.force_groups[p] == e.wave_group)
+                summary_["boundary_force"] = {st.controls.forces[p].force.x, st.controls.forces[p].force.y};
         const int g = w.group_index(e.wave_group);
         std::size_t members = 0;
         for (std::size_t k = 0; k < w.disks.size(); ++k)

@@ -252,6 +252,7 @@ void read_bonding(TableReader& t, BondingSpec& b, bool cement_later) {
     b.min_delta = t.number("min_delta", b.min_delta, Range::positive("(fraction of R)"));
     b.alpha = t.distribution("alpha", b.alpha, {0.0, 1.0, true, false, "(fraction of R)"});
     b.initial_crack = t.distribution("initial_crack", b.initial_crack, Range::half_open(0.0, 1.0, "(fraction of alpha)"));
+    b.unbreakable_groups = t.strings("unbreakable_groups");
     // Both laws' keys are read (and checked) whichever the model, in the order they always
     // were; the material keeps the chosen law's.
     TrentCement cement = law_or_defaults<TrentCement>(m);
@@ -393,6 +394,14 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
         pv.omega = p.number("omega", pv.omega, Range::any("rad/s"));
         c.prescribed.push_back(pv);
         p.finish();
+    }
+    for (auto& f : t.array_of_tables("force")) {
+        GroupForce gf;
+        st.force_groups.push_back(f.string("group", ""));
+        if (st.force_groups.back().empty()) f.fail("group", "missing: the name of a [[group]]");
+        gf.force = f.vec2("force", {0.0, 0.0}, "N/m");
+        c.forces.push_back(gf);
+        f.finish();
     }
     t.finish();
 }
@@ -622,15 +631,16 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
                                     fmt::format("no [[wall]] named \"{}\"", st.wall_names[w]));
             st.controls.walls[w].wall = idx;
         }
-        for (std::size_t p = 0; p < st.prescribed_groups.size(); ++p) {
-            int idx = -1;
+        const auto group_index = [&](const std::string& name, const char* key) {
             for (std::size_t q = 0; q < s.groups.size(); ++q)
-                if (s.groups[q].name == st.prescribed_groups[p]) idx = static_cast<int>(q);
-            if (idx < 0)
-                throw ScenarioError(fname, st.line, fmt::format("stage[{}].prescribed.group", k),
-                                    fmt::format("no [[group]] named \"{}\"", st.prescribed_groups[p]));
-            st.controls.prescribed[p].group = idx;
-        }
+                if (s.groups[q].name == name) return static_cast<int>(q);
+            throw ScenarioError(fname, st.line, fmt::format("stage[{}].{}.group", k, key),
+                                fmt::format("no [[group]] named \"{}\"", name));
+        };
+        for (std::size_t p = 0; p < st.prescribed_groups.size(); ++p)
+            st.controls.prescribed[p].group = group_index(st.prescribed_groups[p], "prescribed");
+        for (std::size_t p = 0; p < st.force_groups.size(); ++p)
+            st.controls.forces[p].group = group_index(st.force_groups[p], "force");
         for (std::size_t q = 0; q < k; ++q)
             if (s.stages[q].name == st.name)
                 throw ScenarioError(fname, st.line, fmt::format("stage[{}].name", k),
@@ -665,6 +675,10 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         std::none_of(s.groups.begin(), s.groups.end(), [&](const GroupSpec& g) { return g.name == s.experiment.wave_group; }))
         throw ScenarioError(fname, find_line("experiment"), "experiment.wave_group",
                             fmt::format("no [[group]] named \"{}\"", s.experiment.wave_group));
+    for (const std::string& name : s.bonding.unbreakable_groups)
+        if (std::none_of(s.groups.begin(), s.groups.end(), [&](const GroupSpec& g) { return g.name == name; }))
+            throw ScenarioError(fname, find_line("bonding"), "bonding.unbreakable_groups",
+                                fmt::format("no [[group]] named \"{}\"", name));
     if (s.stages.empty() && s.experiment.kind != ExperimentSpec::Kind::bond_stiffness)
         throw ScenarioError(fname, find_line("stage"), "stage", "missing: at least one [[stage]] with a name and an end");
     return s;

@@ -8,10 +8,13 @@
 // order and all of them, at a speed within 15 % of the affine estimate; the energy bookkeeping
 // closes without damping (ke + e_bond + e_contact + w_friction = w_boundary + the kinetic energy
 // given to the boundary row by the velocity step, to 1 %); bonds 15 times stiffer give a wave
-// sqrt(15) times faster and sharper; and the bond strength (T) governs the region-2 signal,
-// with broken bonds (breaks.csv) in the weak run.
+// sqrt(15) times faster and sharper; the same stress step gives a velocity sqrt(15) smaller
+// through the stiffer bonds; and the bond strength (T) governs the signal above the first
+// section of the deposit, with broken bonds (breaks.csv) in the weak run, none of them in the
+// loaded row's bonds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -220,6 +223,45 @@ TEST_F(Waves, StiffBondsGiveAFasterSharperWave) {
     EXPECT_LT(stiff.rise2 / soft.rise2, 0.5);
 }
 
+/// Median |vy| of the loaded row (region 1) over the second half of the front's rise to region 6.
+double rising_row_velocity(const WaveRun& w) {
+    const auto& t = w.series["time"];
+    const auto& v = w.series["vy_region_1"];
+    std::vector<double> window;
+    for (std::size_t k = 0; k < t.size(); ++k)
+        if (t[k] >= 0.5 * w.arrivals[5] && t[k] <= w.arrivals[5]) window.push_back(std::abs(v[k]));
+    if (window.empty()) return 0.0;
+    std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
+    return window[window.size() / 2];
+}
+
+TEST_F(Waves, StressStepMovesTheStifferDepositLess) {
+    // [[stage.force]] in place of the velocity: the same force through bonds 15 times stiffer
+    // gives a front sqrt(15) faster and a particle velocity sqrt(15) smaller (stress = rho c v);
+    // and without damping the force's work is all the energy there is (no velocity jump term)
+    const WaveRun soft = run_wave("wave-soft-stress", *dir_, *overrides_);
+    const WaveRun stiff = run_wave("wave-stiff-stress", *dir_, *overrides_);
+    EXPECT_EQ(soft.summary["boundary_force"][1].get<double>(), -5.64e4);
+    EXPECT_FALSE(soft.summary.contains("boundary_velocity"));
+    for (const WaveRun* w : {&soft, &stiff}) {
+        for (int k = 0; k < 6; ++k) ASSERT_GT(w->arrivals[k], 0.0) << "region " << k + 1 << " not reached";
+        const Table& t = w->series;
+        const double e0 = t["ke"][0] + t["e_bond"][0] + t["e_contact"][0] + t["w_friction"][0];
+        double worst = 0.0, scale = 0.0;
+        for (std::size_t k = 1; k < t["time"].size(); ++k) {
+            const double e = t["ke"][k] + t["e_bond"][k] + t["e_contact"][k] + t["w_friction"][k];
+            const double work = t["w_boundary"][k] - t["w_boundary"][0];
+            worst = std::max(worst, std::abs(e - e0 - work));
+            scale = std::max(scale, std::abs(work));
+        }
+        EXPECT_GT(scale, 0.0);
+        EXPECT_LT(worst, 0.01 * scale) << "energy against the force's work";
+    }
+    EXPECT_NEAR(stiff.speed / soft.speed, std::sqrt(15.0), 0.1 * std::sqrt(15.0));
+    const double ratio = rising_row_velocity(stiff) / rising_row_velocity(soft);
+    EXPECT_NEAR(ratio, 1.0 / std::sqrt(15.0), 0.2 / std::sqrt(15.0)) << "row velocity stiff / soft";
+}
+
 TEST_F(Waves, BondStrengthGovernsTheSignal) {
     RunOptions o;
     o.simulation = SimulationOptions::from_environment();
@@ -228,18 +270,24 @@ TEST_F(Waves, BondStrengthGovernsTheSignal) {
     ASSERT_EQ(r.status, "ok") << r.error;
     const Table t = read_table(o.out_dir / "series.csv");
     const char* labels[] = {"strong", "intermediate", "weak"};
-    double peak[3];
+    double peak[3], peak3[3] = {0.0, 0.0, 0.0};
     long broken[3];
     for (int s = 0; s < 3; ++s) {
         peak[s] = 0.0;
         for (double v : t[std::string("vy_region_2_") + labels[s]]) peak[s] = std::max(peak[s], std::abs(v));
+        // above the first section of the deposit, where the bonds break: region 3
+        for (double v : read_table(o.out_dir / labels[s] / "series.csv")["vy_region_3"])
+            peak3[s] = std::max(peak3[s], std::abs(v));
         const nlohmann::json sub = read_json(o.out_dir / labels[s] / "summary.json");
         EXPECT_TRUE(sub["parameters"]["bonding"]["breakable"].get<bool>());
         broken[s] = std::lround(sub["final"]["bonds_broken"].get<double>());
     }
-    // the full run: 0.86, 0.32, 0.09 m/s (docs/waves.md); this corner: 0.96, 0.81, 0.17 m/s
-    EXPECT_GT(peak[0], 1.1 * peak[1]) << "strong vs intermediate";
-    EXPECT_GT(peak[1], 2.0 * peak[2]) << "intermediate vs weak";
+    // the full run, region 2: 0.97, 0.54, 0.38 m/s (docs/waves.md); this corner's region 2
+    // (1.5-6.2 mm) holds the broken section, so it moves with the loaded row: 1.07, 1.02, 0.87;
+    // above it, region 3: 1.04, 0.25, 0.06 m/s
+    EXPECT_GT(peak[0], peak[2]) << "strong vs weak, region 2";
+    EXPECT_GT(peak3[0], 2.0 * peak3[1]) << "strong vs intermediate, region 3";
+    EXPECT_GT(peak3[1], 2.0 * peak3[2]) << "intermediate vs weak, region 3";
     EXPECT_GT(broken[2], 0);
     EXPECT_GE(broken[2], broken[0]);
     // the picture of the broken bonds: breaks.csv of the weak run, one row per break
@@ -248,7 +296,16 @@ TEST_F(Waves, BondStrengthGovernsTheSignal) {
     std::getline(breaks, header);
     EXPECT_EQ(header, "step,time,i,j,x,y,mode");
     long rows = 0;
-    for (std::string line; std::getline(breaks, line);) ++rows;
+    for (std::string line; std::getline(breaks, line);) {
+        ++rows;
+        // the loaded row's bonds never crack (unbreakable_groups): every break is above them,
+        // whose midpoints lie below 2.5 mm
+        std::stringstream ss(line);
+        std::string cell;
+        for (int c = 0; c < 6 && std::getline(ss, cell, ','); ++c) {
+        }
+        EXPECT_GT(std::stod(cell), 2.5e-3) << line;
+    }
     EXPECT_EQ(rows, broken[2]);
 }
 

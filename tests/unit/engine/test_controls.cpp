@@ -101,6 +101,42 @@ TEST(Prescribed, GroupMovesAtItsVelocityWhilePushingOthers) {
     EXPECT_GT(sim.world().boundary_work, 0.0) << "the driver did work on the assembly";
 }
 
+TEST(GroupForce, SharedEquallyAndItsWorkCounted) {
+    // [[stage.force]]: F = (0, -3) N/m on a group of two free, separated disks, 1.5 N/m each.
+    // Leapfrog with a constant force from rest: v_n = a n dt, and the work is the force times
+    // the displacement, sum of F v_k dt = F a dt^2 n (n + 1) / 2 per disk (a = F / (2 m)),
+    // which the boundary work counts; the disk outside the group does not move.
+    World w = make_world(Cell{});
+    add_disk(w, {0.0, 0.0}, 1e-3);
+    add_disk(w, {5e-3, 0.0}, 1e-3);
+    add_disk(w, {10e-3, 0.0}, 1e-3);
+    const int g = w.add_group("row");
+    w.disks.groups[0] = w.disks.groups[2] = 1u << g;
+    const double dt = 1e-6;
+    w.dt = dt;
+    Simulation sim(std::move(w), SimulationOptions::from_environment());
+    Controls c;
+    c.forces = {GroupForce{g, {0.0, -3.0}}};
+    sim.set_controls(c);
+    EXPECT_EQ(sim.world().disks.force[0], (Vec2{0.0, -1.5})) << "the present forces include it at once";
+    const int n = 400;
+    for (int s = 0; s < n; ++s) sim.step();
+    const auto& d = sim.world().disks;
+    const double m = testing::disk_mass(2650.0, 1e-3), a = -1.5 / m;
+    for (int k : {0, 2}) {
+        EXPECT_NEAR(d.velocity[k].y, a * n * dt, std::abs(a * n * dt) * 1e-12);
+        EXPECT_NEAR(d.position[k].y, a * dt * dt * n * (n + 1) / 2.0, std::abs(a) * dt * dt * n * n * 1e-12);
+        EXPECT_EQ(d.force[k], (Vec2{0.0, -1.5}));
+    }
+    EXPECT_EQ(d.velocity[1], (Vec2{0.0, 0.0}));
+    const double work = 2.0 * 1.5 * std::abs(a) * dt * dt * n * (n + 1) / 2.0;
+    EXPECT_NEAR(sim.world().boundary_work, work, work * 1e-12);
+    // a force on a group without disks is refused
+    const int empty = sim.world().add_group("empty");
+    c.forces = {GroupForce{empty, {1.0, 0.0}}};
+    EXPECT_THROW(sim.set_controls(c), std::invalid_argument);
+}
+
 TEST(Walls, MovingWallPushesADisk) {
     // A wall (normal +x) moving at V = 0.1 m/s hits a disk at rest, 1 nm away. The wall
     // moves at its velocity whatever the force, and with an elastic (undamped) contact the

@@ -195,6 +195,18 @@ TEST_F(ScenarioErrors, CrossReferencesAndConsistency) {
     l.push_back("group = \"top\"");
     expect_message(expect_error(write(l)), p, 10, "stage[0].prescribed.group", "no [[group]] named \"top\"");
     l = base_lines();
+    l.push_back("[[stage.force]]");
+    l.push_back("group = \"bottom\"");
+    l.push_back("force = [0.0, -1.0]");
+    expect_message(expect_error(write(l)), p, 10, "stage[0].force.group", "no [[group]] named \"bottom\"");
+    l = base_lines();
+    l.push_back("[[stage.force]]");
+    l.push_back("force = [0.0, -1.0]");
+    {
+        const ScenarioError e = expect_error(write(l));
+        EXPECT_NE(std::string(e.what()).find("group"), std::string::npos) << e.what();
+    }
+    l = base_lines();
     l.push_back("[[stage]]");
     l.push_back("name = \"a\"");  // line 14
     l.push_back("steps = 1");
