@@ -342,6 +342,15 @@ PYBIND11_MODULE(_dembond, m) {
             std::erase_if(c.prescribed, [&](const PrescribedVelocity& p) { return p.group == g; });
             sim.set_controls(c);
         })
+        .def("push", [](ScenarioRun& r, const std::string& group, std::optional<std::pair<double, double>> force) {
+            Simulation& sim = r.simulation();
+            const int g = sim.world().group_index(group);
+            if (g < 0) throw py::key_error(fmt::format("push: no group \"{}\"", group));
+            Controls c = sim.controls();
+            std::erase_if(c.forces, [&](const GroupForce& f) { return f.group == g; });
+            if (force) c.forces.push_back({g, {force->first, force->second}});
+            sim.set_controls(c);
+        }, py::arg("group"), py::arg("force") = py::none())
         .def("set_damping", [](ScenarioRun& r, double local) {
             if (!(local >= 0.0 && local < 1.0)) throw py::value_error(fmt::format("local_damping: expected [0, 1), got {}", local));
             Controls c = r.simulation().controls();

@@ -271,6 +271,11 @@ class Simulation:
         """Releases a group prescribed by fix() or by the stage."""
         self._run.free(group)
 
+    def push(self, group, force=None):
+        """A constant force (fx, fy) in N/m on the group from now on, shared equally by its
+        disks (as [[stage.force]]); None removes the group's force."""
+        self._run.push(group, None if force is None else tuple(float(f) for f in force))
+
     def set_damping(self, local):
         """Cundall's local damping from now on, in [0, 1)."""
         self._run.set_damping(float(local))

@@ -111,6 +111,16 @@ def test_a_velocity_set_from_python_moves_a_free_disk_by_v_dt(tmp_path):
     x1 = sim.x.copy()
     sim.step(1)
     assert sim.x[0, 0] == x1[0, 0] - 1e-6 and sim.x[1, 1] == x1[1, 1] + 2e-6
+    sim.free("left")
+    sim.push("left", force=(2.0, 0.0))  # a force on the group: a = F / m from the next step on
+    v0 = sim.v.copy()
+    sim.step(1)
+    dv = sim.v[0, 0] - v0[0, 0]
+    assert dv == pytest.approx(2.0 / sim.mass[0] * 1e-6, rel=1e-12) and sim.v[1, 0] == v0[1, 0]
+    sim.push("left")  # removed: the velocity stays
+    v1 = sim.v.copy()
+    sim.step(1)
+    np.testing.assert_array_equal(sim.v, v1)
 
 
 def test_changes_between_steps(tmp_path):
@@ -158,6 +168,8 @@ def test_wrong_types_and_shapes_are_python_errors(tmp_path):
         sim.step(-1)
     with pytest.raises(KeyError):
         sim.fix("nobody")
+    with pytest.raises(KeyError):
+        sim.push("nobody", force=(1.0, 0.0))
     with pytest.raises(IndexError):
         sim.break_bond(0)  # no bonds
     with pytest.raises(ValueError):
