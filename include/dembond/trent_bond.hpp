@@ -91,17 +91,8 @@ struct Displacements {
     double theta_r = 0.0;  ///< relative rotation, rad
 };
 
-/// The secant law of eqs. 3-4: the damaged stiffness times the total elastic displacements,
-/// with the intact normal stiffness in compression (the crack faces close). The one
-/// definition that advance(), the engine's shortcut (src/bond/bond_fast.hpp) and its scalar
-/// loop call; the AVX-512 bond kernel is its lane-wise copy.
-struct SecantForces {
-    double fn = 0.0, fs = 0.0, moment = 0.0;
-};
-inline SecantForces secant_forces(const DamageFactors& f, const Stiffness& intact, const Displacements& u) {
-    return {(u.un >= 0.0 ? f.normal * intact.kn : intact.kn) * u.un, f.shear * intact.ks * u.us,
-            f.bending * intact.kr * u.theta_r};
-}
+// The secant law of eqs. 3-4 (the forces of given displacements at a given crack) is
+// trent::secant_law in src/bond/trent_secant.hpp, a template over the engine's lane types.
 
 enum class Growth : unsigned char { none, full, arrested, broken };
 

@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "bond/bond_law.hpp"
+#include "bond/trent_secant.hpp"
 
 namespace dembond {
 

@@ -8,6 +8,8 @@
 #include <limits>
 #include <numbers>
 
+#include "bond/trent_secant.hpp"
+
 namespace dembond::trent {
 
 namespace {

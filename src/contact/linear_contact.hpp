@@ -4,10 +4,7 @@
 // src/engine/reference_path.cpp and fast_path.cpp own the iteration and the kinematics.
 #pragma once
 
-#include <algorithm>
-#include <bit>
-#include <cmath>
-#include <cstdint>
+#include "engine/lanes.hpp"
 
 namespace dembond {
 
@@ -17,47 +14,67 @@ struct LinearContactLaw {
     double friction = 0.0;  ///< Coulomb mu
 };
 
-struct ContactForce {
-    double normal = 0.0;  ///< repulsive normal force on the second body along n, N/m
-    double shear = 0.0;   ///< shear force on the second body along t = perp(n), N/m
+/// The forces of a contact law, per lane (L = double for one contact: ContactForce).
+template <class L>
+struct ContactForceOf {
+    L normal = L(0.0);  ///< repulsive normal force on the second body along n, N/m
+    L shear = L(0.0);   ///< shear force on the second body along t = perp(n), N/m
+};
+using ContactForce = ContactForceOf<double>;
+
+/// The energy a contact dissipates in one step, in the order the sums take its terms: the
+/// normal dashpot's, then the Coulomb slip's (friction) or the shear dashpot's; each term is
+/// +0 where it does not act, which leaves a sum as it is (the sums are never -0).
+template <class L>
+struct ContactDissipationOf {
+    L normal_dashpot = L(0.0), friction = L(0.0), shear_dashpot = L(0.0);
 };
 
-/// c ? a : b without a branch (the outcome of a contact's tests is data, not predictable).
-inline double branchless_select(bool c, double a, double b) {
-    const std::uint64_t mask = 0 - static_cast<std::uint64_t>(c);
-    return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) | (std::bit_cast<std::uint64_t>(b) & ~mask));
-}
-
-/// One evaluation of the contact law: the one definition that the reference loops, the walls
-/// and the fast path's scalar loop call (the AVX-512 kernel, kernels_avx512.hpp, is its
-/// lane-wise copy, checked bit for bit by tests/regression/test_determinism.cpp).
+/// One evaluation of the linear contact law for any lane type (src/engine/lanes.hpp): the one
+/// definition that the reference loops, the walls, the fast path's scalar loop (L = double,
+/// through evaluate_linear_contact) and its AVX-512 kernel (L = Lanes8) call.
 ///  overlap   > 0 (m); vn: normal relative velocity (> 0 separating); vt: tangential slip
 ///  velocity of the second body's surface relative to the first's at the contact (m/s);
 ///  cn, cs: viscous coefficients (kg/(m s)); shear_history: the elastic shear force on
 ///  the second body, updated here (carried in the rotating contact frame: in 2D a scalar
 ///  along t turns with the normal by construction).
-/// With kEnergy it adds the step's dissipation to the sums: the normal dashpot's cn vn^2 dt,
-/// then the Coulomb force times the plastic slip if the contact slid, else the shear
-/// dashpot's cs vt^2 dt (a sum gains +0 where nothing is dissipated, which leaves it as it is:
-/// the sums are never -0).
+/// With kEnergy it also fills `energy` with the step's dissipation: the normal dashpot's
+/// cn vn^2 dt, then the Coulomb force times the plastic slip if the contact slid, else the
+/// shear dashpot's cs vt^2 dt.
+template <bool kEnergy, class L>
+inline ContactForceOf<L> linear_contact_law(const LinearContactLaw& law, L overlap, L vn, L vt, L cn, L cs, L dt,
+                                            L& shear_history, ContactDissipationOf<L>& energy) {
+    const L ks = law.ks;
+    ContactForceOf<L> f;
+    f.normal = L(law.kn) * overlap - cn * vn;
+    const L limit = L(law.friction) * lanes::max(f.normal, L(0.0));
+    const L trial = shear_history - ks * vt * dt;  // incremental shear spring
+    // sliding: the spring is reset to the Coulomb limit; no dashpot while sliding
+    const auto sliding = lanes::abs(trial) > limit;
+    shear_history = lanes::select(sliding, lanes::copysign(limit, trial), trial);
+    f.shear = lanes::select(sliding, shear_history, trial - cs * vt);
+    if constexpr (kEnergy) {
+        energy.normal_dashpot = cn * vn * vn * dt;
+        const L held = lanes::abs(shear_history);
+        const auto slipped = lanes::abs(trial) > held;
+        energy.friction = lanes::select(slipped, held * (lanes::abs(trial) - held) / ks, L(0.0));
+        energy.shear_dashpot = lanes::select(slipped, L(0.0), cs * vt * vt * dt);
+    }
+    return f;
+}
+
+/// linear_contact_law for one contact, adding its dissipation (with kEnergy) to the running
+/// sums in the order of ContactDissipationOf.
 template <bool kEnergy>
 inline ContactForce evaluate_linear_contact(const LinearContactLaw& law, double overlap, double vn, double vt,
                                             double cn, double cs, double dt, double& shear_history,
                                             double& dissipated, double& friction) {
-    ContactForce f;
-    f.normal = law.kn * overlap - cn * vn;
-    const double limit = law.friction * std::max(f.normal, 0.0);
-    const double trial = shear_history - law.ks * vt * dt;  // incremental shear spring
-    // sliding: the spring is reset to the Coulomb limit; no dashpot while sliding
-    const bool sliding = std::abs(trial) > limit;
-    shear_history = branchless_select(sliding, std::copysign(limit, trial), trial);
-    f.shear = branchless_select(sliding, shear_history, trial - cs * vt);
+    ContactDissipationOf<double> energy;
+    const ContactForce f = linear_contact_law<kEnergy>(law, overlap, vn, vt, cn, cs, dt, shear_history, energy);
     if constexpr (kEnergy) {
-        dissipated += cn * vn * vn * dt;
-        const double held = std::abs(shear_history);
-        const bool slipped = std::abs(trial) > held;
-        friction += branchless_select(slipped, held * (std::abs(trial) - held) / law.ks, 0.0);
-        dissipated += branchless_select(slipped, 0.0, cs * vt * vt * dt);
+        dissipated += energy.normal_dashpot;
+        friction += energy.friction;
+        dissipated += energy.shear_dashpot;
     }
     return f;
 }
@@ -70,10 +87,23 @@ inline ContactForce evaluate_linear_contact(const LinearContactLaw& law, double 
                                           unused_friction);
 }
 
-/// Viscous coefficient giving the damping ratio `ratio` to an oscillator of stiffness k
-/// and mass m: c = 2 ratio sqrt(m k).
-inline double viscous_coefficient(double ratio, double mass, double stiffness) {
-    return ratio > 0.0 ? 2.0 * ratio * std::sqrt(mass * stiffness) : 0.0;
+/// The viscous coefficient c = 2 ratio sqrt(m k) that gives the damping ratio `ratio` (> 0) to
+/// an oscillator of stiffness k and mass m, per lane.
+template <class L>
+inline L dashpot_coefficient(L ratio, L mass, L stiffness) {
+    return L(2.0) * ratio * lanes::sqrt(mass * stiffness);
+}
+
+/// dashpot_coefficient, 0 for a ratio that is not positive (no dashpot).
+template <class L>
+inline L viscous_coefficient(double ratio, L mass, L stiffness) {
+    return ratio > 0.0 ? dashpot_coefficient(L(ratio), mass, stiffness) : L(0.0);
+}
+
+/// The effective mass m1 m2 / (m1 + m2) of two bodies from their inverse masses, per lane.
+template <class L>
+inline L effective_mass(L inv_mass1, L inv_mass2) {
+    return L(1.0) / (inv_mass1 + inv_mass2);
 }
 
 }  // namespace dembond

@@ -16,6 +16,7 @@
 #include "dembond/cell.hpp"
 #include "dembond/controls.hpp"
 #include "dembond/world.hpp"
+#include "engine/lanes.hpp"
 
 namespace dembond::kernels {
 
@@ -67,37 +68,75 @@ struct PairForce {
     double history;     // the shear spring after the step
 };
 
-// The kinematics of one touching pair, as ReferencePath::contact_forces computes them.
-struct PairKinematics {
-    Vec2 n, t;
-    double overlap, ai, aj;  // lever arms to the middle of the overlap
-    double vn, vt;
-};
+inline lanes::LaneVec2<double> lane_vec2(Vec2 v) { return {v.x, v.y}; }
+inline Vec2 vec2(lanes::LaneVec2<double> v) { return {v.x, v.y}; }
 
-[[gnu::always_inline]] inline PairKinematics pair_kinematics(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b,
-                                                             double dist2, double rsum) {
-    PairKinematics q;
-    const double dist = std::sqrt(dist2);
+// vn = vrel . n and vt = vrel . t - (w_i a_i + w_j a_j): the normal relative velocity of a pair
+// or bond and the slip velocity of j's surface relative to i's at the lever arms a_i, a_j.
+template <class L>
+[[gnu::always_inline]] inline void relative_velocity(lanes::LaneVec2<L> vrel, lanes::LaneVec2<L> n,
+                                                     lanes::LaneVec2<L> t, L wi, L ai, L wj, L aj, L& vn, L& vt) {
+    vn = dot(vrel, n);
+    vt = dot(vrel, t) - (wi * ai + wj * aj);
+}
+
+// The kinematics of touching pairs, per lane, as ReferencePath::contact_forces computes them.
+template <class L>
+struct PairKinematicsOf {
+    lanes::LaneVec2<L> n, t;
+    L overlap, ai, aj;  // lever arms to the middle of the overlap
+    L vn, vt;
+};
+using PairKinematics = PairKinematicsOf<double>;
+
+// From the branch vector b = x_j - x_i, its square dist2, the radii (rsum = ri + rj) and the
+// relative velocity vrel of the centres (with the cell's gradient: plus_gradient).
+template <class L>
+[[gnu::always_inline]] inline PairKinematicsOf<L> contact_kinematics(lanes::LaneVec2<L> b, L dist2, L rsum, L ri, L rj,
+                                                                     lanes::LaneVec2<L> vrel, L wi, L wj) {
+    PairKinematicsOf<L> q;
+    const L dist = lanes::sqrt(dist2);
     q.n = b / dist;
     q.t = perp(q.n);
     q.overlap = rsum - dist;
-    q.ai = s.r[i] - 0.5 * q.overlap;
-    q.aj = s.r[j] - 0.5 * q.overlap;
-    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
-    q.vn = dot(vrel, q.n);
-    q.vt = dot(vrel, q.t) - (s.w[i] * q.ai + s.w[j] * q.aj);
+    const L half_overlap = L(0.5) * q.overlap;
+    q.ai = ri - half_overlap;
+    q.aj = rj - half_overlap;
+    relative_velocity(vrel, q.n, q.t, wi, q.ai, wj, q.aj, q.vn, q.vt);
     return q;
 }
 
-// The pair's force on j along n and t and the moments' terms from its law's result; `history`:
-// the shear spring after the step.
+[[gnu::always_inline]] inline PairKinematics pair_kinematics(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b,
+                                                             double dist2, double rsum) {
+    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
+    return contact_kinematics(lane_vec2(b), dist2, rsum, s.r[i], s.r[j], lane_vec2(vrel), s.w[i], s.w[j]);
+}
+
+// The force on j (along n and t) and the moments' terms of touching pairs, per lane, from
+// their law's result.
+template <class L>
+struct PairResponseOf {
+    lanes::LaneVec2<L> fj;
+    L mi, mj;  // ai * shear, aj * shear
+};
+template <class L>
+[[gnu::always_inline]] inline PairResponseOf<L> pair_response(const PairKinematicsOf<L>& q, const ContactForceOf<L>& cf) {
+    return {q.n * cf.normal + q.t * cf.shear, q.ai * cf.shear, q.aj * cf.shear};
+}
+
+// The pair's force and moments' terms; `history`: the shear spring after the step.
 [[gnu::always_inline]] inline PairForce pair_force(const PairKinematics& q, const ContactForce& cf, double history) {
-    PairForce p;
-    p.fj = q.n * cf.normal + q.t * cf.shear;
-    p.mi = q.ai * cf.shear;
-    p.mj = q.aj * cf.shear;
-    p.history = history;
-    return p;
+    const PairResponseOf<double> r = pair_response(q, cf);
+    return PairForce{vec2(r.fj), r.mi, r.mj, history};
+}
+
+// The dashpots of a linear contact between disks of inverse masses imi, imj, per lane, where
+// the masses differ from pair to pair (!s.uniform; else they are s.cn, s.cs).
+template <class L>
+[[gnu::always_inline]] inline void linear_dashpots(const ContactSetup& s, L imi, L imj, L& cn, L& cs) {
+    const L meff = effective_mass(imi, imj);
+    cn = viscous_coefficient(s.zeta_n, meff, L(s.law.kn));
+    cs = viscous_coefficient(s.zeta_s, meff, L(s.law.ks));
 }
 
 // One touching pair of the linear law, as ReferencePath::contact_forces evaluates it. With
@@ -113,9 +152,7 @@ inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32
             cn = s.cn;
             cs = s.cs;
         } else {
-            const double meff = 1.0 / (s.im[i] + s.im[j]);
-            cn = viscous_coefficient(s.zeta_n, meff, s.law.kn);
-            cs = viscous_coefficient(s.zeta_s, meff, s.law.ks);
+            linear_dashpots(s, s.im[i], s.im[j], cn, cs);
         }
     }
     const ContactForce cf =
@@ -208,6 +245,62 @@ struct BondOut {
     Vec2 mid;                    // where a broken bond broke
 };
 
+// The kinematics of bonds, per lane, as ReferencePath::bond_forces computes them: the unit
+// normal and tangent, the lever arms to the middle of the gap, the relative velocities, and
+// the end-of-step displacements from the stored shear and rolling ones.
+template <class L>
+struct BondKinematicsOf {
+    lanes::LaneVec2<L> n, t;
+    L li, lj;
+    L vn, vt;
+    L un, us, theta_r;
+};
+
+// From the branch vector b = x_j - x_i, the disk radii, the relative velocity vrel of the
+// centres (with the cell's gradient: plus_gradient), the spins, the rest length and the
+// stored shear and rolling displacements.
+template <class L>
+[[gnu::always_inline]] inline BondKinematicsOf<L> bond_kinematics(lanes::LaneVec2<L> b, L ri, L rj,
+                                                                  lanes::LaneVec2<L> vrel, L wi, L wj, L rest_length,
+                                                                  L shear, L rolling, L dt) {
+    BondKinematicsOf<L> q;
+    const L dist = lanes::sqrt(dot(b, b));
+    q.n = b / dist;
+    q.t = perp(q.n);
+    const L gap_half = L(0.5) * (dist - ri - rj);
+    q.li = ri + gap_half;
+    q.lj = rj + gap_half;
+    relative_velocity(vrel, q.n, q.t, wi, q.li, wj, q.lj, q.vn, q.vt);
+    q.us = shear + q.vt * dt;
+    q.theta_r = rolling + (wj - wi) * dt;
+    q.un = dist - rest_length;
+    return q;
+}
+
+// The bond dashpots of damping ratio zeta > 0 (eq. of viscous_coefficient, on the intact
+// stiffnesses kn, ks and the effective mass): adds cn vn and cs vt to the forces and returns the
+// step's dissipation (cn vn^2 + cs vt^2) dt. Callers apply it only where zeta > 0.
+template <class L>
+[[gnu::always_inline]] inline L bond_dashpots(L zeta, L meff, L kn, L ks, L vn, L vt, L dt, L& fn, L& fs) {
+    const L cn = dashpot_coefficient(zeta, meff, kn);
+    const L cs = dashpot_coefficient(zeta, meff, ks);
+    fn += cn * vn;
+    fs += cs * vt;
+    return (cn * vn * vn + cs * vt * vt) * dt;
+}
+
+// The force on j and the moments' terms of bonds carrying fn (tension positive), fs and a
+// moment, per lane: the bond pulls j back along n when stretched, against its shear along t.
+template <class L>
+struct BondResponseOf {
+    lanes::LaneVec2<L> fj;
+    L mi, mj;  // added to the moments of i and j
+};
+template <class L>
+[[gnu::always_inline]] inline BondResponseOf<L> bond_response(const BondKinematicsOf<L>& q, L fn, L fs, L moment) {
+    return {q.n * (-fn) + q.t * (-fs), q.li * fs + moment, q.lj * fs - moment};
+}
+
 // kOwner: the range that owns the bond updates its state; another range that needs its force
 // evaluates it from the same inputs without writing anything. Returns false if it broke.
 template <bool kOwner>
@@ -215,30 +308,22 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
     const std::int32_t i = s.i[k], j = s.j[k];
     const std::int32_t mat = s.material[k];
     const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
-    const double dist = norm(b);
-    const Vec2 n = b / dist, t = perp(n);
-    // lever arms to the middle of the gap (reference_path.cpp)
-    const double gap_half = 0.5 * (dist - s.disk_radius[i] - s.disk_radius[j]);
-    const double li = s.disk_radius[i] + gap_half, lj = s.disk_radius[j] + gap_half;
     const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
-    const double vn = dot(vrel, n);
-    const double vt = dot(vrel, t) - (s.w[i] * li + s.w[j] * lj);
-    const double us = s.shear[k] + vt * s.dt;
-    const double theta_r = s.rolling[k] + (s.w[j] - s.w[i]) * s.dt;
+    const BondKinematicsOf<double> q =
+        bond_kinematics(lane_vec2(b), s.disk_radius[i], s.disk_radius[j], lane_vec2(vrel), s.w[i], s.w[j],
+                        s.rest_length[k], s.shear[k], s.rolling[k], s.dt);
     if constexpr (kOwner) {
-        s.shear[k] = us;
-        s.rolling[k] = theta_r;
+        s.shear[k] = q.us;
+        s.rolling[k] = q.theta_r;
     }
-    const double un = dist - s.rest_length[k];
     const double beta = s.beta[k];
     const MaterialFlags f = s.flags[mat];
     const bool breakable = f.breakable && s.breakable[k] != 0;
     BondUpdate& u = o.u;
     if (f.trent && !breakable && beta <= 0.0 && beta < s.alpha[k]) {
         // the secant law with damage factors 1 (1 x k is k exactly); beta stays
-        const trent::SecantForces sf = trent::secant_forces(trent::DamageFactors{},
-                                                            trent::Stiffness{s.kn0[k], s.ks0[k], s.kr0[k]},
-                                                            trent::Displacements{un, us, theta_r});
+        const trent::SecantForces sf =
+            trent::secant_law(trent::DamageFactors{}, s.kn0[k], s.ks0[k], s.kr0[k], q.un, q.us, q.theta_r);
         u = BondUpdate{};
         u.fn = sf.fn;
         u.fs = sf.fs;
@@ -246,9 +331,9 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
         u.beta = beta;
     } else {
         u = update_bond_fast(s.materials[mat], BondInput{s.radius[k], s.alpha[k], s.delta[k], s.kn0[k], s.ks0[k], s.kr0[k],
-                                                    beta, un, us, theta_r, s.dt, breakable});
+                                                    beta, q.un, q.us, q.theta_r, s.dt, breakable});
         if (u.broken) {
-            o.mid = s.x[i] + n * li;
+            o.mid = s.x[i] + vec2(q.n) * q.li;
             return false;
         }
         if constexpr (kOwner) s.beta[k] = u.beta;
@@ -260,18 +345,12 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
     }
     double fn = u.fn, fs = u.fs;
     o.dissipated = 0.0;
-    if (f.zeta > 0.0) {
-        const double meff = 1.0 / (s.im[i] + s.im[j]);
-        const double cn = viscous_coefficient(f.zeta, meff, s.kn0[k]);
-        const double cs = viscous_coefficient(f.zeta, meff, s.ks0[k]);
-        fn += cn * vn;
-        fs += cs * vt;
-        o.dissipated = (cn * vn * vn + cs * vt * vt) * s.dt;
-    }
-    // force on j: the bond pulls j back along n when stretched, against its shear along t
-    o.fj = n * (-fn) + t * (-fs);
-    o.mi = li * fs + u.moment;
-    o.mj = lj * fs - u.moment;
+    if (f.zeta > 0.0)
+        o.dissipated = bond_dashpots(f.zeta, effective_mass(s.im[i], s.im[j]), s.kn0[k], s.ks0[k], q.vn, q.vt, s.dt, fn, fs);
+    const BondResponseOf<double> r = bond_response(q, fn, fs, u.moment);
+    o.fj = vec2(r.fj);
+    o.mi = r.mi;
+    o.mj = r.mj;
     o.b = b;
     return true;
 }

@@ -1,9 +1,12 @@
 // The fast path's AVX-512 kernels: the touching test and the contact law of 8 pairs, the
-// integration of 4 disks and the Trent bond law of 8 bonds, each lane performing exactly the
-// scalar kernel's operations (kernels.hpp) in the same order, from the exact lane-wise
-// building blocks of avx512.hpp. What they cannot do exactly (a short form of Cell that would
-// fall back to its full form, a bond whose crack may grow) they leave to the scalar kernels.
-// The forces and sums they stage are added in pair or bond order by fast_path.cpp.
+// integration of 4 disks and the Trent bond law of 8 bonds. Each law's arithmetic is not
+// written here: it is the lane template that the scalar kernels call too (kernels.hpp,
+// contact/linear_contact.hpp, bond/trent_secant.hpp), instantiated with the AVX-512 lane types
+// of lanes.hpp, so every lane has the scalar bits by construction. What this file adds is the
+// loading, gathering and staging of 8 items, from the exact building blocks of avx512.hpp.
+// What the kernels cannot do exactly (a short form of Cell that would fall back to its full
+// form, a bond whose crack may grow) they leave to the scalar kernels. The forces and sums they
+// stage are added in pair or bond order by fast_path.cpp.
 #pragma once
 
 #include "engine/avx512.hpp"
@@ -15,17 +18,25 @@
 #include <vector>
 
 #include "engine/kernels.hpp"
+#include "bond/trent_secant.hpp"
+#include "engine/lanes.hpp"
 
 namespace dembond::kernels {
 
 using namespace avx512;
+using lanes::LaneVec2;
+using lanes::Lanes4;
+using lanes::Lanes8;
+using lanes::Mask8;
 
 // ---- contacts, 8 pairs at a time (AVX-512) -------------------------------------------------
 //
-// The same IEEE operations as touching_pair and pass 1 of contact_range, lane by lane, in the
-// same order (no fused multiply-adds: -ffp-contract=off, and none are written here), so every
-// lane's result has the scalar loop's bits. Where a short form of Cell would fall back to its
-// full form (a zero component, see cell.hpp) the group of 8 is redone by the scalar code.
+// Pass 1 of contact_range and touching_pair for 8 pairs at a time: pass 1's test is written
+// here with the same IEEE operations (no fused multiply-adds: -ffp-contract=off), and pass 2
+// instantiates touching_pair's lane templates (contact_kinematics, linear_contact_law,
+// pair_response) with Lanes8, so every lane's result has the scalar loop's bits. Where a
+// short form of Cell would fall back to its full form (a zero component, see cell.hpp) the
+// group of 8 is redone by the scalar code.
 // Only the force and sum accumulation stays scalar, in pair order (fast_path.hpp).
 
 struct ContactStage {
@@ -39,25 +50,13 @@ struct ContactStage {
     alignas(64) double dis1[kChunk], fric[kChunk], dis2[kChunk];
 };
 
-// The relative velocity of 8 pairs or bonds along n and t (perp(n)), as touching_pair and
-// evaluate_bond compute it: vrel = plus_gradient(zero_L, v_j - v_i, L, b), vn = vrel . n,
-// vt = vrel . t - (w_i a_i + w_j a_j) with the lever arms a_i, a_j.
-inline void relative_velocity8(bool zero_L, const Mat2& L, __m512d vix, __m512d viy, __m512d vjx, __m512d vjy,
-                               __m512d bx, __m512d by, __m512d nx, __m512d ny, __m512d wi, __m512d ai, __m512d wj,
-                               __m512d aj, __m512d& vn, __m512d& vt) {
-    __m512d rx = _mm512_sub_pd(vjx, vix), ry = _mm512_sub_pd(vjy, viy);
-    const __m512d gx = _mm512_add_pd(
-        rx, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.xx), bx), _mm512_mul_pd(_mm512_set1_pd(L.xy), by)));
-    const __m512d gy = _mm512_add_pd(
-        ry, _mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(L.yx), bx), _mm512_mul_pd(_mm512_set1_pd(L.yy), by)));
-    // plus_gradient leaves L b out where L = 0 and no component of v_j - v_i is zero
-    const __mmask8 full = zero_L ? static_cast<__mmask8>(zero_lanes(rx) | zero_lanes(ry)) : __mmask8(0xFF);
-    rx = _mm512_mask_mov_pd(rx, full, gx);
-    ry = _mm512_mask_mov_pd(ry, full, gy);
-    const __m512d tx = neg8(ny), ty = nx;  // perp(n) = (-n.y, n.x)
-    vn = _mm512_add_pd(_mm512_mul_pd(rx, nx), _mm512_mul_pd(ry, ny));
-    vt = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(rx, tx), _mm512_mul_pd(ry, ty)),
-                       _mm512_add_pd(_mm512_mul_pd(wi, ai), _mm512_mul_pd(wj, aj)));
+// plus_gradient(zero_L, r, L, b) for 8 pairs or bonds: r + L b, with L b left out where L = 0
+// and no component of r is zero.
+inline LaneVec2<Lanes8> plus_gradient8(bool zero_L, const Mat2& L, LaneVec2<Lanes8> r, LaneVec2<Lanes8> b) {
+    const Lanes8 gx = r.x + (Lanes8(L.xx) * b.x + Lanes8(L.xy) * b.y);
+    const Lanes8 gy = r.y + (Lanes8(L.yx) * b.x + Lanes8(L.yy) * b.y);
+    const Mask8 full{zero_L ? static_cast<__mmask8>(zero_lanes(r.x) | zero_lanes(r.y)) : __mmask8(0xFF)};
+    return {lanes::select(full, gx, r.x), lanes::select(full, gy, r.y)};
 }
 
 // Pass 1 over the candidate pairs [c0, c1): which touch, their branch vectors; the others
@@ -132,33 +131,30 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
     return m;
 }
 
-// Pass 2's arithmetic for the m staged touching pairs (touching_pair, lane by lane): forces,
-// moments, new histories, the stress products and the energy terms, into st.
+// Pass 2 for the m staged touching pairs: touching_pair's lane templates with Lanes8 give the
+// forces, moments, new histories and energy terms; they and the stress products go to st.
 template <bool kEnergy>
 void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __restrict history, ContactStage& st) {
     const double* vs = &s.v[0].x;
-    const __m512d zero = _mm512_setzero_pd(), half = _mm512_set1_pd(0.5);
-    const __m512d kn = _mm512_set1_pd(s.law.kn), ks = _mm512_set1_pd(s.law.ks), mu = _mm512_set1_pd(s.law.friction);
-    const __m512d dt = _mm512_set1_pd(s.dt);
-    const __m512d cn_u = _mm512_set1_pd(s.damped && s.uniform ? s.cn : 0.0);
-    const __m512d cs_u = _mm512_set1_pd(s.damped && s.uniform ? s.cs : 0.0);
+    const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+    const Lanes8 dt = s.dt;
+    const Lanes8 cn_u = s.damped && s.uniform ? s.cn : 0.0;
+    const Lanes8 cs_u = s.damped && s.uniform ? s.cs : 0.0;
     const bool per_pair_damping = s.damped && !s.uniform;
-    const __m512d two_zn = _mm512_set1_pd(2.0 * s.zeta_n), two_zs = _mm512_set1_pd(2.0 * s.zeta_s);
-    const __m512d one = _mm512_set1_pd(1.0);
-    for (std::size_t q = 0; q < m; q += 8) {
-        const __mmask8 live = m - q >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (m - q)) - 1u);
-        const __m256i vi = _mm256_maskz_loadu_epi32(live, st.i + q), vj = _mm256_maskz_loadu_epi32(live, st.j + q);
-        const __m256i vk = _mm256_maskz_loadu_epi32(live, st.k + q);
-        const __m512d bx = _mm512_maskz_loadu_pd(live, st.bx + q), by = _mm512_maskz_loadu_pd(live, st.by + q);
-        const __m512d d2 = _mm512_maskz_loadu_pd(live, st.d2 + q);
-        const __m512d ri = _mm512_maskz_loadu_pd(live, st.ri + q), rj = _mm512_maskz_loadu_pd(live, st.rj + q);
+    for (std::size_t q0 = 0; q0 < m; q0 += 8) {
+        const __mmask8 live = m - q0 >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (m - q0)) - 1u);
+        const __m256i vi = _mm256_maskz_loadu_epi32(live, st.i + q0), vj = _mm256_maskz_loadu_epi32(live, st.j + q0);
+        const __m256i vk = _mm256_maskz_loadu_epi32(live, st.k + q0);
+        const __m512d bx = _mm512_maskz_loadu_pd(live, st.bx + q0), by = _mm512_maskz_loadu_pd(live, st.by + q0);
+        const __m512d d2 = _mm512_maskz_loadu_pd(live, st.d2 + q0);
+        const __m512d ri = _mm512_maskz_loadu_pd(live, st.ri + q0), rj = _mm512_maskz_loadu_pd(live, st.rj + q0);
         const __m512d hist = _mm512_mask_i32gather_pd(zero, live, vk, history, 8);
         __m512d vix, viy, vjx, vjy, wi, wj;
         if (live == __mmask8(0xFF)) [[likely]] {
             const FirstDisks8 first(vi, s.n);
             first(s.v, vix, viy);
             wi = first(s.w);
-            load_positions8(s.v, st.j + q, vjx, vjy);
+            load_positions8(s.v, st.j + q0, vjx, vjy);
             wj = gather8(vj, s.w);
         } else {
             const __m256i i2 = _mm256_slli_epi32(vi, 1), j2 = _mm256_slli_epi32(vj, 1);
@@ -170,52 +166,33 @@ void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __r
             wj = _mm512_mask_i32gather_pd(zero, live, vj, s.w, 8);
         }
 
-        const __m512d rsum = _mm512_add_pd(ri, rj);
-        const __m512d dist = sqrt8(d2);
-        const __m512d nx = _mm512_div_pd(bx, dist), ny = _mm512_div_pd(by, dist);
-        const __m512d tx = neg8(ny), ty = nx;  // perp(n) = (-n.y, n.x)
-        const __m512d overlap = _mm512_sub_pd(rsum, dist);
-        const __m512d half_overlap = _mm512_mul_pd(half, overlap);
-        const __m512d ai = _mm512_sub_pd(ri, half_overlap), aj = _mm512_sub_pd(rj, half_overlap);
-        __m512d vn, vt;
-        relative_velocity8(s.zero_L, s.L, vix, viy, vjx, vjy, bx, by, nx, ny, wi, ai, wj, aj, vn, vt);
-        __m512d cn = cn_u, cs = cs_u;
-        if (per_pair_damping) {
-            const __m512d imi = _mm512_mask_i32gather_pd(one, live, vi, s.im, 8);
-            const __m512d imj = _mm512_mask_i32gather_pd(one, live, vj, s.im, 8);
-            const __m512d meff = _mm512_div_pd(one, _mm512_add_pd(imi, imj));
-            cn = s.zeta_n > 0.0 ? _mm512_mul_pd(two_zn, sqrt8(_mm512_mul_pd(meff, kn))) : zero;
-            cs = s.zeta_s > 0.0 ? _mm512_mul_pd(two_zs, sqrt8(_mm512_mul_pd(meff, ks))) : zero;
-        }
-        const __m512d normal = _mm512_sub_pd(_mm512_mul_pd(kn, overlap), _mm512_mul_pd(cn, vn));
-        const __m512d limit = _mm512_mul_pd(mu, _mm512_maskz_max_pd(__mmask8(0xFF), zero, normal));  // std::max(normal, 0.0)
-        const __m512d trial = _mm512_sub_pd(hist, _mm512_mul_pd(_mm512_mul_pd(ks, vt), dt));
-        const __m512d abs_trial = abs8(trial);
-        const __mmask8 sliding = _mm512_cmp_pd_mask(abs_trial, limit, _CMP_GT_OQ);
-        const __m512d new_hist = _mm512_mask_mov_pd(trial, sliding, copysign8(limit, trial));
-        const __m512d shear = _mm512_mask_mov_pd(_mm512_sub_pd(trial, _mm512_mul_pd(cs, vt)), sliding, new_hist);
+        const PairKinematicsOf<Lanes8> q = contact_kinematics<Lanes8>(
+            {bx, by}, d2, _mm512_add_pd(ri, rj), ri, rj, plus_gradient8(s.zero_L, s.L, {Lanes8(vjx) - vix, Lanes8(vjy) - viy}, {bx, by}), wi, wj);
+        Lanes8 cn = cn_u, cs = cs_u;
+        if (per_pair_damping)
+            linear_dashpots<Lanes8>(s, _mm512_mask_i32gather_pd(one, live, vi, s.im, 8),
+                                    _mm512_mask_i32gather_pd(one, live, vj, s.im, 8), cn, cs);
+        Lanes8 new_hist = hist;
+        ContactDissipationOf<Lanes8> energy;
+        const ContactForceOf<Lanes8> cf =
+            linear_contact_law<kEnergy, Lanes8>(s.law, q.overlap, q.vn, q.vt, cn, cs, dt, new_hist, energy);
         if constexpr (kEnergy) {
-            _mm512_mask_storeu_pd(st.dis1 + q, live, _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(cn, vn), vn), dt));
-            const __m512d held = abs8(new_hist);
-            const __mmask8 slipped = _mm512_cmp_pd_mask(abs_trial, held, _CMP_GT_OQ);
-            const __m512d work = _mm512_div_pd(_mm512_mul_pd(held, _mm512_sub_pd(abs_trial, held)), ks);
-            _mm512_mask_storeu_pd(st.fric + q, live, _mm512_maskz_mov_pd(slipped, work));
-            const __m512d viscous = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(cs, vt), vt), dt);
-            _mm512_mask_storeu_pd(st.dis2 + q, live, _mm512_mask_mov_pd(viscous, slipped, zero));
+            _mm512_mask_storeu_pd(st.dis1 + q0, live, energy.normal_dashpot);
+            _mm512_mask_storeu_pd(st.fric + q0, live, energy.friction);
+            _mm512_mask_storeu_pd(st.dis2 + q0, live, energy.shear_dashpot);
         }
-        const __m512d fx = _mm512_add_pd(_mm512_mul_pd(nx, normal), _mm512_mul_pd(tx, shear));
-        const __m512d fy = _mm512_add_pd(_mm512_mul_pd(ny, normal), _mm512_mul_pd(ty, shear));
-        _mm512_mask_storeu_pd(st.fx + q, live, fx);
-        _mm512_mask_storeu_pd(st.fy + q, live, fy);
-        _mm512_mask_storeu_pd(st.mi + q, live, _mm512_mul_pd(ai, shear));
-        _mm512_mask_storeu_pd(st.mj + q, live, _mm512_mul_pd(aj, shear));
-        _mm512_mask_storeu_pd(st.history + q, live, new_hist);
+        const PairResponseOf<Lanes8> r = pair_response(q, cf);
+        _mm512_mask_storeu_pd(st.fx + q0, live, r.fj.x);
+        _mm512_mask_storeu_pd(st.fy + q0, live, r.fj.y);
+        _mm512_mask_storeu_pd(st.mi + q0, live, r.mi);
+        _mm512_mask_storeu_pd(st.mj + q0, live, r.mj);
+        _mm512_mask_storeu_pd(st.history + q0, live, new_hist);
         // outer(b, -f)
-        const __m512d nfx = neg8(fx), nfy = neg8(fy);
-        _mm512_mask_storeu_pd(st.sxx + q, live, _mm512_mul_pd(bx, nfx));
-        _mm512_mask_storeu_pd(st.sxy + q, live, _mm512_mul_pd(bx, nfy));
-        _mm512_mask_storeu_pd(st.syx + q, live, _mm512_mul_pd(by, nfx));
-        _mm512_mask_storeu_pd(st.syy + q, live, _mm512_mul_pd(by, nfy));
+        const __m512d nfx = neg8(r.fj.x), nfy = neg8(r.fj.y);
+        _mm512_mask_storeu_pd(st.sxx + q0, live, _mm512_mul_pd(bx, nfx));
+        _mm512_mask_storeu_pd(st.sxy + q0, live, _mm512_mul_pd(bx, nfy));
+        _mm512_mask_storeu_pd(st.syx + q0, live, _mm512_mul_pd(by, nfx));
+        _mm512_mask_storeu_pd(st.syy + q0, live, _mm512_mul_pd(by, nfy));
     }
 }
 
@@ -328,7 +305,8 @@ inline bool integrate4_avx512(const IntegrateArgs& a, std::size_t k, IntegrateOu
 // ---- bonds, 8 at a time (AVX-512) ----------------------------------------------------------
 //
 // The inline case of evaluate_bond (a Trent bond whose crack cannot grow: not breakable,
-// beta <= 0) lane by lane, with the same operations in the same order; any other bond in the
+// beta <= 0) for 8 bonds: its lane templates (bond_kinematics, trent::secant_law,
+// bond_dashpots, bond_response) with Lanes8, the dashpots kept where zeta > 0; any other bond in the
 // group of 8, or a zero component where the cell's short form would fall back, leaves the
 // whole group to evaluate_bond. The owner's state updates are stored here; the forces and
 // sums go to a stage that the bond loop adds in bond order.
@@ -354,7 +332,7 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     const __m256i mat = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.material + k));
     // with one material (the material indices are all 0) its flags need no lookup
     const bool single = ml.trent.size() == 1;
-    const __m256i trent = single ? _mm256_set1_epi32(ml.trent[0])
+    const __m256i trent_law = single ? _mm256_set1_epi32(ml.trent[0])
                                  : _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat,
                                                                 ml.trent.data(), 4);
     const __m256i brk_mat = single ? _mm256_set1_epi32(ml.breakable[0])
@@ -363,7 +341,7 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     const __m256i brk_bond = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(s.breakable + k)));
     const __m512d beta = _mm512_loadu_pd(s.beta + k), alpha = _mm512_loadu_pd(s.alpha + k);
     const __mmask8 breakable = _mm256_test_epi32_mask(brk_mat, brk_mat) & _mm256_test_epi32_mask(brk_bond, brk_bond);
-    const __mmask8 inline_law = _mm256_test_epi32_mask(trent, trent) & static_cast<__mmask8>(~breakable) &
+    const __mmask8 inline_law = _mm256_test_epi32_mask(trent_law, trent_law) & static_cast<__mmask8>(~breakable) &
                                 _mm512_cmp_pd_mask(beta, zero, _CMP_LE_OQ) & _mm512_cmp_pd_mask(beta, alpha, _CMP_LT_OQ);
     if (inline_law != __mmask8(0xFF)) return false;
 
@@ -384,54 +362,43 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
         by = _mm512_mul_pd(_mm512_set1_pd(s.cell.h().yy), sy);
         if (zero_lanes(bx) | zero_lanes(by)) return false;
     }
-    const __m512d dt = _mm512_set1_pd(s.dt);
-    const __m512d dist = sqrt8(_mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by)));
-    const __m512d nx = _mm512_div_pd(bx, dist), ny = _mm512_div_pd(by, dist);
-    const __m512d tx = neg8(ny), ty = nx;
-    const __m512d ri = first(s.disk_radius), rj = gather8(vj, s.disk_radius);
-    const __m512d gap_half = _mm512_mul_pd(_mm512_set1_pd(0.5), _mm512_sub_pd(_mm512_sub_pd(dist, ri), rj));
-    const __m512d li = _mm512_add_pd(ri, gap_half), lj = _mm512_add_pd(rj, gap_half);
+    const Lanes8 dt = s.dt;
+    const Lanes8 ri = first(s.disk_radius), rj = gather8(vj, s.disk_radius);
     __m512d vix, viy, vjx, vjy;
     first(s.v, vix, viy);
     load_positions8(s.v, s.j + k, vjx, vjy);
-    const __m512d wi = first(s.w), wj = gather8(vj, s.w);
-    __m512d vn, vt;
-    relative_velocity8(s.zero_L, s.L, vix, viy, vjx, vjy, bx, by, nx, ny, wi, li, wj, lj, vn, vt);
-    const __m512d us = _mm512_add_pd(_mm512_loadu_pd(s.shear + k), _mm512_mul_pd(vt, dt));
-    const __m512d theta_r = _mm512_add_pd(_mm512_loadu_pd(s.rolling + k), _mm512_mul_pd(_mm512_sub_pd(wj, wi), dt));
-    const __m512d kn = _mm512_loadu_pd(s.kn0 + k), ks = _mm512_loadu_pd(s.ks0 + k);
-    const __m512d un = _mm512_sub_pd(dist, _mm512_loadu_pd(s.rest_length + k));
-    const __m512d fn0 = _mm512_mul_pd(kn, un), fs0 = _mm512_mul_pd(ks, us);
-    const __m512d moment = _mm512_mul_pd(_mm512_loadu_pd(s.kr0 + k), theta_r);
-    _mm512_storeu_pd(s.shear + k, us);
-    _mm512_storeu_pd(s.rolling + k, theta_r);
-    _mm512_storeu_pd(s.fn + k, fn0);
-    _mm512_storeu_pd(s.fs + k, fs0);
-    _mm512_storeu_pd(s.moment + k, moment);
-    __m512d fn = fn0, fs = fs0, dissipated = zero;
-    const __m512d zeta =
+    const Lanes8 wi = first(s.w), wj = gather8(vj, s.w);
+    const LaneVec2<Lanes8> b{bx, by};
+    const BondKinematicsOf<Lanes8> bk = bond_kinematics<Lanes8>(
+        b, ri, rj, plus_gradient8(s.zero_L, s.L, {Lanes8(vjx) - vix, Lanes8(vjy) - viy}, b), wi, wj,
+        _mm512_loadu_pd(s.rest_length + k), _mm512_loadu_pd(s.shear + k), _mm512_loadu_pd(s.rolling + k), dt);
+    const Lanes8 kn = _mm512_loadu_pd(s.kn0 + k), ks = _mm512_loadu_pd(s.ks0 + k);
+    const trent::SecantForcesOf<Lanes8> sf =
+        trent::secant_law<Lanes8>(trent::DamageFactors{}, kn, ks, _mm512_loadu_pd(s.kr0 + k), bk.un, bk.us, bk.theta_r);
+    _mm512_storeu_pd(s.shear + k, bk.us);
+    _mm512_storeu_pd(s.rolling + k, bk.theta_r);
+    _mm512_storeu_pd(s.fn + k, sf.fn);
+    _mm512_storeu_pd(s.fs + k, sf.fs);
+    _mm512_storeu_pd(s.moment + k, sf.moment);
+    Lanes8 fn = sf.fn, fs = sf.fs, dissipated = zero;
+    const Lanes8 zeta =
         single ? _mm512_set1_pd(ml.zeta[0]) : _mm512_mask_i32gather_pd(zero, __mmask8(0xFF), mat, ml.zeta.data(), 8);
-    if (const __mmask8 damped = _mm512_cmp_pd_mask(zeta, zero, _CMP_GT_OQ)) {
-        const __m512d one = _mm512_set1_pd(1.0);
-        const __m512d meff = _mm512_div_pd(one, _mm512_add_pd(first(s.im), gather8(vj, s.im)));
-        const __m512d two_zeta = _mm512_mul_pd(_mm512_set1_pd(2.0), zeta);
-        const __m512d cn = _mm512_mul_pd(two_zeta, sqrt8(_mm512_mul_pd(meff, kn)));
-        const __m512d cs = _mm512_mul_pd(two_zeta, sqrt8(_mm512_mul_pd(meff, ks)));
-        fn = _mm512_mask_add_pd(fn, damped, fn, _mm512_mul_pd(cn, vn));
-        fs = _mm512_mask_add_pd(fs, damped, fs, _mm512_mul_pd(cs, vt));
-        const __m512d work = _mm512_mul_pd(
-            _mm512_add_pd(_mm512_mul_pd(_mm512_mul_pd(cn, vn), vn), _mm512_mul_pd(_mm512_mul_pd(cs, vt), vt)), dt);
-        dissipated = _mm512_maskz_mov_pd(damped, work);
+    // evaluate_bond's dashpots, applied to the lanes whose zeta > 0
+    if (const Mask8 damped = zeta > Lanes8(zero); damped.bits) {
+        Lanes8 fn_damped = fn, fs_damped = fs;
+        const Lanes8 work = bond_dashpots<Lanes8>(zeta, effective_mass<Lanes8>(first(s.im), gather8(vj, s.im)), kn, ks,
+                                                  bk.vn, bk.vt, dt, fn_damped, fs_damped);
+        fn = lanes::select(damped, fn_damped, fn);
+        fs = lanes::select(damped, fs_damped, fs);
+        dissipated = lanes::select(damped, work, dissipated);
     }
-    const __m512d nfn = neg8(fn), nfs = neg8(fs);
-    const __m512d fx = _mm512_add_pd(_mm512_mul_pd(nx, nfn), _mm512_mul_pd(tx, nfs));
-    const __m512d fy = _mm512_add_pd(_mm512_mul_pd(ny, nfn), _mm512_mul_pd(ty, nfs));
-    _mm512_storeu_pd(st.fx + q, fx);
-    _mm512_storeu_pd(st.fy + q, fy);
-    _mm512_storeu_pd(st.mi + q, _mm512_add_pd(_mm512_mul_pd(li, fs), moment));
-    _mm512_storeu_pd(st.mj + q, _mm512_sub_pd(_mm512_mul_pd(lj, fs), moment));
+    const BondResponseOf<Lanes8> r = bond_response(bk, fn, fs, sf.moment);
+    _mm512_storeu_pd(st.fx + q, r.fj.x);
+    _mm512_storeu_pd(st.fy + q, r.fj.y);
+    _mm512_storeu_pd(st.mi + q, r.mi);
+    _mm512_storeu_pd(st.mj + q, r.mj);
     _mm512_storeu_pd(st.dissipated + q, dissipated);
-    const __m512d gx = neg8(fx), gy = neg8(fy);  // outer(b, -f)
+    const __m512d gx = neg8(r.fj.x), gy = neg8(r.fj.y);  // outer(b, -f)
     _mm512_storeu_pd(st.sxx + q, _mm512_mul_pd(bx, gx));
     _mm512_storeu_pd(st.sxy + q, _mm512_mul_pd(bx, gy));
     _mm512_storeu_pd(st.syx + q, _mm512_mul_pd(by, gx));

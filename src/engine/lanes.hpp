@@ -1,0 +1,147 @@
+// The lane types over which each contact, bond and integration law is written once
+// (docs/adding-a-law.md, "Vector kernels"): a law is a function template over a lane type L,
+// instantiated with L = double by the scalar loops (the reference path's and the fast path's)
+// and with L = Lanes8 (8 doubles in an AVX-512 register) or Lanes4 (4 in an AVX-512VL one)
+// by the vector kernels, which load, stage and store around it (kernels_avx512.hpp).
+//
+// Every operation here gives each lane the bits that the scalar expression gives one double,
+// so that one template yields the scalar bits on both: +, -, *, / and sqrt are correctly
+// rounded in both forms, and nothing fuses a multiply with an add (the library is built with
+// -ffp-contract=off, and none is written here); negation, abs and copysign work on the sign
+// bit as the scalar ones do; each comparison uses the ordered predicate of its C++ operator
+// (unordered for !=), so a NaN lane compares as a NaN double does; select(c, a, b) is c ? a : b
+// for every lane; max and min are std::max and std::min, argument order, NaN and signed zeros
+// included. A law therefore writes a data-dependent choice as select(c, a, b), which computes
+// both sides: where a side could trap or be costly in scalar code, the law keeps the branch in
+// its scalar caller instead (see bond_dashpots in kernels.hpp).
+//
+// Building blocks for generic code: lanes::select, sqrt, abs, copysign, max, min, and the
+// arithmetic and comparison operators; a double converts to any lane type (every lane equal).
+#pragma once
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+
+#include "engine/avx512.hpp"
+
+namespace dembond::lanes {
+
+// ---- the scalar lane: double, with bool as its mask ---------------------------------------
+
+/// c ? a : b without a branch (the outcome of a contact's tests is data, not predictable).
+inline double select(bool c, double a, double b) {
+    const std::uint64_t mask = 0 - static_cast<std::uint64_t>(c);
+    return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) | (std::bit_cast<std::uint64_t>(b) & ~mask));
+}
+inline double sqrt(double v) { return std::sqrt(v); }
+inline double abs(double v) { return std::abs(v); }
+inline double copysign(double mag, double sign) { return std::copysign(mag, sign); }
+inline double max(double a, double b) { return std::max(a, b); }
+inline double min(double a, double b) { return std::min(a, b); }
+/// The scalar law's sign_of: +1, -1, or 0 for +-0 and NaN.
+inline double sign(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0; }
+
+#if DEMBOND_AVX512
+
+// ---- 8 doubles in a zmm register, an __mmask8 as their mask -------------------------------
+
+struct Mask8 {
+    __mmask8 bits;
+    friend Mask8 operator&(Mask8 a, Mask8 b) { return {static_cast<__mmask8>(a.bits & b.bits)}; }
+    friend Mask8 operator|(Mask8 a, Mask8 b) { return {static_cast<__mmask8>(a.bits | b.bits)}; }
+    friend Mask8 operator!(Mask8 a) { return {static_cast<__mmask8>(~a.bits)}; }
+};
+
+struct Lanes8 {
+    __m512d v;
+    Lanes8() : v(_mm512_setzero_pd()) {}
+    Lanes8(__m512d r) : v(r) {}                   // NOLINT: a register is a lane value
+    Lanes8(double s) : v(_mm512_set1_pd(s)) {}    // NOLINT: a constant of the law, in every lane
+    operator __m512d() const { return v; }        // NOLINT: back to the intrinsics of the kernels
+
+    friend Lanes8 operator+(Lanes8 a, Lanes8 b) { return _mm512_add_pd(a.v, b.v); }
+    friend Lanes8 operator-(Lanes8 a, Lanes8 b) { return _mm512_sub_pd(a.v, b.v); }
+    friend Lanes8 operator*(Lanes8 a, Lanes8 b) { return _mm512_mul_pd(a.v, b.v); }
+    friend Lanes8 operator/(Lanes8 a, Lanes8 b) { return _mm512_div_pd(a.v, b.v); }
+    friend Lanes8 operator-(Lanes8 a) { return avx512::neg8(a.v); }
+    Lanes8& operator+=(Lanes8 b) { return *this = *this + b; }
+    Lanes8& operator-=(Lanes8 b) { return *this = *this - b; }
+
+    friend Mask8 operator<(Lanes8 a, Lanes8 b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ)}; }
+    friend Mask8 operator<=(Lanes8 a, Lanes8 b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_LE_OQ)}; }
+    friend Mask8 operator>(Lanes8 a, Lanes8 b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_GT_OQ)}; }
+    friend Mask8 operator>=(Lanes8 a, Lanes8 b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_GE_OQ)}; }
+    friend Mask8 operator==(Lanes8 a, Lanes8 b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_EQ_OQ)}; }
+    friend Mask8 operator!=(Lanes8 a, Lanes8 b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_NEQ_UQ)}; }
+};
+
+inline Lanes8 select(Mask8 c, Lanes8 a, Lanes8 b) { return _mm512_mask_mov_pd(b.v, c.bits, a.v); }
+inline Lanes8 sqrt(Lanes8 v) { return avx512::sqrt8(v.v); }
+inline Lanes8 abs(Lanes8 v) { return avx512::abs8(v.v); }
+inline Lanes8 copysign(Lanes8 mag, Lanes8 sign) { return avx512::copysign8(mag.v, sign.v); }
+// std::max(a, b) is (a < b) ? b : a, and vmaxpd(x, y) is (x > y) ? x : y: so vmaxpd(b, a), which
+// also keeps a where either is NaN and where both are zeros; likewise std::min(a, b) is
+// (b < a) ? b : a = vminpd(b, a). (The masked forms: see gather8 in avx512.hpp.)
+inline Lanes8 max(Lanes8 a, Lanes8 b) { return _mm512_maskz_max_pd(__mmask8(0xFF), b.v, a.v); }
+inline Lanes8 min(Lanes8 a, Lanes8 b) { return _mm512_maskz_min_pd(__mmask8(0xFF), b.v, a.v); }
+inline Lanes8 sign(Lanes8 v) {
+    const Lanes8 zero;
+    return select(v < zero, Lanes8(-1.0), select(v > zero, Lanes8(1.0), zero));
+}
+
+// ---- 4 doubles in a ymm register, with an __mmask8 (low 4 bits) as their mask (AVX-512VL) --
+
+struct Lanes4 {
+    __m256d v;
+    Lanes4() : v(_mm256_setzero_pd()) {}
+    Lanes4(__m256d r) : v(r) {}                   // NOLINT: a register is a lane value
+    Lanes4(double s) : v(_mm256_set1_pd(s)) {}    // NOLINT: a constant of the law, in every lane
+    operator __m256d() const { return v; }        // NOLINT: back to the intrinsics of the kernels
+
+    friend Lanes4 operator+(Lanes4 a, Lanes4 b) { return _mm256_add_pd(a.v, b.v); }
+    friend Lanes4 operator-(Lanes4 a, Lanes4 b) { return _mm256_sub_pd(a.v, b.v); }
+    friend Lanes4 operator*(Lanes4 a, Lanes4 b) { return _mm256_mul_pd(a.v, b.v); }
+    friend Lanes4 operator/(Lanes4 a, Lanes4 b) { return _mm256_div_pd(a.v, b.v); }
+    friend Lanes4 operator-(Lanes4 a) { return _mm256_xor_pd(a.v, _mm256_set1_pd(-0.0)); }
+    Lanes4& operator+=(Lanes4 b) { return *this = *this + b; }
+    Lanes4& operator-=(Lanes4 b) { return *this = *this - b; }
+
+    friend Mask8 operator<(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ)}; }
+    friend Mask8 operator<=(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_LE_OQ)}; }
+    friend Mask8 operator>(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_GT_OQ)}; }
+    friend Mask8 operator>=(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_GE_OQ)}; }
+    friend Mask8 operator==(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_EQ_OQ)}; }
+    friend Mask8 operator!=(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_NEQ_UQ)}; }
+};
+
+inline Lanes4 select(Mask8 c, Lanes4 a, Lanes4 b) { return _mm256_mask_mov_pd(b.v, c.bits, a.v); }
+inline Lanes4 sqrt(Lanes4 v) { return _mm256_maskz_sqrt_pd(__mmask8(0xF), v.v); }
+inline Lanes4 abs(Lanes4 v) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), v.v); }
+inline Lanes4 copysign(Lanes4 mag, Lanes4 sign) {
+    const __m256d signbit = _mm256_set1_pd(-0.0);
+    return _mm256_or_pd(_mm256_andnot_pd(signbit, mag.v), _mm256_and_pd(signbit, sign.v));
+}
+inline Lanes4 max(Lanes4 a, Lanes4 b) { return _mm256_maskz_max_pd(__mmask8(0xF), b.v, a.v); }  // as Lanes8
+inline Lanes4 min(Lanes4 a, Lanes4 b) { return _mm256_maskz_min_pd(__mmask8(0xF), b.v, a.v); }
+inline Lanes4 sign(Lanes4 v) {
+    const Lanes4 zero;
+    return select(v < zero, Lanes4(-1.0), select(v > zero, Lanes4(1.0), zero));
+}
+
+#endif  // DEMBOND_AVX512
+
+/// A two-dimensional vector of lanes (Vec2 for L = double): the geometry of 8 pairs at once.
+template <class L>
+struct LaneVec2 {
+    L x, y;
+    friend LaneVec2 operator+(LaneVec2 a, LaneVec2 b) { return {a.x + b.x, a.y + b.y}; }
+    friend LaneVec2 operator-(LaneVec2 a, LaneVec2 b) { return {a.x - b.x, a.y - b.y}; }
+    friend LaneVec2 operator*(LaneVec2 a, L s) { return {a.x * s, a.y * s}; }
+    friend LaneVec2 operator/(LaneVec2 a, L s) { return {a.x / s, a.y / s}; }
+    friend L dot(LaneVec2 a, LaneVec2 b) { return a.x * b.x + a.y * b.y; }  // as dembond::dot
+    friend LaneVec2 perp(LaneVec2 a) { return {-a.y, a.x}; }               // as dembond::perp
+};
+
+}  // namespace dembond::lanes
