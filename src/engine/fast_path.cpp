@@ -279,8 +279,8 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
             else fk = fk + a.g * (1.0 / im[k]);
             double mom = mo[k];
             if constexpr (kPlain) {
-                v[k] += fk * (dt * im[k]);
-                w[k] += mom * dt * ii[k];
+                v[k] = velocity_step(v[k], fk, dt, im[k]);
+                w[k] = spin_step(w[k], mom, dt, ii[k]);
             } else {
                 if (a.pre[k]) {
                     const PrescribedVelocity& pv = a.pv[a.pre[k] - 1];
@@ -289,18 +289,19 @@ IntegrateOut integrate_range(const IntegrateArgs& args, std::size_t k0, std::siz
                     // the agent holding the velocity supplies -f: its work on the assembly
                     boundary -= (dot(fk, pv.velocity) + mom * pv.omega) * dt;
                 } else if (alpha > 0.0) {
-                    const Vec2 fd{-alpha * std::abs(fk.x) * sign_of(v[k].x), -alpha * std::abs(fk.y) * sign_of(v[k].y)};
-                    const double md = -alpha * std::abs(mom) * sign_of(w[k]);
+                    const Vec2 fd{local_damping(alpha, fk.x, v[k].x), local_damping(alpha, fk.y, v[k].y)};
+                    const double md = local_damping(alpha, mom, w[k]);
                     fk += fd;
                     mom += md;
-                    const Vec2 v_new = v[k] + fk * (dt * im[k]);
-                    const double w_new = w[k] + mom * dt * ii[k];
-                    damping -= (dot(fd, (v[k] + v_new) * 0.5) + md * 0.5 * (w[k] + w_new)) * dt;
+                    const Vec2 v_new = velocity_step(v[k], fk, dt, im[k]);
+                    const double w_new = spin_step(w[k], mom, dt, ii[k]);
+                    damping -= damping_work(damping_power(fd.x, v[k].x, v_new.x), damping_power(fd.y, v[k].y, v_new.y),
+                                            damping_spin_power(md, w[k], w_new), dt);
                     v[k] = v_new;
                     w[k] = w_new;
                 } else {
-                    v[k] += fk * (dt * im[k]);
-                    w[k] += mom * dt * ii[k];
+                    v[k] = velocity_step(v[k], fk, dt, im[k]);
+                    w[k] = spin_step(w[k], mom, dt, ii[k]);
                 }
             }
             Vec2 xk = x[k] + plus_gradient(zero_L, v[k], L, x[k]) * dt;

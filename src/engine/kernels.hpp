@@ -16,11 +16,10 @@
 #include "dembond/cell.hpp"
 #include "dembond/controls.hpp"
 #include "dembond/world.hpp"
+#include "engine/integration_law.hpp"
 #include "engine/lanes.hpp"
 
 namespace dembond::kernels {
-
-inline double sign_of(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0; }
 
 // Whether a component is a zero of either sign.
 inline bool any_zero(Vec2 v) {

@@ -196,18 +196,6 @@ void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __r
     }
 }
 
-// sign_of lane by lane: +1, -1, or 0 (for +-0 and NaN).
-inline __m512d sign8(__m512d v) {
-    const __m512d zero = _mm512_setzero_pd();
-    __m512d s = _mm512_mask_mov_pd(zero, _mm512_cmp_pd_mask(v, zero, _CMP_GT_OQ), _mm512_set1_pd(1.0));
-    return _mm512_mask_mov_pd(s, _mm512_cmp_pd_mask(v, zero, _CMP_LT_OQ), _mm512_set1_pd(-1.0));
-}
-inline __m256d sign4(__m256d v) {
-    const __m256d zero = _mm256_setzero_pd();
-    const __m256d s = _mm256_blendv_pd(zero, _mm256_set1_pd(1.0), _mm256_cmp_pd(v, zero, _CMP_GT_OQ));
-    return _mm256_blendv_pd(s, _mm256_set1_pd(-1.0), _mm256_cmp_pd(v, zero, _CMP_LT_OQ));
-}
-
 // The integration of the 4 disks [k, k + 4) in a rectangular cell of kind K, without gravity
 // or a prescribed disk, in zmm registers holding 4 Vec2 (x, y, x, y, ...): integrate_range's
 // operations lane by lane. kDamped: with Cundall's local damping (a.alpha > 0), whose work per
@@ -244,25 +232,26 @@ inline bool integrate4_avx512(const IntegrateArgs& a, std::size_t k, IntegrateOu
     const __m256d w0 = _mm256_loadu_pd(a.w + k);
     [[maybe_unused]] __m512d fd;
     [[maybe_unused]] __m256d md;
-    if constexpr (kDamped) {  // fd = -alpha |f| sign(v) per component, md = -alpha |m| sign(omega)
-        fd = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(-a.alpha), _mm512_abs_pd(fk)), sign8(v0));
-        md = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(-a.alpha), _mm256_andnot_pd(_mm256_set1_pd(-0.0), mom)),
-                           sign4(w0));
+    if constexpr (kDamped) {  // local_damping per component and of the spin
+        fd = local_damping<Lanes8>(a.alpha, fk, v0);
+        md = local_damping<Lanes4>(a.alpha, mom, w0);
         fk = _mm512_add_pd(fk, fd);
         mom = _mm256_add_pd(mom, md);
     }
-    const __m512d v = _mm512_add_pd(v0, _mm512_mul_pd(fk, _mm512_mul_pd(dt, spread(im4))));
-    const __m256d w = _mm256_add_pd(w0, _mm256_mul_pd(_mm256_mul_pd(mom, dt4), _mm256_loadu_pd(a.ii + k)));
-    if constexpr (kDamped) {  // (dot(fd, (v0 + v) 0.5) + md 0.5 (w0 + w)) dt per disk
-        const __m512d prod = _mm512_mul_pd(fd, _mm512_mul_pd(_mm512_add_pd(v0, v), _mm512_set1_pd(0.5)));
-        const __m512d pair = _mm512_add_pd(prod, _mm512_maskz_permute_pd(__mmask8(0xFF), prod, 0x55));  // x + y
-        // the even lanes' sums, in the low half (with an explicit source: GCC 12 warns about the
-        // undefined one of the plain extract)
-        const __m256d dot = _mm512_mask_extractf64x4_pd(
-            _mm256_setzero_pd(), __mmask8(0xF),
-            _mm512_maskz_permutexvar_pd(__mmask8(0xFF), _mm512_setr_epi64(0, 2, 4, 6, 0, 2, 4, 6), pair), 0);
-        const __m256d spin = _mm256_mul_pd(_mm256_mul_pd(md, _mm256_set1_pd(0.5)), _mm256_add_pd(w0, w));
-        _mm256_storeu_pd(damping_terms, _mm256_mul_pd(_mm256_add_pd(dot, spin), dt4));
+    const __m512d v = velocity_step<Lanes8>(v0, fk, dt, spread(im4));
+    const __m256d w = spin_step<Lanes4>(w0, mom, dt4, _mm256_loadu_pd(a.ii + k));
+    if constexpr (kDamped) {  // damping_work per disk, from the powers of its components
+        const __m512d power = damping_power<Lanes8>(fd, v0, v);
+        // the x (even) and y (odd) lanes' powers, each in the low half (with an explicit source:
+        // GCC 12 warns about the undefined one of the plain extract)
+        auto low_half = [](__m512d lanes8, __m512i index) {
+            return _mm512_mask_extractf64x4_pd(_mm256_setzero_pd(), __mmask8(0xF),
+                                               _mm512_maskz_permutexvar_pd(__mmask8(0xFF), index, lanes8), 0);
+        };
+        const __m256d power_x = low_half(power, _mm512_setr_epi64(0, 2, 4, 6, 0, 2, 4, 6));
+        const __m256d power_y = low_half(power, _mm512_setr_epi64(1, 3, 5, 7, 1, 3, 5, 7));
+        _mm256_storeu_pd(damping_terms,
+                         damping_work<Lanes4>(power_x, power_y, damping_spin_power<Lanes4>(md, w0, w), dt4));
     }
     const __m512d x = _mm512_loadu_pd(&a.x[k].x);
     // plus_gradient(zero_L, v, L, x): L x = (xx x + xy y, yx x + yy y)

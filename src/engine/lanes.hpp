@@ -40,7 +40,7 @@ inline double abs(double v) { return std::abs(v); }
 inline double copysign(double mag, double sign) { return std::copysign(mag, sign); }
 inline double max(double a, double b) { return std::max(a, b); }
 inline double min(double a, double b) { return std::min(a, b); }
-/// The scalar law's sign_of: +1, -1, or 0 for +-0 and NaN.
+/// The sign of v as a factor: +1, -1, or 0 for +-0 and NaN.
 inline double sign(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0; }
 
 #if DEMBOND_AVX512

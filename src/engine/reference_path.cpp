@@ -12,6 +12,7 @@
 #include "bond/bond_law.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "contact/linear_contact.hpp"
+#include "engine/integration_law.hpp"
 #include "engine/parallel.hpp"
 #include "neighbors/neighbor_list.hpp"
 
@@ -44,22 +45,23 @@ void ReferencePath::integrate(World& world, const Controls& controls, const std:
             // the agent holding the velocity supplies -f: its work on the assembly
             block_boundary -= (dot(f, pv.velocity) + mom * pv.omega) * dt;
         } else {
+            const Vec2 v = d.velocity[k];
+            const double w = d.omega[k];
             if (alpha > 0.0) {
                 // Cundall's local non-viscous damping, per degree of freedom
-                const Vec2 fd{-alpha * std::abs(f.x) * (d.velocity[k].x > 0 ? 1.0 : d.velocity[k].x < 0 ? -1.0 : 0.0),
-                              -alpha * std::abs(f.y) * (d.velocity[k].y > 0 ? 1.0 : d.velocity[k].y < 0 ? -1.0 : 0.0)};
-                const double md = -alpha * std::abs(mom) * (d.omega[k] > 0 ? 1.0 : d.omega[k] < 0 ? -1.0 : 0.0);
+                const Vec2 fd{local_damping(alpha, f.x, v.x), local_damping(alpha, f.y, v.y)};
+                const double md = local_damping(alpha, mom, w);
                 f += fd;
                 mom += md;
-                const Vec2 v_new = d.velocity[k] + f * (dt * d.inv_mass[k]);
-                const double w_new = d.omega[k] + mom * dt * d.inv_inertia[k];
+                d.velocity[k] = velocity_step(v, f, dt, d.inv_mass[k]);
+                d.omega[k] = spin_step(w, mom, dt, d.inv_inertia[k]);
                 // power of the damping force with the mid-step velocity (trapezoid in time)
-                block_damping -= (dot(fd, (d.velocity[k] + v_new) * 0.5) + md * 0.5 * (d.omega[k] + w_new)) * dt;
-                d.velocity[k] = v_new;
-                d.omega[k] = w_new;
+                block_damping -= damping_work(damping_power(fd.x, v.x, d.velocity[k].x),
+                                              damping_power(fd.y, v.y, d.velocity[k].y),
+                                              damping_spin_power(md, w, d.omega[k]), dt);
             } else {
-                d.velocity[k] += f * (dt * d.inv_mass[k]);
-                d.omega[k] += mom * dt * d.inv_inertia[k];
+                d.velocity[k] = velocity_step(v, f, dt, d.inv_mass[k]);
+                d.omega[k] = spin_step(w, mom, dt, d.inv_inertia[k]);
             }
         }
         d.position[k] += (d.velocity[k] + L * d.position[k]) * dt;
