@@ -1,0 +1,221 @@
+// The lane seam (src/engine/lanes.hpp): each law template gives every AVX-512 lane the bits
+// that its scalar instantiation gives one double (a NaN: a NaN, see same()), on random inputs
+// with signed zeros, NaNs, infinities and ties between the compared values mixed in; and the lane building blocks
+// (max, min, select, sign, comparisons) follow the scalar operators on exactly those values.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <random>
+
+#include "bond/trent_secant.hpp"
+#include "contact/linear_contact.hpp"
+#include "engine/integration_law.hpp"
+#include "engine/kernels.hpp"
+#include "engine/lanes.hpp"
+
+namespace dembond {
+namespace {
+
+#if DEMBOND_AVX512
+
+using lanes::Lanes4;
+using lanes::Lanes8;
+using Eight = std::array<double, 8>;
+
+// The same bits, or both NaN: which operand's NaN a product propagates, and so its sign, is not
+// fixed even between two scalar builds (the compiler may swap the operands of a multiply or
+// fold x * -1 into -x: IEEE 754 leaves a NaN result's sign unspecified), so the engine's
+// promise of the scalar bits is for numbers; a NaN stays a NaN on every path.
+bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
+
+Lanes8 load(const Eight& a) { return _mm512_loadu_pd(a.data()); }
+Eight store(Lanes8 v) {
+    Eight a;
+    _mm512_storeu_pd(a.data(), v);
+    return a;
+}
+
+// Values of every sign and size, the special ones often: each law sees zeros of both signs,
+// NaN, infinities, and equal operands where it compares.
+class Inputs {
+public:
+    explicit Inputs(std::uint64_t seed) : rng_(seed) {}
+    double next() {
+        static constexpr double kSpecial[] = {0.0, -0.0, 1.0, -1.0, std::numeric_limits<double>::quiet_NaN(),
+                                              std::numeric_limits<double>::infinity(),
+                                              -std::numeric_limits<double>::infinity(), 0.5};
+        const int pick = static_cast<int>(rng_() % 16);
+        if (pick < 2) return kSpecial[rng_() % 8];
+        const double mantissa = std::uniform_real_distribution<double>(-1.0, 1.0)(rng_);
+        return std::ldexp(mantissa, static_cast<int>(rng_() % 40) - 20);
+    }
+    Eight eight() {
+        Eight a;
+        for (double& x : a) x = next();
+        return a;
+    }
+    Eight positive() {  // stiffnesses, masses, time steps
+        Eight a;
+        for (double& x : a) x = std::abs(next()) + 1e-3;
+        return a;
+    }
+
+private:
+    std::mt19937_64 rng_;
+};
+
+constexpr int kGroups = 4000;  // 32,000 lanes per law, a few milliseconds
+
+// f(double...) for each lane against f(Lanes8...) on the 8 lanes at once.
+template <class Scalar, class Vector>
+void expect_same_lanes(const char* what, const std::array<Eight, 6>& in, Scalar scalar, Vector vector) {
+    const Eight v = store(vector(load(in[0]), load(in[1]), load(in[2]), load(in[3]), load(in[4]), load(in[5])));
+    for (int l = 0; l < 8; ++l) {
+        const double s = scalar(in[0][l], in[1][l], in[2][l], in[3][l], in[4][l], in[5][l]);
+        ASSERT_TRUE(same(s, v[l])) << what << ", lane " << l << ": scalar " << s << ", vector " << v[l] << " from "
+                                   << in[0][l] << ", " << in[1][l] << ", " << in[2][l] << ", " << in[3][l] << ", "
+                                   << in[4][l] << ", " << in[5][l];
+    }
+}
+
+TEST(LaneTemplates, BuildingBlocksFollowTheScalarOperators) {
+    Inputs rng(11);
+    for (int g = 0; g < kGroups; ++g) {
+        std::array<Eight, 6> in{rng.eight(), rng.eight(), rng.eight(), rng.eight(), rng.eight(), rng.eight()};
+        for (int l = 0; l < 8; l += 3) in[1][l] = in[0][l];  // ties
+        auto both = [&](const char* what, auto f) {
+            expect_same_lanes(
+                what, in, [&](double a, double b, double c, double d, double, double) { return f(a, b, c, d); },
+                [&](Lanes8 a, Lanes8 b, Lanes8 c, Lanes8 d, Lanes8, Lanes8) { return f(a, b, c, d); });
+        };
+        both("max", [](auto a, auto b, auto, auto) { return lanes::max(a, b); });
+        both("min", [](auto a, auto b, auto, auto) { return lanes::min(a, b); });
+        both("sign", [](auto a, auto, auto, auto) { return lanes::sign(a); });
+        both("abs", [](auto a, auto, auto, auto) { return lanes::abs(a); });
+        both("neg", [](auto a, auto, auto, auto) { return -a; });
+        both("copysign", [](auto a, auto b, auto, auto) { return lanes::copysign(a, b); });
+        both("sqrt", [](auto a, auto, auto, auto) { return lanes::sqrt(a); });
+        both("a < b", [](auto a, auto b, auto c, auto d) { return lanes::select(a < b, c, d); });
+        both("a <= b", [](auto a, auto b, auto c, auto d) { return lanes::select(a <= b, c, d); });
+        both("a > b", [](auto a, auto b, auto c, auto d) { return lanes::select(a > b, c, d); });
+        both("a >= b", [](auto a, auto b, auto c, auto d) { return lanes::select(a >= b, c, d); });
+        both("a == b", [](auto a, auto b, auto c, auto d) { return lanes::select(a == b, c, d); });
+        both("a != b", [](auto a, auto b, auto c, auto d) { return lanes::select(a != b, c, d); });
+        both("!(a >= b)", [](auto a, auto b, auto c, auto d) { return lanes::select(!(a >= b), c, d); });
+        both("arithmetic", [](auto a, auto b, auto c, auto d) { return (a + b) * c - d / b; });
+    }
+    // the cases the scalar code relies on, by hand: std::max(-0, +0) is -0, std::max(NaN, 0) NaN
+    const Eight m = store(lanes::max(Lanes8(-0.0), Lanes8(0.0)));
+    EXPECT_TRUE(std::signbit(m[0]));
+    EXPECT_TRUE(std::isnan(store(lanes::max(Lanes8(std::nan("")), Lanes8(0.0)))[0]));
+    EXPECT_EQ(store(lanes::max(Lanes8(0.0), Lanes8(std::nan(""))))[0], 0.0);
+}
+
+TEST(LaneTemplates, LinearContactLawGivesTheScalarBits) {
+    Inputs rng(12);
+    const LinearContactLaw law{1.3e8, 0.7e8, 0.45};
+    for (int g = 0; g < kGroups; ++g) {
+        const std::array<Eight, 6> in{rng.eight(), rng.eight(), rng.eight(), rng.positive(), rng.positive(), rng.eight()};
+        const Lanes8 dt(2.5e-6);
+        // the forces, the new history and each energy term, for every lane
+        for (int out = 0; out < 6; ++out) {
+            auto pick = [out](const auto& f, const auto& h, const auto& e) {
+                switch (out) {
+                    case 0: return f.normal;
+                    case 1: return f.shear;
+                    case 2: return h;
+                    case 3: return e.normal_dashpot;
+                    case 4: return e.friction;
+                    default: return e.shear_dashpot;
+                }
+            };
+            expect_same_lanes(
+                "linear_contact_law", in,
+                [&](double overlap, double vn, double vt, double cn, double cs, double history) {
+                    ContactDissipationOf<double> e;
+                    const auto f = linear_contact_law<true, double>(law, overlap, vn, vt, cn, cs, 2.5e-6, history, e);
+                    return pick(f, history, e);
+                },
+                [&](Lanes8 overlap, Lanes8 vn, Lanes8 vt, Lanes8 cn, Lanes8 cs, Lanes8 history) {
+                    ContactDissipationOf<Lanes8> e;
+                    const auto f = linear_contact_law<true, Lanes8>(law, overlap, vn, vt, cn, cs, dt, history, e);
+                    return pick(f, history, e);
+                });
+        }
+    }
+}
+
+TEST(LaneTemplates, TrentSecantLawAndBondDashpotsGiveTheScalarBits) {
+    Inputs rng(13);
+    for (int g = 0; g < kGroups; ++g) {
+        const std::array<Eight, 6> in{rng.positive(), rng.positive(), rng.positive(), rng.eight(), rng.eight(), rng.eight()};
+        const trent::DamageFactors f{g % 2 ? 1.0 : 0.75, 0.5, g % 3 ? 1.0 : 0.25};
+        for (int out = 0; out < 3; ++out) {
+            auto pick = [out](const auto& s) { return out == 0 ? s.fn : out == 1 ? s.fs : s.moment; };
+            expect_same_lanes(
+                "secant_law", in,
+                [&](double kn, double ks, double kr, double un, double us, double th) {
+                    return pick(trent::secant_law<double>(f, kn, ks, kr, un, us, th));
+                },
+                [&](Lanes8 kn, Lanes8 ks, Lanes8 kr, Lanes8 un, Lanes8 us, Lanes8 th) {
+                    return pick(trent::secant_law<Lanes8>(f, kn, ks, kr, un, us, th));
+                });
+        }
+        for (int out = 0; out < 3; ++out) {
+            auto dashpots = [out](auto zeta, auto meff, auto kn, auto ks, auto vn, auto vt) {
+                auto fn = vn * kn, fs = vt * ks;
+                const auto work = kernels::bond_dashpots(zeta, meff, kn, ks, vn, vt, decltype(vn)(1e-6), fn, fs);
+                return out == 0 ? fn : out == 1 ? fs : work;
+            };
+            expect_same_lanes("bond_dashpots", in, dashpots, dashpots);
+        }
+    }
+}
+
+TEST(LaneTemplates, IntegrationLawGivesTheScalarBits) {
+    Inputs rng(14);
+    for (int g = 0; g < kGroups; ++g) {
+        const std::array<Eight, 6> in{rng.eight(), rng.eight(), rng.positive(), rng.positive(), rng.eight(), rng.eight()};
+        for (int out = 0; out < 4; ++out) {
+            // one damped step of a degree of freedom: velocity v, force f, dt, inverse mass
+            auto step = [out](auto v, auto f, auto dt, auto im, auto, auto) {
+                const auto fd = local_damping(0.7, f, v);
+                const auto v1 = velocity_step(v, f + fd, dt, im);
+                const auto w1 = spin_step(v, f + fd, dt, im);
+                const auto work = damping_work(damping_power(fd, v, v1), damping_power(fd, v, w1),
+                                               damping_spin_power(fd, v, w1), dt);
+                return out == 0 ? fd : out == 1 ? v1 : out == 2 ? w1 : work;
+            };
+            expect_same_lanes("integration", in, step, step);
+        }
+    }
+    // the spin kernel's lanes (Lanes4) as well
+    for (int g = 0; g < kGroups; ++g) {
+        double w[4], m[4], ii[4];
+        for (int l = 0; l < 4; ++l) w[l] = rng.next(), m[l] = rng.next(), ii[l] = std::abs(rng.next());
+        double out[4];
+        const Lanes4 md = local_damping<Lanes4>(0.3, _mm256_loadu_pd(m), _mm256_loadu_pd(w));
+        _mm256_storeu_pd(out, spin_step<Lanes4>(_mm256_loadu_pd(w), Lanes4(_mm256_loadu_pd(m)) + md, 1e-5,
+                                                _mm256_loadu_pd(ii)));
+        for (int l = 0; l < 4; ++l) {
+            const double s = spin_step(w[l], m[l] + local_damping(0.3, m[l], w[l]), 1e-5, ii[l]);
+            ASSERT_TRUE(same(s, out[l])) << "spin lane " << l << ": " << s << " vs " << out[l];
+        }
+    }
+}
+
+#else
+
+TEST(LaneTemplates, BuildingBlocksFollowTheScalarOperators) {
+    GTEST_SKIP() << "this build has no AVX-512 lane types (DEMBOND_AVX512 = 0): the scalar path alone runs";
+}
+
+#endif
+
+}  // namespace
+}  // namespace dembond
