@@ -20,7 +20,7 @@ using SecantForces = SecantForcesOf<double>;
 /// kn, ks, kr and end-of-step displacements un, us, theta_r (see Displacements).
 template <class L>
 inline SecantForcesOf<L> secant_law(const DamageFactors& f, L kn, L ks, L kr, L un, L us, L theta_r) {
-    return {lanes::select(un >= L(0.0), L(f.normal) * kn, kn) * un, L(f.shear) * ks * us, L(f.bending) * kr * theta_r};
+    return {lanes::choose(un >= L(0.0), L(f.normal) * kn, kn) * un, L(f.shear) * ks * us, L(f.bending) * kr * theta_r};
 }
 
 inline SecantForces secant_forces(const DamageFactors& f, const Stiffness& intact, const Displacements& u) {

@@ -88,11 +88,10 @@ struct PairKinematicsOf {
 };
 using PairKinematics = PairKinematicsOf<double>;
 
-// From the branch vector b = x_j - x_i, its square dist2, the radii (rsum = ri + rj) and the
-// relative velocity vrel of the centres (with the cell's gradient: plus_gradient).
+// The geometry of touching pairs from the branch vector b = x_j - x_i, its square dist2 and
+// the radii (rsum = ri + rj): n, t, the overlap and the lever arms (vn, vt are left 0).
 template <class L>
-[[gnu::always_inline]] inline PairKinematicsOf<L> contact_kinematics(lanes::LaneVec2<L> b, L dist2, L rsum, L ri, L rj,
-                                                                     lanes::LaneVec2<L> vrel, L wi, L wj) {
+[[gnu::always_inline]] inline PairKinematicsOf<L> contact_geometry(lanes::LaneVec2<L> b, L dist2, L rsum, L ri, L rj) {
     PairKinematicsOf<L> q;
     const L dist = lanes::sqrt(dist2);
     q.n = b / dist;
@@ -101,14 +100,23 @@ template <class L>
     const L half_overlap = L(0.5) * q.overlap;
     q.ai = ri - half_overlap;
     q.aj = rj - half_overlap;
-    relative_velocity(vrel, q.n, q.t, wi, q.ai, wj, q.aj, q.vn, q.vt);
     return q;
+}
+
+// vn and vt of touching pairs from the relative velocity vrel of the centres (with the cell's
+// gradient: plus_gradient) and the spins. (Apart from contact_geometry so that the scalar
+// caller can start the square root and the division before the branch of plus_gradient.)
+template <class L>
+[[gnu::always_inline]] inline void contact_rates(PairKinematicsOf<L>& q, lanes::LaneVec2<L> vrel, L wi, L wj) {
+    relative_velocity(vrel, q.n, q.t, wi, q.ai, wj, q.aj, q.vn, q.vt);
 }
 
 [[gnu::always_inline]] inline PairKinematics pair_kinematics(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b,
                                                              double dist2, double rsum) {
+    PairKinematics q = contact_geometry(lane_vec2(b), dist2, rsum, s.r[i], s.r[j]);
     const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
-    return contact_kinematics(lane_vec2(b), dist2, rsum, s.r[i], s.r[j], lane_vec2(vrel), s.w[i], s.w[j]);
+    contact_rates(q, lane_vec2(vrel), s.w[i], s.w[j]);
+    return q;
 }
 
 // The force on j (along n and t) and the moments' terms of touching pairs, per lane, from
@@ -255,13 +263,10 @@ struct BondKinematicsOf {
     L un, us, theta_r;
 };
 
-// From the branch vector b = x_j - x_i, the disk radii, the relative velocity vrel of the
-// centres (with the cell's gradient: plus_gradient), the spins, the rest length and the
-// stored shear and rolling displacements.
+// The geometry of bonds from the branch vector b = x_j - x_i, the disk radii and the rest
+// length: n, t, the lever arms and the opening un (the rates are left 0).
 template <class L>
-[[gnu::always_inline]] inline BondKinematicsOf<L> bond_kinematics(lanes::LaneVec2<L> b, L ri, L rj,
-                                                                  lanes::LaneVec2<L> vrel, L wi, L wj, L rest_length,
-                                                                  L shear, L rolling, L dt) {
+[[gnu::always_inline]] inline BondKinematicsOf<L> bond_geometry(lanes::LaneVec2<L> b, L ri, L rj, L rest_length) {
     BondKinematicsOf<L> q;
     const L dist = lanes::sqrt(dot(b, b));
     q.n = b / dist;
@@ -269,11 +274,19 @@ template <class L>
     const L gap_half = L(0.5) * (dist - ri - rj);
     q.li = ri + gap_half;
     q.lj = rj + gap_half;
+    q.un = dist - rest_length;
+    return q;
+}
+
+// vn, vt and the end-of-step shear and rolling displacements of bonds from the relative
+// velocity vrel of the centres (with the cell's gradient: plus_gradient), the spins and the
+// stored displacements (apart from bond_geometry: see contact_rates).
+template <class L>
+[[gnu::always_inline]] inline void bond_rates(BondKinematicsOf<L>& q, lanes::LaneVec2<L> vrel, L wi, L wj, L shear,
+                                              L rolling, L dt) {
     relative_velocity(vrel, q.n, q.t, wi, q.li, wj, q.lj, q.vn, q.vt);
     q.us = shear + q.vt * dt;
     q.theta_r = rolling + (wj - wi) * dt;
-    q.un = dist - rest_length;
-    return q;
 }
 
 // The bond dashpots of damping ratio zeta > 0 (eq. of viscous_coefficient, on the intact
@@ -307,10 +320,9 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
     const std::int32_t i = s.i[k], j = s.j[k];
     const std::int32_t mat = s.material[k];
     const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
+    BondKinematicsOf<double> q = bond_geometry(lane_vec2(b), s.disk_radius[i], s.disk_radius[j], s.rest_length[k]);
     const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
-    const BondKinematicsOf<double> q =
-        bond_kinematics(lane_vec2(b), s.disk_radius[i], s.disk_radius[j], lane_vec2(vrel), s.w[i], s.w[j],
-                        s.rest_length[k], s.shear[k], s.rolling[k], s.dt);
+    bond_rates(q, lane_vec2(vrel), s.w[i], s.w[j], s.shear[k], s.rolling[k], s.dt);
     if constexpr (kOwner) {
         s.shear[k] = q.us;
         s.rolling[k] = q.theta_r;

@@ -33,7 +33,7 @@ using lanes::Mask8;
 //
 // Pass 1 of contact_range and touching_pair for 8 pairs at a time: pass 1's test is written
 // here with the same IEEE operations (no fused multiply-adds: -ffp-contract=off), and pass 2
-// instantiates touching_pair's lane templates (contact_kinematics, linear_contact_law,
+// instantiates touching_pair's lane templates (contact_geometry, contact_rates, linear_contact_law,
 // pair_response) with Lanes8, so every lane's result has the scalar loop's bits. Where a
 // short form of Cell would fall back to its full form (a zero component, see cell.hpp) the
 // group of 8 is redone by the scalar code.
@@ -166,8 +166,8 @@ void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __r
             wj = _mm512_mask_i32gather_pd(zero, live, vj, s.w, 8);
         }
 
-        const PairKinematicsOf<Lanes8> q = contact_kinematics<Lanes8>(
-            {bx, by}, d2, _mm512_add_pd(ri, rj), ri, rj, plus_gradient8(s.zero_L, s.L, {Lanes8(vjx) - vix, Lanes8(vjy) - viy}, {bx, by}), wi, wj);
+        PairKinematicsOf<Lanes8> q = contact_geometry<Lanes8>({bx, by}, d2, _mm512_add_pd(ri, rj), ri, rj);
+        contact_rates<Lanes8>(q, plus_gradient8(s.zero_L, s.L, {Lanes8(vjx) - vix, Lanes8(vjy) - viy}, {bx, by}), wi, wj);
         Lanes8 cn = cn_u, cs = cs_u;
         if (per_pair_damping)
             linear_dashpots<Lanes8>(s, _mm512_mask_i32gather_pd(one, live, vi, s.im, 8),
@@ -294,7 +294,7 @@ inline bool integrate4_avx512(const IntegrateArgs& a, std::size_t k, IntegrateOu
 // ---- bonds, 8 at a time (AVX-512) ----------------------------------------------------------
 //
 // The inline case of evaluate_bond (a Trent bond whose crack cannot grow: not breakable,
-// beta <= 0) for 8 bonds: its lane templates (bond_kinematics, trent::secant_law,
+// beta <= 0) for 8 bonds: its lane templates (bond_geometry, bond_rates, trent::secant_law,
 // bond_dashpots, bond_response) with Lanes8, the dashpots kept where zeta > 0; any other bond in the
 // group of 8, or a zero component where the cell's short form would fall back, leaves the
 // whole group to evaluate_bond. The owner's state updates are stored here; the forces and
@@ -358,9 +358,9 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     load_positions8(s.v, s.j + k, vjx, vjy);
     const Lanes8 wi = first(s.w), wj = gather8(vj, s.w);
     const LaneVec2<Lanes8> b{bx, by};
-    const BondKinematicsOf<Lanes8> bk = bond_kinematics<Lanes8>(
-        b, ri, rj, plus_gradient8(s.zero_L, s.L, {Lanes8(vjx) - vix, Lanes8(vjy) - viy}, b), wi, wj,
-        _mm512_loadu_pd(s.rest_length + k), _mm512_loadu_pd(s.shear + k), _mm512_loadu_pd(s.rolling + k), dt);
+    BondKinematicsOf<Lanes8> bk = bond_geometry<Lanes8>(b, ri, rj, _mm512_loadu_pd(s.rest_length + k));
+    bond_rates<Lanes8>(bk, plus_gradient8(s.zero_L, s.L, {Lanes8(vjx) - vix, Lanes8(vjy) - viy}, b), wi, wj,
+                       _mm512_loadu_pd(s.shear + k), _mm512_loadu_pd(s.rolling + k), dt);
     const Lanes8 kn = _mm512_loadu_pd(s.kn0 + k), ks = _mm512_loadu_pd(s.ks0 + k);
     const trent::SecantForcesOf<Lanes8> sf =
         trent::secant_law<Lanes8>(trent::DamageFactors{}, kn, ks, _mm512_loadu_pd(s.kr0 + k), bk.un, bk.us, bk.theta_r);

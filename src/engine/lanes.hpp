@@ -15,7 +15,7 @@
 // both sides: where a side could trap or be costly in scalar code, the law keeps the branch in
 // its scalar caller instead (see bond_dashpots in kernels.hpp).
 //
-// Building blocks for generic code: lanes::select, sqrt, abs, copysign, max, min, and the
+// Building blocks for generic code: lanes::select, choose, sqrt, abs, copysign, max, min, sign, and the
 // arithmetic and comparison operators; a double converts to any lane type (every lane equal).
 #pragma once
 
@@ -35,6 +35,9 @@ inline double select(bool c, double a, double b) {
     const std::uint64_t mask = 0 - static_cast<std::uint64_t>(c);
     return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) | (std::bit_cast<std::uint64_t>(b) & ~mask));
 }
+/// c ? a : b where the test is predictable (the same way for most items, step after step): the
+/// scalar form may branch; the vector forms are select.
+inline double choose(bool c, double a, double b) { return c ? a : b; }
 inline double sqrt(double v) { return std::sqrt(v); }
 inline double abs(double v) { return std::abs(v); }
 inline double copysign(double mag, double sign) { return std::copysign(mag, sign); }
@@ -78,6 +81,7 @@ struct Lanes8 {
 };
 
 inline Lanes8 select(Mask8 c, Lanes8 a, Lanes8 b) { return _mm512_mask_mov_pd(b.v, c.bits, a.v); }
+inline Lanes8 choose(Mask8 c, Lanes8 a, Lanes8 b) { return select(c, a, b); }
 inline Lanes8 sqrt(Lanes8 v) { return avx512::sqrt8(v.v); }
 inline Lanes8 abs(Lanes8 v) { return avx512::abs8(v.v); }
 inline Lanes8 copysign(Lanes8 mag, Lanes8 sign) { return avx512::copysign8(mag.v, sign.v); }
@@ -117,6 +121,7 @@ struct Lanes4 {
 };
 
 inline Lanes4 select(Mask8 c, Lanes4 a, Lanes4 b) { return _mm256_mask_mov_pd(b.v, c.bits, a.v); }
+inline Lanes4 choose(Mask8 c, Lanes4 a, Lanes4 b) { return select(c, a, b); }
 inline Lanes4 sqrt(Lanes4 v) { return _mm256_maskz_sqrt_pd(__mmask8(0xF), v.v); }
 inline Lanes4 abs(Lanes4 v) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), v.v); }
 inline Lanes4 copysign(Lanes4 mag, Lanes4 sign) {
