@@ -64,7 +64,10 @@ public:
         switch (kind_) {
             case CellKind::open: return minimum_image_as<CellKind::open>(d);
             case CellKind::periodic_box: return minimum_image_as<CellKind::periodic_box>(d);
-            default: return general_image(d);
+            // [[unlikely]]: a sheared cell's image stays out of line where the kind is not known at
+            // compile time, so that callers' hot paths keep their size whatever the compiler's
+            // inlining budget (inlined, it made the scalar bond loop 8 % slower)
+            default: [[unlikely]] return general_image(d);
         }
     }
     /// minimum_image for a cell known to be of kind K (the same bits).
