@@ -3,7 +3,7 @@
 // non-viscous damping (§3), written once for any lane type (src/engine/lanes.hpp): the reference
 // loop (ReferencePath::integrate) and the fast path's scalar loop call it with double, one
 // component at a time; its AVX-512 kernel (integrate4_avx512) with the x and y components of
-// 4 disks in one Lanes8 and their spins in one Lanes4. The operation order is part of the law:
+// 4 disks in one Lanes8 and their spins in the low half of another. The operation order is part of the law:
 // the velocity takes f (dt / m) with dt / m formed first, the spin M dt / I from the left.
 #pragma once
 

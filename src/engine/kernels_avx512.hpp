@@ -25,7 +25,6 @@ namespace dembond::kernels {
 
 using namespace avx512;
 using lanes::LaneVec2;
-using lanes::Lanes4;
 using lanes::Lanes8;
 using lanes::Mask8;
 
@@ -230,28 +229,30 @@ inline bool integrate4_avx512(const IntegrateArgs& a, std::size_t k, IntegrateOu
     __m256d mom = _mm256_loadu_pd(a.mo + k);
     const __m512d v0 = _mm512_loadu_pd(&a.v[k].x);
     const __m256d w0 = _mm256_loadu_pd(a.w + k);
+    // The spins of the 4 disks go through the lane templates in the low half of a Lanes8 (the
+    // high half zero, its results unused). The masked forms with an explicit source: GCC 12
+    // warns about the undefined one of the plain cast, insert and extract.
+    auto wide = [](__m256d four) {
+        return Lanes8(_mm512_maskz_insertf64x4(__mmask8(0xFF), _mm512_setzero_pd(), four, 0));
+    };
+    auto low = [](Lanes8 eight) { return _mm512_mask_extractf64x4_pd(_mm256_setzero_pd(), __mmask8(0xF), eight, 0); };
     [[maybe_unused]] __m512d fd;
     [[maybe_unused]] __m256d md;
     if constexpr (kDamped) {  // local_damping per component and of the spin
         fd = local_damping<Lanes8>(a.alpha, fk, v0);
-        md = local_damping<Lanes4>(a.alpha, mom, w0);
+        md = low(local_damping<Lanes8>(a.alpha, wide(mom), wide(w0)));
         fk = _mm512_add_pd(fk, fd);
         mom = _mm256_add_pd(mom, md);
     }
     const __m512d v = velocity_step<Lanes8>(v0, fk, dt, spread(im4));
-    const __m256d w = spin_step<Lanes4>(w0, mom, dt4, _mm256_loadu_pd(a.ii + k));
+    const __m256d w = low(spin_step<Lanes8>(wide(w0), wide(mom), dt, wide(_mm256_loadu_pd(a.ii + k))));
     if constexpr (kDamped) {  // damping_work per disk, from the powers of its components
         const __m512d power = damping_power<Lanes8>(fd, v0, v);
-        // the x (even) and y (odd) lanes' powers, each in the low half (with an explicit source:
-        // GCC 12 warns about the undefined one of the plain extract)
-        auto low_half = [](__m512d lanes8, __m512i index) {
-            return _mm512_mask_extractf64x4_pd(_mm256_setzero_pd(), __mmask8(0xF),
-                                               _mm512_maskz_permutexvar_pd(__mmask8(0xFF), index, lanes8), 0);
-        };
-        const __m256d power_x = low_half(power, _mm512_setr_epi64(0, 2, 4, 6, 0, 2, 4, 6));
-        const __m256d power_y = low_half(power, _mm512_setr_epi64(1, 3, 5, 7, 1, 3, 5, 7));
-        _mm256_storeu_pd(damping_terms,
-                         damping_work<Lanes4>(power_x, power_y, damping_spin_power<Lanes4>(md, w0, w), dt4));
+        // the x (even) and y (odd) lanes' powers of the 4 disks, in the low half
+        const Lanes8 power_x = _mm512_maskz_permutexvar_pd(__mmask8(0xFF), _mm512_setr_epi64(0, 2, 4, 6, 0, 2, 4, 6), power);
+        const Lanes8 power_y = _mm512_maskz_permutexvar_pd(__mmask8(0xFF), _mm512_setr_epi64(1, 3, 5, 7, 1, 3, 5, 7), power);
+        const Lanes8 power_spin = damping_spin_power<Lanes8>(wide(md), wide(w0), wide(w));
+        _mm256_storeu_pd(damping_terms, low(damping_work<Lanes8>(power_x, power_y, power_spin, dt)));
     }
     const __m512d x = _mm512_loadu_pd(&a.x[k].x);
     // plus_gradient(zero_L, v, L, x): L x = (xx x + xy y, yx x + yy y)

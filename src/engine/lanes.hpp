@@ -1,8 +1,8 @@
 // The lane types over which each contact, bond and integration law is written once
 // (docs/adding-a-law.md, "Vector kernels"): a law is a function template over a lane type L,
 // instantiated with L = double by the scalar loops (the reference path's and the fast path's)
-// and with L = Lanes8 (8 doubles in an AVX-512 register) or Lanes4 (4 in an AVX-512VL one)
-// by the vector kernels, which load, stage and store around it (kernels_avx512.hpp).
+// and with L = Lanes8 (8 doubles in an AVX-512 register) by the vector kernels, which load,
+// stage and store around it (kernels_avx512.hpp).
 //
 // Every operation here gives each lane the bits that the scalar expression gives one double,
 // so that one template yields the scalar bits on both: +, -, *, / and sqrt are correctly
@@ -15,8 +15,9 @@
 // both sides: where a side could trap or be costly in scalar code, the law keeps the branch in
 // its scalar caller instead (see bond_dashpots in kernels.hpp).
 //
-// Building blocks for generic code: lanes::select, choose, sqrt, abs, copysign, max, min, sign, and the
-// arithmetic and comparison operators; a double converts to any lane type (every lane equal).
+// Building blocks for generic code: lanes::select, choose, sqrt, abs, copysign, max, min,
+// sign, and the arithmetic and comparison operators; a double converts to any lane type (every
+// lane equal).
 #pragma once
 
 #include <algorithm>
@@ -93,46 +94,6 @@ inline Lanes8 min(Lanes8 a, Lanes8 b) { return _mm512_maskz_min_pd(__mmask8(0xFF
 inline Lanes8 sign(Lanes8 v) {
     const Lanes8 zero;
     return select(v < zero, Lanes8(-1.0), select(v > zero, Lanes8(1.0), zero));
-}
-
-// ---- 4 doubles in a ymm register, with an __mmask8 (low 4 bits) as their mask (AVX-512VL) --
-
-struct Lanes4 {
-    __m256d v;
-    Lanes4() : v(_mm256_setzero_pd()) {}
-    Lanes4(__m256d r) : v(r) {}                   // NOLINT: a register is a lane value
-    Lanes4(double s) : v(_mm256_set1_pd(s)) {}    // NOLINT: a constant of the law, in every lane
-    operator __m256d() const { return v; }        // NOLINT: back to the intrinsics of the kernels
-
-    friend Lanes4 operator+(Lanes4 a, Lanes4 b) { return _mm256_add_pd(a.v, b.v); }
-    friend Lanes4 operator-(Lanes4 a, Lanes4 b) { return _mm256_sub_pd(a.v, b.v); }
-    friend Lanes4 operator*(Lanes4 a, Lanes4 b) { return _mm256_mul_pd(a.v, b.v); }
-    friend Lanes4 operator/(Lanes4 a, Lanes4 b) { return _mm256_div_pd(a.v, b.v); }
-    friend Lanes4 operator-(Lanes4 a) { return _mm256_xor_pd(a.v, _mm256_set1_pd(-0.0)); }
-    Lanes4& operator+=(Lanes4 b) { return *this = *this + b; }
-    Lanes4& operator-=(Lanes4 b) { return *this = *this - b; }
-
-    friend Mask8 operator<(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ)}; }
-    friend Mask8 operator<=(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_LE_OQ)}; }
-    friend Mask8 operator>(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_GT_OQ)}; }
-    friend Mask8 operator>=(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_GE_OQ)}; }
-    friend Mask8 operator==(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_EQ_OQ)}; }
-    friend Mask8 operator!=(Lanes4 a, Lanes4 b) { return {_mm256_cmp_pd_mask(a.v, b.v, _CMP_NEQ_UQ)}; }
-};
-
-inline Lanes4 select(Mask8 c, Lanes4 a, Lanes4 b) { return _mm256_mask_mov_pd(b.v, c.bits, a.v); }
-inline Lanes4 choose(Mask8 c, Lanes4 a, Lanes4 b) { return select(c, a, b); }
-inline Lanes4 sqrt(Lanes4 v) { return _mm256_maskz_sqrt_pd(__mmask8(0xF), v.v); }
-inline Lanes4 abs(Lanes4 v) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), v.v); }
-inline Lanes4 copysign(Lanes4 mag, Lanes4 sign) {
-    const __m256d signbit = _mm256_set1_pd(-0.0);
-    return _mm256_or_pd(_mm256_andnot_pd(signbit, mag.v), _mm256_and_pd(signbit, sign.v));
-}
-inline Lanes4 max(Lanes4 a, Lanes4 b) { return _mm256_maskz_max_pd(__mmask8(0xF), b.v, a.v); }  // as Lanes8
-inline Lanes4 min(Lanes4 a, Lanes4 b) { return _mm256_maskz_min_pd(__mmask8(0xF), b.v, a.v); }
-inline Lanes4 sign(Lanes4 v) {
-    const Lanes4 zero;
-    return select(v < zero, Lanes4(-1.0), select(v > zero, Lanes4(1.0), zero));
 }
 
 #endif  // DEMBOND_AVX512

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <functional>
 #include <limits>
 #include <random>
 
@@ -23,7 +22,6 @@ namespace {
 
 #if DEMBOND_AVX512
 
-using lanes::Lanes4;
 using lanes::Lanes8;
 using Eight = std::array<double, 8>;
 
@@ -192,19 +190,6 @@ TEST(LaneTemplates, IntegrationLawGivesTheScalarBits) {
                 return out == 0 ? fd : out == 1 ? v1 : out == 2 ? w1 : work;
             };
             expect_same_lanes("integration", in, step, step);
-        }
-    }
-    // the spin kernel's lanes (Lanes4) as well
-    for (int g = 0; g < kGroups; ++g) {
-        double w[4], m[4], ii[4];
-        for (int l = 0; l < 4; ++l) w[l] = rng.next(), m[l] = rng.next(), ii[l] = std::abs(rng.next());
-        double out[4];
-        const Lanes4 md = local_damping<Lanes4>(0.3, _mm256_loadu_pd(m), _mm256_loadu_pd(w));
-        _mm256_storeu_pd(out, spin_step<Lanes4>(_mm256_loadu_pd(w), Lanes4(_mm256_loadu_pd(m)) + md, 1e-5,
-                                                _mm256_loadu_pd(ii)));
-        for (int l = 0; l < 4; ++l) {
-            const double s = spin_step(w[l], m[l] + local_damping(0.3, m[l], w[l]), 1e-5, ii[l]);
-            ASSERT_TRUE(same(s, out[l])) << "spin lane " << l << ": " << s << " vs " << out[l];
         }
     }
 }
