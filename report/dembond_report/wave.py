@@ -365,14 +365,22 @@ def soft_claims(run_dir):
     return _speed_claims(wave_numbers(run_dir))
 
 
-def stiff_claims(run_dir):
+def _against(run_dir, other):
+    """This run's numbers and speed claims, the folder of the run `other` beside it and its
+    numbers (None, with a claim that says so, if it was not run)."""
     n = wave_numbers(run_dir)
     out = _speed_claims(n)
-    soft_dir = c.sibling(run_dir, "wave-soft")
-    if not (soft_dir / "series.csv").is_file():
-        out.append(c.claim("comparison with wave-soft", None, "wave-soft not run", None))
+    other_dir = c.sibling(run_dir, other)
+    if not (other_dir / "series.csv").is_file():
+        out.append(c.claim(f"comparison with {other}", None, f"{other} not run", None))
+        return n, out, other_dir, None
+    return n, out, other_dir, wave_numbers(other_dir)
+
+
+def stiff_claims(run_dir):
+    n, out, soft_dir, s = _against(run_dir, "wave-soft")
+    if s is None:
         return out
-    s = wave_numbers(soft_dir)
     speed = c.ratio(n["speed"], s["speed"])
     out.append(c.claim("wave speed stiff / soft", speed,
                        f"much faster (> {STIFF_SPEED_MIN:g}; √15 = {math.sqrt(15):.2f} if the bonds "
@@ -393,13 +401,9 @@ def stiff_claims(run_dir):
 
 def soft_stress_claims(run_dir):
     """The stress step of wave-soft's own mean stress gives wave-soft's velocity."""
-    n = wave_numbers(run_dir)
-    out = _speed_claims(n)
-    soft_dir = c.sibling(run_dir, "wave-soft")
-    if not (soft_dir / "series.csv").is_file():
-        out.append(c.claim("comparison with wave-soft", None, "wave-soft not run", None))
+    n, out, soft_dir, s = _against(run_dir, "wave-soft")
+    if s is None:
         return out
-    s = wave_numbers(soft_dir)
     sigma, sigma_v = boundary_stress(run_dir, n), boundary_stress(soft_dir, s)
     out.append(c.claim("stress step (this run) / wave-soft's mean boundary stress", c.ratio(sigma, sigma_v),
                        "1: the step is the velocity run's stress", None))
@@ -412,13 +416,9 @@ def soft_stress_claims(run_dir):
 
 def stiff_stress_claims(run_dir):
     """The same stress through the stiffer deposit: a faster front, a smaller velocity."""
-    n = wave_numbers(run_dir)
-    out = _speed_claims(n)
-    soft_dir = c.sibling(run_dir, "wave-soft-stress")
-    if not (soft_dir / "series.csv").is_file():
-        out.append(c.claim("comparison with wave-soft-stress", None, "wave-soft-stress not run", None))
+    n, out, soft_dir, s = _against(run_dir, "wave-soft-stress")
+    if s is None:
         return out
-    s = wave_numbers(soft_dir)
     speed = c.ratio(n["speed"], s["speed"])
     out.append(c.claim("wave speed stiff / soft, stress step", speed,
                        f"much faster (> {STIFF_SPEED_MIN:g})", c.above(speed, STIFF_SPEED_MIN)))

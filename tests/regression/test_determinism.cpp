@@ -368,21 +368,23 @@ TEST(Determinism, BondedLatticeBenchmarkPhysics) {
     EXPECT_GT(ref->touching_pairs(), 1000u);
 }
 
-TEST(Determinism, BiaxialBondedBenchmarkPhysics) {
-    // the biaxial-bonded benchmark's sample at 4500 disks (two ranges of the threaded path):
-    // polydisperse, compacted, cemented with breakable Trent bonds of the nominal stress
-    // measure, sheared at constant mean stress with local damping; sheared 40 times faster
-    // than the benchmark so that cracks grow and bonds break within the compared steps
+// The biaxial-bonded benchmark's sample (polydisperse, compacted, cemented with breakable
+// Trent bonds of the nominal stress measure, sheared at constant mean stress with local
+// damping), sheared `speedup` times faster than the benchmark so that cracks grow and bonds
+// break within the compared steps, on every path; `law` its damage law.
+void expect_sheared_sample_same_on_every_path(const char* name, int disks, std::uint64_t seed, double speedup,
+                                              DamageLaw law) {
     SimulationOptions o;
     o.reference = true;
-    bench::BiaxialSample sample = bench::make_biaxial_bonded(4500, 3, o);
+    bench::BiaxialSample sample = bench::make_biaxial_bonded(disks, seed, o);
+    for (BondMaterial& m : sample.world.bond_materials) std::get<TrentCement>(m.law).damage_law = law;
     const std::size_t bonds = sample.world.bonds.size();
-    ASSERT_GT(bonds, 4500u) << "the cement bonds more than one pair per disk";
+    ASSERT_GT(bonds, static_cast<std::size_t>(disks)) << "the cement bonds more than one pair per disk";
     Controls shear = sample.shear;
-    shear.cell.xx.rate *= 40.0;
-    shear.cell.yy.rate *= 40.0;
-    shear.cell.max_rate *= 40.0;
-    Case c{"biaxial-bonded", std::move(sample.world), shear, sample.dt, 150};
+    shear.cell.xx.rate *= speedup;
+    shear.cell.yy.rate *= speedup;
+    shear.cell.max_rate *= speedup;
+    Case c{name, std::move(sample.world), shear, sample.dt, 150};
     const auto ref = expect_same_on_every_path(c, 25);
     const auto& b = ref->world().bonds;
     std::size_t growing = 0;
@@ -392,28 +394,16 @@ TEST(Determinism, BiaxialBondedBenchmarkPhysics) {
     EXPECT_EQ(b.size() + static_cast<std::size_t>(ref->world().bonds_broken), bonds);
 }
 
+TEST(Determinism, BiaxialBondedBenchmarkPhysics) {
+    // at 4500 disks: two ranges of the threaded path
+    expect_sheared_sample_same_on_every_path("biaxial-bonded", 4500, 3, 40.0, DamageLaw::linear);
+}
+
 TEST(Determinism, ExactDamageLawUnderTheServo) {
-    // the same kind of sample with damage_law = "exact": the fast path and the servo's plant
-    // take its factors through the per-bond memo (src/bond/damage_memo.hpp), the reference
-    // recomputes them every time; cracks grow and bonds break (entries go stale, bonds are
-    // renumbered) while compared
-    SimulationOptions o;
-    o.reference = true;
-    bench::BiaxialSample sample = bench::make_biaxial_bonded(2000, 5, o);
-    for (BondMaterial& m : sample.world.bond_materials) std::get<TrentCement>(m.law).damage_law = DamageLaw::exact;
-    const std::size_t bonds = sample.world.bonds.size();
-    Controls shear = sample.shear;
-    shear.cell.xx.rate *= 150.0;
-    shear.cell.yy.rate *= 150.0;
-    shear.cell.max_rate *= 150.0;
-    Case c{"exact-law", std::move(sample.world), shear, sample.dt, 150};
-    const auto ref = expect_same_on_every_path(c, 25);
-    const auto& b = ref->world().bonds;
-    std::size_t growing = 0;
-    for (std::size_t k = 0; k < b.size(); ++k) growing += b.beta[k] > b.beta0[k] ? 1 : 0;
-    EXPECT_GT(growing, 10u) << "cracks grew while compared";
-    EXPECT_GT(ref->world().bonds_broken, 0) << "bonds broke while compared";
-    EXPECT_EQ(b.size() + static_cast<std::size_t>(ref->world().bonds_broken), bonds);
+    // damage_law = "exact": the fast path and the servo's plant take its factors through the
+    // per-bond memo (src/bond/damage_memo.hpp), the reference recomputes them every time;
+    // cracks grow and bonds break (entries go stale, bonds are renumbered) while compared
+    expect_sheared_sample_same_on_every_path("exact-law", 2000, 5, 150.0, DamageLaw::exact);
 }
 
 // ---- run level: series.csv and the snapshots, 1 and 2 threads and the reference ---------
