@@ -346,6 +346,9 @@ PYBIND11_MODULE(_dembond, m) {
             Simulation& sim = r.simulation();
             const int g = sim.world().group_index(group);
             if (g < 0) throw py::key_error(fmt::format("push: no group \"{}\"", group));
+            if (force && !(std::isfinite(force->first) && std::isfinite(force->second)))
+                throw py::value_error(fmt::format("push: force: expected two finite numbers (N/m), got ({}, {})",
+                                                  force->first, force->second));
             Controls c = sim.controls();
             std::erase_if(c.forces, [&](const GroupForce& f) { return f.group == g; });
             if (force) c.forces.push_back({g, {force->first, force->second}});

@@ -122,7 +122,7 @@ struct World {
     double surface_work = 0.0;        ///< nominal surface energy of new crack, 4 T R dbeta, J/m
     double damping_work = 0.0;        ///< energy removed by local and viscous damping, J/m
     double friction_work = 0.0;       ///< energy dissipated by sliding contacts, J/m
-    double boundary_work = 0.0;       ///< work done on the disks by prescribed motion and walls, J/m
+    double boundary_work = 0.0;       ///< work done on the disks by prescribed motion, walls and group forces, J/m
     std::vector<BreakRecord> breaks;  ///< breaks not yet written out
 
     std::size_t add_disk(Vec2 position, double radius, double density);

@@ -166,7 +166,7 @@ def boundary_stress(run_dir, n=None):
     t_top = n["arrivals"].get(n["top"]) if n["top"] is not None else None
     if t_top is None or not n["vb"] or "w_boundary" not in t:
         return None
-    work = float(np.interp(t_top, t["time"], t["w_boundary"]))
+    work = float(np.interp(t_top, t["time"], t["w_boundary"])) - float(t["w_boundary"][0])
     return work / (n["vb"] * t_top * width)
 
 
@@ -483,7 +483,7 @@ EXPERIMENTS = [
                             "soft-bond run.",
          "arrivals": ARRIVALS_CAPTION}),
     c.Experiment(
-        "wave-soft-stress", "Figs. 15–16", "The wave of wave-soft launched by a stress step",
+        "wave-soft-stress", "not in the paper (Figs. 14–15 by a stress step)", "The wave of wave-soft launched by a stress step",
         "Not in the paper: the boundary row of wave-soft pulled by a constant force (the mean stress "
         "with which it pulls at 1 m/s in wave-soft) instead of moved at a constant velocity, to tell "
         "what 'stronger' means when the stiffness changes.",
@@ -493,7 +493,7 @@ EXPERIMENTS = [
                              "dashed, wave-soft (the velocity step).",
          "arrivals": ARRIVALS_CAPTION}),
     c.Experiment(
-        "wave-stiff-stress", "Fig. 16", "The stress step through 15 times stiffer bonds",
+        "wave-stiff-stress", "not in the paper (Fig. 16 by a stress step)", "The stress step through 15 times stiffer bonds",
         "Not in the paper: the stress step of wave-soft-stress through the deposit of wave-stiff. The "
         "same stress moves the particles of the stiffer deposit √15 times less.",
         lambda d: wave_figures(d, "stress_histories", reference="wave-soft-stress"), stiff_stress_claims,

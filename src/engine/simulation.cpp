@@ -64,33 +64,39 @@ Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 std::int64_t Simulation::neighbor_rebuilds() const { return neighbors_->rebuilds(); }
 
 void Simulation::set_controls(const Controls& controls) {
-    controls_ = controls;
-    for (const auto& wc : controls_.walls) {
+    // everything that can be refused is checked before anything changes
+    for (const auto& wc : controls.walls)
         if (wc.wall < 0 || static_cast<std::size_t>(wc.wall) >= world_.walls.size())
             throw std::invalid_argument("wall control refers to an unknown wall");
+    if (controls.prescribed.size() > 250) throw std::invalid_argument("at most 250 prescribed-velocity controls");
+    // the group forces, per disk
+    std::vector<Vec2> applied;
+    for (const GroupForce& gf : controls.forces) {
+        if (gf.group < 0 || static_cast<std::size_t>(gf.group) >= world_.group_names.size())
+            throw std::invalid_argument("a force control refers to an unknown group");
+        const std::uint32_t bit = 1u << gf.group;
+        std::size_t members = 0;
+        for (std::size_t k = 0; k < world_.disks.size(); ++k) members += (world_.disks.groups[k] & bit) ? 1 : 0;
+        if (members == 0)
+            throw std::invalid_argument("force on group \"" + world_.group_names[gf.group] +
+                                        "\": the group has no disks (expected at least one)");
+        applied.resize(world_.disks.size());
+        const Vec2 share = gf.force * (1.0 / static_cast<double>(members));
+        for (std::size_t k = 0; k < world_.disks.size(); ++k)
+            if (world_.disks.groups[k] & bit) applied[k] += share;
+    }
+    controls_ = controls;
+    for (const auto& wc : controls_.walls) {
         world_.walls[wc.wall].velocity = wc.velocity;
         world_.walls[wc.wall].active = wc.active;
     }
-    if (controls_.prescribed.size() > 250) throw std::invalid_argument("at most 250 prescribed-velocity controls");
     std::fill(prescribed_.begin(), prescribed_.end(), 0);
     for (std::size_t c = 0; c < controls_.prescribed.size(); ++c) {
         const std::uint32_t bit = 1u << controls_.prescribed[c].group;
         for (std::size_t k = 0; k < world_.disks.size(); ++k)
             if (world_.disks.groups[k] & bit) prescribed_[k] = static_cast<std::uint8_t>(c + 1);
     }
-    // the group forces: the present forces change with them at once (the next step uses them)
-    std::vector<Vec2> applied;
-    for (const GroupForce& gf : controls_.forces) {
-        if (gf.group < 0 || gf.group >= 32) throw std::invalid_argument("a force control refers to an unknown group");
-        const std::uint32_t bit = 1u << gf.group;
-        std::size_t members = 0;
-        for (std::size_t k = 0; k < world_.disks.size(); ++k) members += (world_.disks.groups[k] & bit) ? 1 : 0;
-        if (members == 0) throw std::invalid_argument("a force control's group has no disks");
-        applied.resize(world_.disks.size());
-        const Vec2 share = gf.force * (1.0 / static_cast<double>(members));
-        for (std::size_t k = 0; k < world_.disks.size(); ++k)
-            if (world_.disks.groups[k] & bit) applied[k] += share;
-    }
+    // the present forces change with the group forces at once (the next step uses them)
     for (std::size_t k = 0; k < applied_.size(); ++k) world_.disks.force[k] -= applied_[k];
     for (std::size_t k = 0; k < applied.size(); ++k) world_.disks.force[k] += applied[k];
     applied_ = std::move(applied);
@@ -231,7 +237,8 @@ DamageFactorMemo* Simulation::exact_damage_memo() {
             m, [](const TrentCement& cement) { return cement.damage_law == DamageLaw::exact; },
             [](const LinearBondSprings&) { return false; });
     });
-    if (!exact) return nullptr;
+    // the reference path is the definition: it recomputes the factors every time
+    if (!exact || options_.reference) return nullptr;
     if (!damage_memo_) damage_memo_ = std::make_unique<DamageFactorMemo>();
     return damage_memo_.get();
 }

@@ -399,6 +399,7 @@ void read_stage(TableReader& t, StageSpec& st, const std::vector<std::string>& c
         GroupForce gf;
         st.force_groups.push_back(f.string("group", ""));
         if (st.force_groups.back().empty()) f.fail("group", "missing: the name of a [[group]]");
+        if (!f.has("force")) f.fail("force", "missing: [fx, fy] in N/m, the total force on the group");
         gf.force = f.vec2("force", {0.0, 0.0}, "N/m");
         c.forces.push_back(gf);
         f.finish();

@@ -170,6 +170,8 @@ def test_wrong_types_and_shapes_are_python_errors(tmp_path):
         sim.fix("nobody")
     with pytest.raises(KeyError):
         sim.push("nobody", force=(1.0, 0.0))
+    with pytest.raises(ValueError, match="finite"):
+        sim.push("left", force=(float("nan"), 0.0))
     with pytest.raises(IndexError):
         sim.break_bond(0)  # no bonds
     with pytest.raises(ValueError):

@@ -201,6 +201,10 @@ TEST_F(ScenarioErrors, CrossReferencesAndConsistency) {
     expect_message(expect_error(write(l)), p, 10, "stage[0].force.group", "no [[group]] named \"bottom\"");
     l = base_lines();
     l.push_back("[[stage.force]]");
+    l.push_back("group = \"bottom\"");
+    expect_message(expect_error(write(l)), p, 13, "stage[0].force[0].force", "missing: [fx, fy] in N/m");
+    l = base_lines();
+    l.push_back("[[stage.force]]");
     l.push_back("force = [0.0, -1.0]");
     {
         const ScenarioError e = expect_error(write(l));
