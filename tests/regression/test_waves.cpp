@@ -276,8 +276,8 @@ TEST_F(Waves, BondStrengthGovernsTheSignal) {
         peak[s] = 0.0;
         for (double v : t[std::string("vy_region_2_") + labels[s]]) peak[s] = std::max(peak[s], std::abs(v));
         // above the first section of the deposit, where the bonds break: region 3
-        for (double v : read_table(o.out_dir / labels[s] / "series.csv")["vy_region_3"])
-            peak3[s] = std::max(peak3[s], std::abs(v));
+        const Table own = read_table(o.out_dir / labels[s] / "series.csv");  // kept alive for the loop
+        for (double v : own["vy_region_3"]) peak3[s] = std::max(peak3[s], std::abs(v));
         const nlohmann::json sub = read_json(o.out_dir / labels[s] / "summary.json");
         EXPECT_TRUE(sub["parameters"]["bonding"]["breakable"].get<bool>());
         broken[s] = std::lround(sub["final"]["bonds_broken"].get<double>());
