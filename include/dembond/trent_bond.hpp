@@ -48,7 +48,25 @@ struct DamageFactors {
     double shear = 1.0;
     double bending = 1.0;
 };
-DamageFactors damage_factors(DamageLaw law, double alpha, double beta, double delta);
+/// Eq. 2's factor of a crack 0 < beta < alpha, the same on every mode: the share of the
+/// cemented width still intact. A template so that the engine's vector kernels (lane types,
+/// src/engine/lanes.hpp) evaluate the same expression.
+template <class L>
+inline L linear_damage_factor(L alpha, L beta) {
+    return L(1.0) - beta / alpha;
+}
+/// Eq. 1 with the crack over its intact value (the exact law, 0 < beta < alpha).
+DamageFactors exact_damage_factors(double alpha, double beta, double delta);
+/// Inline: the bond loops and the servo's plant evaluate it for every bond at every step.
+inline DamageFactors damage_factors(DamageLaw law, double alpha, double beta, double delta) {
+    if (beta <= 0.0) return {};
+    if (beta >= alpha) return {0.0, 0.0, 0.0};
+    if (law == DamageLaw::linear) {
+        const double remaining = linear_damage_factor(alpha, beta);
+        return {remaining, remaining, remaining};
+    }
+    return exact_damage_factors(alpha, beta, delta);
+}
 
 // ---- stress and strength (eq. 5) -------------------------------------------------------
 

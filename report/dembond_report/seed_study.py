@@ -29,13 +29,16 @@ from . import shear
 from . import stats
 
 EXPERIMENTS = ("shear-nc", "shear-oc", "shear-nc-unbonded", "shear-oc-unbonded")
+# the two a sample needs; the unbonded twins do not depend on any bonding choice, so a
+# sensitivity study of one (seed-study --bonded-only) leaves them out and its unbonded columns empty
+BONDED = EXPERIMENTS[:2]
 _SAMPLE = re.compile(r"^seed(\d+)-n(\d+)$")
 
 
-def samples(runs_dir) -> list[tuple[int, int]]:
-    """The (seed, disks) of which every experiment has a run folder under runs_dir, in order."""
+def samples(runs_dir, names=EXPERIMENTS) -> list[tuple[int, int]]:
+    """The (seed, disks) of which every experiment in `names` has a run folder under runs_dir, in order."""
     found = None
-    for name in EXPERIMENTS:
+    for name in names:
         folder = Path(runs_dir) / name
         here = {(int(m[1]), int(m[2])) for p in folder.iterdir() if (m := _SAMPLE.match(p.name))} \
             if folder.is_dir() else set()
@@ -68,22 +71,28 @@ def _ratio(a, b):
     return a / b if ok else float("nan")
 
 
-def rows(runs_dir, only=None) -> list[dict]:
-    """One row per complete sample (of those in `only`, a list of (seed, disks), if given):
-    the columns of seeds.csv."""
+def _value(a):
+    return float("nan") if a is None else a
+
+
+def rows(runs_dir, only=None, names=EXPERIMENTS) -> list[dict]:
+    """One row per sample whose runs of `names` (EXPERIMENTS, or BONDED for a study of a bonding
+    choice) all finished (of those in `only`, a list of (seed, disks), if given): the columns of
+    seeds.csv, those of an experiment not in `names` empty."""
     out = []
-    for seed, disks in samples(runs_dir):
+    for seed, disks in samples(runs_dir, names):
         if only is not None and (seed, disks) not in only:
             continue
         n = {name: sample_numbers(Path(runs_dir) / name / f"seed{seed}-n{disks}") for name in EXPERIMENTS}
-        if any(v is None for v in n.values()):
+        if any(n[e] is None for e in names):
             continue
-        nc, oc, unc, uoc = (n[e] for e in EXPERIMENTS)
+        none = {k: None for k in ("peak", "residual", "dev")}
+        nc, oc, unc, uoc = (n[e] or none for e in EXPERIMENTS)
         out.append({
             "seed": seed, "disks": disks,
             "peak_over_residual": _ratio(oc["peak"], nc["residual"]),
             "nc_residual": nc["residual"], "oc_peak": oc["peak"], "oc_residual": oc["residual"],
-            "oc_gamma_peak": oc["gamma_peak"], "gamma_max": min(v["gamma_max"] for v in n.values()),
+            "oc_gamma_peak": oc["gamma_peak"], "gamma_max": min(v["gamma_max"] for v in n.values() if v is not None),
             "oc_residual_over_nc": _ratio(oc["residual"], nc["residual"]),
             "oc_peak_over_own_residual": _ratio(oc["peak"], oc["residual"]),
             "nc_peak_over_own_residual": _ratio(nc["peak"], nc["residual"]),
@@ -92,12 +101,12 @@ def rows(runs_dir, only=None) -> list[dict]:
             "nc_ev_before": nc["ev_before"], "oc_ev_before": oc["ev_before"],
             "nc_bonds_before": nc["bonds_before"], "oc_bonds_before": oc["bonds_before"],
             "compactness_oc_over_nc": _ratio(oc["compactness"], nc["compactness"]),
-            "unbonded_nc_residual": unc["residual"], "unbonded_oc_peak": uoc["peak"],
+            "unbonded_nc_residual": _value(unc["residual"]), "unbonded_oc_peak": _value(uoc["peak"]),
             "unbonded_peak_over_residual": _ratio(uoc["peak"], unc["residual"]),
             "unbonded_nc_peak_over_own_residual": _ratio(unc["peak"], unc["residual"]),
             "unbonded_oc_residual_over_nc": _ratio(uoc["residual"], unc["residual"]),
-            "unbonded_nc_dev": unc["dev"], "unbonded_oc_dev": uoc["dev"],
-            "servo_worst": max(v["servo"] for v in n.values()),
+            "unbonded_nc_dev": _value(unc["dev"]), "unbonded_oc_dev": _value(uoc["dev"]),
+            "servo_worst": max(v["servo"] for v in n.values() if v is not None),
         })
     return out
 
@@ -140,10 +149,10 @@ def summary_text(table: list[dict], provenance: dict) -> str:
     return "\n".join(lines)
 
 
-def write(runs_dir, out_dir, provenance: dict, only=None) -> list[dict]:
+def write(runs_dir, out_dir, provenance: dict, only=None, names=EXPERIMENTS) -> list[dict]:
     """seeds.csv, seeds.json (the provenance) and summary.md of the runs under runs_dir (of
     the samples in `only`, if given), in out_dir; returns the rows (none: nothing is written)."""
-    table = rows(runs_dir, only)
+    table = rows(runs_dir, only, names)
     if not table:
         return table
     out_dir = Path(out_dir)

@@ -240,14 +240,26 @@ def _study_source(path: Path) -> str:
     return f"this run's study (dembond paper --full), {when}: study/seeds.csv"
 
 
-def seed_study_claims(run_dir):
+# The stored sensitivity studies of one bond choice each (experiments/paper/results/; the
+# same seeds at 2000 disks as seeds.csv with that choice changed, docs/bond-model.md §7): file,
+# the choice. The report shows their claims beside the study's, outside the verdict.
+SENSITIVITY_STUDIES = (
+    ("seeds-exact.csv", 'damage_law = "exact"'),
+    ("seeds-ligament.csv", 'stress_measure = "ligament", T = 3000 J/m², damage_law = "exact"'),
+)
+
+
+def seed_study_claims(run_dir, table="seeds.csv", choice=None):
     """The stored seed and size study (seeds.csv), if the run folder has it: for each sample
     size on its own (sizes are not pooled) and each claim, n, the mean, its 95 % interval and
-    the verdict: reproduced, not reproduced, or undecided at this n."""
-    path = Path(run_dir) / "seeds.csv"
+    the verdict: reproduced, not reproduced, or undecided at this n. With `choice`, the same
+    for the sensitivity study in `table`: its verdicts are given in words but not counted in
+    the experiment's (the paper's experiments are run with the default choices)."""
+    path = Path(run_dir) / table
     if not path.is_file():
         return []
-    source = _study_source(Path(run_dir) / "seeds.json")
+    source = _study_source(Path(run_dir) / "seeds.json") if choice is None else \
+        f"stored sensitivity study: experiments/paper/results/{table}"
     t = dict(c.read_csv(path, ("seed", "peak_over_residual")))
     if "unbonded_peak_over_residual" in t:
         t["bonded_minus_unbonded"] = t["peak_over_residual"] - t["unbonded_peak_over_residual"]
@@ -267,9 +279,16 @@ def seed_study_claims(run_dir):
             holds = decide(lo, hi)
             interval = f"95 % interval {c.fmt(lo)} to {c.fmt(hi)}" if n > 1 else "no interval from one seed"
             size = "" if disks is None else f" at {disks:g} disks"
-            out.append(c.claim(f"{quantity}, {n} seed{'s' if n != 1 else ''}{size} ({source})",
-                               f"mean {c.fmt(mean)}, {interval}: {st.VERDICT_WORDS[holds]}", paper, holds))
+            prefix = "" if choice is None else f"with {choice}: "
+            out.append(c.claim(f"{prefix}{quantity}, {n} seed{'s' if n != 1 else ''}{size} ({source})",
+                               f"mean {c.fmt(mean)}, {interval}: {st.VERDICT_WORDS[holds]}", paper,
+                               holds if choice is None else None))
     return out
+
+
+def sensitivity_claims(run_dir):
+    """seed_study_claims of every stored sensitivity study the run folder has."""
+    return [cl for table, choice in SENSITIVITY_STUDIES for cl in seed_study_claims(run_dir, table, choice)]
 
 
 def _nc_claims(n, bonded):
@@ -328,7 +347,7 @@ def make_claims(oc: bool, bonded: bool):
         out.append(c.claim("servo: std / mean of p during shear", n["servo"],
                            f"constant mean stress (< {SERVO_TOL:g})", c.below(n["servo"], SERVO_TOL)))
         if oc and bonded:
-            out += seed_study_claims(run_dir)
+            out += seed_study_claims(run_dir) + sensitivity_claims(run_dir)
         return out
     return claims
 
@@ -373,7 +392,7 @@ EXPERIMENTS = [
         oc=True, bonded=True, figs=PAPER_FIGS["oc"],
         # the seed and size study (experiments/paper/studies/seed-study; its peak_over_residual
         # column is this experiment's ratio)
-        stored=("seeds.csv", "seeds.json")),
+        stored=("seeds.csv", "seeds.json") + tuple(table for table, _ in SENSITIVITY_STUDIES)),
     _experiment(
         "shear-nc-unbonded", "§3.2 (text)", "Normally consolidated shear without bonds",
         "No figure in the paper: the normally consolidated test of Figs. 10–11 without bonds, the "

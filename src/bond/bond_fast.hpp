@@ -22,13 +22,11 @@ namespace dembond {
 inline BondUpdate update_trent_bond_fast(const TrentCement& m, const BondInput& in, DamageFactorMemo* memo = nullptr,
                                          std::size_t k = 0) {
     if (in.beta < in.alpha) {
-        // trent::damage_factors: exactly 1 for beta <= 0; 1 - beta/alpha for the linear law
+        // the linear law's factors (and the intact ones) inline; the exact law's through the memo
         trent::DamageFactors factors;
-        if (in.beta <= 0.0) factors = trent::DamageFactors{};
-        else if (m.damage_law == DamageLaw::linear) {
-            const double remaining = 1.0 - in.beta / in.alpha;
-            factors = trent::DamageFactors{remaining, remaining, remaining};
-        } else if (memo) factors = memo->factors(k, m.damage_law, in.alpha, in.beta, in.delta);
+        if (m.damage_law == DamageLaw::linear || in.beta <= 0.0)
+            factors = trent::damage_factors(m.damage_law, in.alpha, in.beta, in.delta);
+        else if (memo) factors = memo->factors(k, m.damage_law, in.alpha, in.beta, in.delta);
         else return update_trent_bond(m, in);
         BondUpdate out;
         const trent::SecantForces f = trent::secant_forces(factors, trent::Stiffness{in.kn0, in.ks0, in.kr0},

@@ -150,25 +150,29 @@ StepResult result_from(const Trial& t, const Displacements& u, Growth growth,
 // in tension, whichever way the bond is bent.
 BondStress bond_stress(const TrentCement& m, double R, double alpha, double beta, double fn,
                        double fs, double moment) {
-    const double half_width = m.stress_measure == BondStressMeasure::ligament
-                                  ? (alpha - beta) * R
-                                  : alpha * R;
+    const double half_width =
+        loaded_half_width(m.stress_measure == BondStressMeasure::ligament, R, alpha, beta);
     BondStress s;
     if (!(half_width > 0.0)) {  // ligament measure at beta >= alpha: no cement left
         s.normal = moment != 0.0 ? infinity : stress_on_no_width(fn);
         s.shear = stress_on_no_width(fs);
         return s;
     }
-    s.normal = fn / (2.0 * half_width) + 3.0 * std::abs(moment) / (2.0 * half_width * half_width);
-    s.shear = fs / (2.0 * half_width);
+    const StressOf<double> over = stress_over_width(half_width, fn, fs, moment);
+    s.normal = over.normal;
+    s.shear = over.shear;
     return s;
+}
+
+CriterionConstants criterion_constants(const TrentCement& m) {
+    return {std::sqrt(2.0 * (1.0 + m.nu)), std::numbers::pi * m.T * m.E, 2.0 * (1.0 - m.nu * m.nu)};
 }
 
 // Left side of eq. 5, square-rooted. Only tension drives the crack (sigma_n+ = max(sigma_n, 0)):
 // a closed crack is not opened by compression.
 double effective_stress(const TrentCement& m, const BondStress& s) {
     const double tension = std::max(s.normal, 0.0);
-    return std::hypot(tension, s.shear / std::sqrt(2.0 * (1.0 + m.nu)));
+    return std::hypot(tension, s.shear / criterion_constants(m).shear_divisor);
 }
 
 // effective_stress(m, s) < strength, to the bit, mostly without hypot (a libm call that was
@@ -179,15 +183,11 @@ double effective_stress(const TrentCement& m, const BondStress& s) {
 // for stresses or strengths so large or small that the squares overflow or lose precision
 // (or are NaN), hypot decides as before.
 bool below_strength(const TrentCement& m, const BondStress& s, double strength) {
-    const double tension = std::max(s.normal, 0.0);
-    const double shear = s.shear / std::sqrt(2.0 * (1.0 + m.nu));
-    const double q = tension * tension + shear * shear;
-    const double s2 = strength * strength;
-    if (q < 1e300 && s2 < 1e300 && s2 > 1e-250) {
-        if (q < s2 * (1.0 - 1e-12)) return true;
-        if (q > s2 * (1.0 + 1e-12)) return false;
-    }
-    return std::hypot(tension, shear) < strength;
+    const SettledCriterionOf<double> c =
+        settle_criterion(criterion_constants(m).shear_divisor, StressOf<double>{s.normal, s.shear}, strength);
+    if (c.below) return true;
+    if (c.above) return false;
+    return std::hypot(c.tension, c.shear) < strength;
 }
 
 // Right side of eq. 5, square-rooted, exactly as the paper prints it: pi T E / (2 (1 - nu^2) c).
@@ -195,7 +195,8 @@ bool below_strength(const TrentCement& m, const BondStress& s, double strength) 
 // pi^2 / 4 only rescales T. See docs/bond-model.md.)
 double griffith_strength(const TrentCement& m, double c) {
     if (!(c > 0.0)) return infinity;  // beta = 0: a perfect bond has no flaw to grow
-    return std::sqrt(std::numbers::pi * m.T * m.E / (2.0 * (1.0 - m.nu * m.nu) * c));
+    const CriterionConstants k = criterion_constants(m);
+    return griffith_strength_of(k.griffith_numerator, k.griffith_denominator, c);
 }
 
 BreakMode dominant_mode(const TrentCement& m, const BondStress& s) {

@@ -1,8 +1,9 @@
-// The secant law of the Trent bond (docs/model.md §9, eqs. 3-4) for any lane type
-// (src/engine/lanes.hpp): the damaged stiffness times the total elastic displacements, with
-// the intact normal stiffness in compression (the crack faces close). The one definition that
-// trent::advance (trent_fracture.cpp), the engine's shortcut (bond_fast.hpp), the fast path's
-// scalar bond loop (L = double) and its AVX-512 bond kernel (L = Lanes8) call.
+// The Trent bond's per-step laws for any lane type (src/engine/lanes.hpp): the secant law of
+// eqs. 3-4 (docs/model.md §9), the linear damage factor of eq. 2, the stresses over the loaded
+// width and the settled test of the criterion of eq. 5 (docs/model.md §8). These are the one
+// definition that trent::advance and the scalar criterion (trent_fracture.cpp), the engine's
+// shortcut (bond_fast.hpp), the fast path's scalar bond loop (L = double) and its AVX-512 bond
+// kernel (L = Lanes8) call, so that every path gives the same bits.
 #pragma once
 
 #include "dembond/trent_bond.hpp"
@@ -16,15 +17,81 @@ struct SecantForcesOf {
 };
 using SecantForces = SecantForcesOf<double>;
 
-/// The forces of bonds with damage factors f (the same for every lane), intact stiffnesses
-/// kn, ks, kr and end-of-step displacements un, us, theta_r (see Displacements).
+/// The forces of bonds with damage factors f_n, f_s, f_b (per lane), intact stiffnesses kn,
+/// ks, kr and end-of-step displacements un, us, theta_r (see Displacements): the intact kn in
+/// compression, where the crack faces close.
+template <class L>
+inline SecantForcesOf<L> secant_law(L f_normal, L f_shear, L f_bending, L kn, L ks, L kr, L un, L us, L theta_r) {
+    return {lanes::choose(un >= L(0.0), f_normal * kn, kn) * un, f_shear * ks * us, f_bending * kr * theta_r};
+}
+
+/// The same with one set of damage factors for every lane.
 template <class L>
 inline SecantForcesOf<L> secant_law(const DamageFactors& f, L kn, L ks, L kr, L un, L us, L theta_r) {
-    return {lanes::choose(un >= L(0.0), L(f.normal) * kn, kn) * un, L(f.shear) * ks * us, L(f.bending) * kr * theta_r};
+    return secant_law<L>(L(f.normal), L(f.shear), L(f.bending), kn, ks, kr, un, us, theta_r);
 }
 
 inline SecantForces secant_forces(const DamageFactors& f, const Stiffness& intact, const Displacements& u) {
     return secant_law<double>(f, intact.kn, intact.ks, intact.kr, u.un, u.us, u.theta_r);
+}
+
+// ---- the criterion of eq. 5, per lane --------------------------------------------------------
+
+/// The constants of one cement's criterion, computed once (the scalar functions and the
+/// kernels' per-material lanes take them from here, so both divide by the same doubles).
+struct CriterionConstants {
+    double shear_divisor;          // sqrt(2 (1 + nu)): sigma_s over it is the shear term's root
+    double griffith_numerator;     // pi T E
+    double griffith_denominator;   // 2 (1 - nu^2): S(c)^2 = numerator / (denominator c)
+};
+CriterionConstants criterion_constants(const TrentCement& m);
+
+/// The loaded half-width h / R of the stress measure (bond_stress): alpha for the nominal
+/// measure, alpha - beta for the ligament measure; times R.
+template <class L>
+inline L loaded_half_width(bool ligament, L R, L alpha, L beta) {
+    return ligament ? (alpha - beta) * R : alpha * R;
+}
+
+template <class L>
+struct StressOf {
+    L normal, shear;
+};
+
+/// sigma_n = fn / (2 h) + 3 |m| / (2 h^2) and sigma_s = fs / (2 h) over a half-width h > 0.
+template <class L>
+inline StressOf<L> stress_over_width(L h, L fn, L fs, L moment) {
+    return {fn / (L(2.0) * h) + L(3.0) * lanes::abs(moment) / (L(2.0) * h * h), fs / (L(2.0) * h)};
+}
+
+/// S(c) for c = beta R > 0 (griffith_strength), from CriterionConstants' numerator and
+/// denominator (per lane: a kernel's bonds may be of several cements).
+template <class L>
+inline L griffith_strength_of(L numerator, L denominator, L c) {
+    return lanes::sqrt(numerator / (denominator * c));
+}
+
+/// The criterion's comparison sigma_e < S settled without hypot, where it can be (see
+/// below_strength in trent_fracture.cpp for why the band is safe): `below` where sigma_e < S
+/// surely holds, `above` where it surely does not; neither where hypot must decide, from the
+/// `tension` (sigma_n+) and `shear` (sigma_s over CriterionConstants' shear_divisor) given back.
+template <class L>
+struct SettledCriterionOf {
+    using Mask = decltype(L(0.0) < L(0.0));
+    L tension, shear;
+    Mask below, above;
+};
+
+template <class L>
+inline SettledCriterionOf<L> settle_criterion(L shear_divisor, StressOf<L> s, L strength) {
+    using Mask = typename SettledCriterionOf<L>::Mask;
+    const L tension = lanes::max(s.normal, L(0.0));
+    const L shear = s.shear / shear_divisor;
+    const L q = tension * tension + shear * shear;
+    const L s2 = strength * strength;
+    const Mask squares_exact = static_cast<Mask>((q < L(1e300)) & (s2 < L(1e300)) & (s2 > L(1e-250)));
+    return {tension, shear, static_cast<Mask>(squares_exact & (q < s2 * L(1.0 - 1e-12))),
+            static_cast<Mask>(squares_exact & (q > s2 * L(1.0 + 1e-12)))};
 }
 
 }  // namespace dembond::trent

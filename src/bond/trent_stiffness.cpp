@@ -234,27 +234,14 @@ Stiffness intact_stiffness(const TrentCement& m, double R, double alpha, double 
     return s;
 }
 
-DamageFactors damage_factors(DamageLaw law, double alpha, double beta, double delta) {
+DamageFactors exact_damage_factors(double alpha, double beta, double delta) {
+    // eq. 1 evaluated with the crack, over the intact value
     DamageFactors f;
-    if (beta <= 0.0) return f;
-    if (beta >= alpha) return {0.0, 0.0, 0.0};
-    switch (law) {
-        case DamageLaw::linear: {  // eq. 2: E_e = E_max (1 - beta/alpha), on every mode
-            const double remaining = 1.0 - beta / alpha;
-            f = {remaining, remaining, remaining};
-            break;
-        }
-        case DamageLaw::exact: {  // eq. 1 evaluated with the crack, over the intact value
-            const double tension = tension_integral(alpha, beta, delta) /
-                                   tension_integral(alpha, 0.0, delta);
-            const double bending = bending_integral(alpha, beta, delta) /
-                                   bending_integral(alpha, 0.0, delta);
-            f.normal = std::clamp(tension, 0.0, 1.0);
-            f.shear = f.normal;  // shear uses the same fibre integral (G K)
-            f.bending = std::clamp(bending, 0.0, 1.0);
-            break;
-        }
-    }
+    const double tension = tension_integral(alpha, beta, delta) / tension_integral(alpha, 0.0, delta);
+    const double bending = bending_integral(alpha, beta, delta) / bending_integral(alpha, 0.0, delta);
+    f.normal = std::clamp(tension, 0.0, 1.0);
+    f.shear = f.normal;  // shear uses the same fibre integral (G K)
+    f.bending = std::clamp(bending, 0.0, 1.0);
     return f;
 }
 

@@ -656,10 +656,22 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
                       materials[q].breakable,
                       controls.viscous_damping.value_or(materials[q].damping_ratio)};
 #if DEMBOND_AVX512
-    for (const MaterialFlags& f : p.flags) {
-        p.bond_lanes.trent.push_back(f.trent ? 1 : 0);
-        p.bond_lanes.breakable.push_back(f.breakable ? 1 : 0);
-        p.bond_lanes.zeta.push_back(f.zeta);
+    for (std::size_t q = 0; q < materials.size(); ++q) {
+        const MaterialFlags& f = p.flags[q];
+        BondMaterialLanes& ml = p.bond_lanes;
+        ml.trent.push_back(f.trent ? 1 : 0);
+        ml.breakable.push_back(f.breakable ? 1 : 0);
+        ml.zeta.push_back(f.zeta);
+        const TrentCement* cement = visit_bond_law(
+            materials[q], [](const TrentCement& c) { return &c; },
+            [](const LinearBondSprings&) -> const TrentCement* { return nullptr; });
+        const trent::CriterionConstants k = cement ? trent::criterion_constants(*cement) : trent::CriterionConstants{};
+        ml.linear_damage.push_back(cement && cement->damage_law == DamageLaw::linear ? 1 : 0);
+        ml.ligament.push_back(cement && cement->stress_measure == BondStressMeasure::ligament ? 1 : 0);
+        ml.nu_valid.push_back(cement && 1.0 + cement->nu > 0.0 ? 1 : 0);
+        ml.shear_divisor.push_back(k.shear_divisor);
+        ml.griffith_numerator.push_back(k.griffith_numerator);
+        ml.griffith_denominator.push_back(k.griffith_denominator);
     }
 #endif
     p.bonds = BondSetup{bd.i.data(), bd.j.data(), bd.material.data(), bd.breakable.data(), bd.radius.data(),
@@ -813,7 +825,7 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
             st.done[g] = kind == CellKind::open
                              ? bonds8_avx512<CellKind::open>(b, p.bond_lanes, n, c0 + 8 * g, st, 8 * g)
                              : bonds8_avx512<CellKind::periodic_box>(b, p.bond_lanes, n, c0 + 8 * g, st, 8 * g);
-            all_done = all_done && st.done[g];
+            all_done = all_done && st.done[g] == __mmask8(0xFF);
         }
         if (all_done && groups > 0 && scatter) {
             add_staged_bonds(b.i, b.j, c0, c1, st, disk_end, force, moment, held, partials);
@@ -824,7 +836,7 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
             const std::int32_t i = b.i[k], j = b.j[k];
             partials.at(k, i);
 #if DEMBOND_AVX512
-            if (const std::size_t q = k - c0; q / 8 < groups && st.done[q / 8]) {
+            if (const std::size_t q = k - c0; q / 8 < groups && (st.done[q / 8] >> (q % 8)) & 1u) {
                 partials.current.dissipated += st.dissipated[q];
                 partials.current.stress += Mat2{st.sxx[q], st.sxy[q], st.syx[q], st.syy[q]};
                 apply(k, i, j, Vec2{st.fx[q], st.fy[q]}, st.mi[q], st.mj[q]);

@@ -294,46 +294,60 @@ inline bool integrate4_avx512(const IntegrateArgs& a, std::size_t k, IntegrateOu
 
 // ---- bonds, 8 at a time (AVX-512) ----------------------------------------------------------
 //
-// The inline case of evaluate_bond (a Trent bond whose crack cannot grow: not breakable,
-// beta <= 0) for 8 bonds: its lane templates (bond_geometry, bond_rates, trent::secant_law,
-// bond_dashpots, bond_response) with Lanes8, the dashpots kept where zeta > 0; any other bond in the
-// group of 8, or a zero component where the cell's short form would fall back, leaves the
-// whole group to evaluate_bond. The owner's state updates are stored here; the forces and
-// sums go to a stage that the bond loop adds in bond order.
+// The bonds of evaluate_bond whose crack does not grow in this step, 8 at a time: Trent
+// bonds intact (beta <= 0) or cracked with the linear damage law (eq. 2), unbreakable, or
+// breakable and below the criterion of eq. 5 as update_trent_bond_fast (bond_fast.hpp)
+// decides it: a cracked bond whose settled criterion (trent::settle_criterion) is surely
+// below its strength, an intact one whose stresses are finite. Its lane templates
+// (bond_geometry, bond_rates, trent::secant_law, the criterion's, bond_dashpots,
+// bond_response) with Lanes8, the dashpots kept where zeta > 0. Any other bond in the group
+// of 8 (a crack that grows or breaks, a criterion that hypot must decide, the exact damage
+// law, a linear bond), or a zero component where the cell's short form would fall back, is
+// left to evaluate_bond: its lane stores nothing, and the bond loop evaluates it in order. The owner's state
+// updates are stored here; the forces and sums go to a stage that the bond loop adds in bond
+// order.
 
 struct BondStage {
     static constexpr std::size_t kChunk = 256;
     alignas(64) double fx[kChunk], fy[kChunk], mi[kChunk], mj[kChunk], dissipated[kChunk];
     alignas(64) double sxx[kChunk], sxy[kChunk], syx[kChunk], syy[kChunk];
-    bool done[kChunk / 8];  // group g was evaluated here
+    __mmask8 done[kChunk / 8];  // group g: the lanes (bonds 8 g + l) evaluated here
 };
 
-// Per bond material, for lane-wise lookups.
+// Per bond material, for lane-wise lookups (filled by FastPath from the materials: a linear
+// bond material has trent = 0 and the Trent fields unused).
 struct BondMaterialLanes {
     std::vector<std::int32_t> trent, breakable;
+    std::vector<std::int32_t> linear_damage, ligament, nu_valid;  // damage_law, stress_measure, 1 + nu > 0
     std::vector<double> zeta;
+    std::vector<double> shear_divisor, griffith_numerator, griffith_denominator;  // trent::CriterionConstants
 };
 
+// Returns the lanes it evaluated (bit l: bond k + l); it stores nothing for the others.
 template <CellKind K>
-bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t n, std::size_t k, BondStage& st,
-                   std::size_t q) {
+__mmask8 bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t n, std::size_t k, BondStage& st,
+                       std::size_t q) {
     static_assert(K == CellKind::open || K == CellKind::periodic_box);
     const __m512d zero = _mm512_setzero_pd();
     const __m256i mat = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.material + k));
     // with one material (the material indices are all 0) its flags need no lookup
     const bool single = ml.trent.size() == 1;
-    const __m256i trent_law = single ? _mm256_set1_epi32(ml.trent[0])
+    const auto flag = [&](const std::vector<std::int32_t>& per_material) -> __mmask8 {
+        const __m256i v = single ? _mm256_set1_epi32(per_material[0])
                                  : _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat,
-                                                                ml.trent.data(), 4);
-    const __m256i brk_mat = single ? _mm256_set1_epi32(ml.breakable[0])
-                                   : _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), mat,
-                                                                  ml.breakable.data(), 4);
+                                                                per_material.data(), 4);
+        return _mm256_test_epi32_mask(v, v);
+    };
+    const auto value = [&](const std::vector<double>& per_material) -> Lanes8 {
+        return single ? _mm512_set1_pd(per_material[0])
+                      : _mm512_mask_i32gather_pd(zero, __mmask8(0xFF), mat, per_material.data(), 8);
+    };
     const __m256i brk_bond = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(s.breakable + k)));
-    const __m512d beta = _mm512_loadu_pd(s.beta + k), alpha = _mm512_loadu_pd(s.alpha + k);
-    const __mmask8 breakable = _mm256_test_epi32_mask(brk_mat, brk_mat) & _mm256_test_epi32_mask(brk_bond, brk_bond);
-    const __mmask8 inline_law = _mm256_test_epi32_mask(trent_law, trent_law) & static_cast<__mmask8>(~breakable) &
-                                _mm512_cmp_pd_mask(beta, zero, _CMP_LE_OQ) & _mm512_cmp_pd_mask(beta, alpha, _CMP_LT_OQ);
-    if (inline_law != __mmask8(0xFF)) return false;
+    const Lanes8 beta = _mm512_loadu_pd(s.beta + k), alpha = _mm512_loadu_pd(s.alpha + k);
+    const __mmask8 breakable = flag(ml.breakable) & _mm256_test_epi32_mask(brk_bond, brk_bond);
+    const Mask8 intact = beta <= Lanes8(zero);
+    __mmask8 done = flag(ml.trent) & (intact.bits | flag(ml.linear_damage)) & (beta < alpha).bits;
+    if (!done) return done;
 
     const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.i + k));
     const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.j + k));
@@ -350,7 +364,7 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
         sy = _mm512_sub_pd(sy, floor8(_mm512_add_pd(sy, half)));
         bx = _mm512_mul_pd(_mm512_set1_pd(s.cell.h().xx), sx);
         by = _mm512_mul_pd(_mm512_set1_pd(s.cell.h().yy), sy);
-        if (zero_lanes(bx) | zero_lanes(by)) return false;
+        done &= static_cast<__mmask8>(~(zero_lanes(bx) | zero_lanes(by)));
     }
     const Lanes8 dt = s.dt;
     const Lanes8 ri = first(s.disk_radius), rj = gather8(vj, s.disk_radius);
@@ -363,16 +377,34 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     bond_rates<Lanes8>(bk, plus_gradient8(s.zero_L, s.L, {Lanes8(vjx) - vix, Lanes8(vjy) - viy}, b), wi, wj,
                        _mm512_loadu_pd(s.shear + k), _mm512_loadu_pd(s.rolling + k), dt);
     const Lanes8 kn = _mm512_loadu_pd(s.kn0 + k), ks = _mm512_loadu_pd(s.ks0 + k);
+    // eq. 2's factor on the cracked lanes, 1 (the intact stiffness exactly) on the others
+    const Lanes8 factor = lanes::select(intact, Lanes8(1.0), trent::linear_damage_factor(alpha, beta));
     const trent::SecantForcesOf<Lanes8> sf =
-        trent::secant_law<Lanes8>(trent::DamageFactors{}, kn, ks, _mm512_loadu_pd(s.kr0 + k), bk.un, bk.us, bk.theta_r);
-    _mm512_storeu_pd(s.shear + k, bk.us);
-    _mm512_storeu_pd(s.rolling + k, bk.theta_r);
-    _mm512_storeu_pd(s.fn + k, sf.fn);
-    _mm512_storeu_pd(s.fs + k, sf.fs);
-    _mm512_storeu_pd(s.moment + k, sf.moment);
+        trent::secant_law<Lanes8>(factor, factor, factor, kn, ks, _mm512_loadu_pd(s.kr0 + k), bk.un, bk.us, bk.theta_r);
+    if (breakable) {
+        // update_trent_bond_fast's test, lane-wise: the crack stays (and the bond holds) where
+        // this holds on every breakable lane; the stresses use the secant forces, before the dashpots
+        const Lanes8 R = _mm512_loadu_pd(s.radius + k);
+        const Lanes8 h = lanes::select(Mask8{flag(ml.ligament)}, trent::loaded_half_width<Lanes8>(true, R, alpha, beta),
+                                       trent::loaded_half_width<Lanes8>(false, R, alpha, beta));
+        const trent::StressOf<Lanes8> stress = trent::stress_over_width<Lanes8>(h, sf.fn, sf.fs, sf.moment);
+        const Lanes8 strength =
+            trent::griffith_strength_of<Lanes8>(value(ml.griffith_numerator), value(ml.griffith_denominator), beta * R);
+        const Mask8 below = trent::settle_criterion<Lanes8>(value(ml.shear_divisor), stress, strength).below;
+        const Lanes8 huge = 1e300;
+        const Mask8 finite = (lanes::abs(stress.normal) < huge) & (lanes::abs(stress.shear) < huge) &
+                             Mask8{flag(ml.nu_valid)};
+        const Mask8 holds = (h > Lanes8(zero)) & ((intact & finite) | (!intact & below));
+        done &= static_cast<__mmask8>(~(breakable & ~holds.bits));
+    }
+    if (!done) return done;
+    _mm512_mask_storeu_pd(s.shear + k, done, bk.us);
+    _mm512_mask_storeu_pd(s.rolling + k, done, bk.theta_r);
+    _mm512_mask_storeu_pd(s.fn + k, done, sf.fn);
+    _mm512_mask_storeu_pd(s.fs + k, done, sf.fs);
+    _mm512_mask_storeu_pd(s.moment + k, done, sf.moment);
     Lanes8 fn = sf.fn, fs = sf.fs, dissipated = zero;
-    const Lanes8 zeta =
-        single ? _mm512_set1_pd(ml.zeta[0]) : _mm512_mask_i32gather_pd(zero, __mmask8(0xFF), mat, ml.zeta.data(), 8);
+    const Lanes8 zeta = value(ml.zeta);
     // evaluate_bond's dashpots, applied to the lanes whose zeta > 0
     if (const Mask8 damped = zeta > Lanes8(zero); damped.bits) {
         Lanes8 fn_damped = fn, fs_damped = fs;
@@ -393,7 +425,7 @@ bool bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::size_t 
     _mm512_storeu_pd(st.sxy + q, _mm512_mul_pd(bx, gy));
     _mm512_storeu_pd(st.syx + q, _mm512_mul_pd(by, gx));
     _mm512_storeu_pd(st.syy + q, _mm512_mul_pd(by, gy));
-    return true;
+    return done;
 }
 
 }  // namespace dembond::kernels

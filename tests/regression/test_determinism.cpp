@@ -12,11 +12,13 @@
 //
 // The worlds have more than 3 x 2048 disks so that 2 and 3 threads really split the work
 // into ranges (and the ranges into several blocks of the sums).
+#include <functional>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <unistd.h>
 
@@ -371,13 +373,15 @@ TEST(Determinism, BondedLatticeBenchmarkPhysics) {
 // The biaxial-bonded benchmark's sample (polydisperse, compacted, cemented with breakable
 // Trent bonds of the nominal stress measure, sheared at constant mean stress with local
 // damping), sheared `speedup` times faster than the benchmark so that cracks grow and bonds
-// break within the compared steps, on every path; `law` its damage law.
+// break within the compared steps, on every path; `law` its damage law, `adjust` any other
+// change to the cemented sample before the comparison.
 void expect_sheared_sample_same_on_every_path(const char* name, int disks, std::uint64_t seed, double speedup,
-                                              DamageLaw law) {
+                                              DamageLaw law, const std::function<void(World&)>& adjust = {}) {
     SimulationOptions o;
     o.reference = true;
     bench::BiaxialSample sample = bench::make_biaxial_bonded(disks, seed, o);
     for (BondMaterial& m : sample.world.bond_materials) std::get<TrentCement>(m.law).damage_law = law;
+    if (adjust) adjust(sample.world);
     const std::size_t bonds = sample.world.bonds.size();
     ASSERT_GT(bonds, static_cast<std::size_t>(disks)) << "the cement bonds more than one pair per disk";
     Controls shear = sample.shear;
@@ -404,6 +408,21 @@ TEST(Determinism, ExactDamageLawUnderTheServo) {
     // per-bond memo (src/bond/damage_memo.hpp), the reference recomputes them every time;
     // cracks grow and bonds break (entries go stale, bonds are renumbered) while compared
     expect_sheared_sample_same_on_every_path("exact-law", 2000, 5, 150.0, DamageLaw::exact);
+}
+
+TEST(Determinism, LigamentMeasureAndTwoCements) {
+    // the vector bond kernel's criterion with per-bond materials: two Trent cements, the
+    // ligament stress measure (T raised, as calibrated, so that not every bond breaks at once)
+    // and the nominal one with another surface energy, every third bond of the second
+    expect_sheared_sample_same_on_every_path("two-cements", 3000, 7, 40.0, DamageLaw::linear, [](World& w) {
+        BondMaterial second = w.bond_materials[0];
+        TrentCement& ligament = std::get<TrentCement>(w.bond_materials[0].law);
+        ligament.stress_measure = BondStressMeasure::ligament;
+        ligament.T = 300.0;
+        std::get<TrentCement>(second.law).T = 2.0;
+        w.bond_materials.push_back(second);
+        for (std::size_t k = 0; k < w.bonds.size(); k += 3) w.bonds.material[k] = 1;
+    });
 }
 
 // ---- run level: series.csv and the snapshots, 1 and 2 threads and the reference ---------

@@ -175,6 +175,43 @@ TEST(LaneTemplates, TrentSecantLawAndBondDashpotsGiveTheScalarBits) {
     }
 }
 
+TEST(LaneTemplates, TrentCriterionGivesTheScalarBits) {
+    // the damage factor of eq. 2, the per-lane secant law, the stresses over the loaded width,
+    // S(c) and the settled criterion (both masks, as 0 / 1 through select), per lane
+    Inputs rng(17);
+    const auto as_value = [](auto mask) { return lanes::select(mask, 1.0, 0.0); };
+    for (int g = 0; g < kGroups; ++g) {
+        std::array<Eight, 6> in{rng.positive(), rng.eight(), rng.eight(), rng.eight(), rng.positive(), rng.eight()};
+        for (int l = 0; l < 8; l += 4) in[2][l] = in[1][l];  // ties between the stresses' inputs
+        auto both = [&](const char* what, auto f) { expect_same_lanes(what, in, f, f); };
+        both("linear_damage_factor", [](auto a, auto b, auto, auto, auto, auto) { return trent::linear_damage_factor(a, b); });
+        for (int out = 0; out < 3; ++out)
+            both("secant_law, per-lane factors", [out](auto f, auto kn, auto un, auto us, auto k, auto th) {
+                using L = decltype(f);
+                const auto s = trent::secant_law<L>(f, f * L(0.5), L(1.0) - f, kn, k, kn * k, un, us, th);
+                return out == 0 ? s.fn : out == 1 ? s.fs : s.moment;
+            });
+        for (const bool ligament : {false, true})
+            both("loaded_half_width", [ligament](auto r, auto a, auto b, auto, auto, auto) {
+                return trent::loaded_half_width<decltype(r)>(ligament, r, a, b);
+            });
+        for (int out = 0; out < 2; ++out)
+            both("stress_over_width", [out](auto h, auto fn, auto fs, auto m, auto, auto) {
+                const auto s = trent::stress_over_width<decltype(h)>(h, fn, fs, m);
+                return out == 0 ? s.normal : s.shear;
+            });
+        both("griffith_strength_of", [](auto num, auto, auto, auto, auto den, auto c) {
+            return trent::griffith_strength_of<decltype(num)>(num, den, c);
+        });
+        for (int out = 0; out < 4; ++out)
+            both("settle_criterion", [out, &as_value](auto div, auto sn, auto ss, auto, auto strength, auto) {
+                using L = decltype(div);
+                const auto c = trent::settle_criterion<L>(div, trent::StressOf<L>{sn, ss}, strength);
+                return out == 0 ? c.tension : out == 1 ? c.shear : out == 2 ? as_value(c.below) : as_value(c.above);
+            });
+    }
+}
+
 TEST(LaneTemplates, IntegrationLawGivesTheScalarBits) {
     Inputs rng(14);
     for (int g = 0; g < kGroups; ++g) {
