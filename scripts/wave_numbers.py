@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The numbers of docs/waves.md from the outputs of `dembond paper --only wave-soft,wave-stiff,
-wave-breakable --out DIR`:
+wave-soft-poly,wave-stiff-poly,wave-breakable --out DIR`:
 
     /usr/bin/python3 scripts/wave_numbers.py DIR [--json FILE]
 
@@ -95,12 +95,35 @@ def wave_run(run_dir: Path) -> dict:
     if "ke" in t:
         total = t["ke"] + t["e_bond"] + t["e_contact"] + t["w_friction"] + t.get("w_fracture", 0 * t["ke"])
         # the prescribed disks jump to the boundary speed at t = 0: kinetic energy given by fiat,
-        # not by a force over a displacement, so not in w_boundary (equal disks here)
+        # not by a force over a displacement, so not in w_boundary (the group's mass; for runs
+        # older than group_mass in summary.json, the mean mass of a disk, right for equal disks)
         e = s["wave_speed_estimate"]
-        jump = 0.5 * e["mass"] * e["group_disks"] / e["disks"] * vb * vb
+        row_mass = e.get("group_mass", e["mass"] * e["group_disks"] / e["disks"])
+        jump = 0.5 * row_mass * vb * vb
         work = t["w_boundary"] - t["w_boundary"][0] + jump * (t["time"] > 0)
         out["energy_error"] = float(np.max(np.abs(total - total[0] - work)) / max(np.max(np.abs(work)), 1e-300))
     return out
+
+
+def deposit(packing: Path, width=40e-3, gap_ratio=0.5, min_delta=0.005) -> dict:
+    """The deposit file as the experiments bond it (src/generate/bonding.cpp): every pair whose
+    gap is below gap_ratio R (R the pair's harmonic mean radius) is bonded, and a bond whose
+    half-gap over R is below min_delta takes that floor."""
+    rows = [line for line in Path(packing).read_text().splitlines() if line and not line.startswith("#")]
+    x, y, r = np.array([[float(v) for v in line.split(",")] for line in rows[1:]]).T  # after the x,y,r header
+    i, j = np.triu_indices(len(r), 1)
+    gap = np.hypot(x[j] - x[i], y[j] - y[i]) - r[i] - r[j]
+    R = 2 * r[i] * r[j] / (r[i] + r[j])
+    bonded = gap < gap_ratio * R
+    top = float(np.max(y + r))
+    return {"disks": len(r), "r_min": float(r.min()), "r_max": float(r.max()), "r_mean": float(r.mean()),
+            "r_std": float(r.std()), "top": top, "solid_fraction": float(np.pi * np.sum(r * r) / (width * top)),
+            "bonds": int(bonded.sum()), "bonds_per_disk": 2 * float(bonded.sum()) / len(r),
+            "touching": int((bonded & (gap <= 0)).sum()),
+            "at_floor": int((bonded & (0.5 * gap / R <= min_delta)).sum()),
+            "gap_below_0.1R": int((bonded & (gap < 0.1 * R)).sum()),
+            "floor_row": int(np.sum(y - r < 1e-7)), "floor_row_top_centre": float(np.max(y[y - r < 1e-7])),
+            "lowest_other_centre": float(np.min(y[y - r >= 1e-7]))}
 
 
 def breakable(run_dir: Path) -> dict:
@@ -126,7 +149,7 @@ def main() -> int:
     a = ap.parse_args()
     d = Path(a.dir)
     res = {}
-    for name in ("wave-soft", "wave-stiff"):
+    for name in ("wave-soft", "wave-stiff", "wave-soft-poly", "wave-stiff-poly"):
         if (d / name / "summary.json").is_file():
             res[name] = wave_run(d / name)
     for name in ("strong", "intermediate", "weak"):
@@ -134,8 +157,15 @@ def main() -> int:
             res[f"wave-breakable/{name}"] = wave_run(d / "wave-breakable" / name)
     if (d / "wave-breakable" / "series.csv").is_file():
         res["wave-breakable"] = breakable(d / "wave-breakable")
+    for name in ("wave-soft", "wave-soft-poly"):
+        if name in res:
+            summ = json.loads((d / name / "summary.json").read_text())
+            res[f"deposit of {name}"] = deposit(Path(summ["parameters"]["packing"]["file"]))
     for name, r in res.items():
         print(f"== {name}")
+        if name.startswith("deposit"):
+            print("  " + ", ".join(f"{k} {v:.4g}" for k, v in r.items()))
+            continue
         if "regions" in r:
             g = lambda v: "-" if v is None else f"{v:.4g}"
             ratio = None if r["speed_10%"] is None else r["speed_10%"] / r["expected_speed"]

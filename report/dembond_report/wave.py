@@ -11,8 +11,13 @@ Reads, in DIR/NAME/:
                          strong/, intermediate/, weak/breaks.csv counted if present
   wave-soft-stress,      as wave-soft, with boundary_force (N/m) in place of boundary_velocity
   wave-stiff-stress      (a stress step); the boundary speed is then the loaded row's plateau
+  wave-soft-poly,        as wave-soft and wave-stiff, on the polydisperse deposit
+  wave-stiff-poly
 wave-stiff is compared with DIR/wave-soft, wave-stiff-stress with DIR/wave-soft-stress and
 wave-soft-stress with DIR/wave-soft; "stronger" is judged in stress and in velocity.
+wave-soft-poly is compared with DIR/wave-soft (the equal-disk deposit), wave-stiff-poly with
+DIR/wave-soft-poly as wave-stiff with wave-soft, and its stiff / soft speed ratio with that of
+DIR/wave-stiff and DIR/wave-soft.
 """
 
 from __future__ import annotations
@@ -34,6 +39,9 @@ PAPER_REGIONS = (1, 2, 3, 6)  # the regions drawn in Figs. 15-16
 STRENGTHS = ("strong", "intermediate", "weak")
 STIFFNESS_RATIO = 15.0  # wave-stiff's bond modulus over wave-soft's
 IMPEDANCE_TOL = 0.25  # a velocity or stress ratio within 25 % of the impedance ratio sqrt(15)
+# stiff / soft front speed within 10 % of sqrt(15): the bonds alone carry a tensile front, so
+# the stiff run is the soft one with time compressed by sqrt(15) (3.87 on the equal deposit)
+SPEED_RATIO_TOL = 0.10
 
 
 def _series(run_dir):
@@ -377,8 +385,9 @@ def _against(run_dir, other):
     return n, out, other_dir, wave_numbers(other_dir)
 
 
-def stiff_claims(run_dir):
-    n, out, soft_dir, s = _against(run_dir, "wave-soft")
+def stiff_claims(run_dir, soft="wave-soft"):
+    """The run against the soft-bond run `soft` beside it on the same deposit."""
+    n, out, soft_dir, s = _against(run_dir, soft)
     if s is None:
         return out
     speed = c.ratio(n["speed"], s["speed"])
@@ -428,6 +437,46 @@ def stiff_stress_claims(run_dir):
                        f"1/√15 = {expected:.2f} (± {IMPEDANCE_TOL:.0%}): under a stress step the stiffer "
                        "deposit's wave is weaker in velocity; the paper's 'much stronger' holds in stress "
                        "under a velocity step (wave-stiff)", c.within(r, expected, IMPEDANCE_TOL)))
+    return out
+
+
+def _speed_ratio(run_dir, stiff, soft):
+    """Front speed of the run `stiff` over that of `soft`, both beside run_dir (None if either
+    was not run)."""
+    dirs = [c.sibling(run_dir, name) for name in (stiff, soft)]
+    if not all((d / "series.csv").is_file() for d in dirs):
+        return None
+    return c.ratio(*(wave_numbers(d)["speed"] for d in dirs))
+
+
+def soft_poly_claims(run_dir):
+    """The soft wave through the polydisperse deposit against the equal-disk one."""
+    n, out, _, e = _against(run_dir, "wave-soft")
+    if e is None:
+        return out
+    out.append(c.claim("wave speed, polydisperse / equal-disk deposit (soft bonds)", c.ratio(n["speed"], e["speed"]),
+                       "not in the paper (one deposit); affine estimates: "
+                       f"{c.fmt(c.ratio(n['expected_speed'], e['expected_speed']))}", None))
+    top = n["top"]
+    if top is not None and top in e["peak"]:
+        out.append(c.claim(f"peak |vy| in region {top}, polydisperse / equal-disk deposit",
+                           c.ratio(n["peak"][top], e["peak"][top]), "not in the paper", None))
+    return out
+
+
+def stiff_poly_claims(run_dir):
+    """wave-stiff's claims on the polydisperse deposit, and its speed ratio against the equal
+    deposit's."""
+    out = stiff_claims(run_dir, soft="wave-soft-poly")
+    poly = _speed_ratio(run_dir, Path(run_dir).name, "wave-soft-poly")
+    if poly is None:
+        return out
+    equal = _speed_ratio(run_dir, "wave-stiff", "wave-soft")
+    root = math.sqrt(STIFFNESS_RATIO)
+    out.append(c.claim("wave speed stiff / soft: polydisperse; equal-disk deposit",
+                       f"{c.fmt(poly)}; {c.fmt(equal) if equal is not None else 'wave-stiff, wave-soft not run'}",
+                       f"√15 = {root:.2f} (± {SPEED_RATIO_TOL:.0%}) on either deposit: the bonds alone carry "
+                       "the tensile front", c.within(poly, root, SPEED_RATIO_TOL)))
     return out
 
 
@@ -500,6 +549,28 @@ EXPERIMENTS = [
         {"fig14_deposit": "The deposit of this run with its six regions.",
          "stress_histories": "Mean vertical velocity in regions 1, 2, 3 and 6 under the stress step; "
                              "dashed, the soft-bond run under the same step.",
+         "arrivals": ARRIVALS_CAPTION}),
+    c.Experiment(
+        "wave-soft-poly", "not in the paper (Figs. 14–15 on a second deposit)",
+        "The soft wave through a polydisperse deposit",
+        "Not in the paper: wave-soft on a second sample, a gravity deposit of disks with radii "
+        "uniform in 0.8–1.2 mm instead of equal disks, to tell what in the wave belongs to the "
+        "packing. The paper's deposit is of one size.",
+        lambda d: wave_figures(d, "poly_histories", reference="wave-soft"), soft_poly_claims,
+        {"fig14_deposit": "The polydisperse deposit with its six regions.",
+         "poly_histories": "Mean vertical velocity in regions 1, 2, 3 and 6; dashed, wave-soft (the "
+                           "equal-disk deposit).",
+         "arrivals": ARRIVALS_CAPTION}),
+    c.Experiment(
+        "wave-stiff-poly", "not in the paper (Fig. 16 on a second deposit)",
+        "15 times stiffer bonds in the polydisperse deposit",
+        "Not in the paper: wave-stiff on the polydisperse deposit of wave-soft-poly. The paper's "
+        "claim of Fig. 16, a much stronger and sharper wave with stiffer bonds, checked on a "
+        "second sample.",
+        lambda d: wave_figures(d, "poly_histories", reference="wave-soft-poly"), stiff_poly_claims,
+        {"fig14_deposit": "The polydisperse deposit with its six regions.",
+         "poly_histories": "Mean vertical velocity in regions 1, 2, 3 and 6; dashed, the soft-bond "
+                           "run on the same deposit.",
          "arrivals": ARRIVALS_CAPTION}),
     c.Experiment(
         "wave-breakable", "Fig. 17", "The wave with breakable bonds of three strengths",

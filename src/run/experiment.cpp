@@ -253,7 +253,7 @@ std::vector<std::filesystem::path> paper_experiments(const std::filesystem::path
     return experiment_files(source_dir / "experiments" / "paper",
                             {"bond-stiffness", "bond-rate", "bond-cycle", "compaction", "compaction-cemented", "shear-nc", "shear-oc",
                              "shear-nc-unbonded", "shear-oc-unbonded", "wave-soft", "wave-stiff", "wave-soft-stress", "wave-stiff-stress",
-                             "wave-breakable"});
+                             "wave-soft-poly", "wave-stiff-poly", "wave-breakable"});
 }
 
 }  // namespace dembond

@@ -769,8 +769,12 @@ private:
                 summary_["boundary_force"] = {st.controls.forces[p].force.x, st.controls.forces[p].force.y};
         const int g = w.group_index(e.wave_group);
         std::size_t members = 0;
+        double group_mass = 0.0;  // the kinetic energy a velocity step gives by fiat is 1/2 group_mass v^2
         for (std::size_t k = 0; k < w.disks.size(); ++k)
-            if (g >= 0 && (w.disks.groups[k] >> g) & 1u) ++members;
+            if (g >= 0 && (w.disks.groups[k] >> g) & 1u) {
+                ++members;
+                group_mass += w.disks.mass(k);
+            }
         const WaveSpeedEstimate est = affine_wave_speed(w, e.wave_direction);
         summary_["expected_wave_speed"] = est.speed;
         summary_["wave_speed_estimate"] = {
@@ -779,7 +783,7 @@ private:
             {"bonds_and_contacts", est.speed_with_contacts}, {"bonds", est.bonds}, {"contacts", est.contacts},
             {"disks", est.disks}, {"mass", est.mass}, {"mean_kn", est.mean_kn}, {"mean_ks", est.mean_ks},
             {"mean_length", est.mean_length}, {"coordination", est.coordination},
-            {"group", e.wave_group}, {"group_disks", members}};
+            {"group", e.wave_group}, {"group_disks", members}, {"group_mass", group_mass}};
         write_summary();
     }
 

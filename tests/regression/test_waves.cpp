@@ -11,7 +11,8 @@
 // sqrt(15) times faster and sharper; the same stress step gives a velocity sqrt(15) smaller
 // through the stiffer bonds; and the bond strength (T) governs the signal above the first
 // section of the deposit, with broken bonds (breaks.csv) in the weak run, none of them in the
-// loaded row's bonds.
+// loaded row's bonds. The polydisperse deposit (wave-soft-poly, wave-stiff-poly) runs in full:
+// its stiff / soft speed ratio is sqrt(15) as on the equal disks.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -92,6 +93,7 @@ Table read_table(const fs::path& p) {
     std::vector<std::string> names;
     Table t;
     while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;  // a packing file's provenance lines
         std::vector<std::string> cells;
         std::stringstream ss(line);
         for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
@@ -192,22 +194,42 @@ TEST_F(Waves, SoftFrontRisesRegionByRegionAtTheExpectedSpeed) {
         for (double v : w.series["vy_region_" + std::to_string(k)]) ASSERT_LT(std::abs(v), 2.6 * kV0);
 }
 
-TEST_F(Waves, EnergyBookkeepingClosesWithoutDamping) {
-    const WaveRun w = run_wave("wave-soft", *dir_, *overrides_);
+/// Energy against work in a velocity-step run: ke + e_bond + e_contact + w_friction against
+/// w_boundary plus the kinetic energy 1/2 m v0^2 that the step gives the loaded group by fiat
+/// (m: summary.json's group_mass), no force supplying it.
+struct Bookkeeping {
+    double worst = 0.0;  ///< largest |energy change - work| over the record
+    double scale = 0.0;  ///< largest |work|
+    double jump = 0.0;
+};
+
+Bookkeeping bookkeeping(const WaveRun& w) {
     const Table& t = w.series;
-    const auto& est = w.summary["wave_speed_estimate"];
-    const double jump = 0.5 * est["mass"].get<double>() * est["group_disks"].get<double>() / est["disks"].get<double>() * kV0 * kV0;
-    double worst = 0.0, scale = 0.0;
+    Bookkeeping b;
+    b.jump = 0.5 * w.summary["wave_speed_estimate"]["group_mass"].get<double>() * kV0 * kV0;
     const double e0 = t["ke"][0] + t["e_bond"][0] + t["e_contact"][0] + t["w_friction"][0];
     for (std::size_t k = 1; k < t["time"].size(); ++k) {
         const double e = t["ke"][k] + t["e_bond"][k] + t["e_contact"][k] + t["w_friction"][k];
-        const double work = t["w_boundary"][k] - t["w_boundary"][0] + jump;
-        worst = std::max(worst, std::abs(e - e0 - work));
-        scale = std::max(scale, std::abs(work));
-        EXPECT_EQ(t["w_damping"][k], t["w_damping"][0]);  // no damping once the wave starts
+        const double work = t["w_boundary"][k] - t["w_boundary"][0] + b.jump;
+        b.worst = std::max(b.worst, std::abs(e - e0 - work));
+        b.scale = std::max(b.scale, std::abs(work));
     }
-    EXPECT_GT(scale, 10 * jump);  // the boundary does real work
-    EXPECT_LT(worst, 0.01 * scale);
+    return b;
+}
+
+TEST_F(Waves, EnergyBookkeepingClosesWithoutDamping) {
+    const WaveRun w = run_wave("wave-soft", *dir_, *overrides_);
+    const Table& t = w.series;
+    for (std::size_t k = 1; k < t["time"].size(); ++k)
+        EXPECT_EQ(t["w_damping"][k], t["w_damping"][0]);  // no damping once the wave starts
+    // equal disks: the group's mass is its share of the total
+    const auto& est = w.summary["wave_speed_estimate"];
+    EXPECT_NEAR(est["group_mass"].get<double>(),
+                est["mass"].get<double>() * est["group_disks"].get<double>() / est["disks"].get<double>(),
+                1e-12 * est["mass"].get<double>());
+    const Bookkeeping b = bookkeeping(w);
+    EXPECT_GT(b.scale, 10 * b.jump);  // the boundary does real work
+    EXPECT_LT(b.worst, 0.01 * b.scale);
 }
 
 TEST_F(Waves, StiffBondsGiveAFasterSharperWave) {
@@ -307,6 +329,49 @@ TEST_F(Waves, BondStrengthGovernsTheSignal) {
         EXPECT_GT(std::stod(cell), 2.5e-3) << line;
     }
     EXPECT_EQ(rows, broken[2]);
+}
+
+TEST_F(Waves, PolydisperseDepositCarriesTheStiffWaveSqrt15Faster) {
+    // the second sample really is polydisperse: radii drawn uniform in 0.8-1.2 mm (500 disks:
+    // the extremes within 0.01 mm of the bounds, the standard deviation 0.4 mm / sqrt(12))
+    std::vector<double> radii;
+    {
+        const Table deposit = read_table(kPaper / "data" / "wave-deposit-poly.csv");
+        radii = deposit["r"];  // a copy: the table is a temporary of this block
+    }
+    ASSERT_GT(radii.size(), 400u);
+    double mean = 0.0, var = 0.0;
+    for (double r : radii) mean += r / radii.size();
+    for (double r : radii) var += (r - mean) * (r - mean) / radii.size();
+    EXPECT_LT(*std::min_element(radii.begin(), radii.end()), 0.81e-3);
+    EXPECT_GT(*std::max_element(radii.begin(), radii.end()), 1.19e-3);
+    EXPECT_NEAR(std::sqrt(var), 0.4e-3 / std::sqrt(12.0), 0.01e-3);
+    EXPECT_NEAR(mean, 1.0e-3, 0.02e-3);
+
+    // the scenario files in full (a second each), without snapshots
+    const std::vector<std::string> no_snapshots{"output.snapshot_every=0"};
+    const WaveRun soft = run_wave("wave-soft-poly", *dir_, no_snapshots);
+    const WaveRun stiff = run_wave("wave-stiff-poly", *dir_, no_snapshots);
+    EXPECT_DOUBLE_EQ(stiff.summary["parameters"]["bonding"]["E"].get<double>(),
+                     15.0 * soft.summary["parameters"]["bonding"]["E"].get<double>());
+    for (const WaveRun* w : {&soft, &stiff}) {
+        EXPECT_GT(w->arrivals[0], 0.0) << "region 1 not reached";
+        for (int k = 1; k < 6; ++k) EXPECT_GT(w->arrivals[k], w->arrivals[k - 1]) << "region " << k + 1;
+        // the affine estimate is an upper bound in a disordered network (docs/waves.md §2):
+        // measured 0.905 of it here, 0.968 on the equal disks
+        const double expected = w->summary["expected_wave_speed"];
+        EXPECT_LT(w->speed, expected);
+        EXPECT_GT(w->speed, 0.85 * expected) << "fitted " << w->speed << " m/s, affine " << expected;
+        // the energy closes with the loaded row's own mass (15 disks of unequal size)
+        const Bookkeeping b = bookkeeping(*w);
+        EXPECT_LT(b.worst, 0.01 * b.scale);
+    }
+    // only the bonds carry a tensile front (the contacts open), so the stiff run is the soft one
+    // with time compressed by sqrt(15): measured 3.872 on this deposit, 3.871 on the equal disks
+    // (docs/waves.md §6); 2 % leaves room for the series' sampling of the front (every 2 steps)
+    EXPECT_NEAR(stiff.speed / soft.speed, std::sqrt(15.0), 0.02 * std::sqrt(15.0));
+    ASSERT_GT(soft.rise2, 0.0);
+    EXPECT_NEAR(stiff.rise2 / soft.rise2, 1.0 / std::sqrt(15.0), 0.1 / std::sqrt(15.0));
 }
 
 }  // namespace

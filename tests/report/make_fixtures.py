@@ -324,6 +324,8 @@ def wave_series(bands, speed, spread, gain, t_end, n=400):
 def waves(root, rng):
     for name, speed, spread, gain, t_end in (("wave-soft", 500.0, 2e-4, 1.0, 0.06),
                                              ("wave-stiff", 1800.0, 0.5e-4, 1.3, 0.06),
+                                             ("wave-soft-poly", 450.0, 2e-4, 1.0, 0.06),
+                                             ("wave-stiff-poly", 1750.0, 0.5e-4, 1.3, 0.06),
                                              ("wave-soft-short", 500.0, 2e-4, 1.0, 0.012)):
         run = root / name
         bands, x, m = deposit(run, rng)

@@ -88,6 +88,11 @@ def unit_checks(fixtures: Path):
     check("arrival order: bottom to top", wave.in_order({1: 0.0, 2: 1.0, 3: 2.0}))
     check("arrival order: out of order", not wave.in_order({1: 0.0, 2: 2.0, 3: 1.0}))
     check("arrival order: a region reached above an unreached one", not wave.in_order({1: 0.0, 2: None, 3: 1.0}))
+    # the fixtures' fronts: 450 and 1750 m/s on the polydisperse deposit, 500 and 1800 on equal disks
+    both = wave.claims(fixtures / "wave-stiff-poly")[-1]
+    ratios = [float(v) for v in both["ours"].split("; ")]
+    check("wave-stiff-poly: stiff / soft speed on both deposits, poly within 10 % of sqrt(15)",
+          abs(ratios[0] - 1750 / 450) < 0.1 and abs(ratios[1] - 1800 / 500) < 0.1 and both["holds"] is True, str(both))
     t = np.array([0.0, 1.0, 2.0, 3.0])
     check("first_crossing interpolates", abs(common.first_crossing(t, [0, 0, -1, -1], 0.5) - 1.5) < 1e-12)
     check("first_crossing: never", common.first_crossing(t, [0, 0, 0, 0], 0.5) is None)
@@ -143,7 +148,8 @@ EXPECTED = {  # fixture -> verdict
     "bond-stiffness": "partly", "bond-rate": "reproduced", "bond-cycle": "reproduced",
     "compaction": "reproduced", "shear-nc": "reproduced", "shear-oc": "partly",
     "shear-nc-unbonded": "failed", "shear-oc-unbonded": "not run", "wave-soft": "reproduced",
-    "wave-stiff": "reproduced", "wave-breakable": "reproduced", "wave-soft-short": "partly",
+    "wave-stiff": "reproduced", "wave-soft-poly": "reproduced", "wave-stiff-poly": "reproduced",
+    "wave-breakable": "reproduced", "wave-soft-short": "partly",
     "custom-run": "undecided",
 }
 
