@@ -2,6 +2,7 @@
 // and the CSV file; and the bonding rule.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "support/builders.hpp"
@@ -85,6 +86,48 @@ TEST(Generate, PackingFromACsvFile) {
     EXPECT_EQ(w.disks.position[1], (Vec2{0.0041, 0.002}));
     EXPECT_EQ(w.disks.radius[1], 0.001);
     EXPECT_FALSE(w.cell.any_periodic());
+}
+
+TEST(Generate, DepositionDrawsRadiiFromARangeAndSettlesTheFirstRowOnTheFloor) {
+    // the polydisperse wave deposit's settings (experiments/paper/data/wave-deposit-poly.toml),
+    // two rows: rows are sized by the largest radius, 40 mm / (2.2 x 1.2 mm) = 15 disks
+    World w;
+    PackingSpec spec;
+    spec.kind = PackingSpec::Kind::deposition;
+    spec.count = 30;
+    spec.radius = {0.8e-3, 1.2e-3};
+    spec.width = 40e-3;
+    DiskMaterial material;
+    Random rng(14);
+    generate_deposition(w, spec, material, rng);
+    ASSERT_EQ(w.disks.size(), 30u);
+    double rmin = 1.0, rmax = 0.0;
+    for (std::size_t k = 0; k < w.disks.size(); ++k) {
+        const double r = w.disks.radius[k];
+        rmin = std::min(rmin, r);
+        rmax = std::max(rmax, r);
+        EXPECT_GE(r, 0.8e-3);
+        EXPECT_LT(r, 1.2e-3);
+        // inside the box: the walls push back only by overlap, which gravity keeps tiny
+        EXPECT_GT(w.disks.position[k].x - r, -1e-6 * r);
+        EXPECT_LT(w.disks.position[k].x + r, spec.width + 1e-6 * r);
+        const double bottom = w.disks.position[k].y - r;
+        if (k < 15) {
+            // the first row falls onto the empty floor and stays there
+            EXPECT_NEAR(bottom, 0.0, 1e-5 * r) << "disk " << k;
+        } else {
+            EXPECT_GT(bottom, 0.1 * r) << "disk " << k << " of the second row reached the floor";
+        }
+        EXPECT_EQ(w.disks.velocity[k], (Vec2{}));
+    }
+    EXPECT_GT(rmax - rmin, 0.2e-3) << "30 draws from 0.8-1.2 mm";
+    // settled: overlaps are the weight's squeeze (kn = 1e9 N/m^2), far below a micron
+    const auto touching = testing::brute_force_contacts(w);
+    EXPECT_GE(touching.size(), 15u);
+    for (const auto& [i, j] : touching) {
+        const double overlap = w.disks.radius[i] + w.disks.radius[j] - norm(w.disks.position[j] - w.disks.position[i]);
+        EXPECT_LT(overlap, 1e-6 * w.disks.radius[i]) << i << "-" << j;
+    }
 }
 
 TEST(Generate, BondingRuleBondsPairsCloserThanTheGapRatio) {
