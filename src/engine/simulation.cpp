@@ -271,7 +271,10 @@ void Simulation::control_cell() {
         c_yyxy += k_l2 * yy * xy;
     };
     const bool components = c.xx.mode == StrainControl::Mode::stress || c.yy.mode == StrainControl::Mode::stress;
-    {
+    // a cell driven by rates alone has no loop to feed: the plant is not needed (compaction's
+    // every step would otherwise pass over every pair and bond for nothing)
+    const bool plant = components || c.xy.mode == StrainControl::Mode::stress || c.pressure;
+    if (plant) {
         const auto& d = world_.disks;
         const auto& pr = world_.pairs;
         for (std::size_t k = 0; k < pr.size(); ++k) {
