@@ -149,12 +149,31 @@ def summary_text(table: list[dict], provenance: dict) -> str:
     return "\n".join(lines)
 
 
-def write(runs_dir, out_dir, provenance: dict, only=None, names=EXPERIMENTS) -> list[dict]:
+def take_unbonded(table: list[dict], stored_csv) -> None:
+    """Fills the unbonded columns of a study of a bonding choice (run with names = BONDED) from
+    a stored seeds.csv where they are empty, row by row for the same (seed, disks): the unbonded experiments do not
+    depend on any bonding key, so their numbers are those of the stored runs, and the paired
+    bonded-minus-unbonded claim can be made. A row the stored table lacks keeps them empty."""
+    with open(stored_csv, newline="") as f:
+        stored = {(int(r["seed"]), int(r["disks"])): r for r in csv.DictReader(f)}
+    for row in table:
+        other = stored.get((row["seed"], row["disks"]))
+        for column in row:
+            empty = isinstance(row[column], float) and math.isnan(row[column])
+            if column.startswith("unbonded_") and empty and other is not None and other.get(column, "") != "":
+                row[column] = float(other[column])
+
+
+def write(runs_dir, out_dir, provenance: dict, only=None, names=EXPERIMENTS, unbonded_from=None) -> list[dict]:
     """seeds.csv, seeds.json (the provenance) and summary.md of the runs under runs_dir (of
-    the samples in `only`, if given), in out_dir; returns the rows (none: nothing is written)."""
+    the samples in `only`, if given), in out_dir; returns the rows (none: nothing is written).
+    unbonded_from: a stored seeds.csv whose unbonded columns fill those of this table
+    (take_unbonded)."""
     table = rows(runs_dir, only, names)
     if not table:
         return table
+    if unbonded_from is not None:
+        take_unbonded(table, unbonded_from)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with open(out_dir / "seeds.csv", "w", newline="") as f:

@@ -119,6 +119,19 @@ def main() -> int:
         make_report.study_table(out)
         check("no study: shear-oc's table of the earlier --full removed (the stored one is copied instead)",
               not (out / "shear-oc" / "seeds.csv").exists() and not (out / "shear-oc" / "seeds.json").exists())
+        # a study of a bonding choice (seed-study --bonded-only): seed 4, without unbonded runs,
+        # is a row; its unbonded columns are empty until taken from a stored table by seed
+        bonded = seed_study.rows(study, names=seed_study.BONDED)
+        check("bonded-only: seeds 1-4 are rows (5 failed)", [r["seed"] for r in bonded] == [1, 2, 3, 4],
+              [r["seed"] for r in bonded])
+        check("bonded-only: seed 4's unbonded columns empty", math.isnan(bonded[3]["unbonded_nc_residual"]))
+        stored = Path(tmp) / "stored.csv"
+        stored.write_text("seed,disks,unbonded_nc_residual,unbonded_peak_over_residual\n4,100,7000,1.5\n1,100,,\n")
+        seed_study.take_unbonded(bonded, stored)
+        check("take_unbonded fills seed 4 from the stored row",
+              bonded[3]["unbonded_nc_residual"] == 7000.0 and bonded[3]["unbonded_peak_over_residual"] == 1.5)
+        check("take_unbonded keeps a row's own numbers where the stored cell is empty",
+              bonded[0]["unbonded_nc_residual"] == 8000.0, bonded[0]["unbonded_nc_residual"])
         summary = (study / "summary.md").read_text()
         check("summary names the command", manifest2["command"] in summary, summary[:300])
     print(f"{'FAILED' if failures else 'passed'}: {failures} failure(s)")
