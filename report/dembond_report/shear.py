@@ -279,7 +279,7 @@ def seed_study_claims(run_dir, table="seeds.csv", choice=None):
             holds = decide(lo, hi)
             interval = f"95 % interval {c.fmt(lo)} to {c.fmt(hi)}" if n > 1 else "no interval from one seed"
             size = "" if disks is None else f" at {disks:g} disks"
-            prefix = "" if choice is None else f"with {choice}: "
+            prefix = "" if choice is None else f"sensitivity study (outside the verdict), with {choice}: "
             out.append(c.claim(f"{prefix}{quantity}, {n} seed{'s' if n != 1 else ''}{size} ({source})",
                                f"mean {c.fmt(mean)}, {interval}: {st.VERDICT_WORDS[holds]}", paper,
                                holds if choice is None else None))

@@ -105,6 +105,17 @@ def main() -> int:
         unbonded = [cl for q, cl in by_text.items() if q.startswith("without bonds")]
         check("no-effect-without-bonds claim: all equal to 1, reproduced", bool(unbonded) and unbonded[0]["holds"] is True,
               unbonded)
+        # a stored sensitivity study beside it: the same claims, labelled, outside the verdict
+        (out / "shear-oc" / "seeds-exact.csv").write_bytes((out / "shear-oc" / "seeds.csv").read_bytes())
+        sens = shear.sensitivity_claims(out / "shear-oc")
+        check("sensitivity claims: as many as the study's, each labelled with its choice and file",
+              len(sens) == len(claims) and all(cl["quantity"].startswith('sensitivity study (outside the verdict), '
+                                                                         'with damage_law = "exact"')
+                                                and "seeds-exact.csv" in cl["quantity"] for cl in sens),
+              [cl["quantity"] for cl in sens])
+        check("sensitivity claims: not counted (holds None), verdict in words",
+              all(cl["holds"] is None for cl in sens) and any(cl["ours"].endswith("reproduced") for cl in sens))
+        (out / "shear-oc" / "seeds-exact.csv").unlink()
         above = [cl for cl in claims if cl["quantity"].startswith("OC peak / NC residual, 3 seeds")
                  and cl["paper"].startswith("> 1")]
         check("> 1 claim reproduced too", bool(above) and above[0]["holds"] is True, above)
