@@ -71,8 +71,23 @@ struct BondArrays {
 
     std::size_t size() const { return i.size(); }
     void resize(std::size_t n);
+    /// Room for n bonds in every array (the bonding rule counts first, so that the arrays grow
+    /// once instead of by doubling: up to twice their memory at the peak otherwise).
+    void reserve(std::size_t n);
     /// Removes the bonds whose flag is set, keeping the order of the others.
     void erase_flagged(const std::vector<std::uint8_t>& flag);
+
+private:
+    /// f(vector&, fill value) for every array: the one list of them that resize, reserve and
+    /// erase_flagged go through.
+    template <class F>
+    void for_each_array(F&& f) {
+        for (auto* v : {&i, &j, &material}) f(*v, std::int32_t{0});
+        for (auto* v : {&radius, &alpha, &delta, &rest_length, &beta0, &kn0, &ks0, &kr0, &beta, &shear, &rolling, &fn,
+                        &fs, &moment})
+            f(*v, 0.0);
+        f(breakable, std::uint8_t{1});
+    }
 };
 
 /// A planar wall: the half-plane (x - point) . normal >= 0 is inside. It moves with `velocity`.

@@ -62,14 +62,22 @@ std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng)
     std::uint32_t tied = 0;  // the groups whose bonds never crack
     for (const std::string& name : spec.unbreakable_groups)
         if (const int g = world.group_index(name); g >= 0) tied |= 1u << g;
-    std::size_t made = 0;
-    for (std::size_t k = 0; k < probe.pairs.size(); ++k) {
+    // candidate k gets a bond: not bonded yet, and its gap below gap_ratio R
+    auto bonds_pair = [&](std::size_t k) {
         const int i = probe.pairs.i[k], j = probe.pairs.j[k];
-        if (!bonded.empty() && bonded.count(key(i, j))) continue;
+        if (!bonded.empty() && bonded.count(key(i, j))) return false;
         const double ri = d.radius[i], rj = d.radius[j];
         const double R = 2.0 * ri * rj / (ri + rj);  // [choice] harmonic mean radius of the pair
         const double gap = norm(world.cell.minimum_image(d.position[j] - d.position[i])) - ri - rj;
-        if (gap >= spec.gap_ratio * R) continue;
+        return !(gap >= spec.gap_ratio * R);
+    };
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < probe.pairs.size(); ++k) count += bonds_pair(k) ? 1 : 0;
+    world.bonds.reserve(b.size() + count);
+    std::size_t made = 0;
+    for (std::size_t k = 0; k < probe.pairs.size(); ++k) {
+        if (!bonds_pair(k)) continue;
+        const int i = probe.pairs.i[k], j = probe.pairs.j[k];
         const double alpha = rng.draw(spec.alpha);
         const std::size_t n = add_bond(world, material, i, j, alpha, rng.draw(spec.initial_crack), spec.min_delta);
         if ((d.groups[i] | d.groups[j]) & tied) world.bonds.breakable[n] = 0;

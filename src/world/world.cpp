@@ -20,11 +20,11 @@ void DiskArrays::resize(std::size_t n) {
 }
 
 void BondArrays::resize(std::size_t n) {
-    for (auto* v : {&i, &j, &material}) v->resize(n, 0);
-    for (auto* v : {&radius, &alpha, &delta, &rest_length, &beta0, &kn0, &ks0, &kr0, &beta, &shear,
-                    &rolling, &fn, &fs, &moment})
-        v->resize(n, 0.0);
-    breakable.resize(n, 1);
+    for_each_array([n](auto& v, auto fill) { v.resize(n, fill); });
+}
+
+void BondArrays::reserve(std::size_t n) {
+    for_each_array([n](auto& v, auto) { v.reserve(n); });
 }
 
 namespace {
@@ -38,11 +38,7 @@ void compact(std::vector<T>& v, const std::vector<std::uint8_t>& flag) {
 }  // namespace
 
 void BondArrays::erase_flagged(const std::vector<std::uint8_t>& flag) {
-    for (auto* v : {&i, &j, &material}) compact(*v, flag);
-    for (auto* v : {&radius, &alpha, &delta, &rest_length, &beta0, &kn0, &ks0, &kr0, &beta, &shear,
-                    &rolling, &fn, &fs, &moment})
-        compact(*v, flag);
-    compact(breakable, flag);
+    for_each_array([&flag](auto& v, auto) { compact(v, flag); });
 }
 
 std::size_t World::add_disk(Vec2 p, double r, double density) {
