@@ -11,8 +11,6 @@
 // energy and mode, which the engine reads only for broken bonds, are left at zero).
 #pragma once
 
-#include <cmath>
-
 #include "bond/bond_law.hpp"
 #include "bond/trent_secant.hpp"
 
@@ -44,10 +42,9 @@ inline BondUpdate update_trent_bond_fast(const TrentCement& m, const BondInput& 
             if (trent::below_strength(m, s, trent::griffith_strength(m, in.beta * in.R))) return out;
             return update_trent_bond(m, in);
         }
-        // Intact and breakable: S(0) is infinite, so the criterion sigma_e >= S cannot hold
-        // while the stresses are finite (hypot of two numbers below 1e300 is finite).
+        // Intact and breakable: it holds while its stresses are finite (trent::intact_holds).
         const trent::BondStress s = trent::bond_stress(m, in.R, in.alpha, in.beta, out.fn, out.fs, out.moment);
-        if (std::abs(s.normal) < 1e300 && std::abs(s.shear) < 1e300 && 1.0 + m.nu > 0.0) return out;
+        if (trent::intact_holds<double>(trent::StressOf<double>{s.normal, s.shear}, 1.0 + m.nu > 0.0)) return out;
     }
     return update_trent_bond(m, in);
 }

@@ -1,7 +1,7 @@
 // The Trent bond's per-step laws for any lane type (src/engine/lanes.hpp): the secant law of
 // eqs. 3-4 (docs/model.md §9), the linear damage factor of eq. 2, the stresses over the loaded
-// width and the settled test of the criterion of eq. 5 (docs/model.md §8). These are the one
-// definition that trent::advance and the scalar criterion (trent_fracture.cpp), the engine's
+// width, the settled test of the criterion of eq. 5 and the intact bond's hold under it
+// (docs/model.md §8). These are the one definition that trent::advance and the scalar criterion (trent_fracture.cpp), the engine's
 // shortcut (bond_fast.hpp), the fast path's scalar bond loop (L = double) and its AVX-512 bond
 // kernel (L = Lanes8) call, so that every path gives the same bits.
 #pragma once
@@ -92,6 +92,17 @@ inline SettledCriterionOf<L> settle_criterion(L shear_divisor, StressOf<L> s, L 
     const Mask squares_exact = static_cast<Mask>((q < L(1e300)) & (s2 < L(1e300)) & (s2 > L(1e-250)));
     return {tension, shear, static_cast<Mask>(squares_exact & (q < s2 * L(1.0 - 1e-12))),
             static_cast<Mask>(squares_exact & (q > s2 * L(1.0 + 1e-12)))};
+}
+
+/// Whether an intact bond (beta = 0) surely holds: its stresses are below 1e300 in size and
+/// its cement has 1 + nu > 0 (nu_valid). S(0) is infinite (eq. 5), so the criterion
+/// sigma_e >= S cannot hold while sigma_e is finite, and the root of two squares below 1e300
+/// is finite; where 1 + nu <= 0 the shear term has no positive divisor and the full update
+/// decides. One rule for update_trent_bond_fast (L = double) and the AVX-512 bond kernel.
+template <class L>
+inline auto intact_holds(StressOf<L> s, decltype(L(0.0) < L(0.0)) nu_valid) {
+    using Mask = decltype(L(0.0) < L(0.0));
+    return static_cast<Mask>((lanes::abs(s.normal) < L(1e300)) & (lanes::abs(s.shear) < L(1e300)) & nu_valid);
 }
 
 }  // namespace dembond::trent

@@ -656,23 +656,7 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
                       materials[q].breakable,
                       controls.viscous_damping.value_or(materials[q].damping_ratio)};
 #if DEMBOND_AVX512
-    for (std::size_t q = 0; q < materials.size(); ++q) {
-        const MaterialFlags& f = p.flags[q];
-        BondMaterialLanes& ml = p.bond_lanes;
-        ml.trent.push_back(f.trent ? 1 : 0);
-        ml.breakable.push_back(f.breakable ? 1 : 0);
-        ml.zeta.push_back(f.zeta);
-        const TrentCement* cement = visit_bond_law(
-            materials[q], [](const TrentCement& c) { return &c; },
-            [](const LinearBondSprings&) -> const TrentCement* { return nullptr; });
-        const trent::CriterionConstants k = cement ? trent::criterion_constants(*cement) : trent::CriterionConstants{};
-        ml.linear_damage.push_back(cement && cement->damage_law == DamageLaw::linear ? 1 : 0);
-        ml.ligament.push_back(cement && cement->stress_measure == BondStressMeasure::ligament ? 1 : 0);
-        ml.nu_valid.push_back(cement && 1.0 + cement->nu > 0.0 ? 1 : 0);
-        ml.shear_divisor.push_back(k.shear_divisor);
-        ml.griffith_numerator.push_back(k.griffith_numerator);
-        ml.griffith_denominator.push_back(k.griffith_denominator);
-    }
+    p.bond_lanes = bond_material_lanes(materials, p.flags);
 #endif
     p.bonds = BondSetup{bd.i.data(), bd.j.data(), bd.material.data(), bd.breakable.data(), bd.radius.data(),
                         bd.alpha.data(), bd.delta.data(), bd.rest_length.data(), bd.kn0.data(), bd.ks0.data(),

@@ -295,17 +295,20 @@ inline bool integrate4_avx512(const IntegrateArgs& a, std::size_t k, IntegrateOu
 // ---- bonds, 8 at a time (AVX-512) ----------------------------------------------------------
 //
 // The bonds of evaluate_bond whose crack does not grow in this step, 8 at a time: Trent
-// bonds intact (beta <= 0) or cracked with the linear damage law (eq. 2), unbreakable, or
-// breakable and below the criterion of eq. 5 as update_trent_bond_fast (bond_fast.hpp)
-// decides it: a cracked bond whose settled criterion (trent::settle_criterion) is surely
-// below its strength, an intact one whose stresses are finite. Its lane templates
-// (bond_geometry, bond_rates, trent::secant_law, the criterion's, bond_dashpots,
-// bond_response) with Lanes8, the dashpots kept where zeta > 0. Any other bond in the group
-// of 8 (a crack that grows or breaks, a criterion that hypot must decide, the exact damage
-// law, a linear bond), or a zero component where the cell's short form would fall back, is
-// left to evaluate_bond: its lane stores nothing, and the bond loop evaluates it in order. The owner's state
-// updates are stored here; the forces and sums go to a stage that the bond loop adds in bond
-// order.
+// bonds intact (beta <= 0, under either damage law) or cracked with the linear damage law
+// (eq. 2), unbreakable, or breakable and below the criterion of eq. 5 as
+// update_trent_bond_fast (bond_fast.hpp) decides it: a cracked bond whose settled criterion
+// (trent::settle_criterion) is surely below its strength, an intact one that
+// trent::intact_holds. Its lane templates (bond_geometry, bond_rates, trent::secant_law, the
+// criterion's, bond_dashpots, bond_response) with Lanes8, the dashpots kept where zeta > 0.
+// The kernel declines single lanes, not the group: it leaves to evaluate_bond a crack under
+// the exact damage law (whose factors come from the memo), a linear bond, a bond with
+// beta >= alpha or a NaN in beta or alpha, a crack that grows or breaks, a criterion that hypot
+// must decide, a loaded width h <= 0, an intact breakable bond with non-finite stresses or
+// 1 + nu <= 0, and a zero component of the periodic cell's short form (which would fall back
+// to its full form). Such a lane's bit is clear in the returned mask and it stores nothing;
+// the bond loop evaluates it in order. The owner's state updates of the other lanes are
+// stored here; their forces and sums go to a stage that the bond loop adds in bond order.
 
 struct BondStage {
     static constexpr std::size_t kChunk = 256;
@@ -322,6 +325,30 @@ struct BondMaterialLanes {
     std::vector<double> zeta;
     std::vector<double> shear_divisor, griffith_numerator, griffith_denominator;  // trent::CriterionConstants
 };
+
+// The per-material lanes of the bond materials and their flags, by material index: the one
+// construction that FastPath::set_up and the kernel's test (test_bond_kernel.cpp) call.
+inline BondMaterialLanes bond_material_lanes(const std::vector<BondMaterial>& materials,
+                                             const std::vector<MaterialFlags>& flags) {
+    BondMaterialLanes ml;
+    for (std::size_t q = 0; q < materials.size(); ++q) {
+        const MaterialFlags& f = flags[q];
+        ml.trent.push_back(f.trent ? 1 : 0);
+        ml.breakable.push_back(f.breakable ? 1 : 0);
+        ml.zeta.push_back(f.zeta);
+        const TrentCement* cement = visit_bond_law(
+            materials[q], [](const TrentCement& c) { return &c; },
+            [](const LinearBondSprings&) -> const TrentCement* { return nullptr; });
+        const trent::CriterionConstants k = cement ? trent::criterion_constants(*cement) : trent::CriterionConstants{};
+        ml.linear_damage.push_back(cement && cement->damage_law == DamageLaw::linear ? 1 : 0);
+        ml.ligament.push_back(cement && cement->stress_measure == BondStressMeasure::ligament ? 1 : 0);
+        ml.nu_valid.push_back(cement && 1.0 + cement->nu > 0.0 ? 1 : 0);
+        ml.shear_divisor.push_back(k.shear_divisor);
+        ml.griffith_numerator.push_back(k.griffith_numerator);
+        ml.griffith_denominator.push_back(k.griffith_denominator);
+    }
+    return ml;
+}
 
 // Returns the lanes it evaluated (bit l: bond k + l); it stores nothing for the others.
 template <CellKind K>
@@ -382,8 +409,9 @@ __mmask8 bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::siz
     const trent::SecantForcesOf<Lanes8> sf =
         trent::secant_law<Lanes8>(factor, factor, factor, kn, ks, _mm512_loadu_pd(s.kr0 + k), bk.un, bk.us, bk.theta_r);
     if (breakable) {
-        // update_trent_bond_fast's test, lane-wise: the crack stays (and the bond holds) where
-        // this holds on every breakable lane; the stresses use the secant forces, before the dashpots
+        // update_trent_bond_fast's test, per lane: a breakable lane is evaluated here only where
+        // update_trent_bond_fast would keep its crack (and the bond holds); the stresses use the
+        // secant forces, before the dashpots
         const Lanes8 R = _mm512_loadu_pd(s.radius + k);
         const Lanes8 h = lanes::select(Mask8{flag(ml.ligament)}, trent::loaded_half_width<Lanes8>(true, R, alpha, beta),
                                        trent::loaded_half_width<Lanes8>(false, R, alpha, beta));
@@ -391,10 +419,8 @@ __mmask8 bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::siz
         const Lanes8 strength =
             trent::griffith_strength_of<Lanes8>(value(ml.griffith_numerator), value(ml.griffith_denominator), beta * R);
         const Mask8 below = trent::settle_criterion<Lanes8>(value(ml.shear_divisor), stress, strength).below;
-        const Lanes8 huge = 1e300;
-        const Mask8 finite = (lanes::abs(stress.normal) < huge) & (lanes::abs(stress.shear) < huge) &
-                             Mask8{flag(ml.nu_valid)};
-        const Mask8 holds = (h > Lanes8(zero)) & ((intact & finite) | (!intact & below));
+        const Mask8 intact_stays = trent::intact_holds<Lanes8>(stress, Mask8{flag(ml.nu_valid)});
+        const Mask8 holds = (h > Lanes8(zero)) & ((intact & intact_stays) | (!intact & below));
         done &= static_cast<__mmask8>(~(breakable & ~holds.bits));
     }
     if (!done) return done;

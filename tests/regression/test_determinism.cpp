@@ -12,7 +12,6 @@
 //
 // The worlds have more than 3 x 2048 disks so that 2 and 3 threads really split the work
 // into ranges (and the ranges into several blocks of the sums).
-#include <functional>
 #include <gtest/gtest.h>
 
 #include <cmath>
