@@ -3,10 +3,14 @@
 DIR/index.html, a self-contained page with one section per experiment.
 
     /usr/bin/python3 report/make_report.py DIR [--source-dir REPO_ROOT] [--jobs N]
+        [--baseline FILE] [--dembond-version TEXT]
 
-DIR holds one folder per experiment (each with summary.json). Exit status 0 when the page was
-written and every run folder could be read, 1 when a run folder could not be drawn (the page
-is written anyway and shows the error), 2 on bad arguments.
+DIR holds one folder per experiment (each with summary.json). Besides the page it writes
+DIR/claims.json, the verdicts and claims in a form the next report can compare with: the page
+says what changed since the stored one (experiments/paper/results/report-claims.json, or
+--baseline). Exit status 0 when the page was written and every run folder could be read, 1 when
+a run folder could not be drawn (the page is written anyway and shows the error), 2 on bad
+arguments.
 """
 
 from __future__ import annotations
@@ -17,10 +21,13 @@ import csv
 import datetime
 import html
 import json
+import math
 import multiprocessing
 import numbers
 import os
+import re
 import shutil
+import subprocess
 import sys
 import traceback
 from pathlib import Path
@@ -28,10 +35,12 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from dembond_report import PAPER_ORDER, lookup  # noqa: E402
+from dembond_report import changes  # noqa: E402
 from dembond_report import common as c  # noqa: E402
 from dembond_report import seed_study  # noqa: E402
 
 MAX_TABLE_ROWS = 200
+BASELINE = Path("experiments") / "paper" / "results" / "report-claims.json"  # under --source-dir
 
 
 # --------------------------------------------------------------------------------------
@@ -171,6 +180,75 @@ def build_sections(out_dir: Path, source_dir: Path, jobs: int) -> dict:
 
 
 # --------------------------------------------------------------------------------------
+# The claims record (DIR/claims.json) and the stored one it is compared with
+# --------------------------------------------------------------------------------------
+
+def dembond_version(source_dir: Path, given: str | None = None) -> str:
+    """What made the runs, for the claims record: `given` (--dembond-version), else the
+    `--version` of the dembond that started this script (`dembond paper` spawns it directly), else
+    the checkout's version and commit (a report redrawn by hand)."""
+    if given:
+        return given
+    try:
+        # /proc/PID/exe runs the parent's own file even when a rebuild has since replaced it
+        # (the link then reads "dembond (deleted)")
+        exe = f"/proc/{os.getppid()}/exe"
+        if Path(os.readlink(exe)).name.removesuffix(" (deleted)") == "dembond":
+            out = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=30)
+            if out.returncode == 0 and out.stdout.strip():
+                return out.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    version = "unknown"
+    try:
+        m = re.search(r"project\(dembond\s+VERSION\s+([^\s)]+)", (source_dir / "CMakeLists.txt").read_text())
+        version = m.group(1) if m else version
+    except OSError:
+        pass
+    try:
+        git = ["git", "-C", str(source_dir)]
+        commit = subprocess.run(git + ["rev-parse", "--short=12", "HEAD"], capture_output=True, text=True,
+                                timeout=30, check=True).stdout.strip()
+        # "+dirty" as the binary's commit says it (cmake/write_commit.cmake): tracked files differ
+        dirty = subprocess.run(git + ["status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True, timeout=30, check=True).stdout.strip()
+        commit += "+dirty" if dirty else ""
+    except (OSError, subprocess.SubprocessError):
+        commit = "unknown"
+    return f"dembond {version} (checkout at commit {commit}; the report was not started by dembond)"
+
+
+def claims_record(sections: dict, version: str, date: str) -> dict:
+    """DIR/claims.json (report/README.md): per experiment of the page, its verdict and claims,
+    `ours` as the page shows it and `value` the number behind it (null when it is none)."""
+    experiments = {}
+    for name, _, sec in ordered(sections):
+        claims = []
+        for cl in sec["claims"] if sec else []:
+            raw = cl["ours"]
+            number = isinstance(raw, numbers.Real) and not isinstance(raw, bool) and math.isfinite(raw)
+            claims.append({"quantity": str(cl["quantity"]), "ours": c.fmt(raw), "value": raw if number else None,
+                           "paper": c.fmt(cl["paper"]), "holds": cl["holds"]})
+        experiments[name] = {"verdict": sec["verdict"] if sec else c.NOT_RUN, "claims": claims}
+    return {"format": changes.FORMAT, "version": version, "date": date, "experiments": experiments}
+
+
+def read_baseline(path: Path, shown: str):
+    """(record, None) from a stored claims record, or (None, why not); `shown` names the file
+    on the page (no absolute path)."""
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None, f"No stored report was found ({shown}): there is nothing to compare with."
+    except (OSError, ValueError) as exc:
+        return None, f"The stored report {shown} could not be read ({exc}): there is nothing to compare with."
+    if not isinstance(record, dict) or record.get("format") != changes.FORMAT \
+            or not isinstance(record.get("experiments"), dict):
+        return None, f"{shown} is no claims record of format {changes.FORMAT}: there is nothing to compare with."
+    return record, None
+
+
+# --------------------------------------------------------------------------------------
 # HTML
 # --------------------------------------------------------------------------------------
 
@@ -307,6 +385,66 @@ def section_html(name: str, exp, sec) -> str:
     return head + "".join(body) + "</section>"
 
 
+# a row of the table, and how many of the kind (the line above the table)
+CHANGE_TEXT = {"verdict": ("verdict", "verdicts changed"), "appeared": ("new claim", "new claims"),
+               "disappeared": ("claim gone", "claims gone"), "holds": ("holds?", "holds? changed"),
+               "number": ("number", "numbers changed"), "text": ("shown value", "shown values changed")}
+
+
+def _change_cell(row, k: int) -> str:
+    value = row["before" if k == 0 else "after"]
+    if row["kind"] == "verdict":
+        return f"<td>{badge(value)}</td>"
+    if row["kind"] == "holds":
+        return holds_cell(value)
+    shown = e(c.fmt(value))
+    if "values" in row:  # the unrounded number, which the shown one may round away
+        shown += f'<br><span class="meta">{row["values"][k]:.10g}</span>'
+    return f'<td class="num">{shown}</td>'
+
+
+def claim_text(row) -> str:
+    if row["quantity"] is None:
+        return ""
+    return f'{e(row["quantity"])}<br><span class="meta">paper: {e(row["paper"])}</span>'
+
+
+def changes_html(baseline, why_not, rows, shown: str) -> str:
+    """The section "What changed since the stored report": changes.diff's rows as a table;
+    experiments this report did not run, in one line."""
+    title = "What changed since the stored report"
+    if baseline is None:
+        return f'<div id="changes" data-changes="none"><h2>{e(title)}</h2><p>{e(why_not)}</p></div>'
+    when = f"{baseline.get('date', 'no date')}, {baseline.get('version', 'no version')}"
+    not_run = [r["experiment"] for r in rows if r["kind"] == "verdict" and r["after"] == c.NOT_RUN]
+    listed = [r for r in rows if not (r["kind"] == "verdict" and r["after"] == c.NOT_RUN)]
+    tol = (f"A number counts as changed when it moved by more than a relative {changes.REL_TOL:g} "
+           f"(the unrounded value where the claim has one, else the numbers of the shown text).")
+    body = [f"<p>Compared with {e(shown)}. {e(tol)}</p>"]
+    if not rows:
+        body.append("<p><b>Nothing changed:</b> the same verdicts and the same claims, and no number moved.</p>")
+    if not_run:
+        body.append(f"<p class=\"meta\">Not run in this report, so not compared: {e(', '.join(not_run))}.</p>")
+    if listed:
+        counts = {}
+        for r in listed:
+            counts[r["kind"]] = counts.get(r["kind"], 0) + 1
+        body.append("<p>" + e(", ".join(f"{n} {CHANGE_TEXT[k][1]}" for k, n in counts.items())) + ".</p>")
+        trs = []
+        for r in listed:
+            what = CHANGE_TEXT[r["kind"]][0]
+            if r["kind"] == "number":
+                what += f" (by {r['change']:.2g} relative)" if math.isfinite(r["change"]) else " (to or from no number)"
+            name = e(r["experiment"])
+            trs.append(f'<tr data-kind="{e(r["kind"])}" data-experiment="{name}"><td><a href="#{name}">{name}</a></td>'
+                       f'<td>{claim_text(r)}</td><td>{e(what)}</td>'
+                       f'{_change_cell(r, 0)}{_change_cell(r, 1)}</tr>')
+        body.append("<table class=\"changes\"><tr><th>experiment</th><th>claim</th><th>what changed</th>"
+                    f"<th>stored</th><th>now</th></tr>{''.join(trs)}</table>")
+    return (f'<div id="changes" data-changes="{len(rows)}"><h2>{e(title)} ({e(when)})</h2>'
+            + "".join(body) + "</div>")
+
+
 def ordered(sections: dict):
     """(name, Experiment, section or None) in the paper's order, then any other folder."""
     out = [(exp.name, exp, sections.get(exp.name)) for exp in PAPER_ORDER]
@@ -315,7 +453,7 @@ def ordered(sections: dict):
     return out
 
 
-def page(sections: dict, out_dir: Path) -> str:
+def page(sections: dict, out_dir: Path, now: str, changes_part: str) -> str:
     rows, parts = [], []
     counts = {}
     for name, exp, sec in ordered(sections):
@@ -331,7 +469,6 @@ def page(sections: dict, out_dir: Path) -> str:
                     f"<td class=\"num\">{wall}</td></tr>")
         parts.append(section_html(name, exp, sec))
     tally = ", ".join(f"{n} {VERDICT_TEXT.get(v, v)}" for v, n in counts.items())
-    now = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
 <title>dembond: Trent &amp; Margolin, reproduced</title>
@@ -347,6 +484,7 @@ every claim that a number could decide holds, <i>partly</i> when some do, <i>not
 does, <i>undecided</i> when no number could decide.</p>
 <table><tr><th>experiment</th><th>paper</th><th>what</th><th>verdict</th><th>claims holding</th><th>wall s</th></tr>
 {"".join(rows)}</table>
+{changes_part}
 {"".join(parts)}
 </body></html>
 """
@@ -359,15 +497,30 @@ def main(argv=None) -> int:
                     help="the repository root, to find the scenario files (default: this checkout)")
     ap.add_argument("--jobs", type=int, default=min(4, os.cpu_count() or 1),
                     help="run folders drawn at once (default: up to 4)")
+    ap.add_argument("--baseline", type=Path,
+                    help=f"the claims record to compare with (default: SOURCE_DIR/{BASELINE.as_posix()})")
+    ap.add_argument("--dembond-version", help="the version written to claims.json (default: the --version of "
+                    "the dembond that started this script, else the checkout's)")
     args = ap.parse_args(argv)
     if not args.out_dir.is_dir():
         print(f"make_report: no such folder {args.out_dir}", file=sys.stderr)
         return 2
     out_dir = args.out_dir.resolve()
+    source_dir = args.source_dir.resolve()
     study_table(out_dir)
-    sections = build_sections(out_dir, args.source_dir.resolve(), args.jobs)
+    sections = build_sections(out_dir, source_dir, args.jobs)
+    # one moment for the page and the record (UTC, as the study manifests write it)
+    now = datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0)
+    record = claims_record(sections, dembond_version(source_dir, args.dembond_version),
+                           now.strftime("%Y-%m-%dT%H:%M:%SZ"))
+    (out_dir / "claims.json").write_text(json.dumps(record, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    baseline_path = args.baseline if args.baseline else source_dir / BASELINE
+    shown = args.baseline.name if args.baseline else BASELINE.as_posix()
+    baseline, why_not = read_baseline(baseline_path, shown)
+    rows = changes.diff(baseline, record) if baseline else []
     index = out_dir / "index.html"
-    index.write_text(page(sections, out_dir), encoding="utf-8")
+    index.write_text(page(sections, out_dir, now.strftime("%Y-%m-%d %H:%M UTC"),
+                          changes_html(baseline, why_not, rows, shown)), encoding="utf-8")
     broken = [name for name, sec in sections.items() if sec["errors"]]
     for name in broken:
         for err in sections[name]["errors"]:

@@ -28,6 +28,10 @@ endif()
 # the seed and size study's table (dembond paper --full) from runs whose numbers are known by hand
 add_test(NAME report.seed_study COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_seed_study.py)
 set_tests_properties(report.seed_study PROPERTIES TIMEOUT 120 LABELS report)
+# what changed since the stored report (report/dembond_report/changes.py, make_report's claims.json):
+# hand-made claims records with each kind of change, and make_report.py on two fixture runs
+add_test(NAME report.changes COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_changes.py)
+set_tests_properties(report.changes PROPERTIES TIMEOUT 120 LABELS report)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_lab_report.py)
   add_test(NAME report.lab COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_lab_report.py)
   set_tests_properties(report.lab PROPERTIES TIMEOUT 300)

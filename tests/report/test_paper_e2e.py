@@ -4,12 +4,16 @@
     /usr/bin/python3 tests/report/test_paper_e2e.py PATH/TO/dembond [EXPERIMENT,...]
 
 Runs the fast experiments of the paper into a temporary folder, checks that the command
-exits 0, that index.html has a section per experiment with a computed verdict (not failed)
-and that Chromium shows every section and loads every image. Prints `N passed, M failed`.
+exits 0, that index.html has a section per experiment with a computed verdict (not failed),
+that claims.json holds those verdicts and the binary's version, that the page compares them with
+the stored report (experiments/paper/results/report-claims.json) and finds no change in the
+experiments run, and that Chromium shows every section and loads every image. Prints
+`N passed, M failed`.
 """
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import subprocess
@@ -19,9 +23,42 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+from test_changes import parse as parse_changes  # noqa: E402
 from test_report import CHROMIUM, RESULTS, Page, check, skip  # noqa: E402
 
+STORED = HERE.parent.parent / "experiments" / "paper" / "results" / "report-claims.json"
+
 FAST = "bond-stiffness,bond-rate,bond-rate-ligament,bond-cycle"
+
+
+def claims_checks(binary: Path, work: Path, names, page: Page):
+    """claims.json and the section "What changed since the stored report"."""
+    path = work / "claims.json"
+    check("claims.json written", path.is_file())
+    if not path.is_file():
+        return
+    record = json.loads(path.read_text(encoding="utf-8"))
+    run = {n: x["verdict"] for n, x in record["experiments"].items() if x["verdict"] != "not run"}
+    check("claims.json: the verdicts of the page", run == {n: page.sections[n]["verdict"] for n in names
+                                                            if n in page.sections}, str(run))
+    check("claims.json: every run experiment with its claims", all(record["experiments"][n]["claims"] for n in names))
+    version = subprocess.run([str(binary), "--version"], capture_output=True, text=True).stdout.strip()
+    check("claims.json: the version of the dembond that ran", record["version"] == version,
+          f"{record['version']!r} != {version!r}")
+    changes = parse_changes((work / "index.html").read_text(encoding="utf-8"))
+    check("section 'What changed since the stored report' present",
+          changes.count is not None and "What changed since the stored report" in changes.text, changes.text[:300])
+    if not STORED.is_file():
+        check("no stored report: the section says so", changes.count == "none", changes.text[:300])
+        return
+    stored = json.loads(STORED.read_text(encoding="utf-8"))
+    check("the section names the stored report's date and version",
+          f"({stored['date']}, {stored['version']})" in changes.text, changes.text[:300])
+    # the fast experiments are deterministic: a change here is a change of the model, to be
+    # stored (experiments/paper/studies/store-report-claims) with the commit that makes it
+    moved = [r for r in changes.rows if r[1] in names]
+    check("no change of the run experiments since the stored report (else refresh it: "
+          "experiments/paper/results/README.md)", not moved, f"{moved}: {changes.text[:1500]}")
 
 
 def main() -> int:
@@ -44,6 +81,7 @@ def main() -> int:
             if section:
                 check(f"{name} has a computed verdict", section["verdict"] in {"reproduced", "partly", "not reproduced"},
                       str(section["verdict"]))
+        claims_checks(binary, work, names, page)
         check("every image file exists", all((work / src).is_file() for src in page.images) and page.images,
               str([s for s in page.images if not (work / s).is_file()]))
         if not CHROMIUM.exists():
