@@ -387,7 +387,7 @@ def section_html(name: str, exp, sec) -> str:
 
 # a row of the table, and how many of the kind (the line above the table)
 CHANGE_TEXT = {"verdict": ("verdict", "verdicts changed"), "appeared": ("new claim", "new claims"),
-               "disappeared": ("claim gone", "claims gone"), "holds": ("holds?", "holds? changed"),
+               "disappeared": ("claim gone", "claims gone"), "holds": ("holds?", "holds changed"),
                "number": ("number", "numbers changed"), "text": ("shown value", "shown values changed")}
 
 
