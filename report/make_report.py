@@ -184,21 +184,11 @@ def build_sections(out_dir: Path, source_dir: Path, jobs: int) -> dict:
 # --------------------------------------------------------------------------------------
 
 def dembond_version(source_dir: Path, given: str | None = None) -> str:
-    """What made the runs, for the claims record: `given` (--dembond-version), else the
-    `--version` of the dembond that started this script (`dembond paper` spawns it directly), else
-    the checkout's version and commit (a report redrawn by hand)."""
+    """What made the runs, for the claims record: `given` (`dembond paper` passes its own
+    --version as --dembond-version), else the checkout's version and commit (a report redrawn
+    by hand)."""
     if given:
         return given
-    try:
-        # /proc/PID/exe runs the parent's own file even when a rebuild has since replaced it
-        # (the link then reads "dembond (deleted)")
-        exe = f"/proc/{os.getppid()}/exe"
-        if Path(os.readlink(exe)).name.removesuffix(" (deleted)") == "dembond":
-            out = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=30)
-            if out.returncode == 0 and out.stdout.strip():
-                return out.stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        pass
     version = "unknown"
     try:
         m = re.search(r"project\(dembond\s+VERSION\s+([^\s)]+)", (source_dir / "CMakeLists.txt").read_text())

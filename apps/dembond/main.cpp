@@ -207,7 +207,9 @@ int cmd_batch(const Batch& batch, const std::string& only, const std::string& ou
     }
     // the report: figures and index.html, started without a shell (src/run/spawn.cpp): any
     // folder name is passed as it is
-    const std::vector<std::string> cmd = {python_program(), (src / batch.report).string(), dir.string(), "--source-dir", src.string()};
+    std::vector<std::string> cmd = {python_program(), (src / batch.report).string(), dir.string(), "--source-dir", src.string()};
+    // the paper's report records which binary made the runs (claims.json, compared with the stored one)
+    if (batch.command == "paper") cmd.insert(cmd.end(), {"--dembond-version", version_text()});
     std::string why;
     if (!fs::exists(src / batch.report)) {
         why = batch.report.string() + " missing";
