@@ -28,6 +28,8 @@ endif()
 # the seed and size study's table (dembond paper --full) from runs whose numbers are known by hand
 add_test(NAME report.seed_study COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_seed_study.py)
 set_tests_properties(report.seed_study PROPERTIES TIMEOUT 120 LABELS report)
+add_test(NAME report.compaction_study COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_compaction_study.py)
+set_tests_properties(report.compaction_study PROPERTIES TIMEOUT 120 LABELS report)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/test_lab_report.py)
   add_test(NAME report.lab COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/test_lab_report.py)
   set_tests_properties(report.lab PROPERTIES TIMEOUT 300)

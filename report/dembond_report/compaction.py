@@ -6,6 +6,8 @@ Reads, in DIR/compaction/:
                cluster, intact_fraction of the bond lines, cell_h and periodic
   optional     the same compaction at half the strain rate: DIR/compaction-halfrate/series.csv
                or DIR/compaction/halfrate/series.csv (ev, p, stage)
+  optional     compaction-seeds.csv and .json (both sections): the seed study of these claims
+               (experiments/paper/studies/compaction-seeds, compaction_study.py), judged by interval
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import common as c
+from . import stats as st
 
 COLUMNS = ("ev", "p", "p_contact", "p_bond", "bonds_intact", "bonds_broken", "clusters")
 EARLY = 0.10  # the first 10 % of the compaction's strain range
@@ -150,7 +153,35 @@ def compaction_claims(run_dir):
         out.append(c.claim("max |Δp| at equal εv with half the strain rate / peak p", n["halfrate_diff"],
                            f"quasi-static: no change (< {QUASI_STATIC_TOL:.0%})",
                            c.below(n["halfrate_diff"], QUASI_STATIC_TOL)))
-    return out
+    return out + study_claims(run_dir, STUDY_CLAIMS)
+
+
+# The seed study of these claims (compaction-seeds.csv, compaction_study.py), decided per sample
+# size by the 95 % interval of the mean over the seeds (stats.py), with the thresholds of the
+# one-seed claims: column, quantity, what the paper says, how (None: shown, not decided).
+STUDY_TABLE, STUDY_PROVENANCE = "compaction-seeds.csv", "compaction-seeds.json"
+
+
+def _above(limit):
+    return lambda lo, hi: st.decide_above(lo, hi, limit)
+
+
+def _below(limit):
+    return lambda lo, hi: st.decide_below(lo, hi, limit)
+
+
+STUDY_CLAIMS = (
+    ("bond_share_early", f"p_bond / p over the first {EARLY:.0%} of the compaction",
+     "> 0.5: at first the bonds carry the load", _above(0.5)),
+    ("contact_share_end", "p_contact / p at the largest compaction", "> 0.5: contacts take over", _above(0.5)),
+    ("permanent", "εv after unloading / largest εv", f"large permanent compaction (> {PERMANENT_MIN:g})",
+     _above(PERMANENT_MIN)),
+    ("stiffening", "tangent dp/dεv, last fifth / middle fifth of the compaction",
+     f"stiffens at the end (> {STIFFENING_MIN:g})", _above(STIFFENING_MIN)),
+    ("broken_gain", "bonds broken during the run (end − start)", "> 0: bonds break as it compacts", _above(0.0)),
+    ("halfrate_diff", "max |Δp| at equal εv with half the strain rate / peak p",
+     f"quasi-static: no change (< {QUASI_STATIC_TOL:.0%})", _below(QUASI_STATIC_TOL)),
+)
 
 
 # compaction-cemented: cemented at rest under a small pressure, then compacted (an elastic branch)
@@ -217,7 +248,37 @@ def cemented_claims(run_dir):
                 general["broken_rises"]),
         c.claim("εv after unloading / largest εv (over the compaction from cementing)",
                 _permanent_since_cementing(run_dir), "(compaction: a large permanent part)", None),
-    ]
+    ] + study_claims(run_dir, CEMENTED_STUDY_CLAIMS)
+
+
+# The study's claims of compaction-cemented (its columns of compaction-seeds.csv): a seed in
+# which no bond breaks has no elastic ratio (the one-seed claim then holds; cemented_breaks
+# counts the seeds that have one).
+CEMENTED_STUDY_CLAIMS = (
+    ("cemented_bonds_per_disk", "bonds per disk (2 x bonds / disks) when cemented",
+     "(compaction: 2.3, cemented loose at set-up)", None),
+    ("cemented_bond_share_early", "p_bond / p over the first 10 % of the compaction",
+     "> 0.5: the bonds carry the load first", _above(0.5)),
+    ("cemented_elastic_ratio", "p at the first bond break / cementing pressure (seeds in which a bond breaks)",
+     f"an elastic branch (> {ELASTIC_MIN:g})", _above(ELASTIC_MIN)),
+    ("cemented_modulus_ratio", "initial modulus dp/dεv / that of the loose sample of the same seed (compaction)",
+     f"stiffer (> {MODULUS_MIN:g}x)", _above(MODULUS_MIN)),
+    ("cemented_broken_gain", "bonds broken during the run (end − start)", "> 0: bonds break as it compacts", _above(0.0)),
+    ("cemented_permanent", "εv after unloading / largest εv (over the compaction from cementing)",
+     "(compaction: a large permanent part)", None),
+)
+
+
+def study_claims(run_dir, specs, source="file"):
+    """The stored seed study (compaction-seeds.csv), if the run folder has it: per sample size
+    and claim of `specs`, n, the mean, its 95 % interval and the verdict (stats.study_claims).
+    source: "file" labels the claims from compaction-seeds.json; None leaves the label out."""
+    path = Path(run_dir) / STUDY_TABLE
+    if not path.is_file():
+        return []
+    if source == "file":
+        source = st.study_source(Path(run_dir) / STUDY_PROVENANCE, STUDY_TABLE)
+    return st.study_claims(c.read_csv(path, ("seed", "disks")), specs, source)
 
 
 def _permanent_since_cementing(run_dir):
@@ -245,7 +306,9 @@ EXPERIMENTS = [
          "fig08_pressure": "Our Fig. 8: pressure against volumetric strain with its contact and bond "
                            "parts (left); broken and intact bonds and clusters (right).",
          "fig09_final": "Our Fig. 9: the final assembly; disks of one cluster share a colour and "
-                        "carry its number."}),
+                        "carry its number."},
+        # the seed study (experiments/paper/studies/compaction-seeds), shown in both sections
+        tables=(STUDY_TABLE,), stored=(STUDY_TABLE, STUDY_PROVENANCE)),
     c.Experiment(
         "compaction-cemented", "Figs. 7–9, elastic branch", "Isotropic compaction of an assembly cemented after compaction",
         "Not an experiment of the paper: the sample of Figs. 7–9 is first compacted without bonds to "
@@ -257,7 +320,8 @@ EXPERIMENTS = [
         {"fig07_initial": "The assembly at its first frame (still unbonded: it is cemented later).",
          "fig08_pressure": "Pressure against volumetric strain: the unbonded compaction to 10 kPa, the "
                            "rest, then the cemented compaction (nearly vertical) and its unloading.",
-         "fig09_final": "The final assembly; disks of one cluster share a colour."}),
+         "fig09_final": "The final assembly; disks of one cluster share a colour."},
+        tables=(STUDY_TABLE,), stored=(STUDY_TABLE, STUDY_PROVENANCE)),
 ]
 
 figures, claims, verdict = c.module_api(EXPERIMENTS)

@@ -13,7 +13,6 @@ shear-nc, shear-oc-unbonded -> shear-nc-unbonded).
 from __future__ import annotations
 
 import functools
-import json
 from pathlib import Path
 
 import numpy as np
@@ -227,19 +226,6 @@ STUDY_CLAIMS = (
 )
 
 
-def _study_source(path: Path) -> str:
-    """Where the seed study's table comes from, from seeds.json (seed_study.write): stored in
-    the repository, or made by this run's `dembond paper --full`."""
-    try:
-        p = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return "seeds.csv"
-    when = str(p.get("started", "?"))[:10]
-    if p.get("stored"):
-        return f"stored study, {when}, {p.get('version', '?')}: experiments/paper/results/seeds.csv"
-    return f"this run's study (dembond paper --full), {when}: study/seeds.csv"
-
-
 # The stored sensitivity studies of one bond choice each (experiments/paper/results/; the
 # same seeds at 2000 disks as seeds.csv with that choice changed, docs/bond-model.md §7): file,
 # the choice. The report shows their claims beside the study's, outside the verdict.
@@ -258,32 +244,15 @@ def seed_study_claims(run_dir, table="seeds.csv", choice=None):
     path = Path(run_dir) / table
     if not path.is_file():
         return []
-    source = _study_source(Path(run_dir) / "seeds.json") if choice is None else \
+    source = st.study_source(Path(run_dir) / "seeds.json", "seeds.csv") if choice is None else \
         f"stored sensitivity study: experiments/paper/results/{table}"
     t = dict(c.read_csv(path, ("seed", "peak_over_residual")))
     if "unbonded_peak_over_residual" in t:
         t["bonded_minus_unbonded"] = t["peak_over_residual"] - t["unbonded_peak_over_residual"]
     if "oc_dev" in t:
         t["oc_dilation"] = -t["oc_dev"]
-    sizes = t["disks"] if "disks" in t else np.full(len(t["seed"]), np.nan)
-    groups = [(None, np.full(len(sizes), True))] if not np.any(np.isfinite(sizes)) else \
-        [(n, sizes == n) for n in sorted(set(sizes[np.isfinite(sizes)].tolist()))]
-    out = []
-    for disks, rows in groups:
-        for column, quantity, paper, decide in STUDY_CLAIMS:
-            if column not in t:
-                continue
-            n, mean, lo, hi = st.mean_interval(t[column][rows])
-            if n == 0:
-                continue
-            holds = decide(lo, hi)
-            interval = f"95 % interval {c.fmt(lo)} to {c.fmt(hi)}" if n > 1 else "no interval from one seed"
-            size = "" if disks is None else f" at {disks:g} disks"
-            prefix = "" if choice is None else f"sensitivity study (outside the verdict), with {choice}: "
-            out.append(c.claim(f"{prefix}{quantity}, {n} seed{'s' if n != 1 else ''}{size} ({source})",
-                               f"mean {c.fmt(mean)}, {interval}: {st.VERDICT_WORDS[holds]}", paper,
-                               holds if choice is None else None))
-    return out
+    prefix = "" if choice is None else f"sensitivity study (outside the verdict), with {choice}: "
+    return st.study_claims(t, STUDY_CLAIMS, source, prefix, counted=choice is None)
 
 
 def sensitivity_claims(run_dir):

@@ -3,13 +3,21 @@
 A claim over n samples (seeds) is decided by the interval of its mean, not by the mean:
 "reproduced" when the whole interval says what the paper says, "not reproduced" when the whole
 interval says the opposite, "undecided at this n" otherwise (and always for n < 2, where
-there is no interval). Student's t interval: mean ± t(0.975, n - 1) s / sqrt(n), s the sample
+there is no interval). study_claims turns a stored study's table into the report's claim rows
+this way, for the shear study (shear.py) and the compaction study (compaction.py) alike.
+Student's t interval: mean ± t(0.975, n - 1) s / sqrt(n), s the sample
 standard deviation; it assumes the per-seed values are independent and roughly normal.
 """
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
+
+import numpy as np
+
+from . import common as c
 
 
 def _t_cdf(x: float, df: int) -> float:
@@ -56,6 +64,13 @@ def decide_above(low: float, high: float, limit: float):
     return True if low > limit else False if high < limit else None
 
 
+def decide_below(low: float, high: float, limit: float):
+    """The claim "the mean is below limit": True, False or None (undecided)."""
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return None
+    return True if high < limit else False if low > limit else None
+
+
 def decide_within(low: float, high: float, lo: float, hi: float):
     """The claim "the mean lies in [lo, hi]": True when the interval does, False when the
     interval lies wholly outside it, None otherwise."""
@@ -69,3 +84,51 @@ def decide_within(low: float, high: float, lo: float, hi: float):
 
 
 VERDICT_WORDS = {True: "reproduced", False: "not reproduced", None: "undecided at this n"}
+
+
+def study_source(path, table: str) -> str:
+    """Where a study's table comes from, from the JSON beside it (seed_study.write,
+    compaction_study.write): stored in the repository (experiments/paper/results/TABLE), or
+    made by this run's `dembond paper --full` (study/TABLE)."""
+    try:
+        p = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return table
+    when = str(p.get("started", "?"))[:10]
+    if p.get("stored"):
+        return f"stored study, {when}, {p.get('version', '?')}: experiments/paper/results/{table}"
+    return f"this run's study (dembond paper --full), {when}: study/{table}"
+
+
+def study_claims(table: dict, specs, source: str | None, prefix: str = "", counted: bool = True) -> list:
+    """The claim rows of a study's table ({column: array}, as common.read_csv gives it): for
+    each sample size on its own (the `disks` column; sizes are not pooled) and each spec
+    (column, quantity, paper, decide) whose column the table has, n, the mean, its 95 %
+    interval and the verdict decide(low, high) gives (True, False or None: reproduced, not
+    reproduced, undecided at this n). decide = None: the number is shown, with no verdict.
+    source (None: left out) names the table in each quantity; prefix goes before it; with
+    counted = False the verdicts are given in words but not counted in the experiment's."""
+    first = next(iter(table.values()), np.zeros(0))
+    sizes = np.asarray(table["disks"], dtype=float) if "disks" in table else np.full(len(first), np.nan)
+    groups = [(None, np.full(len(sizes), True))] if not np.any(np.isfinite(sizes)) else \
+        [(n, sizes == n) for n in sorted(set(sizes[np.isfinite(sizes)].tolist()))]
+    out = []
+    for disks, rows in groups:
+        for column, quantity, paper, decide in specs:
+            if column not in table:
+                continue
+            n, mean, lo, hi = mean_interval(np.asarray(table[column], dtype=float)[rows])
+            if n == 0:
+                continue
+            interval = f"95 % interval {c.fmt(lo)} to {c.fmt(hi)}" if n > 1 else "no interval from one seed"
+            size = "" if disks is None else f" at {disks:g} disks"
+            where = "" if source is None else f" ({source})"
+            if decide is None:
+                out.append(c.claim(f"{prefix}{quantity}, {n} seed{'s' if n != 1 else ''}{size}{where}",
+                                   f"mean {c.fmt(mean)}, {interval}", paper, None))
+                continue
+            holds = decide(lo, hi)
+            out.append(c.claim(f"{prefix}{quantity}, {n} seed{'s' if n != 1 else ''}{size}{where}",
+                               f"mean {c.fmt(mean)}, {interval}: {VERDICT_WORDS[holds]}", paper,
+                               holds if counted else None))
+    return out

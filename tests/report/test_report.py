@@ -200,16 +200,19 @@ def report_checks(out: Path, source: Path) -> Page | None:
     return page
 
 
-def damaged_run_checks(fixtures: Path, work: Path):
+def damaged_run_checks(fixtures: Path, work: Path, source: Path):
     """A compaction run that lost its snapshots: the other figures are still drawn, the page
-    says what is missing, and make_report.py exits 1."""
+    says what is missing, and make_report.py exits 1. With the fixtures' source folder, as the
+    report checks: the repository's own stored studies (experiments/paper/results/) would be
+    copied in otherwise and decide the verdict instead of the fixture."""
     out = work / "damaged"
     shutil.copytree(fixtures / "compaction", out / "compaction")
     shutil.rmtree(out / "compaction" / "snapshots")
     (out / "compaction" / "snapshots.pvd").unlink()
     for f in (out / "compaction").glob("fig*"):
         f.unlink()
-    proc = subprocess.run([sys.executable, str(ROOT / "report" / "make_report.py"), str(out), "--jobs", "1"],
+    proc = subprocess.run([sys.executable, str(ROOT / "report" / "make_report.py"), str(out), "--jobs", "1",
+                           "--source-dir", str(source)],
                           capture_output=True, text=True, timeout=300)
     check("damaged run: make_report.py exits 1", proc.returncode == 1, f"rc {proc.returncode}")
     text = (out / "index.html").read_text(encoding="utf-8") if (out / "index.html").is_file() else ""
@@ -263,7 +266,7 @@ def main() -> int:
         make_fixtures.write_fixtures(out, source)
         unit_checks(out)
         page = report_checks(out, source)
-        damaged_run_checks(out, work)
+        damaged_run_checks(out, work, source)
         if page is not None:
             browser_checks(out, page)
     finally:
