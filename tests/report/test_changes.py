@@ -27,16 +27,11 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT / "report"))
 
 import make_fixtures  # noqa: E402
+import checks  # noqa: E402
 import make_report  # noqa: E402
+from checks import check  # noqa: E402
 from dembond_report import changes  # noqa: E402
 
-failures = 0
-
-
-def check(what: str, ok: bool, detail=""):
-    global failures
-    print(f"{'ok  ' if ok else 'FAIL'} {what}{'' if ok else f': {detail}'}")
-    failures += not ok
 
 
 def claim(quantity, ours, holds, value=None, paper="p"):
@@ -267,8 +262,7 @@ def main() -> int:
     html_checks()
     with tempfile.TemporaryDirectory(prefix="dembond-changes-") as tmp:
         report_checks(Path(tmp))
-    print(f"{'FAILED' if failures else 'passed'}: {failures} failure(s)")
-    return 1 if failures else 0
+    return checks.finish()
 
 
 if __name__ == "__main__":

@@ -35,18 +35,14 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 sys.path.insert(0, str(ROOT / "report"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import checks  # noqa: E402
 import make_report  # noqa: E402
+from checks import check  # noqa: E402
 from dembond_report import compaction, compaction_study, stats  # noqa: E402
 
-failures = 0
 T975_2 = 4.302652729911275  # Student's t, 0.975 quantile, 2 degrees of freedom
-
-
-def check(what: str, ok: bool, detail=""):
-    global failures
-    print(f"{'ok  ' if ok else 'FAIL'} {what}{'' if ok else f': {detail}'}")
-    failures += not ok
 
 
 def close(a, b, tol=1e-9):
@@ -215,8 +211,7 @@ def main() -> int:
         check("stats.decide_below", (stats.decide_below(0.01, 0.04, 0.05), stats.decide_below(0.06, 0.07, 0.05),
                                      stats.decide_below(0.04, 0.06, 0.05)) == (True, False, None))
         check("the summary has the claims", "not reproduced" in (tmp / "study" / "summary.md").read_text())
-    print("all ok" if not failures else f"{failures} check(s) failed")
-    return 1 if failures else 0
+    return checks.finish()
 
 
 if __name__ == "__main__":

@@ -24,17 +24,13 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 sys.path.insert(0, str(ROOT / "report"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import checks  # noqa: E402
 import make_report  # noqa: E402
+from checks import check  # noqa: E402
 from dembond_report import seed_study, shear  # noqa: E402
 
-failures = 0
-
-
-def check(what: str, ok: bool, detail=""):
-    global failures
-    print(f"{'ok  ' if ok else 'FAIL'} {what}{'' if ok else f': {detail}'}")
-    failures += not ok
 
 
 def write_run(folder: Path, tau_of_gamma, dev: float, status="ok"):
@@ -145,8 +141,7 @@ def main() -> int:
               bonded[0]["unbonded_nc_residual"] == 8000.0, bonded[0]["unbonded_nc_residual"])
         summary = (study / "summary.md").read_text()
         check("summary names the command", manifest2["command"] in summary, summary[:300])
-    print(f"{'FAILED' if failures else 'passed'}: {failures} failure(s)")
-    return 1 if failures else 0
+    return checks.finish()
 
 
 if __name__ == "__main__":
