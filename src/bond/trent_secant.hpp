@@ -1,9 +1,10 @@
 // The Trent bond's per-step laws for any lane type (src/engine/lanes.hpp): the secant law of
 // eqs. 3-4 (docs/model.md §9), the linear damage factor of eq. 2, the stresses over the loaded
 // width, the settled test of the criterion of eq. 5 and the intact bond's hold under it
-// (docs/model.md §8). These are the one definition that trent::advance and the scalar criterion (trent_fracture.cpp), the engine's
-// shortcut (bond_fast.hpp), the fast path's scalar bond loop (L = double) and its AVX-512 bond
-// kernel (L = Lanes8) call, so that every path gives the same bits.
+// (docs/model.md §8). These are the one definition that trent::advance and the scalar
+// criterion (trent_fracture.cpp), the engine's shortcut (bond_fast.hpp), the fast path's scalar
+// bond loop (L = double) and its AVX-512 bond kernel (L = Lanes8) call, so that every path
+// gives the same bits.
 #pragma once
 
 #include "dembond/trent_bond.hpp"

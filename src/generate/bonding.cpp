@@ -62,7 +62,9 @@ std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng)
     std::uint32_t tied = 0;  // the groups whose bonds never crack
     for (const std::string& name : spec.unbreakable_groups)
         if (const int g = world.group_index(name); g >= 0) tied |= 1u << g;
-    // candidate k gets a bond: not bonded yet, and its gap below gap_ratio R
+    // candidate k gets a bond: not bonded yet, and its gap below gap_ratio R. Tested twice, to
+    // count and then to add: a list of the chosen ones would cost more memory at the peak than
+    // the reserve saves (8 bytes a bond), and the test is cheap next to the bonding itself
     auto bonds_pair = [&](std::size_t k) {
         const int i = probe.pairs.i[k], j = probe.pairs.j[k];
         if (!bonded.empty() && bonded.count(key(i, j))) return false;
