@@ -22,6 +22,7 @@ namespace dembond {
 
 class DamageFactorMemo;
 class NeighborList;
+class ServoPlant;
 class StepPath;
 class CheckpointWriter;
 class CheckpointReader;
@@ -122,6 +123,7 @@ private:
     std::vector<Vec2> applied_;                ///< per disk: its share of the stage's group forces (empty: none)
     std::vector<std::uint8_t> bond_broken_;    ///< scratch flags for this step's breaks
     std::unique_ptr<DamageFactorMemo> damage_memo_;  ///< derived, never saved: see exact_damage_memo
+    std::unique_ptr<ServoPlant> plant_;        ///< the cell servos' plant and its scratch (derived, never saved)
     std::array<ServoLoop, 4> cell_loops_;      ///< xx, yy, xy, pressure
     std::vector<ServoLoop> wall_loops_;        ///< parallel to controls_.walls
     std::vector<double> wall_lengths_;         ///< parallel to controls_.walls

@@ -12,7 +12,8 @@
 // trent::damage_factors' bits, and a path that uses it gives the reference path's bits.
 //
 // Threads: entry k is written only by the range that owns bond k (FastPath), or by the serial
-// servo; a range that evaluates a bond it does not own passes no memo.
+// servo's plant (ServoPlant, whose ranges hold each bond once); a range that evaluates a bond
+// it does not own passes no memo.
 #pragma once
 
 #include <cstddef>

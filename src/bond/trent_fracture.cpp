@@ -4,6 +4,7 @@
 #include "dembond/trent_bond.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -36,11 +37,33 @@ struct Trial {
     double strength = 0.0;   // S(beta R)
 };
 
+// The criterion's two sides from the cement's constants k = criterion_constants(m), which a
+// step computes once for all its trials (the public effective_stress and griffith_strength
+// below compute them per call: the same doubles).
+double effective_of(const CriterionConstants& k, const BondStress& s) {
+    const double tension = std::max(s.normal, 0.0);
+    return lanes::hypot(tension, s.shear / k.shear_divisor);
+}
+
+double strength_of(const CriterionConstants& k, double c) {
+    if (!(c > 0.0)) return infinity;  // beta = 0: a perfect bond has no flaw to grow
+    return griffith_strength_of(k.griffith_numerator, k.griffith_denominator, c);
+}
+
+// below_strength (below) with the constants given.
+bool below_strength_of(const CriterionConstants& k, const BondStress& s, double strength) {
+    const SettledCriterionOf<double> c =
+        settle_criterion(k.shear_divisor, StressOf<double>{s.normal, s.shear}, strength);
+    if (c.below) return true;
+    if (c.above) return false;
+    return lanes::hypot(c.tension, c.shear) < strength;
+}
+
 // kEffective: also sigma_e (else left at 0: the first trial of a step needs only whether it
 // is below the strength, below_strength).
 template <bool kEffective = true>
-Trial evaluate(const TrentCement& m, const Geometry& g, const Stiffness& intact, double beta,
-               const Displacements& u) {
+Trial evaluate(const TrentCement& m, const CriterionConstants& k, const Geometry& g, const Stiffness& intact,
+               double beta, const Displacements& u) {
     Trial t;
     t.beta = beta;
     t.factors = damage_factors(m.damage_law, g.alpha, beta, g.delta);
@@ -49,10 +72,31 @@ Trial evaluate(const TrentCement& m, const Geometry& g, const Stiffness& intact,
     t.fs = f.fs;
     t.moment = f.moment;
     t.stress = bond_stress(m, g.R, g.alpha, beta, t.fn, t.fs, t.moment);
-    t.strength = griffith_strength(m, beta * g.R);
-    if constexpr (kEffective) t.effective = effective_stress(m, t.stress);
+    t.strength = strength_of(k, beta * g.R);
+    if constexpr (kEffective) t.effective = effective_of(k, t.stress);
     return t;
 }
+
+// The trials of one step's root search, kept so that the trial at the root it returns (an end
+// of its last bracket, evaluated before) is not computed again: a trial is a function of beta
+// alone within a step, so a kept one has the bits a new evaluation would give.
+class TrialMemo {
+public:
+    void keep(const Trial& t) {
+        kept_[next_ % kept_.size()] = t;
+        ++next_;
+    }
+    const Trial* find(double beta) const {
+        const std::size_t n = std::min(next_, kept_.size());
+        for (std::size_t q = 0; q < n; ++q)
+            if (kept_[q].beta == beta) return &kept_[q];
+        return nullptr;
+    }
+
+private:
+    std::array<Trial, 16> kept_{};  // a root search takes about a dozen trials
+    std::size_t next_ = 0;
+};
 
 double stored_energy(const Trial& t, const Displacements& u) {
     return 0.5 * (t.fn * u.un + t.fs * u.us + t.moment * u.theta_r);
@@ -170,10 +214,7 @@ CriterionConstants criterion_constants(const TrentCement& m) {
 
 // Left side of eq. 5, square-rooted. Only tension drives the crack (sigma_n+ = max(sigma_n, 0)):
 // a closed crack is not opened by compression.
-double effective_stress(const TrentCement& m, const BondStress& s) {
-    const double tension = std::max(s.normal, 0.0);
-    return std::hypot(tension, s.shear / criterion_constants(m).shear_divisor);
-}
+double effective_stress(const TrentCement& m, const BondStress& s) { return effective_of(criterion_constants(m), s); }
 
 // effective_stress(m, s) < strength, to the bit, mostly without hypot (a libm call that was
 // the largest single cost of a sheared cemented sample: docs/performance.md). The sum of
@@ -183,21 +224,13 @@ double effective_stress(const TrentCement& m, const BondStress& s) {
 // for stresses or strengths so large or small that the squares overflow or lose precision
 // (or are NaN), hypot decides as before.
 bool below_strength(const TrentCement& m, const BondStress& s, double strength) {
-    const SettledCriterionOf<double> c =
-        settle_criterion(criterion_constants(m).shear_divisor, StressOf<double>{s.normal, s.shear}, strength);
-    if (c.below) return true;
-    if (c.above) return false;
-    return std::hypot(c.tension, c.shear) < strength;
+    return below_strength_of(criterion_constants(m), s, strength);
 }
 
 // Right side of eq. 5, square-rooted, exactly as the paper prints it: pi T E / (2 (1 - nu^2) c).
 // (The textbook plane-strain Griffith stress has 2 T E / (pi (1 - nu^2) c) instead; the ratio
 // pi^2 / 4 only rescales T. See docs/bond-model.md.)
-double griffith_strength(const TrentCement& m, double c) {
-    if (!(c > 0.0)) return infinity;  // beta = 0: a perfect bond has no flaw to grow
-    const CriterionConstants k = criterion_constants(m);
-    return griffith_strength_of(k.griffith_numerator, k.griffith_denominator, c);
-}
+double griffith_strength(const TrentCement& m, double c) { return strength_of(criterion_constants(m), c); }
 
 BreakMode dominant_mode(const TrentCement& m, const BondStress& s) {
     const double tension = std::max(s.normal, 0.0);
@@ -223,10 +256,11 @@ StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& int
     }
 
     // (1) Trial with the crack of the previous step.
-    Trial old_trial = evaluate<false>(m, g, intact, beta, u);
-    if (!breakable || below_strength(m, old_trial.stress, old_trial.strength))
+    const CriterionConstants k = criterion_constants(m);
+    Trial old_trial = evaluate<false>(m, k, g, intact, beta, u);
+    if (!breakable || below_strength_of(k, old_trial.stress, old_trial.strength))
         return result_from(old_trial, u, Growth::none, m);
-    old_trial.effective = effective_stress(m, old_trial.stress);
+    old_trial.effective = effective_of(k, old_trial.stress);
 
     // (2) The criterion holds: the tips run at d for the whole step, unless they get through.
     // "Through" is alpha (1 - residual_ligament) (TrentCement::residual_ligament): a tip that
@@ -246,7 +280,7 @@ StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& int
     };
     if (reaches_limit && m.residual_ligament <= 0.0) return broken();  // the literal rule: at alpha
     const double step_beta = reaches_limit ? limit : full_beta;
-    const Trial full_trial = evaluate(m, g, intact, step_beta, u);
+    const Trial full_trial = evaluate(m, k, g, intact, step_beta, u);
     if (reaches_limit && full_trial.effective >= full_trial.strength) return broken();
     Trial end = full_trial;
     Growth growth = Growth::full;
@@ -254,14 +288,19 @@ StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& int
     // (3) With the full length the stress fell below the strength: the crack stopped inside
     // the step where sigma_e(beta) = S(beta) ("exact compatibility within a timestep").
     if (full_trial.effective < full_trial.strength) {
+        TrialMemo trials;
+        trials.keep(old_trial);
+        trials.keep(full_trial);
         const auto excess = [&](double b) {
-            const Trial t = evaluate(m, g, intact, b, u);
+            const Trial t = evaluate(m, k, g, intact, b, u);
+            trials.keep(t);
             return t.effective - t.strength;
         };
         const double arrest_beta =
             brent_root(excess, beta, step_beta, old_trial.effective - old_trial.strength,
                        full_trial.effective - full_trial.strength);
-        end = evaluate(m, g, intact, arrest_beta, u);
+        const Trial* kept = trials.find(arrest_beta);
+        end = kept ? *kept : evaluate(m, k, g, intact, arrest_beta, u);
         growth = Growth::arrested;
     }
 

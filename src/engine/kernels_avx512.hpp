@@ -58,15 +58,41 @@ inline LaneVec2<Lanes8> plus_gradient8(bool zero_L, const Mat2& L, LaneVec2<Lane
     return {lanes::select(full, gx, r.x), lanes::select(full, gy, r.y)};
 }
 
+// The minimum image of 8 branch vectors in an open or periodic-box cell, with the operations
+// of Cell::minimum_image_as<K>. apply() is false where a lane has a zero component, for which
+// Cell's short form would fall back to its full form: the caller redoes the group with the
+// scalar code.
+template <CellKind K>
+class CellImage8 {
+    static_assert(K == CellKind::open || K == CellKind::periodic_box);
+
+public:
+    explicit CellImage8(const Cell& cell)
+        : hxx_(_mm512_set1_pd(cell.h().xx)), hyy_(_mm512_set1_pd(cell.h().yy)),
+          ixx_(_mm512_set1_pd(cell.h_inverse().xx)), iyy_(_mm512_set1_pd(cell.h_inverse().yy)) {}
+    bool apply(__m512d& bx, __m512d& by) const {
+        if constexpr (K == CellKind::periodic_box) {
+            const __m512d half = _mm512_set1_pd(0.5);
+            __m512d sx = _mm512_mul_pd(ixx_, bx), sy = _mm512_mul_pd(iyy_, by);
+            sx = _mm512_sub_pd(sx, floor8(_mm512_add_pd(sx, half)));
+            sy = _mm512_sub_pd(sy, floor8(_mm512_add_pd(sy, half)));
+            bx = _mm512_mul_pd(hxx_, sx);
+            by = _mm512_mul_pd(hyy_, sy);
+            if (zero_lanes(bx) | zero_lanes(by)) [[unlikely]] return false;
+        }
+        return true;
+    }
+
+private:
+    __m512d hxx_, hyy_, ixx_, iyy_;
+};
+
 // Pass 1 over the candidate pairs [c0, c1): which touch, their branch vectors; the others
 // forget their history. Returns the number of touching pairs written to st.
 template <CellKind K>
 std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::size_t c1, double* __restrict history,
                                  ContactStage& st) {
-    static_assert(K == CellKind::open || K == CellKind::periodic_box);
-    const __m512d hxx = _mm512_set1_pd(s.cell.h().xx), hyy = _mm512_set1_pd(s.cell.h().yy);
-    const __m512d ixx = _mm512_set1_pd(s.cell.h_inverse().xx), iyy = _mm512_set1_pd(s.cell.h_inverse().yy);
-    const __m512d half = _mm512_set1_pd(0.5);
+    const CellImage8<K> image(s.cell);
     const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     std::size_t m = 0;
     std::size_t k = c0;
@@ -99,16 +125,9 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
         const __m512d ri = first(s.r);
         load_positions8(s.x, s.pj + k, xj, yj);
         __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
-        if constexpr (K == CellKind::periodic_box) {
-            __m512d sx = _mm512_mul_pd(ixx, bx), sy = _mm512_mul_pd(iyy, by);
-            sx = _mm512_sub_pd(sx, floor8(_mm512_add_pd(sx, half)));
-            sy = _mm512_sub_pd(sy, floor8(_mm512_add_pd(sy, half)));
-            bx = _mm512_mul_pd(hxx, sx);
-            by = _mm512_mul_pd(hyy, sy);
-            if (zero_lanes(bx) | zero_lanes(by)) [[unlikely]] {
-                scalar(k, k + 8);
-                continue;
-            }
+        if (!image.apply(bx, by)) [[unlikely]] {
+            scalar(k, k + 8);
+            continue;
         }
         const __m512d rj = gather8(vj, s.r);
         const __m512d rsum = _mm512_add_pd(ri, rj);

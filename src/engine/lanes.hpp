@@ -47,6 +47,36 @@ inline double min(double a, double b) { return std::min(a, b); }
 /// The sign of v as a factor: +1, -1, or 0 for +-0 and NaN.
 inline double sign(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0; }
 
+/// sqrt(a^2 + b^2) without undue overflow or underflow, within an ulp: the square root of the
+/// sum of squares corrected by its rounding error, as in C. F. Borges, "An improved algorithm
+/// for hypot(a, b)" (2019), in the form without a fused multiply-add, with the magnitudes
+/// GNU libc (2.35 and later) takes that road for: the larger in [2^-459, 2^511] and the smaller
+/// above 2^-54 of it. Those are std::hypot's bits operation for operation (the libc on x86-64
+/// is built without fused multiply-adds), inline: the library call was the largest single cost
+/// of a growing crack's root search (docs/performance.md). Elsewhere (a zero, a smaller one
+/// below 2^-54 of the larger, magnitudes outside that range, infinities and NaN) it gives what
+/// std::hypot gives there. tests/unit/engine/test_lanes.cpp compares the two.
+inline double hypot(double a, double b) {
+    const double x = std::abs(a), y = std::abs(b);
+    const double ax = x < y ? y : x, ay = x < y ? x : y;
+    if (!(ax <= 0x1p511) || !(ay >= 0x1p-459)) return std::hypot(a, b);  // scaled ranges, zeros, inf, NaN
+    if (ay <= 0x1p-54 * ax) return ax + ay;  // ay^2 is below half an ulp of ax^2
+    const double h = std::sqrt(ax * ax + ay * ay);
+    // the rounding error of h^2 against ax^2 + ay^2, computed exactly enough in two forms
+    // (which one depends on how close ay is to ax), then one Newton correction of the root
+    double t1, t2;
+    if (h <= 2.0 * ay) {
+        const double delta = h - ay;
+        t1 = ax * (2.0 * delta - ax);
+        t2 = (delta - 2.0 * (ax - ay)) * delta;
+    } else {
+        const double delta = h - ax;
+        t1 = 2.0 * delta * (ax - 2.0 * ay);
+        t2 = (4.0 * delta - ay) * ay + delta * delta;
+    }
+    return h - (t1 + t2) / (2.0 * h);
+}
+
 #if DEMBOND_AVX512
 
 // ---- 8 doubles in a zmm register, an __mmask8 as their mask -------------------------------

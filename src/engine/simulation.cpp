@@ -21,19 +21,13 @@
 #include "bond/damage_memo.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "contact/linear_contact.hpp"
+#include "engine/servo_plant.hpp"
 #include "engine/step_path.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {
 
 namespace {
-
-// The normal stiffness of a touching contact, dF/d(overlap) (the plant of the servos): kn,
-// or the Hertz contact's at its present overlap. dist2: the squared centre distance.
-double contact_stiffness(const DiskMaterial& m, double ri, double rj, double dist2) {
-    if (m.contact_model == ContactModel::linear) return m.kn;
-    return hertz_normal_stiffness(hertz_mindlin_law(m), effective_radius(ri, rj), ri + rj - std::sqrt(dist2));
-}
 
 double wall_contact_stiffness(const DiskMaterial& m, double r, double overlap) {
     if (m.contact_model == ContactModel::linear) return m.wall_kn > 0.0 ? m.wall_kn : m.kn;
@@ -252,55 +246,22 @@ void Simulation::control_cell() {
     if (!c.active()) return;
     const double V = measurement_volume(world_);
     const Mat2 s = average_stress();
-    // The affine stiffness of the assembly, from the normal springs of the touching contacts
-    // and the bonds (their present, damaged stiffness): ds_ij/dt = C_ijkl L_kl with C_ijkl =
-    // sum of k l^2 n_i n_j n_k n_l / V. Against an isotropic rate e, d(s11 + s22)/dt = K e with
-    // K = sum of k l^2 / V: the plant of the pressure servo; a component servo's plant is its
-    // diagonal term (C_xxxx for s11), and the components prescribed as rates are fed forward
-    // through the cross terms (a biaxial test's axial rate loads s11 by C_xxyy L_yy: the
-    // servo supplies -C_xxyy L_yy / C_xxxx at once instead of waiting for the error).
-    // (include/dembond/servo.hpp; docs/model.md §11)
-    double K = 0.0;
-    double c_xxxx = 0.0, c_yyyy = 0.0, c_xxyy = 0.0, c_xxxy = 0.0, c_yyxy = 0.0;
-    auto add_spring = [&](double k_l2, Vec2 n) {  // k l^2 and the unit normal
-        const double xx = n.x * n.x, yy = n.y * n.y, xy = n.x * n.y;
-        c_xxxx += k_l2 * xx * xx;
-        c_yyyy += k_l2 * yy * yy;
-        c_xxyy += k_l2 * xx * yy;
-        c_xxxy += k_l2 * xx * xy;
-        c_yyxy += k_l2 * yy * xy;
-    };
+    // The plant (servo_plant.hpp): a component servo's is its diagonal term of C (C_xxxx
+    // for s11), and the components prescribed as rates are fed forward through the cross
+    // terms (a biaxial test's axial rate loads s11 by C_xxyy L_yy: the servo supplies
+    // -C_xxyy L_yy / C_xxxx at once instead of waiting for the error); the pressure servo's
+    // is K. (include/dembond/servo.hpp; docs/model.md §11)
     const bool components = c.xx.mode == StrainControl::Mode::stress || c.yy.mode == StrainControl::Mode::stress;
     // a cell driven by rates alone has no loop to feed: the plant is not needed (compaction's
     // every step would otherwise pass over every pair and bond for nothing)
     const bool plant = components || c.xy.mode == StrainControl::Mode::stress || c.pressure;
+    PlantStiffness C;
     if (plant) {
-        const auto& d = world_.disks;
-        const auto& pr = world_.pairs;
-        for (std::size_t k = 0; k < pr.size(); ++k) {
-            const Vec2 b = world_.cell.minimum_image(d.position[pr.j[k]] - d.position[pr.i[k]]);
-            const double rs = d.radius[pr.i[k]] + d.radius[pr.j[k]];
-            if (norm2(b) < rs * rs) {
-                const double k_l2 = contact_stiffness(world_.disk_material, d.radius[pr.i[k]], d.radius[pr.j[k]], norm2(b)) * norm2(b);
-                K += k_l2;
-                if (components) add_spring(k_l2, b / norm(b));
-            }
-        }
-        const auto& bd = world_.bonds;
-        DamageFactorMemo* memo = exact_damage_memo();
-        if (memo) memo->resize(bd.size());
-        for (std::size_t k = 0; k < bd.size(); ++k) {
-            const BondMaterial& m = world_.bond_materials[bd.material[k]];
-            const double factor = present_stiffness_factors(m, bd.alpha[k], bd.beta[k], bd.delta[k], memo, k).normal;
-            K += bd.kn0[k] * factor * bd.rest_length[k] * bd.rest_length[k];
-            if (components) {
-                const Vec2 b = world_.cell.minimum_image(d.position[bd.j[k]] - d.position[bd.i[k]]);
-                if (norm2(b) > 0.0) add_spring(bd.kn0[k] * factor * bd.rest_length[k] * bd.rest_length[k], b / norm(b));
-            }
-        }
-        K /= V;
-        for (double* x : {&c_xxxx, &c_yyyy, &c_xxyy, &c_xxxy, &c_yyxy}) *x /= V;
+        if (!plant_) plant_ = std::make_unique<ServoPlant>();
+        C = plant_->measure(world_, components, V, exact_damage_memo(), path_->pool());
     }
+    const double K = C.K, c_xxxx = C.c_xxxx, c_yyyy = C.c_yyyy, c_xxyy = C.c_xxyy, c_xxxy = C.c_xxxy,
+                 c_yyxy = C.c_yyxy;
     ServoTuning tuning{c.servo_gain, c.servo_relax_steps, c.servo_integral * c.servo_relax_steps, c.max_rate};
     auto rate_of = [](const StrainControl& sc) { return sc.mode == StrainControl::Mode::rate ? sc.rate : 0.0; };
     const double rate_xx = rate_of(c.xx), rate_yy = rate_of(c.yy), rate_xy = rate_of(c.xy);

@@ -1,5 +1,6 @@
 #include "dembond/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -28,17 +29,22 @@ void BondArrays::reserve(std::size_t n) {
 }
 
 namespace {
+// Keeps the items of v whose flag is clear, in order; the items before `first` (the first
+// flagged one) stay where they are.
 template <class T>
-void compact(std::vector<T>& v, const std::vector<std::uint8_t>& flag) {
-    std::size_t out = 0;
-    for (std::size_t k = 0; k < v.size(); ++k)
+void compact(std::vector<T>& v, const std::vector<std::uint8_t>& flag, std::size_t first) {
+    std::size_t out = first;
+    for (std::size_t k = first; k < v.size(); ++k)
         if (!flag[k]) v[out++] = v[k];
     v.resize(out);
 }
 }  // namespace
 
 void BondArrays::erase_flagged(const std::vector<std::uint8_t>& flag) {
-    for_each_array([&flag](auto& v, auto) { compact(v, flag); });
+    // a break is a few bonds among many, at random places: the arrays move only from the first
+    const std::size_t first = static_cast<std::size_t>(std::find_if(flag.begin(), flag.end(), [](std::uint8_t f) { return f != 0; }) - flag.begin());
+    if (first >= size()) return;
+    for_each_array([&flag, first](auto& v, auto) { compact(v, flag, first); });
 }
 
 std::size_t World::add_disk(Vec2 p, double r, double density) {

@@ -4,6 +4,7 @@
 // (max, min, select, sign, comparisons) follow the scalar operators on exactly those values.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -238,6 +239,74 @@ TEST(LaneTemplates, BuildingBlocksFollowTheScalarOperators) {
 }
 
 #endif
+
+// lanes::hypot is std::hypot inline: the same bits for every pair of doubles (it calls
+// std::hypot outside the range its own form covers). Random magnitudes over the whole range
+// (subnormals, the scaling thresholds 2^-459 and 2^511, the cut-off ratio 2^-54), ratios near
+// the two forms' boundary h = 2 ay, zeros, infinities and NaN; 4 million pairs.
+TEST(ExactHypot, GivesTheBitsOfTheLibrary) {
+#if !defined(__GLIBC__) || __GLIBC__ < 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ < 35)
+    GTEST_SKIP() << "the C library is not GNU libc 2.35 or later: lanes::hypot follows that one's std::hypot";
+#endif
+    std::mt19937_64 rng(20261220);
+    std::uniform_real_distribution<double> unit(0.5, 1.0);
+    auto magnitude = [&](int lo, int hi) {
+        return std::ldexp(unit(rng), lo + static_cast<int>(rng() % static_cast<std::uint64_t>(hi - lo + 1)));
+    };
+    auto sign = [&](double v) { return rng() % 2 ? v : -v; };
+    constexpr double kSpecial[] = {0.0, std::numeric_limits<double>::infinity(),
+                                   std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::denorm_min(),
+                                   std::numeric_limits<double>::max(), 0x1p511, 0x1p-459, 0x1p-54};
+    std::size_t checked = 0, in_own_form = 0;
+    for (int k = 0; k < 4'000'000; ++k) {
+        double a, b;
+        switch (k % 8) {
+            case 0:  // anything
+                a = magnitude(-1074, 1023);
+                b = magnitude(-1074, 1023);
+                break;
+            case 1:  // near the thresholds of the scaled ranges
+                a = magnitude(505, 516);
+                b = a * magnitude(-70, 0);
+                break;
+            case 2:
+                a = magnitude(-465, -450);
+                b = a * magnitude(-8, 8);
+                break;
+            case 3:  // near the cut-off ratio 2^-54
+                a = magnitude(-100, 100);
+                b = std::ldexp(a, -54) * std::uniform_real_distribution<double>(0.9, 1.1)(rng);
+                break;
+            case 4:  // near the boundary of the two forms, ay = h / 2 (ay / ax near 1 / sqrt(3))
+                a = magnitude(-60, 60);
+                b = a * std::uniform_real_distribution<double>(0.57, 0.58)(rng);
+                break;
+            case 5:  // comparable magnitudes, as a bond's stresses are
+                a = magnitude(0, 30);
+                b = a * unit(rng) * 2.0;
+                break;
+            case 6:  // a special value with anything
+                a = kSpecial[rng() % 8];
+                b = rng() % 2 ? kSpecial[rng() % 8] : magnitude(-1074, 1023);
+                break;
+            default:  // the common range
+                a = magnitude(-400, 400);
+                b = magnitude(-400, 400);
+                break;
+        }
+        a = sign(a);
+        b = sign(b);
+        const double mine = lanes::hypot(a, b), libm = std::hypot(a, b);
+        ASSERT_TRUE(std::memcmp(&mine, &libm, sizeof mine) == 0 || (std::isnan(mine) && std::isnan(libm)))
+            << std::hexfloat << "hypot(" << a << ", " << b << "): " << mine << " against the library's " << libm;
+        ++checked;
+        const double ax = std::max(std::abs(a), std::abs(b)), ay = std::min(std::abs(a), std::abs(b));
+        if (ax <= 0x1p511 && ay >= 0x1p-459 && ay > 0x1p-54 * ax) ++in_own_form;
+    }
+    // a good share took lanes::hypot's own form, not the delegation (about 45 %: the pairs of
+    // case 0 mostly differ by more than 2^54)
+    EXPECT_GT(in_own_form, checked / 3);
+}
 
 }  // namespace
 }  // namespace dembond

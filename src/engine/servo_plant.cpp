@@ -1,0 +1,175 @@
+// The servos' plant (servo_plant.hpp): the terms per item on the step's threads, their sums
+// in item order on one.
+#include "engine/servo_plant.hpp"
+
+#include <cmath>
+
+#include "bond/bond_law.hpp"
+#include "bond/damage_memo.hpp"
+#include "contact/hertz_mindlin.hpp"
+#include "engine/kernels_avx512.hpp"
+#include "engine/parallel.hpp"
+
+namespace dembond {
+
+namespace {
+
+// The normal stiffness of a touching contact, dF/d(overlap): kn, or the Hertz contact's at
+// its present overlap. dist2: the squared centre distance.
+double contact_stiffness(const DiskMaterial& m, double ri, double rj, double dist2) {
+    if (m.contact_model == ContactModel::linear) return m.kn;
+    return hertz_normal_stiffness(hertz_mindlin_law(m), effective_radius(ri, rj), ri + rj - std::sqrt(dist2));
+}
+
+}  // namespace
+
+#if DEMBOND_AVX512
+// The terms of pairs [lo, hi) of a linear contact law in an open or periodic-box cell, 8 at a
+// time: the scalar loop's image, test and products lane by lane (k l^2 = kn d^2, the normal
+// b / |b|). A group whose image needs Cell's full form goes to `scalar`. Returns the first
+// pair left over (fewer than 8).
+template <CellKind K, class Scalar>
+std::size_t linear_pair_terms8(const World& world, std::size_t lo, std::size_t hi, double* __restrict k_l2,
+                               double* __restrict spring_k_l2, double* __restrict nx, double* __restrict ny,
+                               Scalar&& scalar) {
+    using namespace avx512;
+    const kernels::CellImage8<K> image(world.cell);
+    const Vec2* x = world.disks.position.data();
+    const double* radius = world.disks.radius.data();
+    const std::int32_t* pi = world.pairs.i.data();
+    const std::int32_t* pj = world.pairs.j.data();
+    const __m512d kn = _mm512_set1_pd(world.disk_material.kn);
+    std::size_t k = lo;
+    for (; k + 8 <= hi; k += 8) {
+        const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pi + k));
+        const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pj + k));
+        const FirstDisks8 first(vi, world.disks.size());
+        __m512d xi, yi, xj, yj;
+        first(x, xi, yi);
+        load_positions8(x, pj + k, xj, yj);
+        __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
+        if (!image.apply(bx, by)) [[unlikely]] {
+            scalar(k, k + 8);
+            continue;
+        }
+        const __m512d rs = _mm512_add_pd(first(radius), gather8(vj, radius));
+        const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
+        const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
+        const __m512d term = _mm512_maskz_mul_pd(touch, kn, d2);
+        _mm512_storeu_pd(k_l2 + k, term);
+        if (spring_k_l2) {
+            const __m512d norm = sqrt8(d2);
+            _mm512_storeu_pd(spring_k_l2 + k, term);
+            _mm512_storeu_pd(nx + k, _mm512_maskz_div_pd(touch, bx, norm));
+            _mm512_storeu_pd(ny + k, _mm512_maskz_div_pd(touch, by, norm));
+        }
+    }
+    return k;
+}
+#endif
+
+PlantStiffness ServoPlant::measure(const World& world, bool components, double V, DamageFactorMemo* memo,
+                                   ThreadPool* pool) {
+    const auto& d = world.disks;
+    const auto& pr = world.pairs;
+    const auto& bd = world.bonds;
+    const std::size_t n_pairs = pr.size(), n_items = n_pairs + bd.size();
+    k_l2_.resize(n_items);
+    if (components)
+        for (auto* v : {&spring_k_l2_, &normal_x_, &normal_y_}) v->resize(n_items);
+    if (memo) memo->resize(bd.size());  // entry k is written by the range holding bond k only
+
+    // Each term depends on its item only, so any split into ranges gives the same terms. The
+    // arrays are read and written through local pointers: with the scratch written through the
+    // members, the compiler reloaded every array's address at every item (a store to a double
+    // may alias them), which made this pass slower than the serial loop it replaces.
+    const Cell cell = world.cell;
+    const DiskMaterial& disk_material = world.disk_material;
+    const Vec2* __restrict x = d.position.data();
+    const double* __restrict radius = d.radius.data();
+    double* __restrict k_l2_out = k_l2_.data();
+    double* __restrict spring_out = components ? spring_k_l2_.data() : nullptr;
+    double* __restrict nx_out = components ? normal_x_.data() : nullptr;
+    double* __restrict ny_out = components ? normal_y_.data() : nullptr;
+    auto scalar_pairs = [&](std::size_t lo, std::size_t hi) {
+        const std::int32_t* __restrict pi = pr.i.data();
+        const std::int32_t* __restrict pj = pr.j.data();
+        for (std::size_t k = lo; k < hi; ++k) {
+            const Vec2 b = cell.minimum_image(x[pj[k]] - x[pi[k]]);
+            const double ri = radius[pi[k]], rj = radius[pj[k]];
+            const double rs = ri + rj;
+            double k_l2 = 0.0;
+            Vec2 n{};
+            if (norm2(b) < rs * rs) {
+                k_l2 = contact_stiffness(disk_material, ri, rj, norm2(b)) * norm2(b);
+                if (spring_out) n = b / norm(b);
+            }
+            k_l2_out[k] = k_l2;
+            if (!spring_out) continue;
+            spring_out[k] = k_l2;
+            nx_out[k] = n.x;
+            ny_out[k] = n.y;
+        }
+    };
+    auto pairs = [&](std::size_t lo, std::size_t hi) {
+#if DEMBOND_AVX512
+        if (disk_material.contact_model == ContactModel::linear) {
+            if (cell.kind() == CellKind::periodic_box)
+                lo = linear_pair_terms8<CellKind::periodic_box>(world, lo, hi, k_l2_out, spring_out, nx_out, ny_out,
+                                                               scalar_pairs);
+            else if (cell.kind() == CellKind::open)
+                lo = linear_pair_terms8<CellKind::open>(world, lo, hi, k_l2_out, spring_out, nx_out, ny_out,
+                                                        scalar_pairs);
+        }
+#endif
+        scalar_pairs(lo, hi);
+    };
+    auto bonds = [&](std::size_t lo, std::size_t hi) {
+        const std::int32_t* __restrict bi = bd.i.data();
+        const std::int32_t* __restrict bj = bd.j.data();
+        const std::int32_t* __restrict material = bd.material.data();
+        const double *__restrict alpha = bd.alpha.data(), *__restrict beta = bd.beta.data(),
+                     *__restrict delta = bd.delta.data(), *__restrict kn0 = bd.kn0.data(),
+                     *__restrict rest = bd.rest_length.data();
+        for (std::size_t k = lo; k < hi; ++k) {
+            const BondMaterial& m = world.bond_materials[material[k]];
+            const double factor = present_stiffness_factors(m, alpha[k], beta[k], delta[k], memo, k).normal;
+            const double k_l2 = kn0[k] * factor * rest[k] * rest[k];
+            k_l2_out[n_pairs + k] = k_l2;
+            if (!spring_out) continue;
+            const Vec2 b = cell.minimum_image(x[bj[k]] - x[bi[k]]);
+            const bool has_normal = norm2(b) > 0.0;
+            const Vec2 n = has_normal ? b / norm(b) : Vec2{};
+            spring_out[n_pairs + k] = has_normal ? k_l2 : 0.0;
+            nx_out[n_pairs + k] = n.x;
+            ny_out[n_pairs + k] = n.y;
+        }
+    };
+    const int ranges = pool ? pool->threads() : 1;
+    parallel_ranges(pool, ranges, [&](int r) {
+        pairs(range_start(n_pairs, ranges, r), range_start(n_pairs, ranges, r + 1));
+        bonds(range_start(bd.size(), ranges, r), range_start(bd.size(), ranges, r + 1));
+    });
+
+    // The sums in item order. A pair not touching adds +0 (and a term without a normal adds
+    // +-0 products): a sum that starts at +0 and adds finite terms is unchanged by that, so
+    // these are the bits of a loop that skips them.
+    PlantStiffness c;
+    for (std::size_t k = 0; k < n_items; ++k) c.K += k_l2_[k];
+    if (components)
+        for (std::size_t k = 0; k < n_items; ++k) {
+            const double k_l2 = spring_k_l2_[k];
+            const double xx = normal_x_[k] * normal_x_[k], yy = normal_y_[k] * normal_y_[k],
+                         xy = normal_x_[k] * normal_y_[k];
+            c.c_xxxx += k_l2 * xx * xx;
+            c.c_yyyy += k_l2 * yy * yy;
+            c.c_xxyy += k_l2 * xx * yy;
+            c.c_xxxy += k_l2 * xx * xy;
+            c.c_yyxy += k_l2 * yy * xy;
+        }
+    c.K /= V;
+    for (double* v : {&c.c_xxxx, &c.c_yyyy, &c.c_xxyy, &c.c_xxxy, &c.c_yyxy}) *v /= V;
+    return c;
+}
+
+}  // namespace dembond
