@@ -5,6 +5,8 @@
 // the engine's bond loop owns the iteration and the kinematics.
 #pragma once
 
+#include <cstddef>
+
 #include "dembond/materials.hpp"
 
 namespace dembond::trent {
@@ -132,5 +134,34 @@ struct StepResult {
 /// all stored energy released). `breakable = false` skips fracture entirely.
 StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& intact,
                    double beta, const Displacements& u, double dt, bool breakable);
+
+// advance in two halves, for a caller with many bonds whose arrest roots can be found together
+// (the fast path: arrest_roots solves 8 at a time). start_advance, then for an arrest
+// arrest_roots and finish_advance, give advance's result to the bit.
+
+/// A crack that stops inside the step (advance's arrest): the root of sigma_e - S on [beta, hi].
+struct ArrestProblem {
+    const TrentCement* cement = nullptr;
+    Geometry g;
+    Stiffness intact;
+    Displacements u;
+    double beta = 0.0;       ///< the crack before the step, where sigma_e - S = excess_lo >= 0
+    double hi = 0.0;         ///< the crack grown for the whole step, where sigma_e - S = excess_hi < 0
+    double excess_lo = 0.0, excess_hi = 0.0;
+    DamageFactors factors;   ///< at beta (the energy released is counted from them)
+};
+
+/// advance up to its root: the step's result, or (arrest) the root still to find.
+struct AdvanceStart {
+    StepResult result;
+    bool arrest = false;
+    ArrestProblem problem;
+};
+AdvanceStart start_advance(const TrentCement& m, const Geometry& g, const Stiffness& intact, double beta,
+                           const Displacements& u, double dt, bool breakable);
+/// The roots of n problems into arrest_beta, each the one advance's own search finds.
+void arrest_roots(const ArrestProblem* problems, std::size_t n, double* arrest_beta);
+/// The step of an arrested crack from its root.
+StepResult finish_advance(const ArrestProblem& p, double arrest_beta);
 
 }  // namespace dembond::trent

@@ -11,41 +11,48 @@
 // energy and mode, which the engine reads only for broken bonds, are left at zero).
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
 #include "bond/bond_law.hpp"
 #include "bond/trent_secant.hpp"
 
 namespace dembond {
 
-// memo: bond k's entry (DamageFactorMemo), or null, where the exact law takes the full update.
+// The shortcut where it applies: true, with its result in out; false where the full update
+// must decide. memo: bond k's entry (DamageFactorMemo), or null, where the exact law takes the
+// full update.
+inline bool trent_bond_shortcut(const TrentCement& m, const BondInput& in, DamageFactorMemo* memo, std::size_t k,
+                                BondUpdate& out) {
+    if (!(in.beta < in.alpha)) return false;
+    // the linear law's factors (and the intact ones) inline; the exact law's through the memo
+    trent::DamageFactors factors;
+    if (m.damage_law == DamageLaw::linear || in.beta <= 0.0)
+        factors = trent::damage_factors(m.damage_law, in.alpha, in.beta, in.delta);
+    else if (memo) factors = memo->factors(k, m.damage_law, in.alpha, in.beta, in.delta);
+    else return false;
+    out = BondUpdate{};
+    const trent::SecantForces f = trent::secant_forces(factors, trent::Stiffness{in.kn0, in.ks0, in.kr0},
+                                                       trent::Displacements{in.un, in.us, in.theta_r});
+    out.fn = f.fn;
+    out.fs = f.fs;
+    out.moment = f.moment;
+    out.beta = in.beta;
+    if (!in.breakable) return true;
+    const trent::BondStress s = trent::bond_stress(m, in.R, in.alpha, in.beta, out.fn, out.fs, out.moment);
+    // Cracked and breakable (trent::advance, step 1): the crack stays where the first trial is
+    // below the Griffith strength; else the law grows it. The trial's numbers are the ones
+    // advance computes, from the same functions.
+    if (in.beta > 0.0) return trent::below_strength(m, s, trent::griffith_strength(m, in.beta * in.R));
+    // Intact and breakable: it holds while its stresses are finite (trent::intact_holds).
+    return trent::intact_holds<double>(trent::StressOf<double>{s.normal, s.shear}, 1.0 + m.nu > 0.0);
+}
+
 inline BondUpdate update_trent_bond_fast(const TrentCement& m, const BondInput& in, DamageFactorMemo* memo = nullptr,
                                          std::size_t k = 0) {
-    if (in.beta < in.alpha) {
-        // the linear law's factors (and the intact ones) inline; the exact law's through the memo
-        trent::DamageFactors factors;
-        if (m.damage_law == DamageLaw::linear || in.beta <= 0.0)
-            factors = trent::damage_factors(m.damage_law, in.alpha, in.beta, in.delta);
-        else if (memo) factors = memo->factors(k, m.damage_law, in.alpha, in.beta, in.delta);
-        else return update_trent_bond(m, in);
-        BondUpdate out;
-        const trent::SecantForces f = trent::secant_forces(factors, trent::Stiffness{in.kn0, in.ks0, in.kr0},
-                                                           trent::Displacements{in.un, in.us, in.theta_r});
-        out.fn = f.fn;
-        out.fs = f.fs;
-        out.moment = f.moment;
-        out.beta = in.beta;
-        if (!in.breakable) return out;
-        if (in.beta > 0.0) {
-            // Cracked and breakable (trent::advance, step 1): the crack stays where the first
-            // trial is below the Griffith strength; else the law grows it. The trial's numbers
-            // are the ones advance computes, from the same functions.
-            const trent::BondStress s = trent::bond_stress(m, in.R, in.alpha, in.beta, out.fn, out.fs, out.moment);
-            if (trent::below_strength(m, s, trent::griffith_strength(m, in.beta * in.R))) return out;
-            return update_trent_bond(m, in);
-        }
-        // Intact and breakable: it holds while its stresses are finite (trent::intact_holds).
-        const trent::BondStress s = trent::bond_stress(m, in.R, in.alpha, in.beta, out.fn, out.fs, out.moment);
-        if (trent::intact_holds<double>(trent::StressOf<double>{s.normal, s.shear}, 1.0 + m.nu > 0.0)) return out;
-    }
+    BondUpdate out;
+    if (trent_bond_shortcut(m, in, memo, k, out)) return out;
     return update_trent_bond(m, in);
 }
 
@@ -55,5 +62,55 @@ inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in, D
         m, [&](const TrentCement& cement) { return update_trent_bond_fast(cement, in, memo, k); },
         [&](const LinearBondSprings& springs) { return update_linear_bond(springs, in); });
 }
+
+/// update_bond_fast for a batch of bonds, with the arrest roots of the cracks that stop inside
+/// the step found together (trent::arrest_roots, 8 at a time): the same results, to the bit.
+/// The caller fills `in`, `material` (index into the materials) and `bond` (the bond numbers,
+/// for the memo), runs it, and reads `out`.
+class BondBatch {
+public:
+    std::vector<BondInput> in;
+    std::vector<std::int32_t> material;
+    std::vector<std::size_t> bond;
+    std::vector<BondUpdate> out;
+
+    void clear() {
+        in.clear();
+        material.clear();
+        bond.clear();
+    }
+    void run(const BondMaterial* materials, DamageFactorMemo* memo) {
+        out.resize(in.size());
+        problems_.clear();
+        problem_of_.clear();
+        for (std::size_t q = 0; q < in.size(); ++q) {
+            const BondInput& b = in[q];
+            visit_bond_law(
+                materials[material[q]],
+                [&](const TrentCement& cement) {
+                    if (trent_bond_shortcut(cement, b, memo, bond[q], out[q])) return;
+                    const trent::AdvanceStart start = trent::start_advance(
+                        cement, trent::Geometry{b.R, b.alpha, b.delta}, trent::Stiffness{b.kn0, b.ks0, b.kr0}, b.beta,
+                        trent::Displacements{b.un, b.us, b.theta_r}, b.dt, b.breakable);
+                    if (!start.arrest) {
+                        out[q] = bond_update_of(start.result);
+                        return;
+                    }
+                    problems_.push_back(start.problem);
+                    problem_of_.push_back(q);
+                },
+                [&](const LinearBondSprings& springs) { out[q] = update_linear_bond(springs, b); });
+        }
+        roots_.resize(problems_.size());
+        trent::arrest_roots(problems_.data(), problems_.size(), roots_.data());
+        for (std::size_t p = 0; p < problems_.size(); ++p)
+            out[problem_of_[p]] = bond_update_of(trent::finish_advance(problems_[p], roots_[p]));
+    }
+
+private:
+    std::vector<trent::ArrestProblem> problems_;
+    std::vector<std::size_t> problem_of_;
+    std::vector<double> roots_;
+};
 
 }  // namespace dembond

@@ -71,10 +71,7 @@ inline BondUpdate update_linear_bond(const LinearBondSprings& springs, const Bon
 }
 
 /// The Trent bond: one step of trent::advance.
-inline BondUpdate update_trent_bond(const TrentCement& cement, const BondInput& in) {
-    const trent::StepResult r =
-        trent::advance(cement, trent::Geometry{in.R, in.alpha, in.delta}, trent::Stiffness{in.kn0, in.ks0, in.kr0},
-                       in.beta, trent::Displacements{in.un, in.us, in.theta_r}, in.dt, in.breakable);
+inline BondUpdate bond_update_of(const trent::StepResult& r) {
     BondUpdate out;
     out.fn = r.fn;
     out.fs = r.fs;
@@ -86,6 +83,12 @@ inline BondUpdate update_trent_bond(const TrentCement& cement, const BondInput& 
     out.broken = r.growth == trent::Growth::broken;
     out.mode = r.mode;
     return out;
+}
+
+inline BondUpdate update_trent_bond(const TrentCement& cement, const BondInput& in) {
+    return bond_update_of(trent::advance(cement, trent::Geometry{in.R, in.alpha, in.delta},
+                                         trent::Stiffness{in.kn0, in.ks0, in.kr0}, in.beta,
+                                         trent::Displacements{in.un, in.us, in.theta_r}, in.dt, in.breakable));
 }
 
 inline BondUpdate update_bond(const BondMaterial& m, const BondInput& in) {

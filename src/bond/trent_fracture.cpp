@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 
@@ -14,15 +15,6 @@
 namespace dembond::trent {
 
 namespace {
-
-constexpr double infinity = std::numeric_limits<double>::infinity();
-
-// The signed infinity a stress takes when its force acts on a ligament of zero width.
-double stress_on_no_width(double force) {
-    if (force > 0.0) return infinity;
-    if (force < 0.0) return -infinity;
-    return 0.0;
-}
 
 // Everything the criterion needs about the bond at crack half-length beta (/R) under the
 // end-of-step displacements u: the secant law of eqs. 3-4 (damaged stiffness at this beta
@@ -41,13 +33,11 @@ struct Trial {
 // step computes once for all its trials (the public effective_stress and griffith_strength
 // below compute them per call: the same doubles).
 double effective_of(const CriterionConstants& k, const BondStress& s) {
-    const double tension = std::max(s.normal, 0.0);
-    return lanes::hypot(tension, s.shear / k.shear_divisor);
+    return effective_at<double>(k.shear_divisor, StressOf<double>{s.normal, s.shear});
 }
 
 double strength_of(const CriterionConstants& k, double c) {
-    if (!(c > 0.0)) return infinity;  // beta = 0: a perfect bond has no flaw to grow
-    return griffith_strength_of(k.griffith_numerator, k.griffith_denominator, c);
+    return strength_at<double>(k.griffith_numerator, k.griffith_denominator, c);
 }
 
 // below_strength (below) with the constants given.
@@ -118,58 +108,64 @@ double released_energy(const Stiffness& intact, const DamageFactors& before,
 // when h is exactly zero or the bracket is a few ulps wide. Of the two ends of the final
 // bracket it returns the one with h <= 0, so that a crack arrested here is not re-triggered
 // by round-off when the next step brings the same displacements (a clean Growth::none).
-template <class F>
-double brent_root(const F& h, double lo, double hi, double h_lo, double h_hi) {
+//
+// For any lane type (src/engine/lanes.hpp): each lane runs its own search, its choices made
+// with selects, and keeps its root from the iteration it ends at while the others go on, so
+// every lane gets the root the scalar search (L = double) finds for it, to the bit.
+template <class L, class F>
+L brent_root(const F& h, L lo, L hi, L h_lo, L h_hi) {
+    using Mask = decltype(L(0.0) < L(0.0));
+    using lanes::abs;
+    using lanes::select;
     constexpr double eps = std::numeric_limits<double>::epsilon();
-    double a = lo, b = hi, c = hi;
-    double fa = h_lo, fb = h_hi, fc = h_hi;
-    double d = b - a, e = d;
+    const L zero(0.0), one(1.0), two(2.0);
+    L a = lo, b = hi, c = hi;
+    L fa = h_lo, fb = h_hi, fc = h_hi;
+    L d = b - a, e = d;
+    L root = b;
+    Mask done = zero > zero;
     for (int iteration = 0; iteration < 200; ++iteration) {
-        if ((fb > 0.0 && fc > 0.0) || (fb < 0.0 && fc < 0.0)) {
-            c = a;
-            fc = fa;
-            d = e = b - a;
-        }
-        if (std::abs(fc) < std::abs(fb)) {
-            a = b; b = c; c = a;
-            fa = fb; fb = fc; fc = fa;
-        }
-        const double tolerance = 2.0 * eps * std::abs(b);
-        const double half_bracket = 0.5 * (c - b);
-        if (fb == 0.0) return b;
-        if (std::abs(half_bracket) <= tolerance) return fb < 0.0 ? b : c;
-        if (std::abs(e) >= tolerance && std::abs(fa) > std::abs(fb)) {
-            // Inverse quadratic interpolation, or secant when only two points are distinct.
-            const double s = fb / fa;
-            double p, q;
-            if (a == c) {
-                p = 2.0 * half_bracket * s;
-                q = 1.0 - s;
-            } else {
-                const double qa = fa / fc, r = fb / fc;
-                p = s * (2.0 * half_bracket * qa * (qa - r) - (b - a) * (r - 1.0));
-                q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if (p > 0.0) q = -q;
-            p = std::abs(p);
-            if (2.0 * p < std::min(3.0 * half_bracket * q - std::abs(tolerance * q),
-                                   std::abs(e * q))) {
-                e = d;
-                d = p / q;
-            } else {  // interpolation would leave the bracket or converge too slowly: bisect
-                d = half_bracket;
-                e = d;
-            }
-        } else {
-            d = half_bracket;
-            e = d;
-        }
+        const Mask same_sign = ((fb > zero) & (fc > zero)) | ((fb < zero) & (fc < zero));
+        c = select(same_sign, a, c);
+        fc = select(same_sign, fa, fc);
+        d = select(same_sign, b - a, d);
+        e = select(same_sign, d, e);
+        const Mask swap = abs(fc) < abs(fb);  // b becomes the end with the smaller |h|
+        const L b_was = b, fb_was = fb;
+        a = select(swap, b_was, a);
+        b = select(swap, c, b);
+        c = select(swap, b_was, c);
+        fa = select(swap, fb_was, fa);
+        fb = select(swap, fc, fb);
+        fc = select(swap, fb_was, fc);
+        const L tolerance = L(2.0 * eps) * abs(b);
+        const L half_bracket = L(0.5) * (c - b);
+        const Mask exact = fb == zero;
+        const Mask ends = (!done) & (exact | (abs(half_bracket) <= tolerance));
+        root = select(ends, select(exact | (fb < zero), b, c), root);
+        done = done | ends;
+        if (lanes::all(done)) return root;
+        // Inverse quadratic interpolation, or secant when only two points are distinct; taken
+        // where it stays inside the bracket and converges fast enough, else bisection.
+        const Mask try_interpolation = (abs(e) >= tolerance) & (abs(fa) > abs(fb));
+        const L s = fb / fa;
+        const Mask secant = a == c;
+        const L qa = fa / fc, r = fb / fc;
+        L p = select(secant, two * half_bracket * s, s * (two * half_bracket * qa * (qa - r) - (b - a) * (r - one)));
+        L q = select(secant, one - s, (qa - one) * (r - one) * (s - one));
+        q = select(p > zero, -q, q);
+        p = abs(p);
+        const Mask interpolate =
+            try_interpolation & (two * p < lanes::min(L(3.0) * half_bracket * q - abs(tolerance * q), abs(e * q)));
+        e = select(interpolate, d, half_bracket);
+        d = select(interpolate, p / q, half_bracket);
         a = b;
         fa = fb;
-        b += std::abs(d) > tolerance ? d : std::copysign(tolerance, half_bracket);
+        // a finished lane keeps its b (a sane argument for h, whose value it no longer needs)
+        b = select(done, b, b + select(abs(d) > tolerance, d, lanes::copysign(tolerance, half_bracket)));
         fb = h(b);
     }
-    return b;
+    return select(done, root, b);
 }
 
 StepResult result_from(const Trial& t, const Displacements& u, Growth growth,
@@ -194,18 +190,12 @@ StepResult result_from(const Trial& t, const Displacements& u, Growth growth,
 // in tension, whichever way the bond is bent.
 BondStress bond_stress(const TrentCement& m, double R, double alpha, double beta, double fn,
                        double fs, double moment) {
-    const double half_width =
-        loaded_half_width(m.stress_measure == BondStressMeasure::ligament, R, alpha, beta);
-    BondStress s;
-    if (!(half_width > 0.0)) {  // ligament measure at beta >= alpha: no cement left
-        s.normal = moment != 0.0 ? infinity : stress_on_no_width(fn);
-        s.shear = stress_on_no_width(fs);
-        return s;
-    }
-    const StressOf<double> over = stress_over_width(half_width, fn, fs, moment);
-    s.normal = over.normal;
-    s.shear = over.shear;
-    return s;
+    const StressOf<double> s =
+        stress_at<double>(m.stress_measure == BondStressMeasure::ligament, R, alpha, beta, fn, fs, moment);
+    BondStress out;
+    out.normal = s.normal;
+    out.shear = s.shear;
+    return out;
 }
 
 CriterionConstants criterion_constants(const TrentCement& m) {
@@ -245,21 +235,40 @@ BreakMode dominant_mode(const TrentCement& m, const BondStress& s) {
     return BreakMode::mixed;
 }
 
-// One step of one bond (docs/model.md §9, paper eqs. 2-4).
-StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& intact,
-                   double beta, const Displacements& u, double dt, bool breakable) {
+namespace {
+
+// The step of a crack that grew to end.beta from beta (Growth::full or arrested).
+StepResult grown(const TrentCement& m, const Geometry& g, const Stiffness& intact, const Displacements& u,
+                 double beta, const DamageFactors& before, const Trial& end, Growth growth) {
+    StepResult r = result_from(end, u, growth, m);
+    r.released = released_energy(intact, before, end.factors, u);
+    r.surface = 4.0 * m.T * g.R * (end.beta - beta);
+    return r;
+}
+
+// advance up to the root of its step (3), with the trials at the ends of the bracket.
+struct Started {
+    AdvanceStart start;
+    Trial old_trial, full_trial;
+};
+
+Started start(const TrentCement& m, const CriterionConstants& k, const Geometry& g, const Stiffness& intact,
+              double beta, const Displacements& u, double dt, bool breakable) {
+    Started s;
+    StepResult& r = s.start.result;
     if (beta >= g.alpha) {  // already broken (the engine should have removed it): inert
-        StepResult r;
         r.beta = beta;
         r.growth = Growth::broken;
-        return r;
+        return s;
     }
 
     // (1) Trial with the crack of the previous step.
-    const CriterionConstants k = criterion_constants(m);
-    Trial old_trial = evaluate<false>(m, k, g, intact, beta, u);
-    if (!breakable || below_strength_of(k, old_trial.stress, old_trial.strength))
-        return result_from(old_trial, u, Growth::none, m);
+    Trial& old_trial = s.old_trial;
+    old_trial = evaluate<false>(m, k, g, intact, beta, u);
+    if (!breakable || below_strength_of(k, old_trial.stress, old_trial.strength)) {
+        r = result_from(old_trial, u, Growth::none, m);
+        return s;
+    }
     old_trial.effective = effective_of(k, old_trial.stress);
 
     // (2) The criterion holds: the tips run at d for the whole step, unless they get through.
@@ -270,44 +279,143 @@ StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& int
     const double full_beta = beta + m.crack_speed * dt / g.R;
     const bool reaches_limit = full_beta >= limit;
     const auto broken = [&] {
-        StepResult r;
         r.beta = g.alpha;
         r.growth = Growth::broken;
         r.released = stored_energy(old_trial, u);  // everything the bond held goes
         r.surface = 4.0 * m.T * g.R * (g.alpha - beta);
         r.mode = dominant_mode(m, old_trial.stress);
-        return r;
+        return s;
     };
     if (reaches_limit && m.residual_ligament <= 0.0) return broken();  // the literal rule: at alpha
     const double step_beta = reaches_limit ? limit : full_beta;
-    const Trial full_trial = evaluate(m, k, g, intact, step_beta, u);
+    s.full_trial = evaluate(m, k, g, intact, step_beta, u);
+    const Trial& full_trial = s.full_trial;
     if (reaches_limit && full_trial.effective >= full_trial.strength) return broken();
-    Trial end = full_trial;
-    Growth growth = Growth::full;
-
-    // (3) With the full length the stress fell below the strength: the crack stopped inside
-    // the step where sigma_e(beta) = S(beta) ("exact compatibility within a timestep").
-    if (full_trial.effective < full_trial.strength) {
-        TrialMemo trials;
-        trials.keep(old_trial);
-        trials.keep(full_trial);
-        const auto excess = [&](double b) {
-            const Trial t = evaluate(m, k, g, intact, b, u);
-            trials.keep(t);
-            return t.effective - t.strength;
-        };
-        const double arrest_beta =
-            brent_root(excess, beta, step_beta, old_trial.effective - old_trial.strength,
-                       full_trial.effective - full_trial.strength);
-        const Trial* kept = trials.find(arrest_beta);
-        end = kept ? *kept : evaluate(m, k, g, intact, arrest_beta, u);
-        growth = Growth::arrested;
+    if (!(full_trial.effective < full_trial.strength)) {
+        r = grown(m, g, intact, u, beta, old_trial.factors, full_trial, Growth::full);
+        return s;
     }
 
-    StepResult r = result_from(end, u, growth, m);
-    r.released = released_energy(intact, old_trial.factors, end.factors, u);
-    r.surface = 4.0 * m.T * g.R * (end.beta - beta);
-    return r;
+    // (3) With the full length the stress fell below the strength: the crack stopped inside
+    // the step where sigma_e(beta) = S(beta) ("exact compatibility within a timestep"), the
+    // root of the excess sigma_e - S on [beta, step_beta].
+    s.start.arrest = true;
+    s.start.problem = ArrestProblem{&m, g, intact, u, beta, step_beta, old_trial.effective - old_trial.strength,
+                                    full_trial.effective - full_trial.strength, old_trial.factors};
+    return s;
+}
+
+// The root of one problem, one trial at a time.
+double scalar_root(const ArrestProblem& p) {
+    const CriterionConstants k = criterion_constants(*p.cement);
+    const auto excess = [&](double b) {
+        const Trial t = evaluate(*p.cement, k, p.g, p.intact, b, p.u);
+        return t.effective - t.strength;
+    };
+    return brent_root(excess, p.beta, p.hi, p.excess_lo, p.excess_hi);
+}
+
+#if DEMBOND_AVX512
+// evaluate's excess sigma_e - S for one bond per lane, each with its cement's constants and
+// stress measure, under the linear damage law: the lane templates evaluate's scalar functions
+// are made of (the factor 1 - beta / alpha between its ends 1 and 0, secant_law, stress_at,
+// strength_at, effective_at), so each lane has the scalar excess's bits.
+struct ArrestLanes {
+    using L = lanes::Lanes8;
+    L R, alpha, kn, ks, kr, un, us, theta_r, shear_divisor, griffith_numerator, griffith_denominator;
+    lanes::Mask8 ligament;
+
+    L excess(L beta) const {
+        const L factor = lanes::select(beta <= L(0.0), L(1.0),
+                                       lanes::select(beta >= alpha, L(0.0), linear_damage_factor(alpha, beta)));
+        const SecantForcesOf<L> f = secant_law<L>(factor, factor, factor, kn, ks, kr, un, us, theta_r);
+        const StressOf<L> s = stress_at<L>(ligament, R, alpha, beta, f.fn, f.fs, f.moment);
+        return effective_at<L>(shear_divisor, s) - strength_at<L>(griffith_numerator, griffith_denominator, beta * R);
+    }
+};
+
+// The roots of problems group[0 .. count), 2 <= count <= 8, on 8 lanes (the spare lanes
+// repeat the first problem; their roots are dropped).
+void lane_roots(const ArrestProblem* p, const std::size_t* group, int count, double* arrest_beta) {
+    alignas(64) double v[16][8];
+    std::uint8_t ligament = 0;
+    for (int l = 0; l < 8; ++l) {
+        const ArrestProblem& q = p[group[l < count ? l : 0]];
+        const CriterionConstants k = criterion_constants(*q.cement);
+        const double column[] = {q.g.R,           q.g.alpha,   q.intact.kn,          q.intact.ks,
+                                 q.intact.kr,     q.u.un,      q.u.us,               q.u.theta_r,
+                                 k.shear_divisor, k.griffith_numerator, k.griffith_denominator,
+                                 q.beta,          q.hi,        q.excess_lo,          q.excess_hi, 0.0};
+        for (int c = 0; c < 16; ++c) v[c][l] = column[c];
+        if (q.cement->stress_measure == BondStressMeasure::ligament) ligament |= static_cast<std::uint8_t>(1u << l);
+    }
+    using L = lanes::Lanes8;
+    auto at = [&](int c) { return L(_mm512_load_pd(v[c])); };
+    const ArrestLanes lanes{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8), at(9), at(10),
+                            lanes::Mask8{ligament}};
+    const L root = brent_root<L>([&](L b) { return lanes.excess(b); }, at(11), at(12), at(13), at(14));
+    alignas(64) double out[8];
+    _mm512_store_pd(out, root.v);
+    for (int l = 0; l < count; ++l) arrest_beta[group[l]] = out[l];
+}
+#endif
+
+}  // namespace
+
+AdvanceStart start_advance(const TrentCement& m, const Geometry& g, const Stiffness& intact, double beta,
+                           const Displacements& u, double dt, bool breakable) {
+    return start(m, criterion_constants(m), g, intact, beta, u, dt, breakable).start;
+}
+
+// The searches of a batch are independent: 8 at a time, their latencies (a division or a
+// square root at every stage of a trial, a dozen trials in a row) overlap.
+void arrest_roots(const ArrestProblem* problems, std::size_t n, double* arrest_beta) {
+#if DEMBOND_AVX512
+    std::size_t group[8];
+    int filled = 0;
+    for (std::size_t q = 0; q < n; ++q) {
+        if (problems[q].cement->damage_law != DamageLaw::linear) {  // the exact law's factors are scalar
+            arrest_beta[q] = scalar_root(problems[q]);
+            continue;
+        }
+        group[filled++] = q;
+        if (filled == 8) {
+            lane_roots(problems, group, filled, arrest_beta);
+            filled = 0;
+        }
+    }
+    if (filled == 1) arrest_beta[group[0]] = scalar_root(problems[group[0]]);
+    if (filled > 1) lane_roots(problems, group, filled, arrest_beta);
+#else
+    for (std::size_t q = 0; q < n; ++q) arrest_beta[q] = scalar_root(problems[q]);
+#endif
+}
+
+StepResult finish_advance(const ArrestProblem& p, double arrest_beta) {
+    const Trial end = evaluate(*p.cement, criterion_constants(*p.cement), p.g, p.intact, arrest_beta, p.u);
+    return grown(*p.cement, p.g, p.intact, p.u, p.beta, p.factors, end, Growth::arrested);
+}
+
+// One step of one bond (docs/model.md §9, paper eqs. 2-4).
+StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& intact,
+                   double beta, const Displacements& u, double dt, bool breakable) {
+    const CriterionConstants k = criterion_constants(m);
+    const Started s = start(m, k, g, intact, beta, u, dt, breakable);
+    if (!s.start.arrest) return s.start.result;
+    // the root one trial at a time, keeping the trials: the one at the root is not recomputed
+    const ArrestProblem& p = s.start.problem;
+    TrialMemo trials;
+    trials.keep(s.old_trial);
+    trials.keep(s.full_trial);
+    const auto excess = [&](double b) {
+        const Trial t = evaluate(m, k, g, intact, b, u);
+        trials.keep(t);
+        return t.effective - t.strength;
+    };
+    const double arrest_beta = brent_root(excess, p.beta, p.hi, p.excess_lo, p.excess_hi);
+    const Trial* kept = trials.find(arrest_beta);
+    return grown(m, g, intact, u, beta, p.factors, kept ? *kept : evaluate(m, k, g, intact, arrest_beta, u),
+                 Growth::arrested);
 }
 
 }  // namespace dembond::trent

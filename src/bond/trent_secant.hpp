@@ -7,6 +7,8 @@
 // gives the same bits.
 #pragma once
 
+#include <limits>
+
 #include "dembond/trent_bond.hpp"
 #include "engine/lanes.hpp"
 
@@ -70,6 +72,37 @@ inline StressOf<L> stress_over_width(L h, L fn, L fs, L moment) {
 template <class L>
 inline L griffith_strength_of(L numerator, L denominator, L c) {
     return lanes::sqrt(numerator / (denominator * c));
+}
+
+/// bond_stress for lanes: the stresses over the loaded half-width of each lane's measure
+/// (`ligament`: a mask, a bool for L = double), and where no width is left (the ligament
+/// measure at beta >= alpha) the signed infinity of each force (a bending moment: +infinity).
+template <class L, class M>
+inline StressOf<L> stress_at(M ligament, L R, L alpha, L beta, L fn, L fs, L moment) {
+    const L h = lanes::select(ligament, loaded_half_width<L>(true, R, alpha, beta),
+                              loaded_half_width<L>(false, R, alpha, beta));
+    const StressOf<L> over = stress_over_width<L>(h, fn, fs, moment);
+    const M width = h > L(0.0);
+    if (lanes::all(width)) return over;
+    const L infinity(std::numeric_limits<double>::infinity());
+    const auto on_no_width = [&](L force) {
+        return lanes::select(force > L(0.0), infinity, lanes::select(force < L(0.0), -infinity, L(0.0)));
+    };
+    return {lanes::select(width, over.normal, lanes::select(moment != L(0.0), infinity, on_no_width(fn))),
+            lanes::select(width, over.shear, on_no_width(fs))};
+}
+
+/// S(c) of eq. 5 for lanes: infinite for c <= 0 (an intact bond has no flaw to grow).
+template <class L>
+inline L strength_at(L numerator, L denominator, L c) {
+    return lanes::select(c > L(0.0), griffith_strength_of<L>(numerator, denominator, c),
+                         L(std::numeric_limits<double>::infinity()));
+}
+
+/// sigma_e of eq. 5 for lanes: only tension drives the crack (sigma_n+ = max(sigma_n, 0)).
+template <class L>
+inline L effective_at(L shear_divisor, StressOf<L> s) {
+    return lanes::hypot(lanes::max(s.normal, L(0.0)), s.shear / shear_divisor);
 }
 
 /// The criterion's comparison sigma_e < S settled without hypot, where it can be (see

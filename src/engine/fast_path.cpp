@@ -684,6 +684,7 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
     range_released_.resize(rb);
     range_breaks_.resize(rb);
     range_broken_.assign(rb, 0);
+    range_batches_.resize(rb);
     range_incoming_.resize(static_cast<std::size_t>(contact_ranges_));
 }
 
@@ -815,19 +816,39 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
             add_staged_bonds(b.i, b.j, c0, c1, st, disk_end, force, moment, held, partials);
             continue;
         }
+        auto kernel_done = [&](std::size_t q) { return q / 8 < groups && (st.done[q / 8] >> (q % 8)) & 1u; };
+        // The bonds the kernel declined (mostly cracks that grow): their laws run first,
+        // together, so that the arrest roots of the cracks that stop inside the step are found
+        // 8 at a time (BondBatch); each update is the one evaluate_bond would compute.
+        BondBatch& batch = range_batches_[r];
+        batch.clear();
+        if (simd)
+            for (std::size_t k = c0; k < c1; ++k) {
+                if (kernel_done(k - c0)) continue;
+                const BondStepInput step = bond_step_input(b, k);
+                if (step.plain) continue;
+                batch.in.push_back(step.in);
+                batch.material.push_back(b.material[k]);
+                batch.bond.push_back(k);
+            }
+        if (!batch.in.empty()) batch.run(b.materials, b.damage_memo);
+        std::size_t next_batched = 0;
 #endif
         for (std::size_t k = c0; k < c1; ++k) {
             const std::int32_t i = b.i[k], j = b.j[k];
             partials.at(k, i);
+            const BondUpdate* given = nullptr;
 #if DEMBOND_AVX512
-            if (const std::size_t q = k - c0; q / 8 < groups && (st.done[q / 8] >> (q % 8)) & 1u) {
+            if (kernel_done(k - c0)) {
+                const std::size_t q = k - c0;
                 partials.current.dissipated += st.dissipated[q];
                 partials.current.stress += Mat2{st.sxx[q], st.sxy[q], st.syx[q], st.syy[q]};
                 apply(k, i, j, Vec2{st.fx[q], st.fy[q]}, st.mi[q], st.mj[q]);
                 continue;
             }
+            if (next_batched < batch.bond.size() && batch.bond[next_batched] == k) given = &batch.out[next_batched++];
 #endif
-            const bool intact = evaluate_bond<true>(b, k, o);
+            const bool intact = evaluate_bond<true>(b, k, o, given);
             if (o.u.released != 0.0 || o.u.surface != 0.0) released.push_back({o.u.released, o.u.surface});
             if (!intact) {
                 p.broken[k] = 1;

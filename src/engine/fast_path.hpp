@@ -23,6 +23,7 @@
 #include <memory>
 #include <vector>
 
+#include "bond/bond_fast.hpp"
 #include "dembond/controls.hpp"
 #include "dembond/measure.hpp"
 #include "dembond/world.hpp"
@@ -130,6 +131,7 @@ private:
     std::vector<std::vector<BreakRecord>> range_breaks_;
     std::vector<std::vector<IncomingBond>> range_incoming_;
     std::vector<std::size_t> range_broken_;
+    std::vector<BondBatch> range_batches_;  // per bond range: the declined bonds of a chunk (own_bonds)
 };
 
 }  // namespace dembond

@@ -314,25 +314,48 @@ template <class L>
     return {q.n * (-fn) + q.t * (-fs), q.li * fs + moment, q.lj * fs - moment};
 }
 
+// Bond k at the end of the step, before its law: the branch vector, the kinematics (with the
+// new shear and rolling springs, not stored) and the law's input. `plain`: an unbreakable intact
+// Trent bond, whose law is the secant law with factors 1.
+struct BondStepInput {
+    Vec2 b;
+    BondKinematicsOf<double> q;
+    BondInput in;
+    bool plain;
+};
+
+inline BondStepInput bond_step_input(const BondSetup& s, std::size_t k) {
+    const std::int32_t i = s.i[k], j = s.j[k];
+    BondStepInput out;
+    out.b = s.cell.minimum_image(s.x[j] - s.x[i]);
+    out.q = bond_geometry(lane_vec2(out.b), s.disk_radius[i], s.disk_radius[j], s.rest_length[k]);
+    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, out.b);
+    bond_rates(out.q, lane_vec2(vrel), s.w[i], s.w[j], s.shear[k], s.rolling[k], s.dt);
+    const double beta = s.beta[k];
+    const MaterialFlags f = s.flags[s.material[k]];
+    const bool breakable = f.breakable && s.breakable[k] != 0;
+    out.in = BondInput{s.radius[k], s.alpha[k], s.delta[k], s.kn0[k], s.ks0[k], s.kr0[k],
+                       beta,        out.q.un,   out.q.us,   out.q.theta_r, s.dt, breakable};
+    out.plain = f.trent && !breakable && beta <= 0.0 && beta < s.alpha[k];
+    return out;
+}
+
 // kOwner: the range that owns the bond updates its state; another range that needs its force
-// evaluates it from the same inputs without writing anything. Returns false if it broke.
+// evaluates it from the same inputs without writing anything. `given`: the bond's update,
+// computed before from the same input (BondBatch), or null. Returns false if it broke.
 template <bool kOwner>
-inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
+inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o, const BondUpdate* given = nullptr) {
     const std::int32_t i = s.i[k], j = s.j[k];
     const std::int32_t mat = s.material[k];
-    const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
-    BondKinematicsOf<double> q = bond_geometry(lane_vec2(b), s.disk_radius[i], s.disk_radius[j], s.rest_length[k]);
-    const Vec2 vrel = plus_gradient(s.zero_L, s.v[j] - s.v[i], s.L, b);
-    bond_rates(q, lane_vec2(vrel), s.w[i], s.w[j], s.shear[k], s.rolling[k], s.dt);
+    const BondStepInput step = bond_step_input(s, k);
+    const BondKinematicsOf<double>& q = step.q;
     if constexpr (kOwner) {
         s.shear[k] = q.us;
         s.rolling[k] = q.theta_r;
     }
-    const double beta = s.beta[k];
     const MaterialFlags f = s.flags[mat];
-    const bool breakable = f.breakable && s.breakable[k] != 0;
     BondUpdate& u = o.u;
-    if (f.trent && !breakable && beta <= 0.0 && beta < s.alpha[k]) {
+    if (step.plain) {
         // the secant law with damage factors 1 (1 x k is k exactly); beta stays
         const trent::SecantForces sf =
             trent::secant_law(trent::DamageFactors{}, s.kn0[k], s.ks0[k], s.kr0[k], q.un, q.us, q.theta_r);
@@ -340,11 +363,9 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
         u.fn = sf.fn;
         u.fs = sf.fs;
         u.moment = sf.moment;
-        u.beta = beta;
+        u.beta = step.in.beta;
     } else {
-        u = update_bond_fast(s.materials[mat], BondInput{s.radius[k], s.alpha[k], s.delta[k], s.kn0[k], s.ks0[k], s.kr0[k],
-                                                    beta, q.un, q.us, q.theta_r, s.dt, breakable},
-                             kOwner ? s.damage_memo : nullptr, k);
+        u = given ? *given : update_bond_fast(s.materials[mat], step.in, kOwner ? s.damage_memo : nullptr, k);
         if (u.broken) {
             o.mid = s.x[i] + vec2(q.n) * q.li;
             return false;
@@ -364,7 +385,7 @@ inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o) {
     o.fj = vec2(r.fj);
     o.mi = r.mi;
     o.mj = r.mj;
-    o.b = b;
+    o.b = step.b;
     return true;
 }
 

@@ -46,36 +46,9 @@ inline double max(double a, double b) { return std::max(a, b); }
 inline double min(double a, double b) { return std::min(a, b); }
 /// The sign of v as a factor: +1, -1, or 0 for +-0 and NaN.
 inline double sign(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : 0.0; }
+/// Whether every lane's mask is set (a loop over lanes ends when all are done).
+inline bool all(bool c) { return c; }
 
-/// sqrt(a^2 + b^2) without undue overflow or underflow, within an ulp: the square root of the
-/// sum of squares corrected by its rounding error, as in C. F. Borges, "An improved algorithm
-/// for hypot(a, b)" (2019), in the form without a fused multiply-add, with the magnitudes
-/// GNU libc (2.35 and later) takes that road for: the larger in [2^-459, 2^511] and the smaller
-/// above 2^-54 of it. Those are std::hypot's bits operation for operation (the libc on x86-64
-/// is built without fused multiply-adds), inline: the library call was the largest single cost
-/// of a growing crack's root search (docs/performance.md). Elsewhere (a zero, a smaller one
-/// below 2^-54 of the larger, magnitudes outside that range, infinities and NaN) it gives what
-/// std::hypot gives there. tests/unit/engine/test_lanes.cpp compares the two.
-inline double hypot(double a, double b) {
-    const double x = std::abs(a), y = std::abs(b);
-    const double ax = x < y ? y : x, ay = x < y ? x : y;
-    if (!(ax <= 0x1p511) || !(ay >= 0x1p-459)) return std::hypot(a, b);  // scaled ranges, zeros, inf, NaN
-    if (ay <= 0x1p-54 * ax) return ax + ay;  // ay^2 is below half an ulp of ax^2
-    const double h = std::sqrt(ax * ax + ay * ay);
-    // the rounding error of h^2 against ax^2 + ay^2, computed exactly enough in two forms
-    // (which one depends on how close ay is to ax), then one Newton correction of the root
-    double t1, t2;
-    if (h <= 2.0 * ay) {
-        const double delta = h - ay;
-        t1 = ax * (2.0 * delta - ax);
-        t2 = (delta - 2.0 * (ax - ay)) * delta;
-    } else {
-        const double delta = h - ax;
-        t1 = 2.0 * delta * (ax - 2.0 * ay);
-        t2 = (4.0 * delta - ay) * ay + delta * delta;
-    }
-    return h - (t1 + t2) / (2.0 * h);
-}
 
 #if DEMBOND_AVX512
 
@@ -112,6 +85,7 @@ struct Lanes8 {
 };
 
 inline Lanes8 select(Mask8 c, Lanes8 a, Lanes8 b) { return _mm512_mask_mov_pd(b.v, c.bits, a.v); }
+inline bool all(Mask8 c) { return c.bits == __mmask8(0xFF); }
 inline Lanes8 choose(Mask8 c, Lanes8 a, Lanes8 b) { return select(c, a, b); }
 inline Lanes8 sqrt(Lanes8 v) { return avx512::sqrt8(v.v); }
 inline Lanes8 abs(Lanes8 v) { return avx512::abs8(v.v); }
@@ -127,6 +101,61 @@ inline Lanes8 sign(Lanes8 v) {
 }
 
 #endif  // DEMBOND_AVX512
+
+// ---- hypot ------------------------------------------------------------------------------------
+//
+// sqrt(a^2 + b^2) without undue overflow or underflow, within an ulp: the square root of the
+// sum of squares corrected by its rounding error, as in C. F. Borges, "An improved algorithm
+// for hypot(a, b)" (2019), in the form without a fused multiply-add, with the magnitudes GNU
+// libc (2.35 and later) takes that road for: the larger in [2^-459, 2^511] and the smaller above
+// 2^-54 of it. Those are std::hypot's bits operation for operation (the libc on x86-64 is built
+// without fused multiply-adds), inline and for lanes: the library call was the largest single
+// cost of a growing crack's root search (docs/performance.md). Elsewhere (a zero, a smaller one
+// below 2^-54 of the larger, magnitudes outside that range, infinities and NaN) it gives what
+// std::hypot gives there. tests/unit/engine/test_lanes.cpp compares the two.
+
+/// The corrected root for ax >= ay > 0 in the range above (ax, ay: the larger and smaller magnitude).
+template <class L>
+inline L corrected_root(L ax, L ay) {
+    const L two(2.0);
+    const L h = sqrt(ax * ax + ay * ay);
+    // the rounding error of h^2 against ax^2 + ay^2, in one of two forms (which one depends on
+    // how close ay is to ax), then one Newton correction of the root
+    const auto near = h <= two * ay;
+    const L delta_near = h - ay, delta_far = h - ax;
+    const L t1 = choose(near, ax * (two * delta_near - ax), two * delta_far * (ax - two * ay));
+    const L t2 = choose(near, (delta_near - two * (ax - ay)) * delta_near,
+                        (L(4.0) * delta_far - ay) * ay + delta_far * delta_far);
+    return h - (t1 + t2) / (two * h);
+}
+
+inline double hypot(double a, double b) {
+    const double x = std::abs(a), y = std::abs(b);
+    const double ax = x < y ? y : x, ay = x < y ? x : y;
+    if (!(ax <= 0x1p511) || !(ay >= 0x1p-459)) return std::hypot(a, b);  // scaled ranges, zeros, inf, NaN
+    if (ay <= 0x1p-54 * ax) return ax + ay;  // ay^2 is below half an ulp of ax^2
+    return corrected_root(ax, ay);
+}
+
+#if DEMBOND_AVX512
+inline Lanes8 hypot(Lanes8 a, Lanes8 b) {
+    const Lanes8 x = abs(a), y = abs(b);
+    const Mask8 swap = x < y;
+    const Lanes8 ax = select(swap, y, x), ay = select(swap, x, y);
+    const Mask8 own = (ax <= Lanes8(0x1p511)) & (ay >= Lanes8(0x1p-459));
+    Lanes8 r = select(ay <= Lanes8(0x1p-54) * ax, ax + ay, corrected_root(ax, ay));
+    if (own.bits != 0xFF) [[unlikely]] {  // the library for the lanes outside the range
+        alignas(64) double ra[8], aa[8], ba[8];
+        _mm512_store_pd(ra, r.v);
+        _mm512_store_pd(aa, a.v);
+        _mm512_store_pd(ba, b.v);
+        for (int l = 0; l < 8; ++l)
+            if (!((own.bits >> l) & 1u)) ra[l] = std::hypot(aa[l], ba[l]);
+        r = _mm512_load_pd(ra);
+    }
+    return r;
+}
+#endif
 
 /// A two-dimensional vector of lanes (Vec2 for L = double): the geometry of 8 pairs at once.
 template <class L>

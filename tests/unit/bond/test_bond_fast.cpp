@@ -3,7 +3,10 @@
 // taken where it should be (docs/performance.md).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <variant>
+#include <vector>
 
 #include "bond/bond_fast.hpp"
 #include "dembond/generate.hpp"
@@ -98,6 +101,81 @@ TEST(BondFast, UnbreakableIntactTrentIsTheSecantLaw) {
     EXPECT_EQ(u.moment, k.kr * 3e-4);
     EXPECT_FALSE(u.broken);
     EXPECT_EQ(u.released, 0.0);
+}
+
+// BondBatch (the fast path's declined bonds, their arrest roots 8 lanes at a time:
+// trent::arrest_roots) gives update_bond's bits for every bond of a batch. The bonds are drawn
+// at the criterion (sigma_e just above S at the old crack), so that most cracks grow and stop
+// inside the step, with cements that differ from bond to bond (E, nu, T, d, the stress measure,
+// the exact law in some), linear bonds among them, and batches of 1 to 40 bonds (full groups
+// of 8, a short last group, a single root).
+TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
+    Random rng(20261220);
+    std::vector<BondMaterial> materials;
+    for (int q = 0; q < 12; ++q) {
+        TrentCement cement;
+        cement.damage_law = q % 5 == 4 ? DamageLaw::exact : DamageLaw::linear;
+        cement.stress_measure = q % 3 == 1 ? BondStressMeasure::ligament : BondStressMeasure::nominal;
+        cement.E = std::pow(10.0, rng.uniform(7.0, 10.0));
+        cement.nu = rng.uniform(0.0, 0.45);
+        cement.T = std::pow(10.0, rng.uniform(-1.0, 1.0));
+        cement.crack_speed = rng.uniform(20.0, 300.0);
+        BondMaterial m;
+        m.law = cement;
+        materials.push_back(m);
+    }
+    BondMaterial linear;
+    linear.law = LinearBondSprings{};
+    materials.push_back(linear);
+    std::size_t bonds = 0, arrested = 0, arrested_linear = 0;
+    BondBatch batch;
+    for (int round = 0; round < 3000; ++round) {
+        batch.clear();
+        const int n = 1 + static_cast<int>(rng.uniform(0.0, 40.0));
+        for (int q = 0; q < n; ++q) {
+            const int mat = static_cast<int>(rng.uniform(0.0, 11.999));
+            const TrentCement& cement = std::get<TrentCement>(materials[static_cast<std::size_t>(mat)].law);
+            const double R = rng.uniform(0.5e-3, 2e-3), alpha = rng.uniform(0.1, 0.9), delta = rng.uniform(0.01, 0.3);
+            const double beta = alpha * rng.uniform(0.05, 0.6);
+            const trent::Stiffness k = trent::intact_stiffness(cement, R, alpha, delta);
+            // a direction of loading (tension, shear, bending), scaled to sigma_e = S (1 + eps)
+            const trent::Displacements unit{rng.uniform(0.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0) / R};
+            const trent::SecantForces f =
+                trent::secant_forces(trent::damage_factors(cement.damage_law, alpha, beta, delta), k, unit);
+            const double sigma = trent::effective_stress(cement, trent::bond_stress(cement, R, alpha, beta, f.fn, f.fs, f.moment));
+            const double scale = trent::griffith_strength(cement, beta * R) / sigma * (1.0 + rng.uniform(1e-6, 2e-2));
+            const bool to_linear = q % 13 == 12;
+            batch.in.push_back(BondInput{R, alpha, delta, k.kn, k.ks, k.kr, beta, scale * unit.un, scale * unit.us,
+                                         scale * unit.theta_r, rng.uniform(1e-8, 1e-6), true});
+            batch.material.push_back(to_linear ? 12 : mat);
+            batch.bond.push_back(static_cast<std::size_t>(q));
+        }
+        batch.run(materials.data(), nullptr);
+        ASSERT_EQ(batch.out.size(), batch.in.size());
+        for (std::size_t q = 0; q < batch.in.size(); ++q) {
+            const BondMaterial& m = materials[static_cast<std::size_t>(batch.material[q])];
+            const BondUpdate want = update_bond(m, batch.in[q]), got = batch.out[q];
+            ASSERT_TRUE(same(want.fn, got.fn) && same(want.fs, got.fs) && same(want.moment, got.moment) &&
+                        same(want.beta, got.beta) && same(want.energy, got.energy) &&
+                        same(want.released, got.released) && same(want.surface, got.surface) &&
+                        want.broken == got.broken && want.mode == got.mode)
+                << "round " << round << ", bond " << q << ": beta " << want.beta << " vs " << got.beta;
+            ++bonds;
+            if (const TrentCement* cement = std::get_if<TrentCement>(&m.law)) {
+                const BondInput& in = batch.in[q];
+                const bool arrest = trent::start_advance(*cement, trent::Geometry{in.R, in.alpha, in.delta},
+                                                         trent::Stiffness{in.kn0, in.ks0, in.kr0}, in.beta,
+                                                         trent::Displacements{in.un, in.us, in.theta_r}, in.dt, true)
+                                        .arrest;
+                arrested += arrest ? 1 : 0;
+                arrested_linear += arrest && cement->damage_law == DamageLaw::linear ? 1 : 0;
+            }
+        }
+    }
+    // a third of the bonds were arrest roots (the others grew through the step or broke), most
+    // of them on the lanes (the linear law)
+    EXPECT_GT(arrested, bonds / 4) << bonds;
+    EXPECT_GT(arrested_linear, arrested / 2);
 }
 
 }  // namespace
