@@ -318,16 +318,15 @@ double scalar_root(const ArrestProblem& p) {
 #if DEMBOND_AVX512
 // evaluate's excess sigma_e - S for one bond per lane, each with its cement's constants and
 // stress measure, under the linear damage law: the lane templates evaluate's scalar functions
-// are made of (the factor 1 - beta / alpha between its ends 1 and 0, secant_law, stress_at,
-// strength_at, effective_at), so each lane has the scalar excess's bits.
+// are made of (linear_damage_at, secant_law, stress_at, strength_at, effective_at), so each
+// lane has the scalar excess's bits.
 struct ArrestLanes {
     using L = lanes::Lanes8;
     L R, alpha, kn, ks, kr, un, us, theta_r, shear_divisor, griffith_numerator, griffith_denominator;
     lanes::Mask8 ligament;
 
     L excess(L beta) const {
-        const L factor = lanes::select(beta <= L(0.0), L(1.0),
-                                       lanes::select(beta >= alpha, L(0.0), linear_damage_factor(alpha, beta)));
+        const L factor = linear_damage_at(alpha, beta);
         const SecantForcesOf<L> f = secant_law<L>(factor, factor, factor, kn, ks, kr, un, us, theta_r);
         const StressOf<L> s = stress_at<L>(ligament, R, alpha, beta, f.fn, f.fs, f.moment);
         return effective_at<L>(shear_divisor, s) - strength_at<L>(griffith_numerator, griffith_denominator, beta * R);

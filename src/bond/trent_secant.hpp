@@ -38,6 +38,13 @@ inline SecantForces secant_forces(const DamageFactors& f, const Stiffness& intac
     return secant_law<double>(f, intact.kn, intact.ks, intact.kr, u.un, u.us, u.theta_r);
 }
 
+/// damage_factors' factor of the linear law (every mode's) for lanes: 1 - beta / alpha, 1 for an
+/// intact bond (beta <= 0) and 0 at or past the width.
+template <class L>
+inline L linear_damage_at(L alpha, L beta) {
+    return lanes::select(beta <= L(0.0), L(1.0), lanes::select(beta >= alpha, L(0.0), linear_damage_factor(alpha, beta)));
+}
+
 // ---- the criterion of eq. 5, per lane --------------------------------------------------------
 
 /// The constants of one cement's criterion, computed once (the scalar functions and the

@@ -6,6 +6,7 @@
 
 #include "bond/bond_law.hpp"
 #include "bond/damage_memo.hpp"
+#include "bond/trent_secant.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "engine/kernels_avx512.hpp"
 #include "engine/parallel.hpp"
@@ -63,6 +64,54 @@ std::size_t linear_pair_terms8(const World& world, std::size_t lo, std::size_t h
             _mm512_storeu_pd(nx + k, _mm512_maskz_div_pd(touch, bx, norm));
             _mm512_storeu_pd(ny + k, _mm512_maskz_div_pd(touch, by, norm));
         }
+    }
+    return k;
+}
+
+// The terms of bonds [lo, hi) 8 at a time where all 8 are Trent bonds under the linear damage
+// law (`linear`, per material): the scalar loop's factor (linear_damage_at: damage_factors'
+// value) and products lane by lane, and for the components their normals. Other groups, and
+// those whose image needs Cell's full form, go to `scalar`. Returns the first bond left over.
+template <CellKind K, class Scalar>
+std::size_t linear_bond_terms8(const World& world, const std::vector<std::uint8_t>& linear, std::size_t lo,
+                               std::size_t hi, double* __restrict k_l2, double* __restrict spring_k_l2,
+                               double* __restrict nx, double* __restrict ny, Scalar&& scalar) {
+    using namespace avx512;
+    using lanes::Lanes8;
+    const kernels::CellImage8<K> image(world.cell);
+    const auto& bd = world.bonds;
+    const Vec2* x = world.disks.position.data();
+    std::size_t k = lo;
+    for (; k + 8 <= hi; k += 8) {
+        bool all_linear = true;
+        for (std::size_t l = 0; l < 8; ++l) all_linear = all_linear && linear[static_cast<std::size_t>(bd.material[k + l])];
+        if (!all_linear) {
+            scalar(k, k + 8);
+            continue;
+        }
+        const Lanes8 factor = trent::linear_damage_at<Lanes8>(_mm512_loadu_pd(bd.alpha.data() + k),
+                                                              _mm512_loadu_pd(bd.beta.data() + k));
+        const Lanes8 rest = _mm512_loadu_pd(bd.rest_length.data() + k);
+        const Lanes8 term = Lanes8(_mm512_loadu_pd(bd.kn0.data() + k)) * factor * rest * rest;
+        if (!spring_k_l2) {
+            _mm512_storeu_pd(k_l2 + k, term);
+            continue;
+        }
+        __m512d xi, yi, xj, yj;
+        load_positions8(x, bd.i.data() + k, xi, yi);
+        load_positions8(x, bd.j.data() + k, xj, yj);
+        __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
+        if (!image.apply(bx, by)) [[unlikely]] {
+            scalar(k, k + 8);
+            continue;
+        }
+        _mm512_storeu_pd(k_l2 + k, term);
+        const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
+        const __mmask8 has_normal = _mm512_cmp_pd_mask(d2, _mm512_setzero_pd(), _CMP_GT_OQ);
+        const __m512d norm = sqrt8(d2);
+        _mm512_storeu_pd(spring_k_l2 + k, _mm512_maskz_mov_pd(has_normal, term));
+        _mm512_storeu_pd(nx + k, _mm512_maskz_div_pd(has_normal, bx, norm));
+        _mm512_storeu_pd(ny + k, _mm512_maskz_div_pd(has_normal, by, norm));
     }
     return k;
 }
@@ -124,7 +173,7 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
 #endif
         scalar_pairs(lo, hi);
     };
-    auto bonds = [&](std::size_t lo, std::size_t hi) {
+    auto scalar_bonds = [&](std::size_t lo, std::size_t hi) {
         const std::int32_t* __restrict bi = bd.i.data();
         const std::int32_t* __restrict bj = bd.j.data();
         const std::int32_t* __restrict material = bd.material.data();
@@ -144,6 +193,28 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
             nx_out[n_pairs + k] = n.x;
             ny_out[n_pairs + k] = n.y;
         }
+    };
+#if DEMBOND_AVX512
+    linear_trent_.resize(world.bond_materials.size());
+    for (std::size_t q = 0; q < world.bond_materials.size(); ++q)
+        linear_trent_[q] = visit_bond_law(
+            world.bond_materials[q], [](const TrentCement& c) { return c.damage_law == DamageLaw::linear; },
+            [](const LinearBondSprings&) { return false; });
+#endif
+    auto bonds = [&](std::size_t lo, std::size_t hi) {
+#if DEMBOND_AVX512
+        if (cell.kind() == CellKind::periodic_box)
+            lo = linear_bond_terms8<CellKind::periodic_box>(world, linear_trent_, lo, hi, k_l2_out + n_pairs,
+                                                           spring_out ? spring_out + n_pairs : nullptr,
+                                                           nx_out ? nx_out + n_pairs : nullptr,
+                                                           ny_out ? ny_out + n_pairs : nullptr, scalar_bonds);
+        else if (cell.kind() == CellKind::open)
+            lo = linear_bond_terms8<CellKind::open>(world, linear_trent_, lo, hi, k_l2_out + n_pairs,
+                                                    spring_out ? spring_out + n_pairs : nullptr,
+                                                    nx_out ? nx_out + n_pairs : nullptr,
+                                                    ny_out ? ny_out + n_pairs : nullptr, scalar_bonds);
+#endif
+        scalar_bonds(lo, hi);
     };
     const int ranges = pool ? pool->threads() : 1;
     parallel_ranges(pool, ranges, [&](int r) {

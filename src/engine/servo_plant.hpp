@@ -16,6 +16,7 @@
 // part of a servo-controlled step (docs/performance.md).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "dembond/vec2.hpp"
@@ -43,6 +44,7 @@ private:
     // per item (the pairs, then the bonds): k l^2 for K (0 for a pair not touching), and for
     // the components k l^2 again with the unit normal (0 and (0, 0) where a term is absent)
     std::vector<double> k_l2_, spring_k_l2_, normal_x_, normal_y_;
+    std::vector<std::uint8_t> linear_trent_;  // per bond material: a Trent cement under the linear damage law
 };
 
 }  // namespace dembond
