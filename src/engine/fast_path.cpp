@@ -194,6 +194,13 @@ void point_at_disks(Kernel& k, DiskArrays& d) {
 
 bool FastPath::simd_available() { return DEMBOND_AVX512 != 0; }
 
+// The bonds of a chunk that the bond kernel declined and whose law may grow a crack: their
+// kinematics, kept for the bond-order loop, and their laws, run together (own_bonds).
+struct DeclinedBonds {
+    std::vector<BondStepInput> steps;
+    BondBatch batch;
+};
+
 FastPath::FastPath(int threads, bool simd) : threads_(std::max(1, threads)), simd_(simd && simd_available()) {
     if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
 }
@@ -684,7 +691,7 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
     range_released_.resize(rb);
     range_breaks_.resize(rb);
     range_broken_.assign(rb, 0);
-    range_batches_.resize(rb);
+    range_declined_.resize(rb);
     range_incoming_.resize(static_cast<std::size_t>(contact_ranges_));
 }
 
@@ -820,8 +827,10 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
         // The bonds the kernel declined (mostly cracks that grow): their laws run first,
         // together, so that the arrest roots of the cracks that stop inside the step are found
         // 8 at a time (BondBatch); each update is the one evaluate_bond would compute.
-        BondBatch& batch = range_batches_[r];
+        DeclinedBonds& declined = range_declined_[r];
+        BondBatch& batch = declined.batch;
         batch.clear();
+        declined.steps.clear();
         if (simd)
             for (std::size_t k = c0; k < c1; ++k) {
                 if (kernel_done(k - c0)) continue;
@@ -830,6 +839,7 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
                 batch.in.push_back(step.in);
                 batch.material.push_back(b.material[k]);
                 batch.bond.push_back(k);
+                declined.steps.push_back(step);
             }
         if (!batch.in.empty()) batch.run(b.materials, b.damage_memo);
         std::size_t next_batched = 0;
@@ -837,6 +847,7 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
         for (std::size_t k = c0; k < c1; ++k) {
             const std::int32_t i = b.i[k], j = b.j[k];
             partials.at(k, i);
+            const BondStepInput* given_step = nullptr;
             const BondUpdate* given = nullptr;
 #if DEMBOND_AVX512
             if (kernel_done(k - c0)) {
@@ -846,9 +857,12 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
                 apply(k, i, j, Vec2{st.fx[q], st.fy[q]}, st.mi[q], st.mj[q]);
                 continue;
             }
-            if (next_batched < batch.bond.size() && batch.bond[next_batched] == k) given = &batch.out[next_batched++];
+            if (next_batched < batch.bond.size() && batch.bond[next_batched] == k) {
+                given_step = &declined.steps[next_batched];
+                given = &batch.out[next_batched++];
+            }
 #endif
-            const bool intact = evaluate_bond<true>(b, k, o, given);
+            const bool intact = evaluate_bond<true>(b, k, o, given_step, given);
             if (o.u.released != 0.0 || o.u.surface != 0.0) released.push_back({o.u.released, o.u.surface});
             if (!intact) {
                 p.broken[k] = 1;

@@ -23,13 +23,14 @@
 #include <memory>
 #include <vector>
 
-#include "bond/bond_fast.hpp"
 #include "dembond/controls.hpp"
 #include "dembond/measure.hpp"
 #include "dembond/world.hpp"
 #include "engine/step_path.hpp"
 
 namespace dembond {
+
+struct DeclinedBonds;
 
 class FastPath final : public StepPath {
 public:
@@ -131,7 +132,7 @@ private:
     std::vector<std::vector<BreakRecord>> range_breaks_;
     std::vector<std::vector<IncomingBond>> range_incoming_;
     std::vector<std::size_t> range_broken_;
-    std::vector<BondBatch> range_batches_;  // per bond range: the declined bonds of a chunk (own_bonds)
+    std::vector<DeclinedBonds> range_declined_;  // per bond range: the bonds of a chunk the kernel declined (own_bonds)
 };
 
 }  // namespace dembond

@@ -341,13 +341,15 @@ inline BondStepInput bond_step_input(const BondSetup& s, std::size_t k) {
 }
 
 // kOwner: the range that owns the bond updates its state; another range that needs its force
-// evaluates it from the same inputs without writing anything. `given`: the bond's update,
-// computed before from the same input (BondBatch), or null. Returns false if it broke.
+// evaluates it from the same inputs without writing anything. `given_step` and `given`: the
+// bond's bond_step_input and its update, computed before in this evaluation (BondBatch), or
+// null. Returns false if it broke.
 template <bool kOwner>
-inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o, const BondUpdate* given = nullptr) {
+inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o, const BondStepInput* given_step = nullptr,
+                          const BondUpdate* given = nullptr) {
     const std::int32_t i = s.i[k], j = s.j[k];
     const std::int32_t mat = s.material[k];
-    const BondStepInput step = bond_step_input(s, k);
+    const BondStepInput step = given_step ? *given_step : bond_step_input(s, k);
     const BondKinematicsOf<double>& q = step.q;
     if constexpr (kOwner) {
         s.shear[k] = q.us;
