@@ -161,7 +161,8 @@ L brent_root(const F& h, L lo, L hi, L h_lo, L h_hi) {
         d = select(interpolate, p / q, half_bracket);
         a = b;
         fa = fb;
-        // a finished lane keeps its b (a sane argument for h, whose value it no longer needs)
+        // a finished lane takes no new step (its b stays one of the points already evaluated:
+        // a sane argument for h, whose value it no longer needs)
         b = select(done, b, b + select(abs(d) > tolerance, d, lanes::copysign(tolerance, half_bracket)));
         fb = h(b);
     }

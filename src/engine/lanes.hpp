@@ -107,8 +107,8 @@ inline Lanes8 sign(Lanes8 v) {
 // sqrt(a^2 + b^2) without undue overflow or underflow, within an ulp: the square root of the
 // sum of squares corrected by its rounding error, as in C. F. Borges, "An improved algorithm
 // for hypot(a, b)" (2019), in the form without a fused multiply-add, with the magnitudes GNU
-// libc (2.35 and later) takes that road for: the larger in [2^-459, 2^511] and the smaller above
-// 2^-54 of it. Those are std::hypot's bits operation for operation (the libc on x86-64 is built
+// libc (2.35 and later) takes that road for: the larger at most 2^511, the smaller at least
+// 2^-459 and above 2^-54 of the larger. Those are std::hypot's bits operation for operation (the libc on x86-64 is built
 // without fused multiply-adds), inline and for lanes: the library call was the largest single
 // cost of a growing crack's root search (docs/performance.md). Elsewhere (a zero, a smaller one
 // below 2^-54 of the larger, magnitudes outside that range, infinities and NaN) it gives what

@@ -33,8 +33,8 @@ namespace {
 // flagged one) stay where they are.
 template <class T>
 void compact(std::vector<T>& v, const std::vector<std::uint8_t>& flag, std::size_t first) {
-    std::size_t out = first;
-    for (std::size_t k = first; k < v.size(); ++k)
+    std::size_t out = std::min(first, v.size());
+    for (std::size_t k = out; k < v.size(); ++k)
         if (!flag[k]) v[out++] = v[k];
     v.resize(out);
 }

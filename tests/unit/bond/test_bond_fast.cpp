@@ -107,8 +107,9 @@ TEST(BondFast, UnbreakableIntactTrentIsTheSecantLaw) {
 // trent::arrest_roots) gives update_bond's bits for every bond of a batch. The bonds are drawn
 // at the criterion (sigma_e just above S at the old crack), so that most cracks grow and stop
 // inside the step, with cements that differ from bond to bond (E, nu, T, d, the stress measure,
-// the exact law in some), linear bonds among them, and batches of 1 to 40 bonds (full groups
-// of 8, a short last group, a single root).
+// the exact law in some), linear bonds among them, cracks from 1 % to all of the width, some
+// unbreakable, and batches of 1 to 40 bonds (full groups of 8, a short last group, a single
+// root), every other round with a damage memo (the exact law's shortcut through it).
 TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
     Random rng(20261220);
     std::vector<BondMaterial> materials;
@@ -136,7 +137,7 @@ TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
             const int mat = static_cast<int>(rng.uniform(0.0, 11.999));
             const TrentCement& cement = std::get<TrentCement>(materials[static_cast<std::size_t>(mat)].law);
             const double R = rng.uniform(0.5e-3, 2e-3), alpha = rng.uniform(0.1, 0.9), delta = rng.uniform(0.01, 0.3);
-            const double beta = alpha * rng.uniform(0.05, 0.6);
+            const double beta = alpha * (q % 9 == 8 ? rng.uniform(0.9, 1.05) : rng.uniform(0.01, 0.6));
             const trent::Stiffness k = trent::intact_stiffness(cement, R, alpha, delta);
             // a direction of loading (tension, shear, bending), scaled to sigma_e = S (1 + eps)
             const trent::Displacements unit{rng.uniform(0.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0) / R};
@@ -146,26 +147,30 @@ TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
             const double scale = trent::griffith_strength(cement, beta * R) / sigma * (1.0 + rng.uniform(1e-6, 2e-2));
             const bool to_linear = q % 13 == 12;
             batch.in.push_back(BondInput{R, alpha, delta, k.kn, k.ks, k.kr, beta, scale * unit.un, scale * unit.us,
-                                         scale * unit.theta_r, rng.uniform(1e-8, 1e-6), true});
+                                         scale * unit.theta_r, rng.uniform(1e-8, 1e-6), q % 17 != 16});
             batch.material.push_back(to_linear ? 12 : mat);
             batch.bond.push_back(static_cast<std::size_t>(q));
         }
-        batch.run(materials.data(), nullptr);
+        DamageFactorMemo memo;
+        memo.resize(static_cast<std::size_t>(n));
+        batch.run(materials.data(), round % 2 ? &memo : nullptr);
         ASSERT_EQ(batch.out.size(), batch.in.size());
         for (std::size_t q = 0; q < batch.in.size(); ++q) {
             const BondMaterial& m = materials[static_cast<std::size_t>(batch.material[q])];
             const BondUpdate want = update_bond(m, batch.in[q]), got = batch.out[q];
+            // (the shortcut leaves energy and mode at zero: the engine reads them for broken bonds only)
             ASSERT_TRUE(same(want.fn, got.fn) && same(want.fs, got.fs) && same(want.moment, got.moment) &&
-                        same(want.beta, got.beta) && same(want.energy, got.energy) &&
-                        same(want.released, got.released) && same(want.surface, got.surface) &&
-                        want.broken == got.broken && want.mode == got.mode)
+                        same(want.beta, got.beta) && same(want.released, got.released) &&
+                        same(want.surface, got.surface) && want.broken == got.broken &&
+                        (!want.broken || (same(want.energy, got.energy) && want.mode == got.mode)))
                 << "round " << round << ", bond " << q << ": beta " << want.beta << " vs " << got.beta;
             ++bonds;
             if (const TrentCement* cement = std::get_if<TrentCement>(&m.law)) {
                 const BondInput& in = batch.in[q];
                 const bool arrest = trent::start_advance(*cement, trent::Geometry{in.R, in.alpha, in.delta},
                                                          trent::Stiffness{in.kn0, in.ks0, in.kr0}, in.beta,
-                                                         trent::Displacements{in.un, in.us, in.theta_r}, in.dt, true)
+                                                         trent::Displacements{in.un, in.us, in.theta_r}, in.dt,
+                                                         in.breakable)
                                         .arrest;
                 arrested += arrest ? 1 : 0;
                 arrested_linear += arrest && cement->damage_law == DamageLaw::linear ? 1 : 0;

@@ -241,12 +241,21 @@ TEST(LaneTemplates, BuildingBlocksFollowTheScalarOperators) {
 #endif
 
 // lanes::hypot is std::hypot inline: the same bits for every pair of doubles (it calls
-// std::hypot outside the range its own form covers). Random magnitudes over the whole range
-// (subnormals, the scaling thresholds 2^-459 and 2^511, the cut-off ratio 2^-54), ratios near
-// the two forms' boundary h = 2 ay, zeros, infinities and NaN; 4 million pairs.
+// std::hypot outside the range its own form covers), in its scalar form and in each of 8 lanes
+// (where lanes outside that range take the library one by one). Random magnitudes over the
+// whole range (subnormals, the scaling thresholds 2^-459 and 2^511, the cut-off ratio 2^-54),
+// ratios near the two forms' boundary h = 2 ay, zeros, infinities and NaN; 4 million pairs.
+// (GNU libc on x86-64 is built for the baseline processor, without fused multiply-adds, which
+// this form follows; a libc built with them would fail here, not be skipped.)
 TEST(ExactHypot, GivesTheBitsOfTheLibrary) {
 #if !defined(__GLIBC__) || __GLIBC__ < 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ < 35)
     GTEST_SKIP() << "the C library is not GNU libc 2.35 or later: lanes::hypot follows that one's std::hypot";
+#endif
+    auto same_or_nan = [](double x, double y) {
+        return std::memcmp(&x, &y, sizeof x) == 0 || (std::isnan(x) && std::isnan(y));
+    };
+#if DEMBOND_AVX512
+    Eight lane_a{}, lane_b{}, lane_libm{};
 #endif
     std::mt19937_64 rng(20261220);
     std::uniform_real_distribution<double> unit(0.5, 1.0);
@@ -297,9 +306,22 @@ TEST(ExactHypot, GivesTheBitsOfTheLibrary) {
         a = sign(a);
         b = sign(b);
         const double mine = lanes::hypot(a, b), libm = std::hypot(a, b);
-        ASSERT_TRUE(std::memcmp(&mine, &libm, sizeof mine) == 0 || (std::isnan(mine) && std::isnan(libm)))
+        ASSERT_TRUE(same_or_nan(mine, libm))
             << std::hexfloat << "hypot(" << a << ", " << b << "): " << mine << " against the library's " << libm;
         ++checked;
+#if DEMBOND_AVX512
+        // 8 consecutive pairs (of the 8 cases above) as one Lanes8
+        lane_a[k % 8] = a;
+        lane_b[k % 8] = b;
+        lane_libm[k % 8] = libm;
+        if (k % 8 == 7) {
+            const Eight v = store(lanes::hypot(load(lane_a), load(lane_b)));
+            for (int l = 0; l < 8; ++l)
+                ASSERT_TRUE(same_or_nan(v[l], lane_libm[l]))
+                    << std::hexfloat << "lane " << l << ": hypot(" << lane_a[l] << ", " << lane_b[l] << "): " << v[l]
+                    << " against the library's " << lane_libm[l];
+        }
+#endif
         const double ax = std::max(std::abs(a), std::abs(b)), ay = std::min(std::abs(a), std::abs(b));
         if (ax <= 0x1p511 && ay >= 0x1p-459 && ay > 0x1p-54 * ax) ++in_own_form;
     }
