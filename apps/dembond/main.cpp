@@ -296,6 +296,8 @@ int main(int argc, char** argv) {
     benchmark->add_option("--disks", bo.disks, "biaxial-bonded: disks (default 20000)")->check(CLI::Range(50, 10000000));
     benchmark->add_option("--skin", bo.skin, "Verlet skin as a fraction of the radius");
     benchmark->add_flag("--generator-order", bo.generator_order, "biaxial-bonded: disks in the random generator's order (by radius), not in rows");
+    benchmark->add_option("--write-sample", bo.write_sample,
+                          "biaxial-bonded: write the timed sample (after the warm-up) to this folder as disks.csv, bonds.csv, cell.csv, for bench/peers/esys-biaxial.py");
     benchmark->add_flag("--reference", bo.reference, "run the plain serial reference path");
     bool no_simd = false;
     benchmark->add_flag("--no-simd", no_simd, "fast path without its AVX-512 kernels (the scalar loops)");

@@ -6,8 +6,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
+#include <variant>
 
 #include <fmt/format.h>
 
@@ -284,7 +289,81 @@ BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const Simulatio
     return out;
 }
 
+namespace {
+// One CSV file of the sample, opened for writing; throws with the path if it cannot be.
+struct CsvFile {
+    explicit CsvFile(const std::filesystem::path& p) : path(p), f(std::fopen(p.c_str(), "w"), &std::fclose) {
+        if (!f) throw std::runtime_error("cannot write " + p.string());
+    }
+    void close() {
+        if (std::fclose(f.release()) != 0) throw std::runtime_error("cannot write " + path.string());
+    }
+    std::filesystem::path path;
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f;
+};
+}  // namespace
+
+void write_biaxial_sample(const World& w, const Controls& shear, const std::string& dir) {
+    namespace fs = std::filesystem;
+    const fs::path root(dir);
+    fs::create_directories(root);
+    const DiskArrays& d = w.disks;
+    {
+        CsvFile out(root / "disks.csv");
+        fmt::print(out.f.get(), "id,x,y,radius,mass,vx,vy,omega\n");
+        for (std::size_t k = 0; k < d.size(); ++k) {
+            const Vec2 x = w.cell.wrap(d.position[k]);
+            fmt::print(out.f.get(), "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", k, x.x, x.y, d.radius[k],
+                       d.mass(k), d.velocity[k].x, d.velocity[k].y, d.omega[k]);
+        }
+        out.close();
+    }
+    {
+        // The strengths the crack leaves: the force (or moment) that alone brings the bond to
+        // the Griffith criterion with its present crack, S(beta R) over the engine's own stress
+        // of a unit load (bond_stress is linear in each load), so that the peers' breaking
+        // forces come from the same law. The shear term of the criterion is sigma_s^2 / (2 (1 + nu)).
+        const BondArrays& b = w.bonds;
+        CsvFile out(root / "bonds.csv");
+        fmt::print(out.f.get(),
+                   "i,j,rest_length,length,radius,alpha,delta,beta,kn0,ks0,kr0,fn,fs,moment,"
+                   "tension_strength,shear_strength,moment_strength\n");
+        for (std::size_t k = 0; k < b.size(); ++k) {
+            const double length = norm(w.cell.minimum_image(d.position[b.j[k]] - d.position[b.i[k]]));
+            double tension = std::numeric_limits<double>::infinity(), shear_s = tension, moment_s = tension;
+            if (const auto* cement = std::get_if<TrentCement>(&w.bond_materials.at(b.material[k]).law);
+                cement && b.breakable[k]) {
+                const double S = trent::griffith_strength(*cement, b.beta[k] * b.radius[k]);
+                auto unit = [&](double fn, double fs, double m) {
+                    return trent::bond_stress(*cement, b.radius[k], b.alpha[k], b.beta[k], fn, fs, m);
+                };
+                tension = S / unit(1.0, 0.0, 0.0).normal;
+                shear_s = S * std::sqrt(2.0 * (1.0 + cement->nu)) / unit(0.0, 1.0, 0.0).shear;
+                moment_s = S / unit(0.0, 0.0, 1.0).normal;
+            }
+            fmt::print(out.f.get(), "{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+                       b.i[k], b.j[k], b.rest_length[k], length, b.radius[k], b.alpha[k], b.delta[k], b.beta[k],
+                       b.kn0[k], b.ks0[k], b.kr0[k], b.fn[k], b.fs[k], b.moment[k], tension, shear_s, moment_s);
+        }
+        out.close();
+    }
+    {
+        const Mat2 h = w.cell.h(), L = w.velocity_gradient;
+        CsvFile out(root / "cell.csv");
+        fmt::print(out.f.get(),
+                   "hxx,hxy,hyx,hyy,periodic_x,periodic_y,Lxx,Lxy,Lyx,Lyy,dt,step,kn,ks,friction,density,"
+                   "local_damping,pressure,rate_xx,rate_yy\n");
+        fmt::print(out.f.get(), "{:.17g},{:.17g},{:.17g},{:.17g},{:d},{:d},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+                   h.xx, h.xy, h.yx, h.yy, int(w.cell.periodic(0)), int(w.cell.periodic(1)), L.xx, L.xy, L.yx, L.yy, w.dt,
+                   w.step, w.disk_material.kn, w.disk_material.ks, w.disk_material.friction, w.disk_material.density,
+                   shear.local_damping, shear.cell.pressure.value_or(0.0), shear.cell.xx.rate, shear.cell.yy.rate);
+        out.close();
+    }
+}
+
 BenchResult run_bench(const BenchOptions& o) {
+    if (!o.write_sample.empty() && o.problem != "biaxial-bonded")
+        throw std::invalid_argument("--write-sample: only for biaxial-bonded");
     BenchResult res;
     res.problem = o.problem;
     res.threads = o.threads;
@@ -330,6 +409,10 @@ BenchResult run_bench(const BenchOptions& o) {
     res.bonds = sim.world().bonds.size();
     for (int s = 0; s < res.warmup; ++s) sim.step();
     res.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+    // the sample as it is timed, for the peers (outside setup_seconds and the timing; reads only)
+    if (!o.write_sample.empty()) {
+        write_biaxial_sample(sim.world(), controls, o.write_sample);
+    }
     const std::int64_t rebuilds0 = sim.neighbor_rebuilds();
     const std::size_t bonds0 = sim.world().bonds.size();
     const double c0 = process_cpu_seconds();

@@ -36,6 +36,9 @@ struct BenchOptions {
     bool reference = false;         ///< run the plain serial reference path instead of the fast one
     bool generator_order = false;   ///< biaxial-bonded: keep generate_random's disk order (by radius)
     bool simd = true;               ///< the fast path's AVX-512 kernels, where the build has them
+    /// biaxial-bonded: folder to write the timed sample to (after the warm-up, before the timed
+    /// steps) as CSV files for the peer codes (write_biaxial_sample); empty: none
+    std::string write_sample;
     std::uint64_t seed = 12345;
 };
 
@@ -78,6 +81,14 @@ struct BiaxialSample {
 /// every path gives the same sample). `in_rows`: the disks renumbered in rows across the cell
 /// after generation (the default; else in generate_random's order, by decreasing radius).
 BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const SimulationOptions& options, bool in_rows = true);
+
+/// Writes the state of a biaxial-bonded run as the peer codes read it (bench/peers/esys-biaxial.py):
+/// dir/disks.csv (id, x, y, radius, mass, vx, vy, omega: positions wrapped into the cell,
+/// velocities the fluctuation about the mean field L x as the engine holds them), dir/bonds.csv
+/// (i, j, the geometry, the crack, the intact springs, the last forces and the strengths the
+/// crack leaves) and dir/cell.csv (one row: the cell, its periodicity, L, dt, the contact law,
+/// the loading). Creates dir; writes nothing outside it. Reads the world only.
+void write_biaxial_sample(const World& w, const Controls& shear, const std::string& dir);
 
 /// Builds the problem, runs it and measures it.
 BenchResult run_bench(const BenchOptions& options);

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <fcntl.h>
+#include <set>
 #include <thread>
 
 #include "support/builders.hpp"
@@ -362,6 +363,45 @@ TEST_F(Cli, AsciiSnapshotsHoldTheBinaryOnesValues) {
     const auto bad = dembond("check " + file + " --set 'output.vtk_format=\"xml\"'");
     EXPECT_EQ(bad.exit_code, 2) << bad.output;
     expect_contains(bad.output, "output.vtk_format");
+}
+
+// `dembond bench biaxial-bonded --write-sample DIR` (bench/peers/esys-biaxial.py reads DIR):
+// named in the bench's help, the result line the same as without it but for the clocks and the
+// memory, the three files in DIR and nothing else; refused for the other problems.
+TEST_F(Cli, BenchWriteSampleLeavesTheResultLineAlone) {
+    auto r = dembond("bench --help");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    expect_contains(r.output, "--write-sample");
+    const std::string args = "bench biaxial-bonded --disks 300 --steps 20 --warmup 5";
+    auto last_json = [](const std::string& output) {
+        const auto end = output.find_last_not_of('\n');
+        const auto begin = output.rfind('\n', end);
+        nlohmann::json j = nlohmann::json::parse(output.substr(begin == std::string::npos ? 0 : begin + 1));
+        for (const char* clock : {"seconds", "cpu_seconds", "particle_steps_per_s", "particle_steps_per_cpu_s",
+                                  "peak_rss_bytes", "bytes_per_particle", "setup_seconds"})
+            j.erase(clock);
+        return j;
+    };
+    const auto plain = dembond(args);
+    ASSERT_EQ(plain.exit_code, 0) << plain.output;
+    const fs::path sample = dir_ / "sample";
+    const auto written = dembond(args + " --write-sample " + shell_quote(sample.string()));
+    ASSERT_EQ(written.exit_code, 0) << written.output;
+    const nlohmann::json a = last_json(plain.output), b = last_json(written.output);
+    EXPECT_EQ(a.dump(), b.dump());
+    EXPECT_EQ(a.at("particles"), 300);
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(sample)) names.insert(e.path().filename().string());
+    EXPECT_EQ(names, (std::set<std::string>{"bonds.csv", "cell.csv", "disks.csv"}));
+    EXPECT_EQ(testing::read_csv(sample / "disks.csv").rows.size(), 300u);
+    EXPECT_EQ(testing::read_csv(sample / "cell.csv").rows.size(), 1u);
+    EXPECT_GT(testing::read_csv(sample / "bonds.csv").rows.size(), 300u);  // about 2 bonds per disk
+
+    const fs::path other = dir_ / "other";
+    r = dembond("bench hex2d --cells 4 --steps 1 --write-sample " + shell_quote(other.string()));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    expect_contains(r.output, "--write-sample: only for biaxial-bonded");
+    EXPECT_FALSE(fs::exists(other));
 }
 
 TEST_F(Cli, SetOverridesTheRun) {
