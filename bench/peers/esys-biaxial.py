@@ -5,7 +5,7 @@
 #     mpirun --allow-run-as-root -x SAMPLE -x NW -x STEPS -np 2 esysparticle esys-biaxial.py
 # ESyS runs one master rank plus NW workers (-np NW+1). Environment: SAMPLE (the folder that
 # --write-sample wrote), WARM (100), STEPS (1000), NW (1), BINS (8), BREAK (1.0), BOND (thermal or
-# rot, below). Prints
+# rot), EXCLUDE (0): below. Prints
 # "RESULT ... throughput=X particle-steps/s" (bench/vs-peers reads it) with the bonds at the
 # start of the timing and those broken during it, then a CHECK line (no blow-up).
 #
@@ -25,16 +25,18 @@
 #   the compacted sample start far from rest: 90 % of the bonds break in the first 10 steps. Its
 #   thermal variant RotThermalBondPrms (BOND=thermal, the default: RotThermalSphere particles,
 #   RotThermalFriction contacts, diffusivity 0 so that no heat flows) is the same rotational bond
-#   with the same springs and breaking forces resting at the distance when made: the sample's
-#   bonds then start unstressed, as dembond's did when cemented. Either way ESyS's rotational bonds are linear springs (normal, shear, bending; torsion has no
-#   role in 2D) of one stiffness per interaction group, unstressed at creation (their rest length
-#   is the distance when made), and brittle: they break at once when ESyS's criterion on force
-#   over breaking force is met, with no crack that grows. The bonds are split into BINS groups by
-#   the strength that dembond's Griffith criterion gives each with its present crack
-#   (bonds.csv's tension/shear/moment_strength columns); each group gets its bin's median
-#   stiffnesses and strengths, times BREAK;
+#   resting at the distance when made, so the bonds start unstressed (dembond's carry the loads
+#   of their 100 warm-up steps). Either way they are linear springs (normal, shear, bending;
+#   torsion has no role in 2D) with one stiffness set per interaction group, and brittle: a bond
+#   breaks at once when fn/Fn + (fs/Fs)^2 + m/M exceeds 1, with no crack that grows. The bonds
+#   are split into BINS groups by the tensile strength that dembond's Griffith criterion gives
+#   each with its present crack (bonds.csv's tension/shear/moment_strength columns); each group
+#   gets its bin's median springs and strengths, the strengths times BREAK;
+# - contacts act on every touching pair, bonded or not, as in dembond (EXCLUDE=1: not on the
+#   bonded ones, ESyS's usual set-up);
 # - ESyS's local damping acts on the absolute velocity, dembond's on the fluctuation about L x;
-#   ESyS gives a 2D particle the rotational inertia of a sphere (2/5 m r^2), dembond a disk's.
+#   ESyS derives a particle's rotational inertia itself from its mass and radius (not checked
+#   here whether it takes a disk's 1/2 m r^2 in 2D, as dembond does, or a sphere's 2/5 m r^2).
 import csv
 import math
 import os
