@@ -103,7 +103,9 @@ TEST_F(Restart, KilledAtRandomMomentsAndResumedGivesTheSameBytes) {
     std::mt19937 rng(seed);
     SCOPED_TRACE("seed " + std::to_string(seed));
     int from_checkpoint = 0;  // resumes that found a checkpoint (the others start over)
-    for (int trial = 0; trial < 4; ++trial) {
+    // 4 trials, and more (up to 16) until one kill has come after a checkpoint: a run takes a
+    // fraction of a second, so on a fast or a busy machine 4 trials may all finish before it
+    for (int trial = 0; trial < 4 || (from_checkpoint == 0 && trial < 16); ++trial) {
         const fs::path out = dir_ / ("run" + std::to_string(trial));
         // threads: the killed run and each resumed one draw 1 or 2 (the bits are the same)
         auto threads = [&] { return std::to_string(1 + rng() % 2); };
@@ -133,8 +135,7 @@ TEST_F(Restart, KilledAtRandomMomentsAndResumedGivesTheSameBytes) {
         ASSERT_EQ(rc, 0) << log_text();
         expect_same_files(reference(), out, "trial " + std::to_string(trial) + " after " + std::to_string(kills) + " kills");
     }
-    // how many kills land after a checkpoint depends on the machine's load (a busy machine may
-    // finish a run before its kill): at least one must, or the resume path went untested
+    // at least one kill must land after a checkpoint, or the resume path went untested
     EXPECT_GE(from_checkpoint, 1) << "no kill came after a checkpoint";
 }
 
