@@ -1,6 +1,11 @@
 // Fracture of the Trent bond: stresses in the cement, the modified Griffith criterion
 // (paper eq. 5) and crack growth at the finite tip speed d with exact compatibility inside a
 // time step (paper §2.2, eqs. 2-4; docs/model.md §8-§9). See docs/bond-model.md.
+//
+// The arrest root of a crack that stops inside the step is a lane template (brent_root and
+// ArrestLanes below), so that a caller with many bonds finds 8 roots per search
+// (start_advance, arrest_roots, finish_advance): their latencies overlap, and each lane gets
+// the bits of advance's own one-at-a-time search (docs/performance.md).
 #include "dembond/trent_bond.hpp"
 
 #include <algorithm>
