@@ -59,9 +59,10 @@ inline LaneVec2<Lanes8> plus_gradient8(bool zero_L, const Mat2& L, LaneVec2<Lane
 }
 
 // The minimum image of 8 branch vectors in an open or periodic-box cell, with the operations
-// of Cell::minimum_image_as<K>. apply() is false where a lane has a zero component, for which
-// Cell's short form would fall back to its full form: the caller redoes the group with the
-// scalar code.
+// of Cell::minimum_image_as<K>. A lane with a zero component is one for which Cell's short
+// form would fall back to its full form: apply_lanes() returns the other lanes (a kernel declines
+// those), apply() whether there are none (else the caller redoes the group with the scalar
+// code).
 template <CellKind K>
 class CellImage8 {
     static_assert(K == CellKind::open || K == CellKind::periodic_box);
@@ -70,7 +71,7 @@ public:
     explicit CellImage8(const Cell& cell)
         : hxx_(_mm512_set1_pd(cell.h().xx)), hyy_(_mm512_set1_pd(cell.h().yy)),
           ixx_(_mm512_set1_pd(cell.h_inverse().xx)), iyy_(_mm512_set1_pd(cell.h_inverse().yy)) {}
-    bool apply(__m512d& bx, __m512d& by) const {
+    __mmask8 apply_lanes(__m512d& bx, __m512d& by) const {
         if constexpr (K == CellKind::periodic_box) {
             const __m512d half = _mm512_set1_pd(0.5);
             __m512d sx = _mm512_mul_pd(ixx_, bx), sy = _mm512_mul_pd(iyy_, by);
@@ -78,10 +79,11 @@ public:
             sy = _mm512_sub_pd(sy, floor8(_mm512_add_pd(sy, half)));
             bx = _mm512_mul_pd(hxx_, sx);
             by = _mm512_mul_pd(hyy_, sy);
-            if (zero_lanes(bx) | zero_lanes(by)) [[unlikely]] return false;
+            return static_cast<__mmask8>(~(zero_lanes(bx) | zero_lanes(by)));
         }
-        return true;
+        return __mmask8(0xFF);
     }
+    bool apply(__m512d& bx, __m512d& by) const { return apply_lanes(bx, by) == __mmask8(0xFF); }
 
 private:
     __m512d hxx_, hyy_, ixx_, iyy_;
@@ -402,16 +404,7 @@ __mmask8 bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::siz
     first(s.x, xi, yi);
     load_positions8(s.x, s.j + k, xj, yj);
     __m512d bx = _mm512_sub_pd(xj, xi), by = _mm512_sub_pd(yj, yi);
-    if constexpr (K == CellKind::periodic_box) {
-        const __m512d half = _mm512_set1_pd(0.5);
-        __m512d sx = _mm512_mul_pd(_mm512_set1_pd(s.cell.h_inverse().xx), bx);
-        __m512d sy = _mm512_mul_pd(_mm512_set1_pd(s.cell.h_inverse().yy), by);
-        sx = _mm512_sub_pd(sx, floor8(_mm512_add_pd(sx, half)));
-        sy = _mm512_sub_pd(sy, floor8(_mm512_add_pd(sy, half)));
-        bx = _mm512_mul_pd(_mm512_set1_pd(s.cell.h().xx), sx);
-        by = _mm512_mul_pd(_mm512_set1_pd(s.cell.h().yy), sy);
-        done &= static_cast<__mmask8>(~(zero_lanes(bx) | zero_lanes(by)));
-    }
+    done &= CellImage8<K>(s.cell).apply_lanes(bx, by);
     const Lanes8 dt = s.dt;
     const Lanes8 ri = first(s.disk_radius), rj = gather8(vj, s.disk_radius);
     __m512d vix, viy, vjx, vjy;
@@ -424,7 +417,7 @@ __mmask8 bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::siz
                        _mm512_loadu_pd(s.shear + k), _mm512_loadu_pd(s.rolling + k), dt);
     const Lanes8 kn = _mm512_loadu_pd(s.kn0 + k), ks = _mm512_loadu_pd(s.ks0 + k);
     // eq. 2's factor on the cracked lanes, 1 (the intact stiffness exactly) on the others
-    const Lanes8 factor = lanes::select(intact, Lanes8(1.0), trent::linear_damage_factor(alpha, beta));
+    const Lanes8 factor = trent::linear_damage_at(alpha, beta);
     const trent::SecantForcesOf<Lanes8> sf =
         trent::secant_law<Lanes8>(factor, factor, factor, kn, ks, _mm512_loadu_pd(s.kr0 + k), bk.un, bk.us, bk.theta_r);
     if (breakable) {
