@@ -19,6 +19,16 @@
 namespace dembond {
 namespace {
 
+// A small biaxial-bonded benchmark: disks, timed steps, warm-up steps.
+bench::BenchOptions small_biaxial(int disks, int steps, int warmup) {
+    bench::BenchOptions bo;
+    bo.problem = "biaxial-bonded";
+    bo.disks = disks;
+    bo.steps = steps;
+    bo.warmup = warmup;
+    return bo;
+}
+
 TEST(BenchBiaxialBonded, SampleIsCompactedAndCemented) {
     SimulationOptions o;
     const bench::BiaxialSample s = bench::make_biaxial_bonded(800, 5, o);
@@ -51,12 +61,7 @@ TEST(BenchBiaxialBonded, SampleIsCompactedAndCemented) {
 }
 
 TEST(BenchBiaxialBonded, ResultLineCountsBondsAndBreaks) {
-    bench::BenchOptions bo;
-    bo.problem = "biaxial-bonded";
-    bo.disks = 600;
-    bo.steps = 300;
-    bo.warmup = 0;
-    const bench::BenchResult r = bench::run_bench(bo);
+    const bench::BenchResult r = bench::run_bench(small_biaxial(600, 300, 0));
     const nlohmann::json j = nlohmann::json::parse(r.json());
     EXPECT_EQ(j.at("bench"), "biaxial-bonded");
     EXPECT_EQ(j.at("particles").get<std::size_t>(), 600u);
@@ -71,11 +76,7 @@ TEST(BenchBiaxialBonded, ResultLineCountsBondsAndBreaks) {
 TEST(BenchBiaxialBonded, WriteSampleWritesTheTimedSampleAndChangesNothing) {
     namespace fs = std::filesystem;
     const fs::path dir = testing::fresh_dir("write-sample");
-    bench::BenchOptions bo;
-    bo.problem = "biaxial-bonded";
-    bo.disks = 600;
-    bo.steps = 40;
-    bo.warmup = 10;
+    bench::BenchOptions bo = small_biaxial(600, 40, 10);
     const bench::BenchResult plain = bench::run_bench(bo);
     bo.write_sample = (dir / "sample").string();
     const bench::BenchResult written = bench::run_bench(bo);
