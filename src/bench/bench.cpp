@@ -6,10 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <limits>
-#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <variant>
@@ -18,8 +16,10 @@
 
 #include "dembond/generate.hpp"
 #include "dembond/measure.hpp"
+#include "dembond/output.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/trent_bond.hpp"
+#include "bond/trent_secant.hpp"
 #include "engine/fast_path.hpp"
 
 namespace dembond::bench {
@@ -289,45 +289,30 @@ BiaxialSample make_biaxial_bonded(int disks, std::uint64_t seed, const Simulatio
     return out;
 }
 
-namespace {
-// One CSV file of the sample, opened for writing; throws with the path if it cannot be.
-struct CsvFile {
-    explicit CsvFile(const std::filesystem::path& p) : path(p), f(std::fopen(p.c_str(), "w"), &std::fclose) {
-        if (!f) throw std::runtime_error("cannot write " + p.string());
-    }
-    void close() {
-        if (std::fclose(f.release()) != 0) throw std::runtime_error("cannot write " + path.string());
-    }
-    std::filesystem::path path;
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f;
-};
-}  // namespace
-
 void write_biaxial_sample(const World& w, const Controls& shear, const std::string& dir) {
     namespace fs = std::filesystem;
     const fs::path root(dir);
     fs::create_directories(root);
+    const auto exact = [](double v) { return fmt::format("{:.17g}", v); };  // every bit, for the peers
     const DiskArrays& d = w.disks;
     {
-        CsvFile out(root / "disks.csv");
-        fmt::print(out.f.get(), "id,x,y,radius,mass,vx,vy,omega\n");
+        CsvWriter out(root / "disks.csv", {"id", "x", "y", "radius", "mass", "vx", "vy", "omega"});
         for (std::size_t k = 0; k < d.size(); ++k) {
             const Vec2 x = w.cell.wrap(d.position[k]);
-            fmt::print(out.f.get(), "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", k, x.x, x.y, d.radius[k],
-                       d.mass(k), d.velocity[k].x, d.velocity[k].y, d.omega[k]);
+            out.row({std::to_string(k), exact(x.x), exact(x.y), exact(d.radius[k]), exact(d.mass(k)),
+                     exact(d.velocity[k].x), exact(d.velocity[k].y), exact(d.omega[k])});
         }
-        out.close();
     }
     {
         // The strengths the crack leaves: the force (or moment) that alone brings the bond to
         // the Griffith criterion with its present crack, S(beta R) over the engine's own stress
         // of a unit load (bond_stress is linear in each load), so that the peers' breaking
-        // forces come from the same law. The shear term of the criterion is sigma_s^2 / (2 (1 + nu)).
+        // forces come from the same law. The shear term of the criterion is (sigma_s over the
+        // cement's shear divisor sqrt(2 (1 + nu)))^2.
         const BondArrays& b = w.bonds;
-        CsvFile out(root / "bonds.csv");
-        fmt::print(out.f.get(),
-                   "i,j,rest_length,length,radius,alpha,delta,beta,kn0,ks0,kr0,fn,fs,moment,"
-                   "tension_strength,shear_strength,moment_strength\n");
+        CsvWriter out(root / "bonds.csv",
+                      {"i", "j", "rest_length", "length", "radius", "alpha", "delta", "beta", "kn0", "ks0", "kr0", "fn",
+                       "fs", "moment", "tension_strength", "shear_strength", "moment_strength"});
         for (std::size_t k = 0; k < b.size(); ++k) {
             const double length = norm(w.cell.minimum_image(d.position[b.j[k]] - d.position[b.i[k]]));
             double tension = std::numeric_limits<double>::infinity(), shear_s = tension, moment_s = tension;
@@ -338,27 +323,24 @@ void write_biaxial_sample(const World& w, const Controls& shear, const std::stri
                     return trent::bond_stress(*cement, b.radius[k], b.alpha[k], b.beta[k], fn, fs, m);
                 };
                 tension = S / unit(1.0, 0.0, 0.0).normal;
-                shear_s = S * std::sqrt(2.0 * (1.0 + cement->nu)) / unit(0.0, 1.0, 0.0).shear;
+                shear_s = S * trent::criterion_constants(*cement).shear_divisor / unit(0.0, 1.0, 0.0).shear;
                 moment_s = S / unit(0.0, 0.0, 1.0).normal;
             }
-            fmt::print(out.f.get(), "{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
-                       b.i[k], b.j[k], b.rest_length[k], length, b.radius[k], b.alpha[k], b.delta[k], b.beta[k],
-                       b.kn0[k], b.ks0[k], b.kr0[k], b.fn[k], b.fs[k], b.moment[k], tension, shear_s, moment_s);
+            out.row({std::to_string(b.i[k]), std::to_string(b.j[k]), exact(b.rest_length[k]), exact(length),
+                     exact(b.radius[k]), exact(b.alpha[k]), exact(b.delta[k]), exact(b.beta[k]), exact(b.kn0[k]),
+                     exact(b.ks0[k]), exact(b.kr0[k]), exact(b.fn[k]), exact(b.fs[k]), exact(b.moment[k]),
+                     exact(tension), exact(shear_s), exact(moment_s)});
         }
-        out.close();
     }
-    {
-        const Mat2 h = w.cell.h(), L = w.velocity_gradient;
-        CsvFile out(root / "cell.csv");
-        fmt::print(out.f.get(),
-                   "hxx,hxy,hyx,hyy,periodic_x,periodic_y,Lxx,Lxy,Lyx,Lyy,dt,step,kn,ks,friction,density,"
-                   "local_damping,pressure,rate_xx,rate_yy\n");
-        fmt::print(out.f.get(), "{:.17g},{:.17g},{:.17g},{:.17g},{:d},{:d},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
-                   h.xx, h.xy, h.yx, h.yy, int(w.cell.periodic(0)), int(w.cell.periodic(1)), L.xx, L.xy, L.yx, L.yy, w.dt,
-                   w.step, w.disk_material.kn, w.disk_material.ks, w.disk_material.friction, w.disk_material.density,
-                   shear.local_damping, shear.cell.pressure.value_or(0.0), shear.cell.xx.rate, shear.cell.yy.rate);
-        out.close();
-    }
+    const Mat2 h = w.cell.h(), L = w.velocity_gradient;
+    CsvWriter out(root / "cell.csv", {"hxx", "hxy", "hyx", "hyy", "periodic_x", "periodic_y", "Lxx", "Lxy", "Lyx", "Lyy",
+                                      "dt", "step", "kn", "ks", "friction", "density", "local_damping", "pressure",
+                                      "rate_xx", "rate_yy"});
+    out.row({exact(h.xx), exact(h.xy), exact(h.yx), exact(h.yy), std::to_string(int(w.cell.periodic(0))),
+             std::to_string(int(w.cell.periodic(1))), exact(L.xx), exact(L.xy), exact(L.yx), exact(L.yy), exact(w.dt),
+             std::to_string(w.step), exact(w.disk_material.kn), exact(w.disk_material.ks),
+             exact(w.disk_material.friction), exact(w.disk_material.density), exact(shear.local_damping),
+             exact(shear.cell.pressure.value_or(0.0)), exact(shear.cell.xx.rate), exact(shear.cell.yy.rate)});
 }
 
 BenchResult run_bench(const BenchOptions& o) {
