@@ -29,22 +29,28 @@ void BondArrays::reserve(std::size_t n) {
 }
 
 namespace {
-// Keeps the items of v whose flag is clear, in order; the items before `first` (the first
-// flagged one) stay where they are.
+// Keeps the items of v not listed in `gone` (increasing indices), in order: the items before
+// the first stay where they are, and each run between two gone items moves as one block.
 template <class T>
-void compact(std::vector<T>& v, const std::vector<std::uint8_t>& flag, std::size_t first) {
-    std::size_t out = std::min(first, v.size());
-    for (std::size_t k = out; k < v.size(); ++k)
-        if (!flag[k]) v[out++] = v[k];
-    v.resize(out);
+void compact(std::vector<T>& v, const std::vector<std::size_t>& gone) {
+    auto out = v.begin() + static_cast<std::ptrdiff_t>(gone.front());
+    for (std::size_t g = 0; g < gone.size(); ++g) {
+        const std::size_t from = gone[g] + 1, to = g + 1 < gone.size() ? gone[g + 1] : v.size();
+        out = std::copy(v.begin() + static_cast<std::ptrdiff_t>(from), v.begin() + static_cast<std::ptrdiff_t>(to), out);
+    }
+    v.erase(out, v.end());
 }
 }  // namespace
 
 void BondArrays::erase_flagged(const std::vector<std::uint8_t>& flag) {
-    // a break is a few bonds among many, at random places: the arrays move only from the first
-    const std::size_t first = static_cast<std::size_t>(std::find_if(flag.begin(), flag.end(), [](std::uint8_t f) { return f != 0; }) - flag.begin());
-    if (first >= size()) return;
-    for_each_array([&flag, first](auto& v, auto) { compact(v, flag, first); });
+    // a break is a few bonds among many, at random places: the arrays move as a few long
+    // blocks (a memmove each), not item by item past a test of the flag
+    std::vector<std::size_t> gone;
+    const std::size_t n = std::min(flag.size(), size());
+    for (std::size_t k = 0; k < n; ++k)
+        if (flag[k]) gone.push_back(k);
+    if (gone.empty()) return;
+    for_each_array([&gone](auto& v, auto) { compact(v, gone); });
 }
 
 std::size_t World::add_disk(Vec2 p, double r, double density) {
