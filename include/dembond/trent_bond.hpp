@@ -164,4 +164,20 @@ void arrest_roots(const ArrestProblem* problems, std::size_t n, double* arrest_b
 /// The step of an arrested crack from its root.
 StepResult finish_advance(const ArrestProblem& p, double arrest_beta);
 
+/// advance's arguments, for the forms of its halves below that take many bonds at once.
+struct AdvanceArgs {
+    const TrentCement* cement = nullptr;
+    Geometry g;
+    Stiffness intact;
+    Displacements u;
+    double beta = 0.0;
+    double dt = 0.0;
+    bool breakable = true;
+};
+/// start_advance for n bonds, into out: their trials are evaluated 8 at a time under the
+/// linear damage law (one at a time under the exact law), the same bits.
+void start_advances(const AdvanceArgs* args, std::size_t n, AdvanceStart* out);
+/// finish_advance for n arrested cracks, into out, the linear law's trials 8 at a time.
+void finish_advances(const ArrestProblem* problems, const double* arrest_beta, std::size_t n, StepResult* out);
+
 }  // namespace dembond::trent

@@ -63,10 +63,11 @@ inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in, D
         [&](const LinearBondSprings& springs) { return update_linear_bond(springs, in); });
 }
 
-/// update_bond_fast for a batch of bonds, with the arrest roots of the cracks that stop inside
-/// the step found together (trent::arrest_roots, 8 at a time): the same results, to the bit.
-/// The caller fills `in`, `material` (index into the materials) and `bond` (the bond numbers,
-/// for the memo), runs it, and reads `out`.
+/// update_bond_fast for a batch of bonds, with advance's trials (trent::start_advances,
+/// finish_advances) and the arrest roots of the cracks that stop inside the step
+/// (trent::arrest_roots) evaluated 8 at a time: the same results, to the bit. The caller
+/// fills `in`, `material` (index into the materials) and `bond` (the bond numbers, for the
+/// memo), runs it, and reads `out`.
 class BondBatch {
 public:
     std::vector<BondInput> in;
@@ -81,36 +82,53 @@ public:
     }
     void run(const BondMaterial* materials, DamageFactorMemo* memo) {
         out.resize(in.size());
-        problems_.clear();
-        problem_of_.clear();
+        args_.clear();
+        arg_of_.clear();
         for (std::size_t q = 0; q < in.size(); ++q) {
             const BondInput& b = in[q];
             visit_bond_law(
                 materials[material[q]],
                 [&](const TrentCement& cement) {
-                    if (trent_bond_shortcut(cement, b, memo, bond[q], out[q])) return;
-                    const trent::AdvanceStart start = trent::start_advance(
-                        cement, trent::Geometry{b.R, b.alpha, b.delta}, trent::Stiffness{b.kn0, b.ks0, b.kr0}, b.beta,
-                        trent::Displacements{b.un, b.us, b.theta_r}, b.dt, b.breakable);
-                    if (!start.arrest) {
-                        out[q] = bond_update_of(start.result);
-                        return;
-                    }
-                    problems_.push_back(start.problem);
-                    problem_of_.push_back(q);
+                    // A cracked breakable bond under the linear law: the shortcut's test is the
+                    // first trial of start_advances, which makes it 8 at a time.
+                    const bool in_lanes =
+                        cement.damage_law == DamageLaw::linear && b.breakable && b.beta > 0.0 && b.beta < b.alpha;
+                    if (!in_lanes && trent_bond_shortcut(cement, b, memo, bond[q], out[q])) return;
+                    args_.push_back(trent::AdvanceArgs{&cement, trent::Geometry{b.R, b.alpha, b.delta},
+                                                       trent::Stiffness{b.kn0, b.ks0, b.kr0},
+                                                       trent::Displacements{b.un, b.us, b.theta_r}, b.beta, b.dt,
+                                                       b.breakable});
+                    arg_of_.push_back(q);
                 },
                 [&](const LinearBondSprings& springs) { out[q] = update_linear_bond(springs, b); });
         }
+        starts_.resize(args_.size());
+        trent::start_advances(args_.data(), args_.size(), starts_.data());
+        problems_.clear();
+        problem_of_.clear();
+        for (std::size_t a = 0; a < args_.size(); ++a) {
+            if (!starts_[a].arrest) {
+                out[arg_of_[a]] = bond_update_of(starts_[a].result);
+                continue;
+            }
+            problems_.push_back(starts_[a].problem);
+            problem_of_.push_back(arg_of_[a]);
+        }
         roots_.resize(problems_.size());
         trent::arrest_roots(problems_.data(), problems_.size(), roots_.data());
-        for (std::size_t p = 0; p < problems_.size(); ++p)
-            out[problem_of_[p]] = bond_update_of(trent::finish_advance(problems_[p], roots_[p]));
+        ends_.resize(problems_.size());
+        trent::finish_advances(problems_.data(), roots_.data(), problems_.size(), ends_.data());
+        for (std::size_t p = 0; p < problems_.size(); ++p) out[problem_of_[p]] = bond_update_of(ends_[p]);
     }
 
 private:
+    std::vector<trent::AdvanceArgs> args_;
+    std::vector<std::size_t> arg_of_;
+    std::vector<trent::AdvanceStart> starts_;
     std::vector<trent::ArrestProblem> problems_;
     std::vector<std::size_t> problem_of_;
     std::vector<double> roots_;
+    std::vector<trent::StepResult> ends_;
 };
 
 }  // namespace dembond

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "bond/trent_secant.hpp"
 
@@ -252,6 +253,84 @@ StepResult grown(const TrentCement& m, const Geometry& g, const Stiffness& intac
     return r;
 }
 
+// How far the tips can get in this step (2): at the speed d for the whole step, unless they
+// get "through", at alpha (1 - residual_ligament) (TrentCement::residual_ligament): a tip that
+// gets there with the criterion still holding breaks the bond. With a residual > 0 that test
+// is made at the threshold itself, so the breaking opening does not depend on dt.
+struct StepReach {
+    double step_beta;    // the crack at the end of the step if the criterion holds all along
+    bool reaches_limit;  // step_beta is the limit
+};
+
+StepReach step_reach(const TrentCement& m, const Geometry& g, double beta, double dt) {
+    const double limit = g.alpha * (1.0 - m.residual_ligament);
+    const double full_beta = beta + m.crack_speed * dt / g.R;
+    const bool reaches_limit = full_beta >= limit;
+    return {reaches_limit ? limit : full_beta, reaches_limit};
+}
+
+// The step of a bond that breaks in it: everything it held goes.
+StepResult broken_in_step(const TrentCement& m, const Geometry& g, const Displacements& u, double beta,
+                          const Trial& old_trial) {
+    StepResult r;
+    r.beta = g.alpha;
+    r.growth = Growth::broken;
+    r.released = stored_energy(old_trial, u);
+    r.surface = 4.0 * m.T * g.R * (g.alpha - beta);
+    r.mode = dominant_mode(m, old_trial.stress);
+    return r;
+}
+
+// advance's decisions on its trials, so that one bond's trials evaluated one after the other
+// (start) and many bonds' trials evaluated 8 at a time (start_advances) are judged by the same
+// lines.
+//
+// (1) The trial with the crack of the previous step (its sigma_e is set here, where (2) needs
+// it). True where it decides the step, into r: the crack stays, or gets through at once; else
+// (2) needs the trial at step_reach's step_beta.
+bool settled_by_old_trial(const TrentCement& m, const CriterionConstants& k, const Geometry& g, const Displacements& u,
+                          double beta, double dt, bool breakable, Trial& old_trial, StepResult& r) {
+    if (!breakable || below_strength_of(k, old_trial.stress, old_trial.strength)) {
+        r = result_from(old_trial, u, Growth::none, m);
+        return true;
+    }
+    old_trial.effective = effective_of(k, old_trial.stress);
+    // (2) The criterion holds: the tips run (step_reach).
+    if (step_reach(m, g, beta, dt).reaches_limit && m.residual_ligament <= 0.0) {  // the literal rule: at alpha
+        r = broken_in_step(m, g, u, beta, old_trial);
+        return true;
+    }
+    return false;
+}
+
+// (2) with the trial at the step's reach: broken, grown all the way, or (3) with the full
+// length the stress fell below the strength, so the crack stopped inside the step where
+// sigma_e(beta) = S(beta) ("exact compatibility within a timestep"): the root of the excess
+// sigma_e - S on [beta, step_beta], left to find.
+void settle_by_full_trial(const TrentCement& m, const Geometry& g, const Stiffness& intact, const Displacements& u,
+                          double beta, double dt, const Trial& old_trial, const Trial& full_trial, AdvanceStart& out) {
+    const StepReach reach = step_reach(m, g, beta, dt);
+    if (reach.reaches_limit && full_trial.effective >= full_trial.strength) {
+        out.result = broken_in_step(m, g, u, beta, old_trial);
+        return;
+    }
+    if (!(full_trial.effective < full_trial.strength)) {
+        out.result = grown(m, g, intact, u, beta, old_trial.factors, full_trial, Growth::full);
+        return;
+    }
+    out.arrest = true;
+    out.problem = ArrestProblem{&m, g, intact, u, beta, reach.step_beta, old_trial.effective - old_trial.strength,
+                                full_trial.effective - full_trial.strength, old_trial.factors};
+}
+
+// A bond already broken (the engine should have removed it): inert.
+StepResult inert(double beta) {
+    StepResult r;
+    r.beta = beta;
+    r.growth = Growth::broken;
+    return r;
+}
+
 // advance up to the root of its step (3), with the trials at the ends of the bracket.
 struct Started {
     AdvanceStart start;
@@ -261,53 +340,14 @@ struct Started {
 Started start(const TrentCement& m, const CriterionConstants& k, const Geometry& g, const Stiffness& intact,
               double beta, const Displacements& u, double dt, bool breakable) {
     Started s;
-    StepResult& r = s.start.result;
-    if (beta >= g.alpha) {  // already broken (the engine should have removed it): inert
-        r.beta = beta;
-        r.growth = Growth::broken;
+    if (beta >= g.alpha) {
+        s.start.result = inert(beta);
         return s;
     }
-
-    // (1) Trial with the crack of the previous step.
-    Trial& old_trial = s.old_trial;
-    old_trial = evaluate<false>(m, k, g, intact, beta, u);
-    if (!breakable || below_strength_of(k, old_trial.stress, old_trial.strength)) {
-        r = result_from(old_trial, u, Growth::none, m);
-        return s;
-    }
-    old_trial.effective = effective_of(k, old_trial.stress);
-
-    // (2) The criterion holds: the tips run at d for the whole step, unless they get through.
-    // "Through" is alpha (1 - residual_ligament) (TrentCement::residual_ligament): a tip that
-    // gets there with the criterion still holding breaks the bond. With a residual > 0 that
-    // test is made at the threshold itself, so the breaking opening does not depend on dt.
-    const double limit = g.alpha * (1.0 - m.residual_ligament);
-    const double full_beta = beta + m.crack_speed * dt / g.R;
-    const bool reaches_limit = full_beta >= limit;
-    const auto broken = [&] {
-        r.beta = g.alpha;
-        r.growth = Growth::broken;
-        r.released = stored_energy(old_trial, u);  // everything the bond held goes
-        r.surface = 4.0 * m.T * g.R * (g.alpha - beta);
-        r.mode = dominant_mode(m, old_trial.stress);
-        return s;
-    };
-    if (reaches_limit && m.residual_ligament <= 0.0) return broken();  // the literal rule: at alpha
-    const double step_beta = reaches_limit ? limit : full_beta;
-    s.full_trial = evaluate(m, k, g, intact, step_beta, u);
-    const Trial& full_trial = s.full_trial;
-    if (reaches_limit && full_trial.effective >= full_trial.strength) return broken();
-    if (!(full_trial.effective < full_trial.strength)) {
-        r = grown(m, g, intact, u, beta, old_trial.factors, full_trial, Growth::full);
-        return s;
-    }
-
-    // (3) With the full length the stress fell below the strength: the crack stopped inside
-    // the step where sigma_e(beta) = S(beta) ("exact compatibility within a timestep"), the
-    // root of the excess sigma_e - S on [beta, step_beta].
-    s.start.arrest = true;
-    s.start.problem = ArrestProblem{&m, g, intact, u, beta, step_beta, old_trial.effective - old_trial.strength,
-                                    full_trial.effective - full_trial.strength, old_trial.factors};
+    s.old_trial = evaluate<false>(m, k, g, intact, beta, u);
+    if (settled_by_old_trial(m, k, g, u, beta, dt, breakable, s.old_trial, s.start.result)) return s;
+    s.full_trial = evaluate(m, k, g, intact, step_reach(m, g, beta, dt).step_beta, u);
+    settle_by_full_trial(m, g, intact, u, beta, dt, s.old_trial, s.full_trial, s.start);
     return s;
 }
 
@@ -321,49 +361,155 @@ double scalar_root(const ArrestProblem& p) {
     return brent_root(excess, p.beta, p.hi, p.excess_lo, p.excess_hi);
 }
 
+// criterion_constants of the last cement asked for (a batch's bonds mostly share one). Kept
+// for one call only: a cement may change between steps at the same address.
+class ConstantsOf {
+public:
+    const CriterionConstants& operator()(const TrentCement* m) {
+        if (m != cement_) {
+            cement_ = m;
+            k_ = criterion_constants(*m);
+        }
+        return k_;
+    }
+
+private:
+    const TrentCement* cement_ = nullptr;
+    CriterionConstants k_{};
+};
+
 #if DEMBOND_AVX512
-// evaluate's excess sigma_e - S for one bond per lane, each with its cement's constants and
-// stress measure, under the linear damage law: the lane templates evaluate's scalar functions
-// are made of (linear_damage_at, secant_law, stress_at, strength_at, effective_at), so each
-// lane has the scalar excess's bits.
-struct ArrestLanes {
-    using L = lanes::Lanes8;
-    L R, alpha, kn, ks, kr, un, us, theta_r, shear_divisor, griffith_numerator, griffith_denominator;
+using L8 = lanes::Lanes8;
+
+// evaluate's trial for one bond per lane, each with its cement's constants and stress measure,
+// under the linear damage law: the lane templates evaluate's scalar functions are made of
+// (linear_damage_at, secant_law, stress_at, strength_at, effective_at), so each lane has the
+// scalar trial's bits.
+struct TrialLanes {
+    L8 factor, fn, fs, moment, normal, shear, strength, effective;
+};
+
+struct BondLanes {
+    L8 R, alpha, kn, ks, kr, un, us, theta_r, shear_divisor, griffith_numerator, griffith_denominator;
     lanes::Mask8 ligament;
 
-    L excess(L beta) const {
-        const L factor = linear_damage_at(alpha, beta);
-        const SecantForcesOf<L> f = secant_law<L>(factor, factor, factor, kn, ks, kr, un, us, theta_r);
-        const StressOf<L> s = stress_at<L>(ligament, R, alpha, beta, f.fn, f.fs, f.moment);
-        return effective_at<L>(shear_divisor, s) - strength_at<L>(griffith_numerator, griffith_denominator, beta * R);
+    // kEffective: as evaluate's (sigma_e left at 0 without it)
+    template <bool kEffective = true>
+    TrialLanes trial(L8 beta) const {
+        TrialLanes t;
+        t.factor = linear_damage_at(alpha, beta);
+        const SecantForcesOf<L8> f = secant_law<L8>(t.factor, t.factor, t.factor, kn, ks, kr, un, us, theta_r);
+        t.fn = f.fn;
+        t.fs = f.fs;
+        t.moment = f.moment;
+        const StressOf<L8> s = stress_at<L8>(ligament, R, alpha, beta, f.fn, f.fs, f.moment);
+        t.normal = s.normal;
+        t.shear = s.shear;
+        t.strength = strength_at<L8>(griffith_numerator, griffith_denominator, beta * R);
+        t.effective = kEffective ? effective_at<L8>(shear_divisor, s) : L8(0.0);
+        return t;
+    }
+    L8 excess(L8 beta) const {
+        const TrialLanes t = trial(beta);
+        return t.effective - t.strength;
     }
 };
 
-// The roots of problems group[0 .. count), 2 <= count <= 8, on 8 lanes (the spare lanes
-// repeat the first problem; their roots are dropped).
-void lane_roots(const ArrestProblem* p, const std::size_t* group, int count, double* arrest_beta) {
-    alignas(64) double v[16][8];
+// value(q) of the bonds group[0 .. count) on 8 lanes, the spare lanes repeating the first.
+template <class F>
+L8 lane_values(const std::size_t* group, int count, const F& value) {
+    alignas(64) double v[8];
+    for (int l = 0; l < 8; ++l) v[l] = value(group[l < count ? l : 0]);
+    return L8(_mm512_load_pd(v));
+}
+
+// The lanes of bonds[group[0 .. count)], 1 <= count <= 8: a Bond is anything with advance's
+// cement, g, intact and u (AdvanceArgs, ArrestProblem).
+template <class Bond>
+BondLanes bond_lanes(const Bond* bonds, const std::size_t* group, int count, ConstantsOf& constants) {
+    alignas(64) double v[11][8];
     std::uint8_t ligament = 0;
     for (int l = 0; l < 8; ++l) {
-        const ArrestProblem& q = p[group[l < count ? l : 0]];
-        const CriterionConstants k = criterion_constants(*q.cement);
-        const double column[] = {q.g.R,           q.g.alpha,   q.intact.kn,          q.intact.ks,
-                                 q.intact.kr,     q.u.un,      q.u.us,               q.u.theta_r,
-                                 k.shear_divisor, k.griffith_numerator, k.griffith_denominator,
-                                 q.beta,          q.hi,        q.excess_lo,          q.excess_hi, 0.0};
-        for (int c = 0; c < 16; ++c) v[c][l] = column[c];
+        const Bond& q = bonds[group[l < count ? l : 0]];
+        const CriterionConstants& k = constants(q.cement);
+        const double column[] = {q.g.R,       q.g.alpha, q.intact.kn,     q.intact.ks,         q.intact.kr,
+                                 q.u.un,      q.u.us,    q.u.theta_r,     k.shear_divisor,     k.griffith_numerator,
+                                 k.griffith_denominator};
+        for (int c = 0; c < 11; ++c) v[c][l] = column[c];
         if (q.cement->stress_measure == BondStressMeasure::ligament) ligament |= static_cast<std::uint8_t>(1u << l);
     }
-    using L = lanes::Lanes8;
-    auto at = [&](int c) { return L(_mm512_load_pd(v[c])); };
-    const ArrestLanes lanes{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8), at(9), at(10),
-                            lanes::Mask8{ligament}};
-    const L root = brent_root<L>([&](L b) { return lanes.excess(b); }, at(11), at(12), at(13), at(14));
+    const auto at = [&](int c) { return L8(_mm512_load_pd(v[c])); };
+    return BondLanes{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8), at(9), at(10),
+                     lanes::Mask8{ligament}};
+}
+
+// The roots of problems group[0 .. count), 2 <= count <= 8, on 8 lanes (the spare lanes'
+// roots are dropped).
+void lane_roots(const ArrestProblem* p, const std::size_t* group, int count, double* arrest_beta,
+                ConstantsOf& constants) {
+    const BondLanes lanes = bond_lanes(p, group, count, constants);
+    const auto value = [&](double ArrestProblem::*field) {
+        return lane_values(group, count, [&](std::size_t q) { return p[q].*field; });
+    };
+    const L8 root = brent_root<L8>([&](L8 b) { return lanes.excess(b); }, value(&ArrestProblem::beta),
+                                   value(&ArrestProblem::hi), value(&ArrestProblem::excess_lo),
+                                   value(&ArrestProblem::excess_hi));
     alignas(64) double out[8];
     _mm512_store_pd(out, root.v);
     for (int l = 0; l < count; ++l) arrest_beta[group[l]] = out[l];
 }
+
+// Each lane of t as evaluate's Trial at its beta, into trials[group[l]] (the linear law: one
+// factor for every mode).
+void store_trials(const TrialLanes& t, L8 beta, const std::size_t* group, int count, Trial* trials) {
+    alignas(64) double v[9][8];
+    const L8* fields[] = {&beta, &t.factor, &t.fn, &t.fs, &t.moment, &t.normal, &t.shear, &t.strength, &t.effective};
+    for (int c = 0; c < 9; ++c) _mm512_store_pd(v[c], fields[c]->v);
+    for (int l = 0; l < count; ++l) {
+        Trial& r = trials[group[l]];
+        r.beta = v[0][l];
+        r.factors = DamageFactors{v[1][l], v[1][l], v[1][l]};
+        r.fn = v[2][l];
+        r.fs = v[3][l];
+        r.moment = v[4][l];
+        r.stress = BondStress{v[5][l], v[6][l]};
+        r.strength = v[7][l];
+        r.effective = v[8][l];
+    }
+}
 #endif
+
+// evaluate<kEffective> for the bonds `list` (indices into bonds: see bond_lanes) at
+// beta_of(q), into trials[q]: under the linear law 8 at a time, under the exact law one by one.
+template <bool kEffective, class Bond, class BetaOf>
+void evaluate_trials(const Bond* bonds, const std::vector<std::size_t>& list, const BetaOf& beta_of, Trial* trials,
+                     ConstantsOf& constants) {
+#if DEMBOND_AVX512
+    std::size_t group[8];
+    int filled = 0;
+    const auto flush = [&] {
+        const L8 beta = lane_values(group, filled, beta_of);
+        store_trials(bond_lanes(bonds, group, filled, constants).template trial<kEffective>(beta), beta, group, filled,
+                     trials);
+        filled = 0;
+    };
+    for (const std::size_t q : list) {
+        if (bonds[q].cement->damage_law == DamageLaw::linear) {
+            group[filled++] = q;
+            if (filled == 8) flush();
+            continue;
+        }
+        const Bond& b = bonds[q];
+        trials[q] = evaluate<kEffective>(*b.cement, constants(b.cement), b.g, b.intact, beta_of(q), b.u);
+    }
+    if (filled > 0) flush();
+#else
+    for (const std::size_t q : list) {
+        const Bond& b = bonds[q];
+        trials[q] = evaluate<kEffective>(*b.cement, constants(b.cement), b.g, b.intact, beta_of(q), b.u);
+    }
+#endif
+}
 
 }  // namespace
 
@@ -376,6 +522,7 @@ AdvanceStart start_advance(const TrentCement& m, const Geometry& g, const Stiffn
 // square root at every stage of a trial, a dozen trials in a row) overlap.
 void arrest_roots(const ArrestProblem* problems, std::size_t n, double* arrest_beta) {
 #if DEMBOND_AVX512
+    ConstantsOf constants;
     std::size_t group[8];
     int filled = 0;
     for (std::size_t q = 0; q < n; ++q) {
@@ -385,12 +532,12 @@ void arrest_roots(const ArrestProblem* problems, std::size_t n, double* arrest_b
         }
         group[filled++] = q;
         if (filled == 8) {
-            lane_roots(problems, group, filled, arrest_beta);
+            lane_roots(problems, group, filled, arrest_beta, constants);
             filled = 0;
         }
     }
     if (filled == 1) arrest_beta[group[0]] = scalar_root(problems[group[0]]);
-    if (filled > 1) lane_roots(problems, group, filled, arrest_beta);
+    if (filled > 1) lane_roots(problems, group, filled, arrest_beta, constants);
 #else
     for (std::size_t q = 0; q < n; ++q) arrest_beta[q] = scalar_root(problems[q]);
 #endif
@@ -399,6 +546,53 @@ void arrest_roots(const ArrestProblem* problems, std::size_t n, double* arrest_b
 StepResult finish_advance(const ArrestProblem& p, double arrest_beta) {
     const Trial end = evaluate(*p.cement, criterion_constants(*p.cement), p.g, p.intact, arrest_beta, p.u);
     return grown(*p.cement, p.g, p.intact, p.u, p.beta, p.factors, end, Growth::arrested);
+}
+
+// The bonds' trials at each stage, 8 at a time: (1) all of them at their cracks, (2) the ones
+// whose criterion holds at their step's reach, each judged by start's own lines. The scratch
+// is per thread (the engine's ranges call this at every step, from their own threads).
+void start_advances(const AdvanceArgs* args, std::size_t n, AdvanceStart* out) {
+    thread_local std::vector<Trial> old_trials, full_trials;
+    thread_local std::vector<std::size_t> pending, growing;
+    old_trials.resize(n);
+    full_trials.resize(n);
+    pending.clear();
+    growing.clear();
+    for (std::size_t q = 0; q < n; ++q) {
+        out[q] = AdvanceStart{};
+        if (args[q].beta >= args[q].g.alpha) out[q].result = inert(args[q].beta);
+        else pending.push_back(q);
+    }
+    ConstantsOf constants;
+    evaluate_trials<false>(args, pending, [&](std::size_t q) { return args[q].beta; }, old_trials.data(), constants);
+    for (const std::size_t q : pending) {
+        const AdvanceArgs& a = args[q];
+        if (!settled_by_old_trial(*a.cement, constants(a.cement), a.g, a.u, a.beta, a.dt, a.breakable,
+                                  old_trials[q], out[q].result))
+            growing.push_back(q);
+    }
+    evaluate_trials<true>(
+        args, growing,
+        [&](std::size_t q) { return step_reach(*args[q].cement, args[q].g, args[q].beta, args[q].dt).step_beta; },
+        full_trials.data(), constants);
+    for (const std::size_t q : growing) {
+        const AdvanceArgs& a = args[q];
+        settle_by_full_trial(*a.cement, a.g, a.intact, a.u, a.beta, a.dt, old_trials[q], full_trials[q], out[q]);
+    }
+}
+
+void finish_advances(const ArrestProblem* problems, const double* arrest_beta, std::size_t n, StepResult* out) {
+    thread_local std::vector<Trial> ends;
+    thread_local std::vector<std::size_t> all;
+    ends.resize(n);
+    all.resize(n);
+    for (std::size_t q = 0; q < n; ++q) all[q] = q;
+    ConstantsOf constants;
+    evaluate_trials<true>(problems, all, [&](std::size_t q) { return arrest_beta[q]; }, ends.data(), constants);
+    for (std::size_t q = 0; q < n; ++q) {
+        const ArrestProblem& p = problems[q];
+        out[q] = grown(*p.cement, p.g, p.intact, p.u, p.beta, p.factors, ends[q], Growth::arrested);
+    }
 }
 
 // One step of one bond (docs/model.md §9, paper eqs. 2-4).

@@ -225,10 +225,14 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
     // The sums in item order. A pair not touching adds +0 (and a term without a normal adds
     // +-0 products): a sum that starts at +0 and adds finite terms is unchanged by that, so
     // these are the bits of a loop that skips them.
+    // Each sum is a chain of additions, so its time is the adder's latency per item: the
+    // components' five and K's run in one loop, side by side.
     PlantStiffness c;
-    for (std::size_t k = 0; k < n_items; ++k) c.K += k_l2_[k];
-    if (components)
+    if (!components)
+        for (std::size_t k = 0; k < n_items; ++k) c.K += k_l2_[k];
+    else
         for (std::size_t k = 0; k < n_items; ++k) {
+            c.K += k_l2_[k];
             const double k_l2 = spring_k_l2_[k];
             const double xx = normal_x_[k] * normal_x_[k], yy = normal_y_[k] * normal_y_[k],
                          xy = normal_x_[k] * normal_y_[k];

@@ -103,13 +103,15 @@ TEST(BondFast, UnbreakableIntactTrentIsTheSecantLaw) {
     EXPECT_EQ(u.released, 0.0);
 }
 
-// BondBatch (the fast path's declined bonds, their arrest roots 8 lanes at a time:
-// trent::arrest_roots) gives update_bond's bits for every bond of a batch. The bonds are drawn
-// at the criterion (sigma_e just above S at the old crack), so that most cracks grow and stop
-// inside the step, with cements that differ from bond to bond (E, nu, T, d, the stress measure,
+// BondBatch (the fast path's declined bonds, their trials and arrest roots 8 lanes at a time:
+// trent::start_advances, arrest_roots, finish_advances) gives update_bond's bits for every bond
+// of a batch. The bonds are drawn at the criterion (sigma_e just above S at the old crack, or
+// for one in five just below it), so that most cracks grow and stop inside the step, with
+// cements that differ from bond to bond (E, nu, T, d, the stress measure, a residual ligament,
 // the exact law in some), linear bonds among them, cracks from 1 % to all of the width, some
 // unbreakable, and batches of 1 to 40 bonds (full groups of 8, a short last group, a single
-// root), every other round with a damage memo (the exact law's shortcut through it).
+// root), every other round with a damage memo (the exact law's shortcut through it). Every
+// outcome of a step occurs: the crack stays, grows all the step, stops inside it, breaks.
 TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
     Random rng(20261220);
     std::vector<BondMaterial> materials;
@@ -121,6 +123,7 @@ TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
         cement.nu = rng.uniform(0.0, 0.45);
         cement.T = std::pow(10.0, rng.uniform(-1.0, 1.0));
         cement.crack_speed = rng.uniform(20.0, 300.0);
+        if (q % 4 == 2) cement.residual_ligament = rng.uniform(0.05, 0.3);
         BondMaterial m;
         m.law = cement;
         materials.push_back(m);
@@ -129,6 +132,7 @@ TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
     linear.law = LinearBondSprings{};
     materials.push_back(linear);
     std::size_t bonds = 0, arrested = 0, arrested_linear = 0;
+    std::size_t outcomes[4] = {};  // by trent::Growth
     BondBatch batch;
     for (int round = 0; round < 3000; ++round) {
         batch.clear();
@@ -144,7 +148,8 @@ TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
             const trent::SecantForces f =
                 trent::secant_forces(trent::damage_factors(cement.damage_law, alpha, beta, delta), k, unit);
             const double sigma = trent::effective_stress(cement, trent::bond_stress(cement, R, alpha, beta, f.fn, f.fs, f.moment));
-            const double scale = trent::griffith_strength(cement, beta * R) / sigma * (1.0 + rng.uniform(1e-6, 2e-2));
+            const double off = q % 5 == 3 ? -rng.uniform(1e-6, 2e-2) : rng.uniform(1e-6, 2e-2);
+            const double scale = trent::griffith_strength(cement, beta * R) / sigma * (1.0 + off);
             const bool to_linear = q % 13 == 12;
             batch.in.push_back(BondInput{R, alpha, delta, k.kn, k.ks, k.kr, beta, scale * unit.un, scale * unit.us,
                                          scale * unit.theta_r, rng.uniform(1e-8, 1e-6), q % 17 != 16});
@@ -167,11 +172,11 @@ TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
             ++bonds;
             if (const TrentCement* cement = std::get_if<TrentCement>(&m.law)) {
                 const BondInput& in = batch.in[q];
-                const bool arrest = trent::start_advance(*cement, trent::Geometry{in.R, in.alpha, in.delta},
-                                                         trent::Stiffness{in.kn0, in.ks0, in.kr0}, in.beta,
-                                                         trent::Displacements{in.un, in.us, in.theta_r}, in.dt,
-                                                         in.breakable)
-                                        .arrest;
+                const trent::Geometry g{in.R, in.alpha, in.delta};
+                const trent::Stiffness k{in.kn0, in.ks0, in.kr0};
+                const trent::Displacements u{in.un, in.us, in.theta_r};
+                const bool arrest = trent::start_advance(*cement, g, k, in.beta, u, in.dt, in.breakable).arrest;
+                ++outcomes[static_cast<int>(trent::advance(*cement, g, k, in.beta, u, in.dt, in.breakable).growth)];
                 arrested += arrest ? 1 : 0;
                 arrested_linear += arrest && cement->damage_law == DamageLaw::linear ? 1 : 0;
             }
@@ -181,6 +186,7 @@ TEST(BondFast, BatchGivesTheLawsBitsWithRootsEightAtATime) {
     // of them on the lanes (the linear law)
     EXPECT_GT(arrested, bonds / 4) << bonds;
     EXPECT_GT(arrested_linear, arrested / 2);
+    for (int growth = 0; growth < 4; ++growth) EXPECT_GT(outcomes[growth], bonds / 100) << "growth " << growth;
 }
 
 }  // namespace
