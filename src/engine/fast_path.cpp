@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 
@@ -209,6 +210,7 @@ FastPath::~FastPath() = default;
 
 void FastPath::invalidate() {
     prepared_version_ = -1;
+    balanced_ = false;
     prepared_bonds_ = static_cast<std::size_t>(-1);
     uniform_mass_ = -1;
 }
@@ -461,27 +463,88 @@ void FastPath::prepare_contacts(const World& world, std::int64_t list_version) {
     const std::size_t n = world.disks.size();
     if (prepared_version_ == list_version && prepared_pairs_ == P.size() && prepared_disks_ == n) return;
     const int R = range_count(threads_, n);
+    if (balanced_ && (prepared_disks_ != n || contact_ranges_ != R)) balanced_ = false;
     contact_ranges_ = R;
+    range_seconds_.assign(static_cast<std::size_t>(R), 0.0);
+    timed_evaluations_ = 0;
     // disk ranges at block boundaries with about the same number of pairs each, or of disks
     // when the pairs are fewer than the disks (a bonded sample with few contacts: the bonds,
-    // which these ranges own too, are then the work)
-    disk_first_.assign(static_cast<std::size_t>(R) + 1, n);
-    disk_first_[0] = 0;
-    for (int r = 1; r < R; ++r) {
-        std::size_t start;
-        if (P.size() >= n) {
-            const std::size_t k = P.size() * static_cast<std::size_t>(r) / static_cast<std::size_t>(R);
-            start = static_cast<std::size_t>(P.i[k]) / B * B;
-        } else {
-            start = range_start(n, R, r, B);
+    // which these ranges own too, are then the work); or the ones rebalance found
+    if (!balanced_) {
+        disk_first_.assign(static_cast<std::size_t>(R) + 1, n);
+        disk_first_[0] = 0;
+        for (int r = 1; r < R; ++r) {
+            std::size_t start;
+            if (P.size() >= n) {
+                const std::size_t k = P.size() * static_cast<std::size_t>(r) / static_cast<std::size_t>(R);
+                start = static_cast<std::size_t>(P.i[k]) / B * B;
+            } else {
+                start = range_start(n, R, r, B);
+            }
+            disk_first_[r] = std::clamp(start, disk_first_[r - 1], n);
         }
-        disk_first_[r] = std::clamp(start, disk_first_[r - 1], n);
     }
     split_by_ranges(P.i, P.j, disk_first_, pair_first_, incoming_);
     prepared_version_ = list_version;
     prepared_pairs_ = P.size();
     prepared_disks_ = n;
     ++partition_;
+}
+
+// The disk ranges that take about the same share of the time measured in the force phases:
+// each range's time is taken as spread evenly over its disks, and the disks are cut again at
+// equal shares, at the nearest block boundaries. The new cuts are kept where that model says the
+// slowest range gets at least 3 % faster (the times of a shared machine are noisy, and a block
+// is a coarse step on a small sample).
+std::vector<std::size_t> FastPath::balanced_cuts(const std::vector<std::size_t>& first, const std::vector<double>& seconds) {
+    const int R = static_cast<int>(seconds.size());
+    double total = 0.0, slowest = 0.0;
+    for (const double t : seconds) {
+        total += t;
+        slowest = std::max(slowest, t);
+    }
+    if (R < 2 || !(total > 0.0)) return first;
+    const auto disks = [&](int r) { return static_cast<double>(first[r + 1] - first[r]); };
+    // the modelled time of the disks [a, e)
+    const auto time_of = [&](std::size_t a, std::size_t e) {
+        double t = 0.0;
+        for (int r = 0; r < R; ++r) {
+            const std::size_t lo = std::max(a, first[r]), hi = std::min(e, first[r + 1]);
+            if (hi > lo) t += seconds[r] * static_cast<double>(hi - lo) / disks(r);
+        }
+        return t;
+    };
+    std::vector<std::size_t> cut = first;
+    int r = 0;
+    double before = 0.0;  // the time of the ranges before r
+    for (int c = 1; c < R; ++c) {
+        const double target = total * c / R;
+        while (r < R - 1 && before + seconds[r] < target) before += seconds[r++];
+        const double share = seconds[r] > 0.0 ? std::clamp((target - before) / seconds[r], 0.0, 1.0) : 0.0;
+        const double even = static_cast<double>(first[r]) + share * disks(r);
+        const std::size_t block = static_cast<std::size_t>(std::llround(even / static_cast<double>(B)));
+        cut[c] = std::clamp(block * B, cut[c - 1], first[R]);
+    }
+    double modelled = 0.0;
+    for (int c = 0; c < R; ++c) modelled = std::max(modelled, time_of(cut[c], cut[c + 1]));
+    return modelled < 0.97 * slowest ? cut : first;
+}
+
+// Every kBalanceEvery evaluations, the disk ranges move to balanced_cuts of the times measured
+// since the last look. The work of a range is its pairs and bonds, and on a cemented sample
+// mostly its growing cracks, which gather where the sample fails: counts of pairs or bonds do
+// not see them. No result depends on the ranges (principle 7).
+void FastPath::rebalance(const World& world) {
+    constexpr int kBalanceEvery = 32;
+    if (contact_ranges_ < 2 || ++timed_evaluations_ < kBalanceEvery) return;
+    timed_evaluations_ = 0;
+    const std::vector<std::size_t> cut = balanced_cuts(disk_first_, range_seconds_);
+    std::fill(range_seconds_.begin(), range_seconds_.end(), 0.0);
+    if (cut == disk_first_) return;
+    disk_first_ = cut;
+    split_by_ranges(world.pairs.i, world.pairs.j, disk_first_, pair_first_, incoming_);
+    ++partition_;
+    balanced_ = true;
 }
 
 // ---- 3. bonds: one bond, as ReferencePath::bond_forces evaluates it ---------------------------
@@ -955,18 +1018,28 @@ ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePa
     // 0. the partition into disk ranges, and the pairs and bonds each owns (kept while the
     //    neighbour list and the bonds stay the same)
     prepare_contacts(world, list_version);
+    rebalance(world);
     if (nbonds > 0) prepare_bonds(world);
     Pass p;
     set_up(p, world, controls, pass, broken);
     const int ranges = contact_ranges_;
+    // each range's time in phases 1 and 2, for rebalance
+    const auto timed = [&](int r, auto&& phase) {
+        if (ranges < 2) return phase();
+        const auto start = std::chrono::steady_clock::now();
+        phase();
+        range_seconds_[r] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
     // 1. each range: clear its disks, add the pairs reaching in, evaluate the bonds reaching in
-    parallel_ranges(pool_.get(), ranges, [&](int r) { incoming(p, r); });
+    parallel_ranges(pool_.get(), ranges, [&](int r) { timed(r, [&] { incoming(p, r); }); });
     // 2. each range: its own pairs, then (bonds sorted by first disk) the bonds reaching in and its own
     parallel_ranges(pool_.get(), ranges, [&](int r) {
-        own_contacts(p, r);
-        if (!p.scatter_bonds) return;
-        add_incoming_bonds(p, r);
-        own_bonds(p, r, bond_first_[r], bond_first_[r + 1], disk_first_[r + 1], true);
+        timed(r, [&] {
+            own_contacts(p, r);
+            if (!p.scatter_bonds) return;
+            add_incoming_bonds(p, r);
+            own_bonds(p, r, bond_first_[r], bond_first_[r + 1], disk_first_[r + 1], true);
+        });
     });
     // 3. bonds in any order: evaluated by bond ranges into records, gathered per disk in bond order
     if (nbonds > 0 && !p.scatter_bonds) {

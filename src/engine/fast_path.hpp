@@ -60,9 +60,17 @@ public:
 
     void invalidate() override;
 
+    /// The disk ranges' first disks (first[0] = 0, first[R] = the disk count, the cuts between
+    /// on multiples of kReductionBlock) moved so that the ranges would take about equal times,
+    /// given each range's measured seconds; `first` itself where that would not make the
+    /// slowest range at least 3 % faster.
+    static std::vector<std::size_t> balanced_cuts(const std::vector<std::size_t>& first,
+                                                  const std::vector<double>& seconds);
+
 private:
     struct Pass;  // one force evaluation's inputs (fast_path.cpp)
     void prepare_contacts(const World& world, std::int64_t list_version);
+    void rebalance(const World& world);
     void prepare_bonds(const World& world);
     bool masses_uniform(const World& world) const;
     // the phases of forces(), in order
@@ -96,6 +104,12 @@ private:
     // mass uniformity seen by the last integration (-1: not known)
     int uniform_mass_ = -1;
     std::uint64_t partition_ = 0;  // bumped whenever the ranges change
+    // load balance (rebalance): each range's seconds in the force phases since the last look,
+    // the evaluations since then, and whether disk_first_ comes from such times (then kept
+    // when the neighbour list is rebuilt, while the disks stay the same)
+    std::vector<double> range_seconds_;
+    int timed_evaluations_ = 0;
+    bool balanced_ = false;
 
 public:
     struct BondPartial {
