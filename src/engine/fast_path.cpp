@@ -582,15 +582,16 @@ struct HeldDisk {
 };
 
 #if DEMBOND_AVX512
-// The staged bonds [c0, c1) (every group evaluated by bonds8_avx512), added in bond order:
-// the force on j (if the range owns it), the held first disk, the sums in their blocks.
+// The staged bonds [c0, c1) (each evaluated by bonds8_avx512 into st, whose first entry is
+// bond `staged_from`), added in bond order: the force on j (if the range owns it), the held
+// first disk, the sums in their blocks.
 void add_staged_bonds(const std::int32_t* __restrict bi, const std::int32_t* __restrict bj, std::size_t c0,
-                      std::size_t c1, const BondStage& st, std::size_t disk_end, Vec2* __restrict force,
-                      double* __restrict moment, HeldDisk& held, BondPartials& partials) {
+                      std::size_t c1, const BondStage& st, std::size_t staged_from, std::size_t disk_end,
+                      Vec2* __restrict force, double* __restrict moment, HeldDisk& held, BondPartials& partials) {
     HeldDisk h = held;
     FastPath::BondPartial sum = partials.current;
     for (std::size_t k = c0; k < c1; ++k) {
-        const std::size_t q = k - c0;
+        const std::size_t q = k - staged_from;
         const std::int32_t i = bi[k], j = bj[k];
         if (!partials.open || k % B == 0 || static_cast<std::size_t>(i) / B != partials.disk_block) {
             partials.current = sum;
@@ -865,6 +866,22 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
             bond_force_[k] = BondForce{fj, mi, mj};
         }
     };
+    // bond k through evaluate_bond (with its step and update when BondBatch made them)
+    const auto evaluated_bond = [&](std::size_t k, const BondStepInput* given_step, const BondUpdate* given) {
+        const std::int32_t i = b.i[k], j = b.j[k];
+        partials.at(k, i);
+        const bool intact = evaluate_bond<true>(b, k, o, given_step, given);
+        if (o.u.released != 0.0 || o.u.surface != 0.0) released.push_back({o.u.released, o.u.surface});
+        if (!intact) {
+            p.broken[k] = 1;
+            ++nbroken;
+            breaks.push_back(BreakRecord{p.step + 1, p.time + b.dt, i, j, b.cell.wrap(o.mid), o.u.mode});
+            return;
+        }
+        partials.current.dissipated += o.dissipated;
+        partials.current.stress += outer(o.b, -o.fj);
+        apply(k, i, j, o.fj, o.mi, o.mj);
+    };
 #if DEMBOND_AVX512
     BondStage st;
     const CellKind kind = b.cell.kind();
@@ -883,59 +900,73 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
             all_done = all_done && st.done[g] == __mmask8(0xFF);
         }
         if (all_done && groups > 0 && scatter) {
-            add_staged_bonds(b.i, b.j, c0, c1, st, disk_end, force, moment, held, partials);
+            add_staged_bonds(b.i, b.j, c0, c1, st, c0, disk_end, force, moment, held, partials);
             continue;
         }
-        auto kernel_done = [&](std::size_t q) { return q / 8 < groups && (st.done[q / 8] >> (q % 8)) & 1u; };
+        // the bonds of the chunk the kernel declined (all past its groups), as bits
+        std::uint64_t declined_bits[kBondChunk / 64] = {};
+        for (std::size_t q = 0; q < c1 - c0; ++q)
+            if (!(q / 8 < groups && (st.done[q / 8] >> (q % 8)) & 1u)) declined_bits[q / 64] |= std::uint64_t{1} << (q % 64);
+        const auto for_each_declined = [&](auto&& f) {
+            for (std::size_t w = 0; w < kBondChunk / 64; ++w)
+                for (std::uint64_t bits = declined_bits[w]; bits != 0; bits &= bits - 1)
+                    f(c0 + 64 * w + static_cast<std::size_t>(std::countr_zero(bits)));
+        };
         // The bonds the kernel declined (mostly cracks that grow): their laws run first,
-        // together, so that the arrest roots of the cracks that stop inside the step are found
-        // 8 at a time (BondBatch); each update is the one evaluate_bond would compute.
+        // together, so that their trials and the arrest roots of the cracks that stop inside
+        // the step are found 8 at a time (BondBatch); each update is the one evaluate_bond
+        // would compute.
         DeclinedBonds& declined = range_declined_[r];
         BondBatch& batch = declined.batch;
         batch.clear();
         declined.steps.clear();
         if (simd)
-            for (std::size_t k = c0; k < c1; ++k) {
-                if (kernel_done(k - c0)) continue;
+            for_each_declined([&](std::size_t k) {
                 const BondStepInput step = bond_step_input(b, k);
-                if (step.plain) continue;
+                if (step.plain) return;
                 batch.in.push_back(step.in);
                 batch.material.push_back(b.material[k]);
                 batch.bond.push_back(k);
                 declined.steps.push_back(step);
-            }
+            });
         if (!batch.in.empty()) batch.run(b.materials, b.damage_memo);
         std::size_t next_batched = 0;
-#endif
-        for (std::size_t k = c0; k < c1; ++k) {
-            const std::int32_t i = b.i[k], j = b.j[k];
-            partials.at(k, i);
-            const BondStepInput* given_step = nullptr;
-            const BondUpdate* given = nullptr;
-#if DEMBOND_AVX512
-            if (kernel_done(k - c0)) {
-                const std::size_t q = k - c0;
-                partials.current.dissipated += st.dissipated[q];
-                partials.current.stress += Mat2{st.sxx[q], st.sxy[q], st.syx[q], st.syy[q]};
-                apply(k, i, j, Vec2{st.fx[q], st.fy[q]}, st.mi[q], st.mj[q]);
-                continue;
-            }
+        const auto given_of = [&](std::size_t k, const BondStepInput*& given_step, const BondUpdate*& given) {
             if (next_batched < batch.bond.size() && batch.bond[next_batched] == k) {
                 given_step = &declined.steps[next_batched];
                 given = &batch.out[next_batched++];
             }
+        };
+        if (scatter) {
+            // the runs of staged bonds between the declined ones as add_staged_bonds adds them
+            std::size_t next = c0;
+            for_each_declined([&](std::size_t k) {
+                add_staged_bonds(b.i, b.j, next, k, st, c0, disk_end, force, moment, held, partials);
+                const BondStepInput* given_step = nullptr;
+                const BondUpdate* given = nullptr;
+                given_of(k, given_step, given);
+                evaluated_bond(k, given_step, given);
+                next = k + 1;
+            });
+            add_staged_bonds(b.i, b.j, next, c1, st, c0, disk_end, force, moment, held, partials);
+            continue;
+        }
 #endif
-            const bool intact = evaluate_bond<true>(b, k, o, given_step, given);
-            if (o.u.released != 0.0 || o.u.surface != 0.0) released.push_back({o.u.released, o.u.surface});
-            if (!intact) {
-                p.broken[k] = 1;
-                ++nbroken;
-                breaks.push_back(BreakRecord{p.step + 1, p.time + b.dt, i, j, b.cell.wrap(o.mid), o.u.mode});
+        for (std::size_t k = c0; k < c1; ++k) {
+            const BondStepInput* given_step = nullptr;
+            const BondUpdate* given = nullptr;
+#if DEMBOND_AVX512
+            const std::size_t q = k - c0;
+            if (!(declined_bits[q / 64] >> (q % 64) & 1u)) {
+                partials.at(k, b.i[k]);
+                partials.current.dissipated += st.dissipated[q];
+                partials.current.stress += Mat2{st.sxx[q], st.sxy[q], st.syx[q], st.syy[q]};
+                apply(k, b.i[k], b.j[k], Vec2{st.fx[q], st.fy[q]}, st.mi[q], st.mj[q]);
                 continue;
             }
-            partials.current.dissipated += o.dissipated;
-            partials.current.stress += outer(o.b, -o.fj);
-            apply(k, i, j, o.fj, o.mi, o.mj);
+            given_of(k, given_step, given);
+#endif
+            evaluated_bond(k, given_step, given);
         }
     }
     if (held.disk >= 0) {
