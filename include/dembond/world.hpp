@@ -76,6 +76,13 @@ struct BondArrays {
     void reserve(std::size_t n);
     /// Removes the bonds whose flag is set, keeping the order of the others.
     void erase_flagged(const std::vector<std::uint8_t>& flag);
+    /// The bonds whose flag is set, in increasing order.
+    std::vector<std::size_t> flagged(const std::vector<std::uint8_t>& flag) const;
+    /// Removes the bonds `gone` (increasing) from one share of the arrays, every shares-th
+    /// from the share-th: calling it once for each share in [0, shares) removes them from all,
+    /// so that threads can move the arrays side by side (the fast path's removal of broken
+    /// bonds). `gone` must not be empty.
+    void erase_share(const std::vector<std::size_t>& gone, int share, int shares);
 
 private:
     /// f(vector&, fill value) for every array: the one list of them that resize, reserve and

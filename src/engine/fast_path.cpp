@@ -1038,7 +1038,10 @@ ForceSums FastPath::reduce(const Pass& p, World& world, const std::vector<std::u
     world.damping_work += bond_dissipated;
     if (nbroken > 0) {
         world.bonds_broken += static_cast<std::int64_t>(nbroken);
-        world.bonds.erase_flagged(broken);
+        // the arrays moved side by side on the threads (a serial gap of the step otherwise)
+        const std::vector<std::size_t> gone = world.bonds.flagged(broken);
+        const int shares = threads_;
+        parallel_ranges(pool_.get(), shares, [&](int r) { world.bonds.erase_share(gone, r, shares); });
     }
     return out;
 }

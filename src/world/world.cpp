@@ -42,15 +42,26 @@ void compact(std::vector<T>& v, const std::vector<std::size_t>& gone) {
 }
 }  // namespace
 
-void BondArrays::erase_flagged(const std::vector<std::uint8_t>& flag) {
-    // a break is a few bonds among many, at random places: the arrays move as a few long
-    // blocks (a memmove each), not item by item past a test of the flag
+std::vector<std::size_t> BondArrays::flagged(const std::vector<std::uint8_t>& flag) const {
     std::vector<std::size_t> gone;
     const std::size_t n = std::min(flag.size(), size());
     for (std::size_t k = 0; k < n; ++k)
         if (flag[k]) gone.push_back(k);
-    if (gone.empty()) return;
-    for_each_array([&gone](auto& v, auto) { compact(v, gone); });
+    return gone;
+}
+
+void BondArrays::erase_share(const std::vector<std::size_t>& gone, int share, int shares) {
+    int a = 0;
+    for_each_array([&](auto& v, auto) {
+        if (a++ % shares == share) compact(v, gone);
+    });
+}
+
+void BondArrays::erase_flagged(const std::vector<std::uint8_t>& flag) {
+    // a break is a few bonds among many, at random places: the arrays move as a few long
+    // blocks (a memmove each), not item by item past a test of the flag
+    const std::vector<std::size_t> gone = flagged(flag);
+    if (!gone.empty()) erase_share(gone, 0, 1);
 }
 
 std::size_t World::add_disk(Vec2 p, double r, double density) {
