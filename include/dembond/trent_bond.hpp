@@ -135,9 +135,8 @@ struct StepResult {
 StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& intact,
                    double beta, const Displacements& u, double dt, bool breakable);
 
-// advance in two halves, for a caller with many bonds whose arrest roots can be found together
-// (the fast path: arrest_roots solves 8 at a time). start_advance, then for an arrest
-// arrest_roots and finish_advance, give advance's result to the bit.
+// advance up to the root of its step: for a caller that wants to know whether a step arrests
+// a crack (the tests).
 
 /// A crack that stops inside the step (advance's arrest): the root of sigma_e - S on [beta, hi].
 struct ArrestProblem {
@@ -159,12 +158,8 @@ struct AdvanceStart {
 };
 AdvanceStart start_advance(const TrentCement& m, const Geometry& g, const Stiffness& intact, double beta,
                            const Displacements& u, double dt, bool breakable);
-/// The roots of n problems into arrest_beta, each the one advance's own search finds.
-void arrest_roots(const ArrestProblem* problems, std::size_t n, double* arrest_beta);
-/// The step of an arrested crack from its root.
-StepResult finish_advance(const ArrestProblem& p, double arrest_beta);
 
-/// advance's arguments, for the forms of its halves below that take many bonds at once.
+/// advance's arguments, for advance_many.
 struct AdvanceArgs {
     const TrentCement* cement = nullptr;
     Geometry g;
@@ -174,10 +169,8 @@ struct AdvanceArgs {
     double dt = 0.0;
     bool breakable = true;
 };
-/// start_advance for n bonds, into out: their trials are evaluated 8 at a time under the
-/// linear damage law (one at a time under the exact law), the same bits.
-void start_advances(const AdvanceArgs* args, std::size_t n, AdvanceStart* out);
-/// finish_advance for n arrested cracks, into out, the linear law's trials 8 at a time.
-void finish_advances(const ArrestProblem* problems, const double* arrest_beta, std::size_t n, StepResult* out);
+/// advance for n bonds, into out, to the bit: the bonds under the linear damage law 8 at a
+/// time (their trials and arrest roots on 8 lanes, in the AVX-512 build), the others one by one.
+void advance_many(const AdvanceArgs* args, std::size_t n, StepResult* out);
 
 }  // namespace dembond::trent

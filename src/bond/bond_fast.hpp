@@ -63,11 +63,10 @@ inline BondUpdate update_bond_fast(const BondMaterial& m, const BondInput& in, D
         [&](const LinearBondSprings& springs) { return update_linear_bond(springs, in); });
 }
 
-/// update_bond_fast for a batch of bonds, with advance's trials (trent::start_advances,
-/// finish_advances) and the arrest roots of the cracks that stop inside the step
-/// (trent::arrest_roots) evaluated 8 at a time: the same results, to the bit. The caller
-/// fills `in`, `material` (index into the materials) and `bond` (the bond numbers, for the
-/// memo), runs it, and reads `out`.
+/// update_bond_fast for a batch of bonds, with advance for the ones the shortcut leaves run
+/// together (trent::advance_many: the linear law's trials and arrest roots 8 at a time): the
+/// same results, to the bit. The caller fills `in`, `material` (index into the materials) and
+/// `bond` (the bond numbers, for the memo), runs it, and reads `out`.
 class BondBatch {
 public:
     std::vector<BondInput> in;
@@ -90,7 +89,7 @@ public:
                 materials[material[q]],
                 [&](const TrentCement& cement) {
                     // A cracked breakable bond under the linear law: the shortcut's test is the
-                    // first trial of start_advances, which makes it 8 at a time.
+                    // first trial of advance_many, which makes it 8 at a time.
                     const bool in_lanes =
                         cement.damage_law == DamageLaw::linear && b.breakable && b.beta > 0.0 && b.beta < b.alpha;
                     if (!in_lanes && trent_bond_shortcut(cement, b, memo, bond[q], out[q])) return;
@@ -102,33 +101,15 @@ public:
                 },
                 [&](const LinearBondSprings& springs) { out[q] = update_linear_bond(springs, b); });
         }
-        starts_.resize(args_.size());
-        trent::start_advances(args_.data(), args_.size(), starts_.data());
-        problems_.clear();
-        problem_of_.clear();
-        for (std::size_t a = 0; a < args_.size(); ++a) {
-            if (!starts_[a].arrest) {
-                out[arg_of_[a]] = bond_update_of(starts_[a].result);
-                continue;
-            }
-            problems_.push_back(starts_[a].problem);
-            problem_of_.push_back(arg_of_[a]);
-        }
-        roots_.resize(problems_.size());
-        trent::arrest_roots(problems_.data(), problems_.size(), roots_.data());
-        ends_.resize(problems_.size());
-        trent::finish_advances(problems_.data(), roots_.data(), problems_.size(), ends_.data());
-        for (std::size_t p = 0; p < problems_.size(); ++p) out[problem_of_[p]] = bond_update_of(ends_[p]);
+        results_.resize(args_.size());
+        trent::advance_many(args_.data(), args_.size(), results_.data());
+        for (std::size_t a = 0; a < args_.size(); ++a) out[arg_of_[a]] = bond_update_of(results_[a]);
     }
 
 private:
     std::vector<trent::AdvanceArgs> args_;
     std::vector<std::size_t> arg_of_;
-    std::vector<trent::AdvanceStart> starts_;
-    std::vector<trent::ArrestProblem> problems_;
-    std::vector<std::size_t> problem_of_;
-    std::vector<double> roots_;
-    std::vector<trent::StepResult> ends_;
+    std::vector<trent::StepResult> results_;
 };
 
 }  // namespace dembond

@@ -14,7 +14,6 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
-#include <vector>
 
 #include "bond/trent_secant.hpp"
 
@@ -118,8 +117,10 @@ double released_energy(const Stiffness& intact, const DamageFactors& before,
 // For any lane type (src/engine/lanes.hpp): each lane runs its own search, its choices made
 // with selects, and keeps its root from the iteration it ends at while the others go on, so
 // every lane gets the root the scalar search (L = double) finds for it, to the bit.
+//
+// `finished`: lanes with no search (their bracket is not looked at; their root is hi).
 template <class L, class F>
-L brent_root(const F& h, L lo, L hi, L h_lo, L h_hi) {
+L brent_root(const F& h, L lo, L hi, L h_lo, L h_hi, decltype(L(0.0) < L(0.0)) finished = L(0.0) > L(0.0)) {
     using Mask = decltype(L(0.0) < L(0.0));
     using lanes::abs;
     using lanes::select;
@@ -129,7 +130,7 @@ L brent_root(const F& h, L lo, L hi, L h_lo, L h_hi) {
     L fa = h_lo, fb = h_hi, fc = h_hi;
     L d = b - a, e = d;
     L root = b;
-    Mask done = zero > zero;
+    Mask done = finished;
     for (int iteration = 0; iteration < 200; ++iteration) {
         const Mask same_sign = ((fb > zero) & (fc > zero)) | ((fb < zero) & (fc < zero));
         c = select(same_sign, a, c);
@@ -253,6 +254,11 @@ StepResult grown(const TrentCement& m, const Geometry& g, const Stiffness& intac
     return r;
 }
 
+// The step of a crack that stopped inside it, at end (the trial at the root of p).
+StepResult arrested(const ArrestProblem& p, const Trial& end) {
+    return grown(*p.cement, p.g, p.intact, p.u, p.beta, p.factors, end, Growth::arrested);
+}
+
 // How far the tips can get in this step (2): at the speed d for the whole step, unless they
 // get "through", at alpha (1 - residual_ligament) (TrentCement::residual_ligament): a tip that
 // gets there with the criterion still holding breaks the bond. With a residual > 0 that test
@@ -351,16 +357,6 @@ Started start(const TrentCement& m, const CriterionConstants& k, const Geometry&
     return s;
 }
 
-// The root of one problem, one trial at a time.
-double scalar_root(const ArrestProblem& p) {
-    const CriterionConstants k = criterion_constants(*p.cement);
-    const auto excess = [&](double b) {
-        const Trial t = evaluate(*p.cement, k, p.g, p.intact, b, p.u);
-        return t.effective - t.strength;
-    };
-    return brent_root(excess, p.beta, p.hi, p.excess_lo, p.excess_hi);
-}
-
 // criterion_constants of the last cement asked for (a batch's bonds mostly share one). Kept
 // for one call only: a cement may change between steps at the same address.
 class ConstantsOf {
@@ -443,30 +439,14 @@ BondLanes bond_lanes(const Bond* bonds, const std::size_t* group, int count, Con
                      lanes::Mask8{ligament}};
 }
 
-// The roots of problems group[0 .. count), 2 <= count <= 8, on 8 lanes (the spare lanes'
-// roots are dropped).
-void lane_roots(const ArrestProblem* p, const std::size_t* group, int count, double* arrest_beta,
-                ConstantsOf& constants) {
-    const BondLanes lanes = bond_lanes(p, group, count, constants);
-    const auto value = [&](double ArrestProblem::*field) {
-        return lane_values(group, count, [&](std::size_t q) { return p[q].*field; });
-    };
-    const L8 root = brent_root<L8>([&](L8 b) { return lanes.excess(b); }, value(&ArrestProblem::beta),
-                                   value(&ArrestProblem::hi), value(&ArrestProblem::excess_lo),
-                                   value(&ArrestProblem::excess_hi));
-    alignas(64) double out[8];
-    _mm512_store_pd(out, root.v);
-    for (int l = 0; l < count; ++l) arrest_beta[group[l]] = out[l];
-}
-
-// Each lane of t as evaluate's Trial at its beta, into trials[group[l]] (the linear law: one
+// Lanes [0, count) of t as evaluate's Trials at their beta, into trials[l] (the linear law: one
 // factor for every mode).
-void store_trials(const TrialLanes& t, L8 beta, const std::size_t* group, int count, Trial* trials) {
+void store_trials(const TrialLanes& t, L8 beta, int count, Trial* trials) {
     alignas(64) double v[9][8];
     const L8* fields[] = {&beta, &t.factor, &t.fn, &t.fs, &t.moment, &t.normal, &t.shear, &t.strength, &t.effective};
     for (int c = 0; c < 9; ++c) _mm512_store_pd(v[c], fields[c]->v);
     for (int l = 0; l < count; ++l) {
-        Trial& r = trials[group[l]];
+        Trial& r = trials[l];
         r.beta = v[0][l];
         r.factors = DamageFactors{v[1][l], v[1][l], v[1][l]};
         r.fn = v[2][l];
@@ -477,39 +457,60 @@ void store_trials(const TrialLanes& t, L8 beta, const std::size_t* group, int co
         r.effective = v[8][l];
     }
 }
-#endif
 
-// evaluate<kEffective> for the bonds `list` (indices into bonds: see bond_lanes) at
-// beta_of(q), into trials[q]: under the linear law 8 at a time, under the exact law one by one.
-template <bool kEffective, class Bond, class BetaOf>
-void evaluate_trials(const Bond* bonds, const std::vector<std::size_t>& list, const BetaOf& beta_of, Trial* trials,
-                     ConstantsOf& constants) {
-#if DEMBOND_AVX512
-    std::size_t group[8];
-    int filled = 0;
-    const auto flush = [&] {
-        const L8 beta = lane_values(group, filled, beta_of);
-        store_trials(bond_lanes(bonds, group, filled, constants).template trial<kEffective>(beta), beta, group, filled,
-                     trials);
-        filled = 0;
-    };
-    for (const std::size_t q : list) {
-        if (bonds[q].cement->damage_law == DamageLaw::linear) {
-            group[filled++] = q;
-            if (filled == 8) flush();
+// advance for the bonds group[0 .. count), 1 <= count <= 8, under the linear damage law and
+// with beta < alpha: the trials and the arrest root 8 lanes at a time, each lane judged by
+// start's own lines (settled_by_old_trial, settle_by_full_trial), so each gets advance's bits.
+// The lanes that are settled (or spare) ride along in the later trials and take no search.
+void advance_lanes(const AdvanceArgs* args, const std::size_t* group, int count, StepResult* out,
+                   ConstantsOf& constants) {
+    const BondLanes lanes = bond_lanes(args, group, count, constants);
+    const L8 beta = lane_values(group, count, [&](std::size_t q) { return args[q].beta; });
+    // (1) at the cracks of the previous step
+    Trial old_trials[8], full_trials[8];
+    store_trials(lanes.trial<false>(beta), beta, count, old_trials);
+    alignas(64) double step_beta[8];
+    _mm512_store_pd(step_beta, beta.v);
+    std::uint8_t growing = 0;
+    for (int l = 0; l < count; ++l) {
+        const AdvanceArgs& a = args[group[l]];
+        if (settled_by_old_trial(*a.cement, constants(a.cement), a.g, a.u, a.beta, a.dt, a.breakable, old_trials[l],
+                                 out[group[l]]))
+            continue;
+        growing |= static_cast<std::uint8_t>(1u << l);
+        step_beta[l] = step_reach(*a.cement, a.g, a.beta, a.dt).step_beta;
+    }
+    if (growing == 0) return;
+    // (2) at the step's reach
+    const L8 reach(_mm512_load_pd(step_beta));
+    store_trials(lanes.trial(reach), reach, count, full_trials);
+    alignas(64) double excess_lo[8] = {}, excess_hi[8] = {};
+    ArrestProblem problems[8];
+    std::uint8_t arrest = 0;
+    for (int l = 0; l < count; ++l) {
+        if (!(growing >> l & 1u)) continue;
+        const AdvanceArgs& a = args[group[l]];
+        AdvanceStart started;
+        settle_by_full_trial(*a.cement, a.g, a.intact, a.u, a.beta, a.dt, old_trials[l], full_trials[l], started);
+        if (!started.arrest) {
+            out[group[l]] = started.result;
             continue;
         }
-        const Bond& b = bonds[q];
-        trials[q] = evaluate<kEffective>(*b.cement, constants(b.cement), b.g, b.intact, beta_of(q), b.u);
+        arrest |= static_cast<std::uint8_t>(1u << l);
+        problems[l] = started.problem;
+        excess_lo[l] = started.problem.excess_lo;
+        excess_hi[l] = started.problem.excess_hi;
     }
-    if (filled > 0) flush();
-#else
-    for (const std::size_t q : list) {
-        const Bond& b = bonds[q];
-        trials[q] = evaluate<kEffective>(*b.cement, constants(b.cement), b.g, b.intact, beta_of(q), b.u);
-    }
-#endif
+    if (arrest == 0) return;
+    // (3) the roots on [beta, step_beta], and the trials there
+    const L8 root = brent_root<L8>([&](L8 b) { return lanes.excess(b); }, beta, reach, L8(_mm512_load_pd(excess_lo)),
+                                   L8(_mm512_load_pd(excess_hi)), !lanes::Mask8{arrest});
+    Trial ends[8];
+    store_trials(lanes.trial(root), root, count, ends);
+    for (int l = 0; l < count; ++l)
+        if (arrest >> l & 1u) out[group[l]] = arrested(problems[l], ends[l]);
 }
+#endif
 
 }  // namespace
 
@@ -518,81 +519,32 @@ AdvanceStart start_advance(const TrentCement& m, const Geometry& g, const Stiffn
     return start(m, criterion_constants(m), g, intact, beta, u, dt, breakable).start;
 }
 
-// The searches of a batch are independent: 8 at a time, their latencies (a division or a
-// square root at every stage of a trial, a dozen trials in a row) overlap.
-void arrest_roots(const ArrestProblem* problems, std::size_t n, double* arrest_beta) {
+// The linear law's bonds 8 at a time (advance_lanes): their latencies (a division or a square
+// root at every stage of a trial, a dozen trials in a row in a root search) overlap.
+void advance_many(const AdvanceArgs* args, std::size_t n, StepResult* out) {
 #if DEMBOND_AVX512
     ConstantsOf constants;
     std::size_t group[8];
     int filled = 0;
     for (std::size_t q = 0; q < n; ++q) {
-        if (problems[q].cement->damage_law != DamageLaw::linear) {  // the exact law's factors are scalar
-            arrest_beta[q] = scalar_root(problems[q]);
+        const AdvanceArgs& a = args[q];
+        if (a.cement->damage_law == DamageLaw::linear && a.beta < a.g.alpha) {
+            group[filled++] = q;
+            if (filled == 8) {
+                advance_lanes(args, group, filled, out, constants);
+                filled = 0;
+            }
             continue;
         }
-        group[filled++] = q;
-        if (filled == 8) {
-            lane_roots(problems, group, filled, arrest_beta, constants);
-            filled = 0;
-        }
+        out[q] = advance(*a.cement, a.g, a.intact, a.beta, a.u, a.dt, a.breakable);  // the exact law's factors are scalar
     }
-    if (filled == 1) arrest_beta[group[0]] = scalar_root(problems[group[0]]);
-    if (filled > 1) lane_roots(problems, group, filled, arrest_beta, constants);
+    if (filled > 0) advance_lanes(args, group, filled, out, constants);
 #else
-    for (std::size_t q = 0; q < n; ++q) arrest_beta[q] = scalar_root(problems[q]);
+    for (std::size_t q = 0; q < n; ++q) {
+        const AdvanceArgs& a = args[q];
+        out[q] = advance(*a.cement, a.g, a.intact, a.beta, a.u, a.dt, a.breakable);
+    }
 #endif
-}
-
-StepResult finish_advance(const ArrestProblem& p, double arrest_beta) {
-    const Trial end = evaluate(*p.cement, criterion_constants(*p.cement), p.g, p.intact, arrest_beta, p.u);
-    return grown(*p.cement, p.g, p.intact, p.u, p.beta, p.factors, end, Growth::arrested);
-}
-
-// The bonds' trials at each stage, 8 at a time: (1) all of them at their cracks, (2) the ones
-// whose criterion holds at their step's reach, each judged by start's own lines. The scratch
-// is per thread (the engine's ranges call this at every step, from their own threads).
-void start_advances(const AdvanceArgs* args, std::size_t n, AdvanceStart* out) {
-    thread_local std::vector<Trial> old_trials, full_trials;
-    thread_local std::vector<std::size_t> pending, growing;
-    old_trials.resize(n);
-    full_trials.resize(n);
-    pending.clear();
-    growing.clear();
-    for (std::size_t q = 0; q < n; ++q) {
-        out[q] = AdvanceStart{};
-        if (args[q].beta >= args[q].g.alpha) out[q].result = inert(args[q].beta);
-        else pending.push_back(q);
-    }
-    ConstantsOf constants;
-    evaluate_trials<false>(args, pending, [&](std::size_t q) { return args[q].beta; }, old_trials.data(), constants);
-    for (const std::size_t q : pending) {
-        const AdvanceArgs& a = args[q];
-        if (!settled_by_old_trial(*a.cement, constants(a.cement), a.g, a.u, a.beta, a.dt, a.breakable,
-                                  old_trials[q], out[q].result))
-            growing.push_back(q);
-    }
-    evaluate_trials<true>(
-        args, growing,
-        [&](std::size_t q) { return step_reach(*args[q].cement, args[q].g, args[q].beta, args[q].dt).step_beta; },
-        full_trials.data(), constants);
-    for (const std::size_t q : growing) {
-        const AdvanceArgs& a = args[q];
-        settle_by_full_trial(*a.cement, a.g, a.intact, a.u, a.beta, a.dt, old_trials[q], full_trials[q], out[q]);
-    }
-}
-
-void finish_advances(const ArrestProblem* problems, const double* arrest_beta, std::size_t n, StepResult* out) {
-    thread_local std::vector<Trial> ends;
-    thread_local std::vector<std::size_t> all;
-    ends.resize(n);
-    all.resize(n);
-    for (std::size_t q = 0; q < n; ++q) all[q] = q;
-    ConstantsOf constants;
-    evaluate_trials<true>(problems, all, [&](std::size_t q) { return arrest_beta[q]; }, ends.data(), constants);
-    for (std::size_t q = 0; q < n; ++q) {
-        const ArrestProblem& p = problems[q];
-        out[q] = grown(*p.cement, p.g, p.intact, p.u, p.beta, p.factors, ends[q], Growth::arrested);
-    }
 }
 
 // One step of one bond (docs/model.md §9, paper eqs. 2-4).
@@ -613,8 +565,7 @@ StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& int
     };
     const double arrest_beta = brent_root(excess, p.beta, p.hi, p.excess_lo, p.excess_hi);
     const Trial* kept = trials.find(arrest_beta);
-    return grown(m, g, intact, u, beta, p.factors, kept ? *kept : evaluate(m, k, g, intact, arrest_beta, u),
-                 Growth::arrested);
+    return arrested(p, kept ? *kept : evaluate(m, k, g, intact, arrest_beta, u));
 }
 
 }  // namespace dembond::trent

@@ -104,7 +104,7 @@ TEST(BondFast, UnbreakableIntactTrentIsTheSecantLaw) {
 }
 
 // BondBatch (the fast path's declined bonds, their trials and arrest roots 8 lanes at a time:
-// trent::start_advances, arrest_roots, finish_advances) gives update_bond's bits for every bond
+// trent::advance_many) gives update_bond's bits for every bond
 // of a batch. The bonds are drawn at the criterion (sigma_e just above S at the old crack, or
 // for one in five just below it), so that most cracks grow and stop inside the step, with
 // cements that differ from bond to bond (E, nu, T, d, the stress measure, a residual ligament,
