@@ -45,9 +45,12 @@ std::size_t bond_close_pairs(World& world, const BondingSpec& spec, Random& rng)
     double rmax = 0.0;
     for (double r : world.disks.radius) rmax = std::max(rmax, r);
     // candidate pairs within the largest bonding gap, from a temporary neighbour list
+    // (the list reads the positions and radii alone: a copy of those, not of every disk array,
+    // keeps the set-up's peak memory down by about 80 bytes a disk)
     World probe;
     probe.cell = world.cell;
-    probe.disks = world.disks;
+    probe.disks.position = world.disks.position;
+    probe.disks.radius = world.disks.radius;
     NeighborList list(spec.gap_ratio * rmax + 1e-12 * rmax);
     list.update(probe, true);
     const auto& d = world.disks;
