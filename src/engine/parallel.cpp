@@ -7,13 +7,12 @@
 namespace dembond {
 
 namespace {
-// Polls before sleeping: about 0.6-1.5 ms (a pause is 65-140 cycles), longer than a step's
-// serial gaps (the servo's ordered sums, the removal of broken bonds) on samples of 10^4-10^5
-// disks. A sleeping thread is woken by a futex call, which on these virtual machines costs
-// more than such a gap: with 1000 polls (20-50 us) two threads ran biaxial-bonded at 2 x 10^4
-// disks 1.43x one thread, with 30000 1.54x (docs/performance.md). OpenMP runtimes poll
-// longer still by default.
-constexpr int kSpins = 30000;
+// Polls before sleeping: about 20-50 microseconds, longer than most serial gaps of a step. Not
+// longer: with another busy process on the machine a thread that polls holds a core the thread
+// it waits for needs. With 30000 polls (about 1 ms) two threads ran biaxial-bonded 5-10 % faster
+// on the idle machine but 3x slower beside one busy process; polls that yield the core fared
+// no better (docs/performance.md).
+constexpr int kSpins = 1000;
 
 inline void relax() {
 #if defined(__x86_64__) || defined(__i386__)
