@@ -9,6 +9,10 @@
 // The shortcut returns the same fn, fs, moment, beta, released, surface and broken as
 // update_bond, to the bit (tests/unit/bond/test_bond_fast.cpp checks it on random inputs;
 // energy and mode, which the engine reads only for broken bonds, are left at zero).
+//
+// BondBatch (below) runs the update for many bonds: the shortcut where it applies, except for
+// the cracked breakable bonds of the linear law, whose shortcut test is the first trial of
+// trent::advance_many, which makes it 8 at a time; advance_many for the rest.
 #pragma once
 
 #include <cstddef>

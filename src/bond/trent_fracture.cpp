@@ -2,10 +2,10 @@
 // (paper eq. 5) and crack growth at the finite tip speed d with exact compatibility inside a
 // time step (paper §2.2, eqs. 2-4; docs/model.md §8-§9). See docs/bond-model.md.
 //
-// The arrest root of a crack that stops inside the step is a lane template (brent_root and
-// ArrestLanes below), so that a caller with many bonds finds 8 roots per search
-// (start_advance, arrest_roots, finish_advance): their latencies overlap, and each lane gets
-// the bits of advance's own one-at-a-time search (docs/performance.md).
+// A step's trials and the arrest root of a crack that stops inside it are lane templates
+// (BondLanes and brent_root below), so that a caller with many bonds runs 8 of them through
+// advance at once (advance_many): their latencies overlap, and each lane gets the bits of
+// advance's own one-at-a-time step, judged by the same decisions (docs/performance.md).
 #include "dembond/trent_bond.hpp"
 
 #include <algorithm>
@@ -118,7 +118,8 @@ double released_energy(const Stiffness& intact, const DamageFactors& before,
 // with selects, and keeps its root from the iteration it ends at while the others go on, so
 // every lane gets the root the scalar search (L = double) finds for it, to the bit.
 //
-// `finished`: lanes with no search (their bracket is not looked at; their root is hi).
+// `finished`: lanes with no search (h is still evaluated there, at hi, and ignored; their root
+// is hi).
 template <class L, class F>
 L brent_root(const F& h, L lo, L hi, L h_lo, L h_hi, decltype(L(0.0) < L(0.0)) finished = L(0.0) > L(0.0)) {
     using Mask = decltype(L(0.0) < L(0.0));
@@ -288,7 +289,7 @@ StepResult broken_in_step(const TrentCement& m, const Geometry& g, const Displac
 }
 
 // advance's decisions on its trials, so that one bond's trials evaluated one after the other
-// (start) and many bonds' trials evaluated 8 at a time (start_advances) are judged by the same
+// (start) and many bonds' trials evaluated 8 at a time (advance_lanes) are judged by the same
 // lines.
 //
 // (1) The trial with the crack of the previous step (its sigma_e is set here, where (2) needs
@@ -419,14 +420,12 @@ L8 lane_values(const std::size_t* group, int count, const F& value) {
     return L8(_mm512_load_pd(v));
 }
 
-// The lanes of bonds[group[0 .. count)], 1 <= count <= 8: a Bond is anything with advance's
-// cement, g, intact and u (AdvanceArgs, ArrestProblem).
-template <class Bond>
-BondLanes bond_lanes(const Bond* bonds, const std::size_t* group, int count, ConstantsOf& constants) {
+// The lanes of bonds[group[0 .. count)], 1 <= count <= 8 (the spare lanes repeat the first).
+BondLanes bond_lanes(const AdvanceArgs* bonds, const std::size_t* group, int count, ConstantsOf& constants) {
     alignas(64) double v[11][8];
     std::uint8_t ligament = 0;
     for (int l = 0; l < 8; ++l) {
-        const Bond& q = bonds[group[l < count ? l : 0]];
+        const AdvanceArgs& q = bonds[group[l < count ? l : 0]];
         const CriterionConstants& k = constants(q.cement);
         const double column[] = {q.g.R,       q.g.alpha, q.intact.kn,     q.intact.ks,         q.intact.kr,
                                  q.u.un,      q.u.us,    q.u.theta_r,     k.shear_divisor,     k.griffith_numerator,

@@ -465,12 +465,13 @@ void FastPath::prepare_contacts(const World& world, std::int64_t list_version) {
     const int R = range_count(threads_, n);
     if (balanced_ && (prepared_disks_ != n || contact_ranges_ != R)) balanced_ = false;
     contact_ranges_ = R;
-    range_seconds_.assign(static_cast<std::size_t>(R), 0.0);
-    timed_evaluations_ = 0;
     // disk ranges at block boundaries with about the same number of pairs each, or of disks
     // when the pairs are fewer than the disks (a bonded sample with few contacts: the bonds,
-    // which these ranges own too, are then the work); or the ones rebalance found
+    // which these ranges own too, are then the work); or the ones rebalance found, whose times
+    // so far stay valid (a list rebuilt more often than rebalance looks must not starve it)
     if (!balanced_) {
+        range_seconds_.assign(static_cast<std::size_t>(R), 0.0);
+        timed_evaluations_ = 0;
         disk_first_.assign(static_cast<std::size_t>(R) + 1, n);
         disk_first_[0] = 0;
         for (int r = 1; r < R; ++r) {
