@@ -99,6 +99,10 @@ public:
     void save_state(CheckpointWriter& out) const;
     void load_state(CheckpointReader& in);
 
+    /// The step's path (src/engine/step_path.hpp: the reference loops or the fast path), for
+    /// tests that reach into it.
+    StepPath& path() { return *path_; }
+
 private:
     /// Stage 3: the path's contacts and bonds, then the walls. `advance`: a step's force
     /// evaluation (displacement increments dt v, dissipated energies counted); else the forces

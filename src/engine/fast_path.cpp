@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 
 #include "engine/kernels.hpp"
 #include "engine/kernels_avx512.hpp"
@@ -541,12 +542,17 @@ void FastPath::rebalance(const World& world) {
     timed_evaluations_ = 0;
     const std::vector<std::size_t> cut = balanced_cuts(disk_first_, range_seconds_);
     std::fill(range_seconds_.begin(), range_seconds_.end(), 0.0);
-    if (cut == disk_first_) return;
+    if (cut != disk_first_) use_cuts(world, cut);
+}
+
+void FastPath::use_cuts(const World& world, const std::vector<std::size_t>& cut) {
     disk_first_ = cut;
     split_by_ranges(world.pairs.i, world.pairs.j, disk_first_, pair_first_, incoming_);
     ++partition_;
     balanced_ = true;
 }
+
+void FastPath::cut_ranges(std::vector<std::size_t> first) { requested_cuts_ = std::move(first); }
 
 // ---- 3. bonds: one bond, as ReferencePath::bond_forces evaluates it ---------------------------
 
@@ -1054,6 +1060,15 @@ ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePa
     //    neighbour list and the bonds stay the same)
     prepare_contacts(world, list_version);
     rebalance(world);
+    if (!requested_cuts_.empty()) {
+        const std::vector<std::size_t> cut = std::move(requested_cuts_);
+        requested_cuts_.clear();
+        bool valid = cut.size() == static_cast<std::size_t>(contact_ranges_) + 1 && cut.front() == 0 && cut.back() == n;
+        for (std::size_t c = 1; valid && c < cut.size(); ++c)
+            valid = cut[c] >= cut[c - 1] && (cut[c] % B == 0 || cut[c] == n);
+        if (!valid) throw std::invalid_argument("FastPath::cut_ranges: one cut more than the ranges, from 0 to the disk count, increasing, on multiples of kReductionBlock");
+        use_cuts(world, cut);
+    }
     if (nbonds > 0) prepare_bonds(world);
     Pass p;
     set_up(p, world, controls, pass, broken);

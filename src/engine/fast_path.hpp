@@ -66,11 +66,16 @@ public:
     /// slowest range at least 3 % faster.
     static std::vector<std::size_t> balanced_cuts(const std::vector<std::size_t>& first,
                                                   const std::vector<double>& seconds);
+    /// The disk ranges of the next force evaluation, as balanced_cuts gives them (one more
+    /// entry than the ranges this path uses for the sample; rebalance may move them again
+    /// later). No result depends on them: for the tests that check so.
+    void cut_ranges(std::vector<std::size_t> first);
 
 private:
     struct Pass;  // one force evaluation's inputs (fast_path.cpp)
     void prepare_contacts(const World& world, std::int64_t list_version);
     void rebalance(const World& world);
+    void use_cuts(const World& world, const std::vector<std::size_t>& cut);
     void prepare_bonds(const World& world);
     bool masses_uniform(const World& world) const;
     // the phases of forces(), in order
@@ -110,6 +115,7 @@ private:
     std::vector<double> range_seconds_;
     int timed_evaluations_ = 0;
     bool balanced_ = false;
+    std::vector<std::size_t> requested_cuts_;  // cut_ranges' cuts, for the next evaluation
 
 public:
     struct BondPartial {

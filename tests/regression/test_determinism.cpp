@@ -31,6 +31,8 @@
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
+#include "engine/fast_path.hpp"
+#include "engine/parallel.hpp"
 #include "support/builders.hpp"
 
 namespace dembond {
@@ -422,6 +424,62 @@ TEST(Determinism, LigamentMeasureAndTwoCements) {
         w.bond_materials.push_back(second);
         for (std::size_t k = 0; k < w.bonds.size(); k += 3) w.bonds.material[k] = 1;
     });
+}
+
+// The threaded path's disk ranges move with the time each range takes (FastPath::rebalance),
+// which no test can steer. Here they are cut at random block boundaries every few steps
+// (FastPath::cut_ranges; empty ranges and a range of every disk among them) while a sheared
+// cemented sample cracks and breaks on 3 threads: the state stays the reference's, bit for bit.
+TEST(Determinism, AnyCutOfTheRangesGivesTheSameBits) {
+    SimulationOptions o;
+    o.reference = true;
+    bench::BiaxialSample sample = bench::make_biaxial_bonded(6200, 11, o);
+    Controls shear = sample.shear;
+    for (double* rate : {&shear.cell.xx.rate, &shear.cell.yy.rate, &shear.cell.max_rate}) *rate *= 40.0;
+    const auto make = [&](bool reference, int threads) {
+        SimulationOptions options;
+        options.reference = reference;
+        options.threads = threads;
+        auto sim = std::make_unique<Simulation>(sample.world, options);
+        sim->world().dt = sample.dt;
+        sim->set_controls(shear);
+        return sim;
+    };
+    const auto ref = make(true, 1);
+    const auto fast = make(false, 3);
+    FastPath* path = dynamic_cast<FastPath*>(&fast->path());
+    if (!path) GTEST_SKIP() << "the environment asks for the reference path";
+    const std::size_t n = sample.world.disks.size(), blocks = n / kReductionBlock;  // 6200 disks: 6 whole blocks
+    ASSERT_EQ(blocks, 6u);
+    Random rng(20261220);
+    std::size_t empty_ranges = 0;
+    for (int s = 1; s <= 150; ++s) {
+        if (s % 5 == 1) {
+            // three ranges: two cuts at random among the block boundaries and the end
+            std::vector<std::size_t> cut{0};
+            for (int c = 1; c < 3; ++c) {
+                const std::size_t from = (cut.back() + kReductionBlock - 1) / kReductionBlock;
+                const std::size_t pick = from + static_cast<std::size_t>(rng.uniform(0.0, double(blocks - from) + 1.999));
+                cut.push_back(pick > blocks ? n : pick * kReductionBlock);
+            }
+            cut.push_back(n);
+            for (std::size_t c = 1; c < cut.size(); ++c) empty_ranges += cut[c] == cut[c - 1] ? 1 : 0;
+            path->cut_ranges(cut);
+        }
+        ref->step();
+        fast->step();
+        if (s % 5 == 0) {
+            ASSERT_EQ(first_difference(*ref, *fast), "") << "step " << s;
+        }
+    }
+    EXPECT_GT(empty_ranges, 0u) << "some cuts left a range without disks";
+    const auto& b = ref->world().bonds;
+    std::size_t growing = 0;
+    for (std::size_t k = 0; k < b.size(); ++k) growing += b.beta[k] > b.beta0[k] ? 1 : 0;
+    EXPECT_GT(growing, 10u) << "cracks grew while compared";
+    EXPECT_GT(ref->world().bonds_broken, 0) << "bonds broke while compared";
+    path->cut_ranges({0, 1000, 2048, n});  // 1000 is no block boundary: the next step says so
+    EXPECT_THROW(fast->step(), std::invalid_argument);
 }
 
 // ---- run level: series.csv and the snapshots, 1 and 2 threads and the reference ---------
