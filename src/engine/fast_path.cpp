@@ -535,8 +535,22 @@ std::vector<std::size_t> FastPath::balanced_cuts(const std::vector<std::size_t>&
 // Every kBalanceEvery evaluations, the disk ranges move to balanced_cuts of the times measured
 // since the last look. The work of a range is its pairs and bonds, and on a cemented sample
 // mostly its growing cracks, which gather where the sample fails: counts of pairs or bonds do
-// not see them. No result depends on the ranges (principle 7).
+// not see them. No result depends on the ranges (principle 7). Cuts asked for by cut_ranges
+// replace them for the next evaluation.
 void FastPath::rebalance(const World& world) {
+    if (!requested_cuts_.empty()) {  // cut_ranges' cuts instead, checked
+        const std::vector<std::size_t> cut = std::move(requested_cuts_);
+        requested_cuts_.clear();
+        const std::size_t n = world.disks.size();
+        bool valid = cut.size() == static_cast<std::size_t>(contact_ranges_) + 1 && cut.front() == 0 && cut.back() == n;
+        for (std::size_t c = 1; valid && c < cut.size(); ++c)
+            valid = cut[c] >= cut[c - 1] && (cut[c] % B == 0 || cut[c] == n);
+        if (!valid)
+            throw std::invalid_argument("FastPath::cut_ranges: one cut more than the ranges, from 0 to the disk count, "
+                                        "increasing, on multiples of kReductionBlock");
+        use_cuts(world, cut);
+        return;
+    }
     constexpr int kBalanceEvery = 32;
     if (contact_ranges_ < 2 || ++timed_evaluations_ < kBalanceEvery) return;
     timed_evaluations_ = 0;
@@ -1060,15 +1074,6 @@ ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePa
     //    neighbour list and the bonds stay the same)
     prepare_contacts(world, list_version);
     rebalance(world);
-    if (!requested_cuts_.empty()) {
-        const std::vector<std::size_t> cut = std::move(requested_cuts_);
-        requested_cuts_.clear();
-        bool valid = cut.size() == static_cast<std::size_t>(contact_ranges_) + 1 && cut.front() == 0 && cut.back() == n;
-        for (std::size_t c = 1; valid && c < cut.size(); ++c)
-            valid = cut[c] >= cut[c - 1] && (cut[c] % B == 0 || cut[c] == n);
-        if (!valid) throw std::invalid_argument("FastPath::cut_ranges: one cut more than the ranges, from 0 to the disk count, increasing, on multiples of kReductionBlock");
-        use_cuts(world, cut);
-    }
     if (nbonds > 0) prepare_bonds(world);
     Pass p;
     set_up(p, world, controls, pass, broken);
