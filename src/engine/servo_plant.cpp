@@ -1,7 +1,8 @@
-// The servos' plant (servo_plant.hpp): the terms per item on the step's threads, their sums
-// in item order on one.
+// The servos' plant (servo_plant.hpp): the terms per item and their sums per block on the
+// step's threads, the block sums in block order on one.
 #include "engine/servo_plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "bond/bond_law.hpp"
@@ -14,6 +15,8 @@
 namespace dembond {
 
 namespace {
+
+constexpr std::size_t B = kReductionBlock;
 
 // The normal stiffness of a touching contact, dF/d(overlap): kn, or the Hertz contact's at
 // its present overlap. dist2: the squared centre distance.
@@ -216,32 +219,55 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
 #endif
         scalar_bonds(lo, hi);
     };
+    // Each range computes its items' terms and then their partial sums per block of
+    // kReductionBlock items (the pairs' blocks, then the bonds'), in item order; the block sums
+    // are added in block order below: the rule of every sum of the step (parallel.hpp), so the
+    // sums are the same bits for any thread count, and the ranges add them side by side.
+    const std::size_t n_bonds = bd.size(), pair_blocks = (n_pairs + B - 1) / B, bond_blocks = (n_bonds + B - 1) / B;
+    block_sums_.assign(pair_blocks + bond_blocks, PlantStiffness{});
+    const auto add_blocks = [&](std::size_t item0, std::size_t lo, std::size_t hi, PlantStiffness* block) {
+        for (std::size_t b0 = lo; b0 < hi; b0 += B) {
+            const std::size_t b1 = std::min(hi, b0 + B);
+            PlantStiffness& s = block[b0 / B];
+            // each sum is a chain of additions (its time the adder's latency per item): the
+            // components' five and K's run in one loop, side by side
+            if (!components)
+                for (std::size_t k = item0 + b0; k < item0 + b1; ++k) s.K += k_l2_out[k];
+            else
+                for (std::size_t k = item0 + b0; k < item0 + b1; ++k) {
+                    s.K += k_l2_out[k];
+                    const double k_l2 = spring_out[k];
+                    const double xx = nx_out[k] * nx_out[k], yy = ny_out[k] * ny_out[k], xy = nx_out[k] * ny_out[k];
+                    s.c_xxxx += k_l2 * xx * xx;
+                    s.c_yyyy += k_l2 * yy * yy;
+                    s.c_xxyy += k_l2 * xx * yy;
+                    s.c_xxxy += k_l2 * xx * xy;
+                    s.c_yyxy += k_l2 * yy * xy;
+                }
+        }
+    };
     const int ranges = pool ? pool->threads() : 1;
     parallel_ranges(pool, ranges, [&](int r) {
-        pairs(range_start(n_pairs, ranges, r), range_start(n_pairs, ranges, r + 1));
-        bonds(range_start(bd.size(), ranges, r), range_start(bd.size(), ranges, r + 1));
+        const std::size_t p0 = range_start(n_pairs, ranges, r, B), p1 = range_start(n_pairs, ranges, r + 1, B);
+        const std::size_t q0 = range_start(n_bonds, ranges, r, B), q1 = range_start(n_bonds, ranges, r + 1, B);
+        pairs(p0, p1);
+        add_blocks(0, p0, p1, block_sums_.data());
+        bonds(q0, q1);
+        add_blocks(n_pairs, q0, q1, block_sums_.data() + pair_blocks);
     });
 
-    // The sums in item order. A pair not touching adds +0 (and a term without a normal adds
-    // +-0 products): a sum that starts at +0 and adds finite terms is unchanged by that, so
-    // these are the bits of a loop that skips them.
-    // Each sum is a chain of additions, so its time is the adder's latency per item: the
-    // components' five and K's run in one loop, side by side.
+    // A pair not touching adds +0 (and a term without a normal adds +-0 products): a sum that
+    // starts at +0 and adds finite terms is unchanged by that, so these are the bits of a loop
+    // that skips them.
     PlantStiffness c;
-    if (!components)
-        for (std::size_t k = 0; k < n_items; ++k) c.K += k_l2_[k];
-    else
-        for (std::size_t k = 0; k < n_items; ++k) {
-            c.K += k_l2_[k];
-            const double k_l2 = spring_k_l2_[k];
-            const double xx = normal_x_[k] * normal_x_[k], yy = normal_y_[k] * normal_y_[k],
-                         xy = normal_x_[k] * normal_y_[k];
-            c.c_xxxx += k_l2 * xx * xx;
-            c.c_yyyy += k_l2 * yy * yy;
-            c.c_xxyy += k_l2 * xx * yy;
-            c.c_xxxy += k_l2 * xx * xy;
-            c.c_yyxy += k_l2 * yy * xy;
-        }
+    for (const PlantStiffness& s : block_sums_) {
+        c.K += s.K;
+        c.c_xxxx += s.c_xxxx;
+        c.c_yyyy += s.c_yyyy;
+        c.c_xxyy += s.c_xxyy;
+        c.c_xxxy += s.c_xxxy;
+        c.c_yyxy += s.c_yyxy;
+    }
     c.K /= V;
     for (double* v : {&c.c_xxxx, &c.c_yyyy, &c.c_xxyy, &c.c_xxxy, &c.c_yyxy}) *v /= V;
     return c;

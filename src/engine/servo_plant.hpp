@@ -10,10 +10,12 @@
 // term of its component and the cross terms that feed the prescribed rates forward.
 //
 // Why a class: the terms of the sums are independent, so they are computed per item on the
-// step's threads into scratch arrays kept between steps, and then added in item order on one
-// thread (pairs, then bonds) as the reference's plain loop adds them: the same bits for any
-// thread count. Computed inline, the pass over every pair and bond was the largest serial
-// part of a servo-controlled step (docs/performance.md).
+// step's threads into scratch arrays kept between steps, and added as every sum of the step
+// is (parallel.hpp): per block of kReductionBlock items in item order (the pairs' blocks, then
+// the bonds'), on the threads, then the block sums in block order on one: the same bits for
+// any thread count. Computed inline, the pass over every pair and bond was the largest serial
+// part of a servo-controlled step; added in item order on one thread, the sums were still
+// about a tenth of a two-thread step (docs/performance.md).
 #pragma once
 
 #include <cstdint>
@@ -44,6 +46,7 @@ private:
     // per item (the pairs, then the bonds): k l^2 for K (0 for a pair not touching), and for
     // the components k l^2 again with the unit normal (0 and (0, 0) where a term is absent)
     std::vector<double> k_l2_, spring_k_l2_, normal_x_, normal_y_;
+    std::vector<PlantStiffness> block_sums_;  // the sums of each block of items, before the division by V
     std::vector<std::uint8_t> linear_trent_;  // per bond material: a Trent cement under the linear damage law
 };
 
