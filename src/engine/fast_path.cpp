@@ -1063,8 +1063,32 @@ ForceSums FastPath::reduce(const Pass& p, World& world, const std::vector<std::u
         const std::vector<std::size_t> gone = world.bonds.flagged(broken);
         const int shares = threads_;
         parallel_ranges(pool_.get(), shares, [&](int r) { world.bonds.erase_share(gone, r, shares); });
+        drop_from_bond_split(gone, world.bonds.size() + gone.size());
     }
     return out;
+}
+
+// The bonds `gone` (increasing) were removed and the others kept their order, so they stay
+// sorted by first disk and each range keeps its bonds: the split moves down by the bonds
+// removed before each index, instead of prepare_bonds checking the order and splitting every
+// bond again on one thread (on a sample that fails, nearly every step removes bonds).
+void FastPath::drop_from_bond_split(const std::vector<std::size_t>& gone, std::size_t bonds_before) {
+    if (!bonds_sorted_ || prepared_bonds_ != bonds_before) return;  // not this split's bonds: prepare_bonds makes it
+    const auto removed_before = [&](std::size_t k) {
+        return static_cast<std::size_t>(std::lower_bound(gone.begin(), gone.end(), k) - gone.begin());
+    };
+    for (std::size_t& first : bond_first_) first -= removed_before(first);
+    for (std::vector<std::int32_t>& incoming : bond_incoming_) {
+        std::size_t kept = 0, g = 0;
+        for (const std::int32_t k : incoming) {
+            const auto bond = static_cast<std::size_t>(k);
+            while (g < gone.size() && gone[g] < bond) ++g;
+            if (g < gone.size() && gone[g] == bond) continue;
+            incoming[kept++] = static_cast<std::int32_t>(bond - g);
+        }
+        incoming.resize(kept);
+    }
+    prepared_bonds_ -= gone.size();
 }
 
 ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePass& pass,

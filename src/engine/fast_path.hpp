@@ -87,6 +87,7 @@ private:
     void own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, std::size_t disk_end, bool scatter);
     void gather_bonds(const Pass& p, std::size_t a, std::size_t e);
     ForceSums reduce(const Pass& p, World& world, const std::vector<std::uint8_t>& broken);
+    void drop_from_bond_split(const std::vector<std::size_t>& gone, std::size_t bonds_before);
 
     int threads_;
     bool simd_;
