@@ -924,10 +924,19 @@ void FastPath::own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, s
             add_staged_bonds(b.i, b.j, c0, c1, st, c0, disk_end, force, moment, held, partials);
             continue;
         }
-        // the bonds of the chunk the kernel declined (all past its groups), as bits
-        std::uint64_t declined_bits[kBondChunk / 64] = {};
-        for (std::size_t q = 0; q < c1 - c0; ++q)
-            if (!(q / 8 < groups && (st.done[q / 8] >> (q % 8)) & 1u)) declined_bits[q / 64] |= std::uint64_t{1} << (q % 64);
+        // the bonds of the chunk the kernel declined (all past its groups), as bits: word w
+        // holds groups 8w .. 8w + 7, each group's lanes the complement of its mask (a bit per
+        // bond, tested one by one, was 4 % of a cemented step)
+        std::uint64_t declined_bits[kBondChunk / 64];
+        for (std::size_t w = 0; w < kBondChunk / 64; ++w) {
+            std::uint64_t done = 0;
+            for (std::size_t g = 8 * w; g < std::min(groups, 8 * w + 8); ++g)
+                done |= std::uint64_t{st.done[g]} << (8 * (g - 8 * w));
+            const std::size_t count = c1 - c0, lo = 64 * w;
+            const std::uint64_t in_chunk = count <= lo ? 0 : count - lo >= 64 ? ~std::uint64_t{0}
+                                                                               : (std::uint64_t{1} << (count - lo)) - 1;
+            declined_bits[w] = ~done & in_chunk;
+        }
         const auto for_each_declined = [&](auto&& f) {
             for (std::size_t w = 0; w < kBondChunk / 64; ++w)
                 for (std::uint64_t bits = declined_bits[w]; bits != 0; bits &= bits - 1)
