@@ -345,11 +345,23 @@ inline BondStepInput bond_step_input(const BondSetup& s, std::size_t k) {
 // bond's bond_step_input and its update, computed before in this evaluation (BondBatch), or
 // null. Returns false if it broke.
 template <bool kOwner>
+inline bool evaluate_bond_from(const BondSetup& s, std::size_t k, BondOut& o, const BondStepInput& step,
+                               const BondUpdate* given);
+
+template <bool kOwner>
 inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o, const BondStepInput* given_step = nullptr,
                           const BondUpdate* given = nullptr) {
+    // the given step is read where it lies (a copy of it per bond was a visible part of the
+    // declined bonds' cost)
+    return given_step ? evaluate_bond_from<kOwner>(s, k, o, *given_step, given)
+                      : evaluate_bond_from<kOwner>(s, k, o, bond_step_input(s, k), given);
+}
+
+template <bool kOwner>
+inline bool evaluate_bond_from(const BondSetup& s, std::size_t k, BondOut& o, const BondStepInput& step,
+                               const BondUpdate* given) {
     const std::int32_t i = s.i[k], j = s.j[k];
     const std::int32_t mat = s.material[k];
-    const BondStepInput step = given_step ? *given_step : bond_step_input(s, k);
     const BondKinematicsOf<double>& q = step.q;
     if constexpr (kOwner) {
         s.shear[k] = q.us;
