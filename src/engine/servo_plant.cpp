@@ -225,26 +225,40 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
     // sums are the same bits for any thread count, and the ranges add them side by side.
     const std::size_t n_bonds = bd.size(), pair_blocks = (n_pairs + B - 1) / B, bond_blocks = (n_bonds + B - 1) / B;
     block_sums_.assign(pair_blocks + bond_blocks, PlantStiffness{});
-    const auto add_blocks = [&](std::size_t item0, std::size_t lo, std::size_t hi, PlantStiffness* block) {
-        for (std::size_t b0 = lo; b0 < hi; b0 += B) {
-            const std::size_t b1 = std::min(hi, b0 + B);
-            PlantStiffness& s = block[b0 / B];
-            // each sum is a chain of additions (its time the adder's latency per item): the
-            // components' five and K's run in one loop, side by side
-            if (!components)
-                for (std::size_t k = item0 + b0; k < item0 + b1; ++k) s.K += k_l2_out[k];
-            else
-                for (std::size_t k = item0 + b0; k < item0 + b1; ++k) {
-                    s.K += k_l2_out[k];
-                    const double k_l2 = spring_out[k];
-                    const double xx = nx_out[k] * nx_out[k], yy = ny_out[k] * ny_out[k], xy = nx_out[k] * ny_out[k];
-                    s.c_xxxx += k_l2 * xx * xx;
-                    s.c_yyyy += k_l2 * yy * yy;
-                    s.c_xxyy += k_l2 * xx * yy;
-                    s.c_xxxy += k_l2 * xx * xy;
-                    s.c_yyxy += k_l2 * yy * xy;
-                }
+    // Each block's sums are chains of additions, whose time is the adder's latency per item:
+    // G whole blocks are added side by side, item q of each in turn (their chains independent,
+    // each still in item order), and the components' five sums with K's in one loop.
+    const auto add_term = [&]<bool kComponents>(PlantStiffness& s, std::size_t k) {
+        s.K += k_l2_out[k];
+        if constexpr (kComponents) {
+            const double k_l2 = spring_out[k];
+            const double xx = nx_out[k] * nx_out[k], yy = ny_out[k] * ny_out[k], xy = nx_out[k] * ny_out[k];
+            s.c_xxxx += k_l2 * xx * xx;
+            s.c_yyyy += k_l2 * yy * yy;
+            s.c_xxyy += k_l2 * xx * yy;
+            s.c_xxxy += k_l2 * xx * xy;
+            s.c_yyxy += k_l2 * yy * xy;
         }
+    };
+    const auto add_blocks_of = [&]<std::size_t G, bool kComponents>(std::size_t item0, std::size_t lo, std::size_t hi,
+                                                                    PlantStiffness* block) {
+        std::size_t b0 = lo;
+        for (; b0 + G * B <= hi; b0 += G * B) {
+            PlantStiffness s[G];
+            for (std::size_t q = 0; q < B; ++q)
+                for (std::size_t g = 0; g < G; ++g)
+                    add_term.template operator()<kComponents>(s[g], item0 + b0 + g * B + q);
+            for (std::size_t g = 0; g < G; ++g) block[(b0 + g * B) / B] = s[g];
+        }
+        for (; b0 < hi; b0 += B) {
+            PlantStiffness& s = block[b0 / B];
+            for (std::size_t k = item0 + b0; k < item0 + std::min(hi, b0 + B); ++k)
+                add_term.template operator()<kComponents>(s, k);
+        }
+    };
+    const auto add_blocks = [&](std::size_t item0, std::size_t lo, std::size_t hi, PlantStiffness* block) {
+        if (components) add_blocks_of.template operator()<2, true>(item0, lo, hi, block);
+        else add_blocks_of.template operator()<8, false>(item0, lo, hi, block);
     };
     const int ranges = pool ? pool->threads() : 1;
     parallel_ranges(pool, ranges, [&](int r) {

@@ -85,12 +85,14 @@ void expect_same_bits(const PlantStiffness& a, const PlantStiffness& b, const st
 }
 
 TEST(ServoPlant, SumsPerBlockOfItemsOnAnyNumberOfThreads) {
-    // 60 x 60 disks of radius 1 mm, 1.95 mm apart on average with +-0.06 mm of jitter: about
-    // three quarters of the 7080 neighbour pairs touch (centres closer than 2 mm). Every third
-    // horizontal pair is also bonded by a linear bond (kn random, rest length its distance).
-    const int side = 60;
+    // 100 x 100 disks of radius 1 mm, 1.95 mm apart on average with +-0.06 mm of jitter: about
+    // three quarters of the 19,800 neighbour pairs touch (centres closer than 2 mm). Every
+    // third horizontal pair is also bonded by a linear bond (kn random, rest length its
+    // distance). 19 whole blocks of pairs: the plant adds 8 blocks side by side (2 with the
+    // components), and the rest one by one, on 1, 2 and 3 threads.
+    const int side = 100;
     const double kn = 1e8;
-    World w = make_world(Cell::rectangle(0.2, 0.2, false, false), kn);
+    World w = make_world(Cell::rectangle(0.25, 0.25, false, false), kn);
     Random rng(20261220);
     for (int r = 0; r < side; ++r)
         for (int c = 0; c < side; ++c)
@@ -113,7 +115,7 @@ TEST(ServoPlant, SumsPerBlockOfItemsOnAnyNumberOfThreads) {
     for (int r = 0; r < side; ++r)
         for (int c = 0; c + 1 < side; c += 3) add_linear_bond(w, at(r, c), at(r, c + 1), rng.uniform(1e8, 5e8), 5e7, 0.0);
     const std::size_t n_pairs = w.pairs.size(), n_bonds = w.bonds.size();
-    ASSERT_GT(n_pairs, 6 * kReductionBlock);
+    ASSERT_GT(n_pairs, 19 * kReductionBlock);
     ASSERT_GT(n_bonds, kReductionBlock) << "the bonds span more than one block";
 
     // the terms from their definitions: a touching contact k l^2 = kn |b|^2 with n = b / |b|,
