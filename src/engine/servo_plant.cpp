@@ -226,8 +226,8 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
     const std::size_t n_bonds = bd.size(), pair_blocks = (n_pairs + B - 1) / B, bond_blocks = (n_bonds + B - 1) / B;
     block_sums_.assign(pair_blocks + bond_blocks, PlantStiffness{});
     // Each block's sums are chains of additions, whose time is the adder's latency per item:
-    // G whole blocks are added side by side, item q of each in turn (their chains independent,
-    // each still in item order), and the components' five sums with K's in one loop.
+    // G blocks are added side by side, item q of each in turn (their chains independent, each
+    // still in item order), and the components' five sums with K's in one loop.
     const auto add_term = [&]<bool kComponents>(PlantStiffness& s, std::size_t k) {
         s.K += k_l2_out[k];
         if constexpr (kComponents) {
@@ -240,25 +240,39 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
             s.c_yyxy += k_l2 * yy * xy;
         }
     };
-    const auto add_blocks_of = [&]<std::size_t G, bool kComponents>(std::size_t item0, std::size_t lo, std::size_t hi,
-                                                                    PlantStiffness* block) {
-        std::size_t b0 = lo;
-        for (; b0 + G * B <= hi; b0 += G * B) {
-            PlantStiffness s[G];
-            for (std::size_t q = 0; q < B; ++q)
-                for (std::size_t g = 0; g < G; ++g)
-                    add_term.template operator()<kComponents>(s[g], item0 + b0 + g * B + q);
-            for (std::size_t g = 0; g < G; ++g) block[(b0 + g * B) / B] = s[g];
-        }
-        for (; b0 < hi; b0 += B) {
-            PlantStiffness& s = block[b0 / B];
-            for (std::size_t k = item0 + b0; k < item0 + std::min(hi, b0 + B); ++k)
-                add_term.template operator()<kComponents>(s, k);
+    // G blocks from b0 side by side, the last of them ending at `end` (it may be short)
+    const auto add_group = [&]<std::size_t G, bool kComponents>(std::size_t item0, std::size_t b0, std::size_t end,
+                                                                PlantStiffness* block) {
+        const std::size_t last = end - (b0 + (G - 1) * B);  // items in the last block
+        PlantStiffness s[G];
+        for (std::size_t q = 0; q < last; ++q)
+            for (std::size_t g = 0; g < G; ++g) add_term.template operator()<kComponents>(s[g], item0 + b0 + g * B + q);
+        for (std::size_t q = last; q < B; ++q)
+            for (std::size_t g = 0; g + 1 < G; ++g)
+                add_term.template operator()<kComponents>(s[g], item0 + b0 + g * B + q);
+        for (std::size_t g = 0; g < G; ++g) block[(b0 + g * B) / B] = s[g];
+    };
+    // the blocks of [lo, hi) (lo on a block boundary) in groups of 8, 4, 2 and 1 (a sample of a
+    // few blocks gains as much as a large one)
+    const auto add_blocks_of = [&]<bool kComponents>(std::size_t item0, std::size_t lo, std::size_t hi,
+                                                     PlantStiffness* block) {
+        for (std::size_t b0 = lo; b0 < hi;) {
+            const std::size_t left = (hi - b0 + B - 1) / B;
+            // (with the components 2 at a time: 6 sums a block, 12 chains fill the adders)
+            const std::size_t G = kComponents ? (left >= 2 ? 2 : 1) : left >= 8 ? 8 : left >= 4 ? 4 : left >= 2 ? 2 : 1;
+            const std::size_t end = std::min(hi, b0 + G * B);
+            if constexpr (!kComponents) {
+                if (G == 8) add_group.template operator()<8, false>(item0, b0, end, block);
+                if (G == 4) add_group.template operator()<4, false>(item0, b0, end, block);
+            }
+            if (G == 2) add_group.template operator()<2, kComponents>(item0, b0, end, block);
+            if (G == 1) add_group.template operator()<1, kComponents>(item0, b0, end, block);
+            b0 = end;
         }
     };
     const auto add_blocks = [&](std::size_t item0, std::size_t lo, std::size_t hi, PlantStiffness* block) {
-        if (components) add_blocks_of.template operator()<2, true>(item0, lo, hi, block);
-        else add_blocks_of.template operator()<8, false>(item0, lo, hi, block);
+        if (components) add_blocks_of.template operator()<true>(item0, lo, hi, block);
+        else add_blocks_of.template operator()<false>(item0, lo, hi, block);
     };
     const int ranges = pool ? pool->threads() : 1;
     parallel_ranges(pool, ranges, [&](int r) {
