@@ -334,7 +334,26 @@ void SnapshotWriter::follow(const World& w) {
     const Mat2& h = w.cell.h();
     const double widest = std::max(std::hypot(h.xx, h.yx), std::hypot(h.xy, h.yy));
     const double quarter = widest > 0.0 ? 0.25 * w.cell.area() / widest : 0.0;
-    for (std::size_t k = 0; k < x.size(); ++k) {
+    // Whether any disk may have wrapped, then the changes added: loops over the coordinates as
+    // one array of doubles, which vectorise (a loop taking the image of the rare wrapped disk
+    // did not: it was 7 % of a 244-disk run). A change below a quarter of the width in each
+    // coordinate is below it in their sum too, so the fast loop is the per-disk test's result.
+    static_assert(sizeof(Vec2) == 2 * sizeof(double), "a Vec2 is its two coordinates");
+    const std::size_t n = x.size();
+    const double* __restrict now = &x.data()->x;
+    double* __restrict last = &last_.data()->x;
+    double* __restrict moved = &displacement_.data()->x;
+    const double eighth = 0.5 * quarter;
+    int far = 0;
+    for (std::size_t c = 0; c < 2 * n; ++c) far |= !(std::abs(now[c] - last[c]) < eighth);
+    if (!far) {
+        for (std::size_t c = 0; c < 2 * n; ++c) {
+            moved[c] += now[c] - last[c];
+            last[c] = now[c];
+        }
+        return;
+    }
+    for (std::size_t k = 0; k < n; ++k) {
         const Vec2 d = x[k] - last_[k];
         displacement_[k] += std::abs(d.x) + std::abs(d.y) < quarter ? d : w.cell.minimum_image(d);
         last_[k] = x[k];
