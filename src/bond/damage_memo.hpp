@@ -11,7 +11,7 @@
 // break, a bond added by stage bonding) is recomputed, never read: the memo returns
 // trent::damage_factors' bits, and a path that uses it gives the reference path's bits.
 //
-// Threads: entry k is written only by the range that owns bond k (FastPath), or by the serial
+// Threads: entry k is written only by the range that owns bond k (FastPath), or by the
 // servo's plant (ServoPlant, whose ranges hold each bond once); a range that evaluates a bond
 // it does not own passes no memo.
 #pragma once

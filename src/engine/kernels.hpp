@@ -340,14 +340,14 @@ inline BondStepInput bond_step_input(const BondSetup& s, std::size_t k) {
     return out;
 }
 
-// kOwner: the range that owns the bond updates its state; another range that needs its force
-// evaluates it from the same inputs without writing anything. `given_step` and `given`: the
-// bond's bond_step_input and its update, computed before in this evaluation (BondBatch), or
-// null. Returns false if it broke.
 template <bool kOwner>
 inline bool evaluate_bond_from(const BondSetup& s, std::size_t k, BondOut& o, const BondStepInput& step,
                                const BondUpdate* given);
 
+// kOwner: the range that owns the bond updates its state; another range that needs its force
+// evaluates it from the same inputs without writing anything. `given_step` and `given`: the
+// bond's bond_step_input and its update, computed before in this evaluation (BondBatch), or
+// null. Returns false if it broke.
 template <bool kOwner>
 inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o, const BondStepInput* given_step = nullptr,
                           const BondUpdate* given = nullptr) {

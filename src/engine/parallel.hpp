@@ -23,7 +23,8 @@ namespace dembond {
 
 /// Sums over disks, pairs and bonds (stresses, dissipated energies) are taken in blocks of
 /// this many items: a partial sum per block in item order, then the block sums in block
-/// order. Contact pairs belong to the block of their first disk. Ranges of work begin at
+/// order. Contact pairs belong to the block of their first disk (the servo's plant, a sum
+/// over pairs and then bonds, blocks them by item number instead). Ranges of work begin at
 /// block boundaries, so the serial reference path and the threaded path add the same numbers
 /// in the same order, whatever the number of threads. (Up to one block, as in every small
 /// test, this is the plain sequential sum.)

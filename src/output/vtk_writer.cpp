@@ -336,10 +336,11 @@ void SnapshotWriter::follow(const World& w) {
     const double quarter = widest > 0.0 ? 0.25 * w.cell.area() / widest : 0.0;
     // Whether any disk may have wrapped, then the changes added: loops over the coordinates as
     // one array of doubles, which vectorise (a loop taking the image of the rare wrapped disk
-    // did not: it was 7 % of a 244-disk run). A change below a quarter of the width in each
-    // coordinate is below it in their sum too, so the fast loop is the per-disk test's result.
+    // did not: it was 7 % of a 244-disk run). A change below an eighth of the width in each
+    // coordinate is below a quarter in their sum, so the fast loop is the per-disk test's result.
     static_assert(sizeof(Vec2) == 2 * sizeof(double), "a Vec2 is its two coordinates");
     const std::size_t n = x.size();
+    if (n == 0) return;
     const double* __restrict now = &x.data()->x;
     double* __restrict last = &last_.data()->x;
     double* __restrict moved = &displacement_.data()->x;

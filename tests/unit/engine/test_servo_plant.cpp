@@ -84,15 +84,13 @@ void expect_same_bits(const PlantStiffness& a, const PlantStiffness& b, const st
     EXPECT_TRUE(same_bits(a.c_yyxy, b.c_yyxy)) << what << ": c_yyxy";
 }
 
-TEST(ServoPlant, SumsPerBlockOfItemsOnAnyNumberOfThreads) {
-    // 100 x 100 disks of radius 1 mm, 1.95 mm apart on average with +-0.06 mm of jitter: about
-    // three quarters of the 19,800 neighbour pairs touch (centres closer than 2 mm). Every
-    // third horizontal pair is also bonded by a linear bond (kn random, rest length its
-    // distance). 19 whole blocks of pairs: the plant adds 8 blocks side by side (2 with the
-    // components), and the rest one by one, on 1, 2 and 3 threads.
-    const int side = 100;
+// side x side disks of radius 1 mm, 1.95 mm apart on average with +-0.06 mm of jitter: about
+// three quarters of the neighbour pairs touch (centres closer than 2 mm). Every
+// `bond_every`-th horizontal pair (none if 0) is also bonded by a linear bond (kn random, rest
+// length its distance).
+void expect_blocked_sums(int side, int bond_every) {
     const double kn = 1e8;
-    World w = make_world(Cell::rectangle(0.25, 0.25, false, false), kn);
+    World w = make_world(Cell::rectangle(0.01 + 1.95e-3 * side + 0.01, 0.01 + 1.95e-3 * side + 0.01, false, false), kn);
     Random rng(20261220);
     for (int r = 0; r < side; ++r)
         for (int c = 0; c < side; ++c)
@@ -112,11 +110,11 @@ TEST(ServoPlant, SumsPerBlockOfItemsOnAnyNumberOfThreads) {
             }
         }
     w.pairs.shear_force.assign(w.pairs.i.size(), 0.0);
-    for (int r = 0; r < side; ++r)
-        for (int c = 0; c + 1 < side; c += 3) add_linear_bond(w, at(r, c), at(r, c + 1), rng.uniform(1e8, 5e8), 5e7, 0.0);
+    if (bond_every > 0)
+        for (int r = 0; r < side; ++r)
+            for (int c = 0; c + 1 < side; c += bond_every)
+                add_linear_bond(w, at(r, c), at(r, c + 1), rng.uniform(1e8, 5e8), 5e7, 0.0);
     const std::size_t n_pairs = w.pairs.size(), n_bonds = w.bonds.size();
-    ASSERT_GT(n_pairs, 19 * kReductionBlock);
-    ASSERT_GT(n_bonds, kReductionBlock) << "the bonds span more than one block";
 
     // the terms from their definitions: a touching contact k l^2 = kn |b|^2 with n = b / |b|,
     // a bond kn0 (its damage factor: 1 for a linear bond) l0^2 along its present normal
@@ -141,21 +139,33 @@ TEST(ServoPlant, SumsPerBlockOfItemsOnAnyNumberOfThreads) {
     }
     const double V = 3.5e-2;
     const PlantStiffness expected = blocked_sum(t, n_pairs, V);
-    // the order matters at these sizes: the plain sum in item order has other bits, so a
-    // plant that added in item order would fail here
+    // with more than a block the order matters: the plain sum in item order has other bits, so
+    // a plant that added in item order would fail here (up to one block of pairs and no bonds,
+    // the two are the same sum)
     const PlantStiffness plain = plain_sum(t, V);
-    EXPECT_FALSE(same_bits(plain.K, expected.K) && same_bits(plain.c_xxxx, expected.c_xxxx) &&
-                 same_bits(plain.c_yyyy, expected.c_yyyy) && same_bits(plain.c_xxyy, expected.c_xxyy));
+    const bool differs = !(same_bits(plain.K, expected.K) && same_bits(plain.c_xxxx, expected.c_xxxx) &&
+                           same_bits(plain.c_yyyy, expected.c_yyyy) && same_bits(plain.c_xxyy, expected.c_xxyy));
+    EXPECT_EQ(differs, n_pairs > kReductionBlock || n_bonds > 0) << side << " x " << side;
 
     for (int threads : {1, 2, 3}) {
         auto pool = threads > 1 ? std::make_unique<ThreadPool>(threads) : nullptr;
         ServoPlant plant;
-        const std::string what = std::to_string(threads) + " thread(s)";
+        const std::string what = std::to_string(side) + " x " + std::to_string(side) + ", " + std::to_string(threads) + " thread(s)";
         expect_same_bits(plant.measure(w, true, V, nullptr, pool.get()), expected, what + ", components");
         const PlantStiffness only_k = plant.measure(w, false, V, nullptr, pool.get());
         EXPECT_TRUE(same_bits(only_k.K, expected.K)) << what << ": K without the components";
         EXPECT_EQ(only_k.c_xxxx, 0.0) << what << ": components not asked for";
     }
+}
+
+TEST(ServoPlant, SumsPerBlockOfItemsOnAnyNumberOfThreads) {
+    // 19,800 pairs (19 whole blocks: on one thread groups of 8, 8 and then 4 with a short last
+    // block; 2 at a time with the components) and 3,300 bonds (4 blocks, the last short)
+    expect_blocked_sums(100, 3);
+    // 16,020 pairs: 8 blocks, then a group of 8 whose last block is short
+    expect_blocked_sums(90, 3);
+    // 760 pairs and no bonds: one short block, the plain sum in item order
+    expect_blocked_sums(20, 0);
 }
 
 }  // namespace
