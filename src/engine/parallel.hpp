@@ -39,12 +39,18 @@ public:
     ThreadPool& operator=(const ThreadPool&) = delete;
 
     int threads() const { return static_cast<int>(workers_.size()) + 1; }
+    /// Whether the calling thread runs every range alone for now (late workers; for tests).
+    bool serial_for_now() const { return serial_left_ > 0; }
 
     /// Calls f(r) for r = 0 .. ranges-1, range r on thread r % threads(), and returns when
-    /// all are done (rethrowing the first exception of a range, if any).
+    /// all are done (rethrowing the first exception of a range, if any). While the workers
+    /// keep arriving late (a machine with more busy threads than cores: see dispatch), the
+    /// calling thread runs every range itself for a while; no result depends on which thread
+    /// runs a range.
     template <class F>
     void run(int ranges, F&& f) {
-        if (workers_.empty() || ranges <= 1) {
+        if (workers_.empty() || ranges <= 1 || serial_left_ > 0) {
+            if (serial_left_ > 0 && ranges > 1) --serial_left_;
             for (int r = 0; r < ranges; ++r) f(r);
             return;
         }
@@ -68,6 +74,9 @@ private:
     std::atomic<int> pending_{0};
     std::exception_ptr error_;
     std::atomic<bool> failed_{false};
+    // late workers (dispatch): the dispatches of the present window and the late ones among
+    // them, and how many dispatches the calling thread still runs alone
+    int window_ = 0, late_ = 0, serial_left_ = 0;
 };
 
 /// Calls f(r) for r = 0 .. ranges-1 on the pool (or inline without one).
