@@ -1,5 +1,6 @@
 #include "engine/parallel.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -16,14 +17,15 @@ namespace {
 // no better (docs/performance.md).
 constexpr int kSpins = 1000;
 
-// A dispatch is late when the caller, done with its own ranges, waits longer for the others
-// than it worked (the dispatch then took more than twice the caller's share, no faster than
-// running it all alone) and longer than a woken thread needs on an idle machine (tens of
-// microseconds): a worker that is not running for the time slice of another process. When a
-// quarter of a window of dispatches is late, the caller runs the next ones alone, then tries
-// the workers again. On this 2-core machine, beside a build, a lab run with 2 threads took
-// 508 s of wall time for 72 s of processor time before this (docs/performance.md).
-constexpr double kLateSeconds = 200e-6;
+// A dispatch is late when a worker finished later than its own work explains (it started
+// late: not running, for the time slice of another process) by more than the caller's own
+// work (so running it all alone would have been no slower) and by more than 1 ms (a sleeping
+// worker woken on this virtual machine sometimes takes a few hundred microseconds; a time
+// slice is milliseconds). When a quarter of a window of dispatches is late, the caller runs
+// the next ones alone, then tries the workers again. On this 2-core machine, beside a build, a
+// lab run with 2 threads took 508 s of wall time for 72 s of processor time before this
+// (docs/performance.md).
+constexpr double kLateSeconds = 1e-3;
 constexpr int kWindow = 32, kLateInWindow = 8, kSerialDispatches = 2048;
 
 inline void relax() {
@@ -35,7 +37,7 @@ inline void relax() {
 }
 }  // namespace
 
-ThreadPool::ThreadPool(int threads) {
+ThreadPool::ThreadPool(int threads) : worker_seconds_(static_cast<std::size_t>(std::max(threads - 1, 0)), 0.0) {
     for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { worker(t); });
 }
 
@@ -75,8 +77,10 @@ void ThreadPool::dispatch(int ranges) {
     }
     const auto all_done = std::chrono::steady_clock::now();
     const double own = std::chrono::duration<double>(own_done - start).count();
-    const double waited = std::chrono::duration<double>(all_done - own_done).count();
-    late_ += waited > own && waited > kLateSeconds ? 1 : 0;
+    double worked = 0.0;  // the longest worker's own work
+    for (const double s : worker_seconds_) worked = std::max(worked, s);
+    const double delay = std::chrono::duration<double>(all_done - start).count() - worked;
+    late_ += delay > own && delay > kLateSeconds ? 1 : 0;
     if (++window_ == kWindow) {
         if (late_ >= kLateInWindow) serial_left_ = kSerialDispatches;
         window_ = 0;
@@ -95,7 +99,12 @@ void ThreadPool::worker(int thread) {
         }
         seen = g;
         if (stop_) return;
+        if (worker_delay_ > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(worker_delay_));
+        const auto start = std::chrono::steady_clock::now();
         work(thread);
+        // read by dispatch after the count below reaches 0 (its acquire)
+        worker_seconds_[static_cast<std::size_t>(thread - 1)] =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
     }
 }

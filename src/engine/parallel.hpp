@@ -41,6 +41,9 @@ public:
     int threads() const { return static_cast<int>(workers_.size()) + 1; }
     /// Whether the calling thread runs every range alone for now (late workers; for tests).
     bool serial_for_now() const { return serial_left_ > 0; }
+    /// For tests: each worker waits this long before its ranges, as a worker does that another
+    /// process keeps off its core.
+    void delay_workers(double seconds) { worker_delay_ = seconds; }
 
     /// Calls f(r) for r = 0 .. ranges-1, range r on thread r % threads(), and returns when
     /// all are done (rethrowing the first exception of a range, if any). While the workers
@@ -74,8 +77,11 @@ private:
     std::atomic<int> pending_{0};
     std::exception_ptr error_;
     std::atomic<bool> failed_{false};
-    // late workers (dispatch): the dispatches of the present window and the late ones among
-    // them, and how many dispatches the calling thread still runs alone
+    // late workers (dispatch): each worker's time in its ranges at the last dispatch, the
+    // dispatches of the present window and the late ones among them, and how many dispatches
+    // the calling thread still runs alone
+    std::vector<double> worker_seconds_;
+    double worker_delay_ = 0.0;
     int window_ = 0, late_ = 0, serial_left_ = 0;
 };
 

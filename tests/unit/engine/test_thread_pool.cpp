@@ -1,7 +1,8 @@
 // The threads' pool (src/engine/parallel.hpp): every range runs once per call, an exception
-// of a range reaches the caller, and when the workers keep arriving late (here a range made to
-// sleep, as a worker does that another process keeps off its core) the calling thread runs
-// the ranges alone for a while, each still once.
+// of a range reaches the caller, and when the workers keep arriving late (here made to wait
+// before their ranges, as a worker does that another process keeps off its core) the calling
+// thread runs the ranges alone for a while, each still once; a worker whose range is merely
+// long is not late.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -31,12 +32,15 @@ TEST(ThreadPool, EveryRangeRunsOnceAndErrorsReachTheCaller) {
 TEST(ThreadPool, LateWorkersLeaveTheRangesToTheCaller) {
     ThreadPool pool(2);
     const std::thread::id caller = std::this_thread::get_id();
-    // range 1 (a worker's) takes 1 ms, range 0 (the caller's) nothing: every dispatch is late
+    // long ranges are work, not lateness: the pool keeps its worker (each range 2 ms, so that
+    // only a worker more than 2 ms late, on a crowded machine, would count)
+    for (int d = 0; d < 64; ++d) pool.run(2, [&](int) { std::this_thread::sleep_for(std::chrono::milliseconds(2)); });
+    EXPECT_FALSE(pool.serial_for_now()) << "a worker's long range counted as lateness";
+    // the worker starts 1 ms late, the ranges take nothing: every dispatch is late
+    pool.delay_workers(1e-3);
     int dispatches = 0;
     while (!pool.serial_for_now() && dispatches < 200) {
-        pool.run(2, [&](int r) {
-            if (r == 1) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-        });
+        pool.run(2, [](int) {});
         ++dispatches;
     }
     ASSERT_TRUE(pool.serial_for_now()) << "after " << dispatches << " late dispatches";
