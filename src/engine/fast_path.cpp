@@ -778,37 +778,68 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
     range_broken_.assign(rb, 0);
     range_declined_.resize(rb);
     range_incoming_.resize(static_cast<std::size_t>(contact_ranges_));
+    range_incoming_pairs_.resize(static_cast<std::size_t>(contact_ranges_));
+    for (int r = 0; r < contact_ranges_; ++r) {
+        range_incoming_pairs_[r].resize(incoming_[r].size());
+        range_incoming_[r].resize(p.scatter_bonds ? bond_incoming_[r].size() : 0);
+    }
 }
 
-// Phase 1: range r clears its disks and adds the pairs reaching in from earlier ranges (they
-// come first in its disks' serial order), from the histories before the step; and evaluates
-// the bonds reaching in, to add them after its contacts.
-void FastPath::incoming(const Pass& p, int r) {
+// Phase 1: the pairs and bonds reaching into a range from earlier ones, from the state before
+// the step (their owners update their histories and cracks in phase 2), evaluated for their
+// force on j into range_incoming_pairs_ and range_incoming_. Which thread evaluates one does
+// not matter; what its range adds, and in which order, is fixed in phase 2. So every list is
+// shared out evenly, share t of `shares` taking its t-th part: a range that evaluated its own
+// lists (the first has none) would leave the others waiting at the end of the phase, and no
+// cut of the disks could balance that, since phase 2 is where the cut decides.
+void FastPath::incoming(const Pass& p, int t, int shares) {
     const ContactSetup& s = p.contacts;
+    const auto part = [&](std::size_t m, int q) {
+        return m * static_cast<std::size_t>(q) / static_cast<std::size_t>(shares);
+    };
+    double unused_dissipated = 0.0, unused_friction = 0.0;
+    for (int r = 1; r < contact_ranges_; ++r) {
+        const std::vector<std::int32_t>& pairs = incoming_[r];
+        std::vector<IncomingPair>& out = range_incoming_pairs_[r];
+        for (std::size_t q = part(pairs.size(), t), q1 = part(pairs.size(), t + 1); q < q1; ++q) {
+            const std::size_t k = static_cast<std::size_t>(pairs[q]);
+            const std::int32_t i = s.pi[k], j = s.pj[k];
+            const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
+            const double rsum = s.r[i] + s.r[j];
+            const double dist2 = norm2(b);
+            if (dist2 >= rsum * rsum) {
+                out[q].touching = false;
+                continue;
+            }
+            const PairForce f =
+                touching_pair_of<false>(s, i, j, b, dist2, rsum, p.history[k], unused_dissipated, unused_friction);
+            out[q] = IncomingPair{f.fj, f.mj, true};
+        }
+        if (!p.scatter_bonds) continue;
+        const std::vector<std::int32_t>& bonds = bond_incoming_[r];
+        std::vector<IncomingBond>& in = range_incoming_[r];
+        BondOut o;
+        for (std::size_t q = part(bonds.size(), t), q1 = part(bonds.size(), t + 1); q < q1; ++q) {
+            const std::int32_t kk = bonds[q];
+            const bool intact = evaluate_bond<false>(p.bonds, static_cast<std::size_t>(kk), o);
+            in[q] = IncomingBond{intact ? o.fj : Vec2{}, intact ? o.mj : 0.0, p.bonds.j[kk], intact};
+        }
+    }
+}
+
+// Phase 2, first: range r clears its disks and adds the pairs reaching in, which come first in
+// its disks' serial order.
+void FastPath::add_incoming_pairs(const Pass& p, int r) {
     const std::size_t a = disk_first_[r], e = disk_first_[r + 1];
     std::fill(p.force + a, p.force + e, Vec2{});
     std::fill(p.moment + a, p.moment + e, 0.0);
-    double unused_dissipated = 0.0, unused_friction = 0.0;
-    for (const std::int32_t kk : incoming_[r]) {
-        const std::size_t k = static_cast<std::size_t>(kk);
-        const std::int32_t i = s.pi[k], j = s.pj[k];
-        const Vec2 b = s.cell.minimum_image(s.x[j] - s.x[i]);
-        const double rsum = s.r[i] + s.r[j];
-        const double dist2 = norm2(b);
-        if (dist2 >= rsum * rsum) continue;
-        const PairForce f =
-            touching_pair_of<false>(s, i, j, b, dist2, rsum, p.history[k], unused_dissipated, unused_friction);
-        p.force[j] += f.fj;
-        p.moment[j] -= f.mj;
-    }
-    auto& in = range_incoming_[r];
-    in.clear();
-    if (p.scatter_bonds) {
-        BondOut o;
-        for (const std::int32_t kk : bond_incoming_[r]) {
-            const bool intact = evaluate_bond<false>(p.bonds, static_cast<std::size_t>(kk), o);
-            in.push_back(IncomingBond{intact ? o.fj : Vec2{}, intact ? o.mj : 0.0, p.bonds.j[kk], intact});
-        }
+    const std::vector<std::int32_t>& pairs = incoming_[r];
+    const std::vector<IncomingPair>& in = range_incoming_pairs_[r];
+    for (std::size_t q = 0; q < pairs.size(); ++q) {
+        if (!in[q].touching) continue;
+        const std::int32_t j = p.contacts.pj[static_cast<std::size_t>(pairs[q])];
+        p.force[j] += in[q].fj;
+        p.moment[j] -= in[q].mj;
     }
 }
 
@@ -1111,18 +1142,20 @@ ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePa
     Pass p;
     set_up(p, world, controls, pass, broken);
     const int ranges = contact_ranges_;
-    // each range's time in phases 1 and 2, for rebalance
+    // each range's time in phase 2 (phase 1 is shared out evenly whatever the cut), for rebalance
     const auto timed = [&](int r, auto&& phase) {
         if (ranges < 2) return phase();
         const auto start = std::chrono::steady_clock::now();
         phase();
         range_seconds_[r] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    // 1. each range: clear its disks, add the pairs reaching in, evaluate the bonds reaching in
-    parallel_ranges(pool_.get(), ranges, [&](int r) { timed(r, [&] { incoming(p, r); }); });
-    // 2. each range: its own pairs, then (bonds sorted by first disk) the bonds reaching in and its own
+    // 1. the pairs and bonds reaching into the ranges, evaluated in even shares (none with one range)
+    if (ranges > 1) parallel_ranges(pool_.get(), ranges, [&](int t) { incoming(p, t, ranges); });
+    // 2. each range: clear its disks, add the pairs reaching in, its own pairs, then (bonds
+    //    sorted by first disk) the bonds reaching in and its own
     parallel_ranges(pool_.get(), ranges, [&](int r) {
         timed(r, [&] {
+            add_incoming_pairs(p, r);
             own_contacts(p, r);
             if (!p.scatter_bonds) return;
             add_incoming_bonds(p, r);

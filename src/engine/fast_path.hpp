@@ -81,7 +81,8 @@ private:
     // the phases of forces(), in order
     void set_up(Pass& p, World& world, const Controls& controls, const ForcePass& pass,
                 std::vector<std::uint8_t>& broken);
-    void incoming(const Pass& p, int r);
+    void incoming(const Pass& p, int t, int shares);
+    void add_incoming_pairs(const Pass& p, int r);
     void own_contacts(const Pass& p, int r);
     void add_incoming_bonds(const Pass& p, int r);
     void own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, std::size_t disk_end, bool scatter);
@@ -141,6 +142,11 @@ private:
         std::int32_t j;
         bool intact;
     };
+    struct IncomingPair {  // a pair reaching in: its force and moment on j, if it touches
+        Vec2 fj;
+        double mj;
+        bool touching;
+    };
     std::vector<std::int32_t> bond_offset_, bond_entry_;
     std::vector<BondForce> bond_force_;
     std::size_t prepared_bonds_ = static_cast<std::size_t>(-1), prepared_bond_disks_ = 0;
@@ -151,7 +157,8 @@ private:
     std::vector<std::vector<BondPartial>> range_partials_;
     std::vector<std::vector<Released>> range_released_;
     std::vector<std::vector<BreakRecord>> range_breaks_;
-    std::vector<std::vector<IncomingBond>> range_incoming_;
+    std::vector<std::vector<IncomingBond>> range_incoming_;   // per range, bond_incoming_'s evaluated
+    std::vector<std::vector<IncomingPair>> range_incoming_pairs_;  // per range, incoming_'s evaluated
     std::vector<std::size_t> range_broken_;
     std::vector<DeclinedBonds> range_declined_;  // per bond range: the bonds of a chunk the kernel declined (own_bonds)
 };
