@@ -25,6 +25,44 @@ double contact_stiffness(const DiskMaterial& m, double ri, double rj, double dis
     return hertz_normal_stiffness(hertz_mindlin_law(m), effective_radius(ri, rj), ri + rj - std::sqrt(dist2));
 }
 
+// Moves the pair terms of one block that are not +-0 (k l^2, and with the components their
+// spring and normal) to the block's front, in item order, and returns how many there are.
+// Adding +-0 leaves a block's sums as they are (below), so this changes no bit; but the sums
+// are chains of additions, one adder latency per item, and about half the pairs of a
+// neighbour list do not touch: a small sample's plant was a tenth of its step.
+std::size_t keep_touching_terms(double* __restrict k_l2, double* __restrict spring, double* __restrict nx,
+                                double* __restrict ny, std::size_t n) {
+    std::size_t kept = 0, q = 0;
+#if DEMBOND_AVX512
+    // 8 at a time: every entry a store can reach (kept <= q) is loaded before it
+    for (; q < n; q += 8) {
+        const __mmask8 in = n - q >= 8 ? __mmask8(0xFF) : __mmask8((1u << (n - q)) - 1);
+        const __m512d term = _mm512_maskz_loadu_pd(in, k_l2 + q);
+        const __mmask8 keep = _mm512_mask_cmp_pd_mask(in, term, _mm512_setzero_pd(), _CMP_NEQ_UQ);
+        if (spring) {
+            const __m512d sq = _mm512_maskz_loadu_pd(in, spring + q), xq = _mm512_maskz_loadu_pd(in, nx + q),
+                          yq = _mm512_maskz_loadu_pd(in, ny + q);
+            _mm512_mask_compressstoreu_pd(spring + kept, keep, sq);
+            _mm512_mask_compressstoreu_pd(nx + kept, keep, xq);
+            _mm512_mask_compressstoreu_pd(ny + kept, keep, yq);
+        }
+        _mm512_mask_compressstoreu_pd(k_l2 + kept, keep, term);
+        kept += static_cast<std::size_t>(__builtin_popcount(keep));
+    }
+#endif
+    for (; q < n; ++q) {
+        const double term = k_l2[q];
+        k_l2[kept] = term;
+        if (spring) {
+            spring[kept] = spring[q];
+            nx[kept] = nx[q];
+            ny[kept] = ny[q];
+        }
+        kept += term != 0.0;  // NaN is kept, as above
+    }
+    return kept;
+}
+
 }  // namespace
 
 #if DEMBOND_AVX512
@@ -220,8 +258,8 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
         scalar_bonds(lo, hi);
     };
     // Each range computes its items' terms and then their partial sums per block of
-    // kReductionBlock items (the pairs' blocks, then the bonds'), in item order; the block sums
-    // are added in block order below: the rule of every sum of the step (parallel.hpp), so the
+    // kReductionBlock items by item number (the pairs' blocks, then the bonds'), in item order;
+    // the block sums are added in block order below (the plant's rule in parallel.hpp), so the
     // sums are the same bits for any thread count, and the ranges add them side by side.
     const std::size_t n_bonds = bd.size(), pair_blocks = (n_pairs + B - 1) / B, bond_blocks = (n_bonds + B - 1) / B;
     block_sums_.assign(pair_blocks + bond_blocks, PlantStiffness{});
@@ -240,53 +278,64 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
             s.c_yyxy += k_l2 * yy * xy;
         }
     };
-    // G blocks from b0 side by side, the last of them ending at `end` (it may be short)
-    const auto add_group = [&]<std::size_t G, bool kComponents>(std::size_t item0, std::size_t b0, std::size_t end,
-                                                                PlantStiffness* block) {
-        const std::size_t last = end - (b0 + (G - 1) * B);  // items in the last block
+    // G blocks from b0 side by side, block b holding block_items_[b] terms from its start
+    const auto add_group = [&]<std::size_t G, bool kComponents>(std::size_t item0, std::size_t b0,
+                                                                const std::size_t* items, PlantStiffness* block) {
+        std::size_t common = items[b0 / B];
+        for (std::size_t g = 1; g < G; ++g) common = std::min(common, items[b0 / B + g]);
         PlantStiffness s[G];
-        for (std::size_t q = 0; q < last; ++q)
+        for (std::size_t q = 0; q < common; ++q)
             for (std::size_t g = 0; g < G; ++g) add_term.template operator()<kComponents>(s[g], item0 + b0 + g * B + q);
-        for (std::size_t q = last; q < B; ++q)
-            for (std::size_t g = 0; g + 1 < G; ++g)
+        for (std::size_t g = 0; g < G; ++g)
+            for (std::size_t q = common; q < items[b0 / B + g]; ++q)
                 add_term.template operator()<kComponents>(s[g], item0 + b0 + g * B + q);
         for (std::size_t g = 0; g < G; ++g) block[(b0 + g * B) / B] = s[g];
     };
     // the blocks of [lo, hi) (lo on a block boundary) in groups of 8, 4, 2 and 1 (a sample of a
     // few blocks gains as much as a large one)
     const auto add_blocks_of = [&]<bool kComponents>(std::size_t item0, std::size_t lo, std::size_t hi,
-                                                     PlantStiffness* block) {
+                                                     const std::size_t* items, PlantStiffness* block) {
         for (std::size_t b0 = lo; b0 < hi;) {
             const std::size_t left = (hi - b0 + B - 1) / B;
             // (with the components 2 at a time: 6 sums a block, 12 chains fill the adders)
             const std::size_t G = kComponents ? (left >= 2 ? 2 : 1) : left >= 8 ? 8 : left >= 4 ? 4 : left >= 2 ? 2 : 1;
-            const std::size_t end = std::min(hi, b0 + G * B);
             if constexpr (!kComponents) {
-                if (G == 8) add_group.template operator()<8, false>(item0, b0, end, block);
-                if (G == 4) add_group.template operator()<4, false>(item0, b0, end, block);
+                if (G == 8) add_group.template operator()<8, false>(item0, b0, items, block);
+                if (G == 4) add_group.template operator()<4, false>(item0, b0, items, block);
             }
-            if (G == 2) add_group.template operator()<2, kComponents>(item0, b0, end, block);
-            if (G == 1) add_group.template operator()<1, kComponents>(item0, b0, end, block);
-            b0 = end;
+            if (G == 2) add_group.template operator()<2, kComponents>(item0, b0, items, block);
+            if (G == 1) add_group.template operator()<1, kComponents>(item0, b0, items, block);
+            b0 = std::min(hi, b0 + G * B);
         }
     };
-    const auto add_blocks = [&](std::size_t item0, std::size_t lo, std::size_t hi, PlantStiffness* block) {
-        if (components) add_blocks_of.template operator()<true>(item0, lo, hi, block);
-        else add_blocks_of.template operator()<false>(item0, lo, hi, block);
+    const auto add_blocks = [&](std::size_t item0, std::size_t lo, std::size_t hi, const std::size_t* items,
+                                PlantStiffness* block) {
+        if (components) add_blocks_of.template operator()<true>(item0, lo, hi, items, block);
+        else add_blocks_of.template operator()<false>(item0, lo, hi, items, block);
     };
+    // the terms each block sums: a pair block's touching ones (keep_touching_terms), all of a bond block's
+    block_items_.resize(pair_blocks + bond_blocks);
+    std::size_t* const pair_items = block_items_.data();
+    std::size_t* const bond_items = block_items_.data() + pair_blocks;
     const int ranges = pool ? pool->threads() : 1;
     parallel_ranges(pool, ranges, [&](int r) {
         const std::size_t p0 = range_start(n_pairs, ranges, r, B), p1 = range_start(n_pairs, ranges, r + 1, B);
         const std::size_t q0 = range_start(n_bonds, ranges, r, B), q1 = range_start(n_bonds, ranges, r + 1, B);
         pairs(p0, p1);
-        add_blocks(0, p0, p1, block_sums_.data());
+        for (std::size_t b0 = p0; b0 < p1; b0 += B)
+            pair_items[b0 / B] = keep_touching_terms(k_l2_out + b0, spring_out ? spring_out + b0 : nullptr,
+                                                     nx_out ? nx_out + b0 : nullptr, ny_out ? ny_out + b0 : nullptr,
+                                                     std::min(p1, b0 + B) - b0);
+        add_blocks(0, p0, p1, pair_items, block_sums_.data());
         bonds(q0, q1);
-        add_blocks(n_pairs, q0, q1, block_sums_.data() + pair_blocks);
+        for (std::size_t b0 = q0; b0 < q1; b0 += B) bond_items[b0 / B] = std::min(q1, b0 + B) - b0;
+        add_blocks(n_pairs, q0, q1, bond_items, block_sums_.data() + pair_blocks);
     });
 
-    // A pair not touching adds +0 (and a term without a normal adds +-0 products): a sum that
-    // starts at +0 and adds finite terms is unchanged by that, so these are the bits of a loop
-    // that skips them.
+    // A sum that starts at +0 is never -0 (rounding to nearest, x + (-x) is +0), so adding a
+    // +-0 term (a pair not touching; a term without a normal adds +-0 products) leaves it as it
+    // is: the block sums that skip such pairs (keep_touching_terms) have the bits of a loop over
+    // every item.
     PlantStiffness c;
     for (const PlantStiffness& s : block_sums_) {
         c.K += s.K;

@@ -47,6 +47,7 @@ private:
     // the components k l^2 again with the unit normal (0 and (0, 0) where a term is absent)
     std::vector<double> k_l2_, spring_k_l2_, normal_x_, normal_y_;
     std::vector<PlantStiffness> block_sums_;  // the sums of each block of items, before the division by V
+    std::vector<std::size_t> block_items_;    // the terms each block adds (a pair block's touching ones first)
     std::vector<std::uint8_t> linear_trent_;  // per bond material: a Trent cement under the linear damage law
 };
 
