@@ -700,6 +700,20 @@ struct FastPath::Pass {
     bool energy;
     bool scatter_bonds;     // bonds sorted by first disk: the contact ranges own them
     int bond_ranges;        // ranges of the bond evaluation (the contact ranges when scattered)
+
+    // A new pass but for the per-material arrays, whose storage is kept for set_up to refill
+    // (allocating them every evaluation was a visible part of a small sample's step).
+    void renew() {
+        std::vector<MaterialFlags> kept_flags = std::move(flags);
+#if DEMBOND_AVX512
+        BondMaterialLanes kept_lanes = std::move(bond_lanes);
+#endif
+        *this = Pass{};
+        flags = std::move(kept_flags);
+#if DEMBOND_AVX512
+        bond_lanes = std::move(kept_lanes);
+#endif
+    }
 };
 
 void FastPath::set_up(Pass& p, World& world, const Controls& controls, const ForcePass& pass,
@@ -748,7 +762,7 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
                       materials[q].breakable,
                       controls.viscous_damping.value_or(materials[q].damping_ratio)};
 #if DEMBOND_AVX512
-    p.bond_lanes = bond_material_lanes(materials, p.flags);
+    fill_bond_material_lanes(p.bond_lanes, materials, p.flags);
 #endif
     p.bonds = BondSetup{bd.i.data(), bd.j.data(), bd.material.data(), bd.breakable.data(), bd.radius.data(),
                         bd.alpha.data(), bd.delta.data(), bd.rest_length.data(), bd.kn0.data(), bd.ks0.data(),
@@ -1139,7 +1153,9 @@ ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePa
     prepare_contacts(world, list_version);
     rebalance(world);
     if (nbonds > 0) prepare_bonds(world);
-    Pass p;
+    if (!pass_) pass_ = std::make_unique<Pass>();
+    Pass& p = *pass_;
+    p.renew();
     set_up(p, world, controls, pass, broken);
     const int ranges = contact_ranges_;
     // each range's time in phase 2 (phase 1 is shared out evenly whatever the cut), for rebalance

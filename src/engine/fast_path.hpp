@@ -93,6 +93,7 @@ private:
     int threads_;
     bool simd_;
     std::unique_ptr<ThreadPool> pool_;
+    std::unique_ptr<Pass> pass_;  // the last evaluation's, renewed by the next (Pass::renew)
     // contacts: disk ranges, their pairs, the pairs reaching into each range from before it
     int contact_ranges_ = 1;
     std::vector<std::size_t> disk_first_, pair_first_;

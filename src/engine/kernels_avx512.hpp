@@ -347,11 +347,14 @@ struct BondMaterialLanes {
     std::vector<double> shear_divisor, griffith_numerator, griffith_denominator;  // trent::CriterionConstants
 };
 
-// The per-material lanes of the bond materials and their flags, by material index: the one
-// construction that FastPath::set_up and the kernel's test (test_bond_kernel.cpp) call.
-inline BondMaterialLanes bond_material_lanes(const std::vector<BondMaterial>& materials,
-                                             const std::vector<MaterialFlags>& flags) {
-    BondMaterialLanes ml;
+// The per-material lanes of the bond materials and their flags, by material index, into ml
+// (its arrays refilled in place: FastPath::set_up calls this every force evaluation, where
+// allocating them anew was a visible part of a small sample's step); bond_material_lanes
+// returns a new one (the kernel's test, test_bond_kernel.cpp).
+inline void fill_bond_material_lanes(BondMaterialLanes& ml, const std::vector<BondMaterial>& materials,
+                                     const std::vector<MaterialFlags>& flags) {
+    for (auto* v : {&ml.trent, &ml.breakable, &ml.linear_damage, &ml.ligament, &ml.nu_valid}) v->clear();
+    for (auto* v : {&ml.zeta, &ml.shear_divisor, &ml.griffith_numerator, &ml.griffith_denominator}) v->clear();
     for (std::size_t q = 0; q < materials.size(); ++q) {
         const MaterialFlags& f = flags[q];
         ml.trent.push_back(f.trent ? 1 : 0);
@@ -368,6 +371,12 @@ inline BondMaterialLanes bond_material_lanes(const std::vector<BondMaterial>& ma
         ml.griffith_numerator.push_back(k.griffith_numerator);
         ml.griffith_denominator.push_back(k.griffith_denominator);
     }
+}
+
+inline BondMaterialLanes bond_material_lanes(const std::vector<BondMaterial>& materials,
+                                             const std::vector<MaterialFlags>& flags) {
+    BondMaterialLanes ml;
+    fill_bond_material_lanes(ml, materials, flags);
     return ml;
 }
 
