@@ -111,6 +111,10 @@ private:
     void wall_forces(double dt);
     void applied_force_work();
     void control_cell();
+    struct PlantNeed {
+        bool plant = false, components = false;
+    };
+    PlantNeed plant_need() const;
     void control_walls(double dt);
     /// The memo of the exact damage law's factors (made when first needed), or null when no
     /// bond material uses that law.
@@ -128,6 +132,7 @@ private:
     std::vector<std::uint8_t> bond_broken_;    ///< scratch flags for this step's breaks
     std::unique_ptr<DamageFactorMemo> damage_memo_;  ///< derived, never saved: see exact_damage_memo
     std::unique_ptr<ServoPlant> plant_;        ///< the cell servos' plant and its scratch (derived, never saved)
+    bool plant_pair_terms_given_ = false;      ///< the last force pass wrote the plant's pair terms (compute_forces)
     std::array<ServoLoop, 4> cell_loops_;      ///< xx, yy, xy, pressure
     std::vector<ServoLoop> wall_loops_;        ///< parallel to controls_.walls
     std::vector<double> wall_lengths_;         ///< parallel to controls_.walls

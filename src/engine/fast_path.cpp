@@ -14,6 +14,7 @@
 #include "engine/kernels_avx512.hpp"
 #include "contact/linear_contact.hpp"
 #include "engine/parallel.hpp"
+#include "engine/servo_plant.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {
@@ -144,6 +145,8 @@ std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t
             const double rsum = s.r[i] + s.r[j];
             const double dist2 = norm2(b);
             const bool touch = !(dist2 >= rsum * rsum);  // the serial loop's test, NaN included
+            if constexpr (M == ContactModel::linear)
+                if (s.plant_k_l2) s.plant_k_l2[k] = linear_contact_term(s.law.kn, dist2, rsum);
             idx[m] = static_cast<std::int32_t>(k);
             bs[m] = b;
             d2s[m] = dist2;
@@ -753,6 +756,7 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
     s.r = d.radius.data();
     s.pi = P.i.data();
     s.pj = P.j.data();
+    s.plant_k_l2 = s.model == ContactModel::linear ? pass.plant_pair_terms : nullptr;
 
     const auto& materials = world.bond_materials;
     p.flags.resize(materials.size());
@@ -1190,7 +1194,9 @@ ForceSums FastPath::forces(World& world, const Controls& controls, const ForcePa
         });
     }
     // 4. the sums
-    return reduce(p, world, broken);
+    ForceSums sums = reduce(p, world, broken);
+    sums.plant_pair_terms = p.contacts.plant_k_l2 != nullptr;
+    return sums;
 }
 
 }  // namespace dembond

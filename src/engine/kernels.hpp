@@ -59,6 +59,9 @@ struct ContactSetup {
     const std::int32_t* pi = nullptr;
     const std::int32_t* pj = nullptr;
     std::size_t n = 0;  // disks
+    // where not null (linear contacts only), the pass that tests the pairs writes each pair's
+    // term of the servo plant's K here (ForcePass::plant_pair_terms)
+    double* plant_k_l2 = nullptr;
 };
 
 struct PairForce {

@@ -20,6 +20,7 @@
 #include "engine/kernels.hpp"
 #include "bond/trent_secant.hpp"
 #include "engine/lanes.hpp"
+#include "engine/servo_plant.hpp"
 
 namespace dembond::kernels {
 
@@ -105,6 +106,7 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
             const Vec2 bv = s.cell.minimum_image_as<K>(s.x[j] - s.x[i]);
             const double dist2 = norm2(bv);
             const bool touch = !(dist2 >= (s.r[i] + s.r[j]) * (s.r[i] + s.r[j]));
+            if (s.plant_k_l2) s.plant_k_l2[q] = linear_contact_term(s.law.kn, dist2, s.r[i] + s.r[j]);
             st.k[m] = static_cast<std::int32_t>(q);
             st.i[m] = i;
             st.j[m] = j;
@@ -136,6 +138,8 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
         const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
         const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rsum, rsum), _CMP_NGE_UQ);
         _mm512_storeu_pd(history + k, _mm512_maskz_mov_pd(touch, _mm512_loadu_pd(history + k)));
+        if (s.plant_k_l2)
+            _mm512_storeu_pd(s.plant_k_l2 + k, linear_contact_term<Lanes8>(s.law.kn, d2, rsum).v);
         const __m256i kk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.k + m), _mm256_maskz_compress_epi32(touch, kk));
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.i + m), _mm256_maskz_compress_epi32(touch, vi));

@@ -97,7 +97,7 @@ std::size_t linear_pair_terms8(const World& world, std::size_t lo, std::size_t h
         const __m512d rs = _mm512_add_pd(first(radius), gather8(vj, radius));
         const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
         const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
-        const __m512d term = _mm512_maskz_mul_pd(touch, kn, d2);
+        const __m512d term = linear_contact_term<lanes::Lanes8>(kn, d2, rs).v;
         _mm512_storeu_pd(k_l2 + k, term);
         if (spring_k_l2) {
             const __m512d norm = sqrt8(d2);
@@ -158,8 +158,13 @@ std::size_t linear_bond_terms8(const World& world, const std::vector<std::uint8_
 }
 #endif
 
+double* ServoPlant::pair_terms(const World& world) {
+    k_l2_.resize(world.pairs.size() + world.bonds.size());
+    return k_l2_.data();
+}
+
 PlantStiffness ServoPlant::measure(const World& world, bool components, double V, DamageFactorMemo* memo,
-                                   ThreadPool* pool) {
+                                   ThreadPool* pool, bool pair_terms_given) {
     const auto& d = world.disks;
     const auto& pr = world.pairs;
     const auto& bd = world.bonds;
@@ -191,7 +196,9 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
             double k_l2 = 0.0;
             Vec2 n{};
             if (norm2(b) < rs * rs) {
-                k_l2 = contact_stiffness(disk_material, ri, rj, norm2(b)) * norm2(b);
+                k_l2 = disk_material.contact_model == ContactModel::linear
+                           ? linear_contact_term(disk_material.kn, norm2(b), rs)
+                           : contact_stiffness(disk_material, ri, rj, norm2(b)) * norm2(b);
                 if (spring_out) n = b / norm(b);
             }
             k_l2_out[k] = k_l2;
@@ -321,7 +328,7 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
     parallel_ranges(pool, ranges, [&](int r) {
         const std::size_t p0 = range_start(n_pairs, ranges, r, B), p1 = range_start(n_pairs, ranges, r + 1, B);
         const std::size_t q0 = range_start(n_bonds, ranges, r, B), q1 = range_start(n_bonds, ranges, r + 1, B);
-        pairs(p0, p1);
+        if (!pair_terms_given || components) pairs(p0, p1);
         for (std::size_t b0 = p0; b0 < p1; b0 += B)
             pair_items[b0 / B] = keep_touching_terms(k_l2_out + b0, spring_out ? spring_out + b0 : nullptr,
                                                      nx_out ? nx_out + b0 : nullptr, ny_out ? ny_out + b0 : nullptr,

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "bond/bond_law.hpp"
 #include "bond/damage_memo.hpp"
@@ -152,8 +153,16 @@ void Simulation::step() {
 
 void Simulation::compute_forces(bool advance) {
     // a refresh has no displacement increments: the forces of the present configuration only
-    const ForcePass pass{advance ? world_.dt : 0.0, advance, exact_damage_memo()};
+    ForcePass pass{advance ? world_.dt : 0.0, advance, exact_damage_memo()};
+    // a step's forces are at the positions where control_cell measures the plant next: the
+    // pass that tests the pairs can hand it their terms of K (not the components' normals)
+    const PlantNeed need = plant_need();
+    if (advance && need.plant && !need.components) {
+        if (!plant_) plant_ = std::make_unique<ServoPlant>();
+        pass.plant_pair_terms = plant_->pair_terms(world_);
+    }
     const ForceSums sums = path_->forces(world_, controls_, pass, bond_broken_, neighbors_->rebuilds());
+    plant_pair_terms_given_ = sums.plant_pair_terms;
     stress_ = sums.stress;
     touching_ = sums.touching;
     wall_forces(pass.dt);
@@ -239,6 +248,16 @@ DamageFactorMemo* Simulation::exact_damage_memo() {
 
 // ---- 4. loading controls --------------------------------------------------------------
 
+// Whether the cell's servos need the plant, and its components: a servo on s11 or s22 reads
+// them; the pressure and shear servos read K. A cell driven by rates alone has no loop to
+// feed (compaction's every step would otherwise pass over every pair and bond for nothing).
+Simulation::PlantNeed Simulation::plant_need() const {
+    const CellControl& c = controls_.cell;
+    if (!c.active()) return {};
+    const bool components = c.xx.mode == StrainControl::Mode::stress || c.yy.mode == StrainControl::Mode::stress;
+    return {components || c.xy.mode == StrainControl::Mode::stress || c.pressure.has_value(), components};
+}
+
 void Simulation::control_cell() {
     const double dt = world_.dt > 0.0 ? world_.dt : 1.0;
     control_walls(dt);
@@ -251,14 +270,13 @@ void Simulation::control_cell() {
     // terms (a biaxial test's axial rate loads s11 by C_xxyy L_yy: the servo supplies
     // -C_xxyy L_yy / C_xxxx at once instead of waiting for the error); the pressure servo's
     // is K. (include/dembond/servo.hpp; docs/model.md §11)
-    const bool components = c.xx.mode == StrainControl::Mode::stress || c.yy.mode == StrainControl::Mode::stress;
-    // a cell driven by rates alone has no loop to feed: the plant is not needed (compaction's
-    // every step would otherwise pass over every pair and bond for nothing)
-    const bool plant = components || c.xy.mode == StrainControl::Mode::stress || c.pressure;
+    const auto [plant, components] = plant_need();
+    // the pairs' terms from this step's force pass, if it wrote them (compute_forces)
+    const bool pair_terms_given = std::exchange(plant_pair_terms_given_, false);
     PlantStiffness C;
     if (plant) {
         if (!plant_) plant_ = std::make_unique<ServoPlant>();
-        C = plant_->measure(world_, components, V, exact_damage_memo(), path_->pool());
+        C = plant_->measure(world_, components, V, exact_damage_memo(), path_->pool(), pair_terms_given);
     }
     const double K = C.K, c_xxxx = C.c_xxxx, c_yyyy = C.c_yyyy, c_xxyy = C.c_xxyy, c_xxxy = C.c_xxxy,
                  c_yyxy = C.c_yyxy;

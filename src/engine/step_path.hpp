@@ -32,12 +32,18 @@ struct ForcePass {
     bool energy = false;
     /// The exact damage law's factors per bond, kept between steps (null: computed each time).
     DamageFactorMemo* damage_memo = nullptr;
+    /// Where a path may write each pair's term of the servo plant's K (linear_contact_term in
+    /// engine/servo_plant.hpp, pair k at entry k) as it tests the pairs, so that the plant need
+    /// not find the pairs' distances again; it says so in ForceSums::plant_pair_terms. Null:
+    /// not asked for.
+    double* plant_pair_terms = nullptr;
 };
 
 /// What a force evaluation reports besides the forces on the disks.
 struct ForceSums {
     StressSums stress;           ///< eq. 6's sums, contacts and bonds
     std::size_t touching = 0;    ///< pairs in contact
+    bool plant_pair_terms = false;  ///< every pair's term was written to ForcePass::plant_pair_terms
 };
 
 class StepPath {
