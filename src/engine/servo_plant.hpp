@@ -15,7 +15,9 @@
 // the bonds'), on the threads, then the block sums in block order on one: the same bits for
 // any thread count. Computed inline, the pass over every pair and bond was the largest serial
 // part of a servo-controlled step; added in item order on one thread, the sums were still
-// about a tenth of a two-thread step (docs/performance.md).
+// about a tenth of a two-thread step (docs/performance.md). A pair block's sums skip the
+// pairs not touching (their terms are +-0), and where only K is needed the fast path's force
+// pass, which finds the pairs' distances anyway, writes the pairs' terms (pair_terms).
 #pragma once
 
 #include <cstdint>
