@@ -11,11 +11,13 @@
 // How (docs/performance.md):
 //  - contacts: the disks are split into ranges at block boundaries; a range owns its disks'
 //    forces and the pairs whose first disk it holds. A pair whose second disk lies in a later
-//    range is evaluated twice, once by each range, from the same inputs (the later range does
-//    it first, before any history is updated, and keeps only its own half), so no force is
-//    ever written by two threads and none waits for another;
-//  - bonds: evaluated in parallel into per-bond force records, then each disk gathers its
-//    bonds' records in bond order;
+//    range is evaluated twice from the same inputs: first, before any history is updated, for
+//    its force on the second disk only (these are shared out evenly among the threads, and the
+//    later range adds their results first, in pair order), then by its owner; so no force is
+//    ever written by two threads and none waits for another within a phase;
+//  - bonds: sorted by first disk, owned by the same ranges and treated as the pairs; else
+//    evaluated in parallel into per-bond force records, then each disk gathers its bonds'
+//    records in bond order;
 //  - integration, the periodic wrap and the neighbour list's displacement test are one pass.
 #pragma once
 
