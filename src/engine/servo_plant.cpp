@@ -34,20 +34,27 @@ std::size_t keep_touching_terms(double* __restrict k_l2, double* __restrict spri
                                 double* __restrict ny, std::size_t n) {
     std::size_t kept = 0, q = 0;
 #if DEMBOND_AVX512
-    // 8 at a time: every entry a store can reach (kept <= q) is loaded before it
+    // 8 at a time: every entry a store can reach (kept <= q) is loaded before it. Compressed in
+    // a register and stored under a mask of the kept count (a compressing store to memory is
+    // slow on AMD's Zen cores).
+    const auto put = [](double* to, __mmask8 keep, __mmask8 first, __m512d v) {
+        _mm512_mask_storeu_pd(to, first, _mm512_maskz_compress_pd(keep, v));
+    };
     for (; q < n; q += 8) {
         const __mmask8 in = n - q >= 8 ? __mmask8(0xFF) : __mmask8((1u << (n - q)) - 1);
         const __m512d term = _mm512_maskz_loadu_pd(in, k_l2 + q);
         const __mmask8 keep = _mm512_mask_cmp_pd_mask(in, term, _mm512_setzero_pd(), _CMP_NEQ_UQ);
+        const unsigned count = static_cast<unsigned>(__builtin_popcount(keep));
+        const __mmask8 first = static_cast<__mmask8>((1u << count) - 1);
         if (spring) {
             const __m512d sq = _mm512_maskz_loadu_pd(in, spring + q), xq = _mm512_maskz_loadu_pd(in, nx + q),
                           yq = _mm512_maskz_loadu_pd(in, ny + q);
-            _mm512_mask_compressstoreu_pd(spring + kept, keep, sq);
-            _mm512_mask_compressstoreu_pd(nx + kept, keep, xq);
-            _mm512_mask_compressstoreu_pd(ny + kept, keep, yq);
+            put(spring + kept, keep, first, sq);
+            put(nx + kept, keep, first, xq);
+            put(ny + kept, keep, first, yq);
         }
-        _mm512_mask_compressstoreu_pd(k_l2 + kept, keep, term);
-        kept += static_cast<std::size_t>(__builtin_popcount(keep));
+        put(k_l2 + kept, keep, first, term);
+        kept += count;
     }
 #endif
     for (; q < n; ++q) {
