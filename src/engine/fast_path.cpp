@@ -206,12 +206,6 @@ struct DeclinedBonds {
     BondBatch batch;
 };
 
-FastPath::FastPath(int threads, bool simd) : threads_(std::max(1, threads)), simd_(simd && simd_available()) {
-    if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
-}
-
-FastPath::~FastPath() = default;
-
 void FastPath::invalidate() {
     prepared_version_ = -1;
     balanced_ = false;
@@ -496,7 +490,7 @@ void FastPath::prepare_contacts(const World& world, std::int64_t list_version) {
     ++partition_;
 }
 
-// The disk ranges that take about the same share of the time measured in the force phases:
+// The disk ranges that take about the same share of the time measured in the second force phase:
 // each range's time is taken as spread evenly over its disks, and the disks are cut again at
 // equal shares, at the nearest block boundaries. The new cuts are kept where that model says the
 // slowest range gets at least 3 % faster (the times of a shared machine are noisy, and a block
@@ -719,6 +713,13 @@ struct FastPath::Pass {
     }
 };
 
+// (here, where Pass is complete: the destructor of pass_ needs it)
+FastPath::FastPath(int threads, bool simd) : threads_(std::max(1, threads)), simd_(simd && simd_available()) {
+    if (threads_ > 1) pool_ = std::make_unique<ThreadPool>(threads_);
+}
+
+FastPath::~FastPath() = default;
+
 void FastPath::set_up(Pass& p, World& world, const Controls& controls, const ForcePass& pass,
                       std::vector<std::uint8_t>& broken) {
     auto& d = world.disks;
@@ -807,7 +808,7 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
 // the step (their owners update their histories and cracks in phase 2), evaluated for their
 // force on j into range_incoming_pairs_ and range_incoming_. Which thread evaluates one does
 // not matter; what its range adds, and in which order, is fixed in phase 2. So every list is
-// shared out evenly, share t of `shares` taking its t-th part: a range that evaluated its own
+// shared out evenly among the ranges' threads, share t of `shares` taking its t-th part: a range that evaluated its own
 // lists (the first has none) would leave the others waiting at the end of the phase, and no
 // cut of the disks could balance that, since phase 2 is where the cut decides.
 void FastPath::incoming(const Pass& p, int t, int shares) {

@@ -18,18 +18,19 @@ namespace {
 
 constexpr std::size_t B = kReductionBlock;
 
-// The normal stiffness of a touching contact, dF/d(overlap): kn, or the Hertz contact's at
-// its present overlap. dist2: the squared centre distance.
-double contact_stiffness(const DiskMaterial& m, double ri, double rj, double dist2) {
-    if (m.contact_model == ContactModel::linear) return m.kn;
+// The normal stiffness of a touching Hertz contact, dF/d(overlap), at its present overlap
+// (a linear contact's term is linear_contact_term). dist2: the squared centre distance.
+double hertz_contact_stiffness(const DiskMaterial& m, double ri, double rj, double dist2) {
     return hertz_normal_stiffness(hertz_mindlin_law(m), effective_radius(ri, rj), ri + rj - std::sqrt(dist2));
 }
 
-// Moves the pair terms of one block that are not +-0 (k l^2, and with the components their
-// spring and normal) to the block's front, in item order, and returns how many there are.
-// Adding +-0 leaves a block's sums as they are (below), so this changes no bit; but the sums
-// are chains of additions, one adder latency per item, and about half the pairs of a
-// neighbour list do not touch: a small sample's plant was a tenth of its step.
+// Moves the pair terms of one block that add something (k l^2 not +-0, or with the components
+// a normal that is not finite: 0 times it is NaN, as for touching disks with the same centre)
+// to the block's front, in item order, with their spring and normal, and returns how many
+// there are. The others add +-0 to every sum, which leaves the block's sums as they are
+// (below), so this changes no bit; but the sums are chains of additions, one adder latency
+// per item, and about half the pairs of a neighbour list do not touch: a small sample's plant
+// was a tenth of its step.
 std::size_t keep_touching_terms(double* __restrict k_l2, double* __restrict spring, double* __restrict nx,
                                 double* __restrict ny, std::size_t n) {
     std::size_t kept = 0, q = 0;
@@ -43,29 +44,35 @@ std::size_t keep_touching_terms(double* __restrict k_l2, double* __restrict spri
     for (; q < n; q += 8) {
         const __mmask8 in = n - q >= 8 ? __mmask8(0xFF) : __mmask8((1u << (n - q)) - 1);
         const __m512d term = _mm512_maskz_loadu_pd(in, k_l2 + q);
-        const __mmask8 keep = _mm512_mask_cmp_pd_mask(in, term, _mm512_setzero_pd(), _CMP_NEQ_UQ);
-        const unsigned count = static_cast<unsigned>(__builtin_popcount(keep));
-        const __mmask8 first = static_cast<__mmask8>((1u << count) - 1);
+        __mmask8 keep = _mm512_mask_cmp_pd_mask(in, term, _mm512_setzero_pd(), _CMP_NEQ_UQ);
         if (spring) {
             const __m512d sq = _mm512_maskz_loadu_pd(in, spring + q), xq = _mm512_maskz_loadu_pd(in, nx + q),
                           yq = _mm512_maskz_loadu_pd(in, ny + q);
+            constexpr int kNotFinite = 0x01 | 0x08 | 0x10 | 0x80;  // quiet NaN, +inf, -inf, signalling NaN
+            keep |= _mm512_mask_fpclass_pd_mask(in, xq, kNotFinite) | _mm512_mask_fpclass_pd_mask(in, yq, kNotFinite);
+            const unsigned count = static_cast<unsigned>(__builtin_popcount(keep));
+            const __mmask8 first = static_cast<__mmask8>((1u << count) - 1);
             put(spring + kept, keep, first, sq);
             put(nx + kept, keep, first, xq);
             put(ny + kept, keep, first, yq);
         }
-        put(k_l2 + kept, keep, first, term);
+        const unsigned count = static_cast<unsigned>(__builtin_popcount(keep));
+        put(k_l2 + kept, keep, static_cast<__mmask8>((1u << count) - 1), term);
         kept += count;
     }
 #endif
     for (; q < n; ++q) {
         const double term = k_l2[q];
+        bool keep = term != 0.0;  // NaN is kept, as above
         k_l2[kept] = term;
         if (spring) {
+            const double x = nx[q], y = ny[q];
+            keep = keep || !std::isfinite(x) || !std::isfinite(y);
             spring[kept] = spring[q];
-            nx[kept] = nx[q];
-            ny[kept] = ny[q];
+            nx[kept] = x;
+            ny[kept] = y;
         }
-        kept += term != 0.0;  // NaN is kept, as above
+        kept += keep;
     }
     return kept;
 }
@@ -205,7 +212,7 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
             if (norm2(b) < rs * rs) {
                 k_l2 = disk_material.contact_model == ContactModel::linear
                            ? linear_contact_term(disk_material.kn, norm2(b), rs)
-                           : contact_stiffness(disk_material, ri, rj, norm2(b)) * norm2(b);
+                           : hertz_contact_stiffness(disk_material, ri, rj, norm2(b)) * norm2(b);
                 if (spring_out) n = b / norm(b);
             }
             k_l2_out[k] = k_l2;

@@ -259,6 +259,8 @@ Simulation::PlantNeed Simulation::plant_need() const {
 }
 
 void Simulation::control_cell() {
+    // the pairs' terms of the plant from this step's force pass, if it wrote them (compute_forces)
+    const bool pair_terms_given = std::exchange(plant_pair_terms_given_, false);
     const double dt = world_.dt > 0.0 ? world_.dt : 1.0;
     control_walls(dt);
     const CellControl& c = controls_.cell;
@@ -271,8 +273,6 @@ void Simulation::control_cell() {
     // -C_xxyy L_yy / C_xxxx at once instead of waiting for the error); the pressure servo's
     // is K. (include/dembond/servo.hpp; docs/model.md §11)
     const auto [plant, components] = plant_need();
-    // the pairs' terms from this step's force pass, if it wrote them (compute_forces)
-    const bool pair_terms_given = std::exchange(plant_pair_terms_given_, false);
     PlantStiffness C;
     if (plant) {
         if (!plant_) plant_ = std::make_unique<ServoPlant>();

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <utility>
 
 #include "engine/parallel.hpp"
 #include "engine/servo_plant.hpp"
@@ -166,6 +167,27 @@ TEST(ServoPlant, SumsPerBlockOfItemsOnAnyNumberOfThreads) {
     expect_blocked_sums(90, 3);
     // 760 pairs and no bonds: one short block, the plain sum in item order
     expect_blocked_sums(20, 0);
+}
+
+// Two touching disks with the same centre have k l^2 = 0 and a normal 0 / 0: their products
+// are NaN, so C's components are NaN, while K (which has no normal) stays finite. The plant
+// skips the terms that add nothing, and this one adds NaN: it must not be skipped, among
+// pairs that are skipped (not touching) before and after it in its block.
+TEST(ServoPlant, CoincidentCentresMakeTheComponentsNaN) {
+    World w = make_world(Cell::rectangle(0.1, 0.1, false, false), 1e8);
+    for (const double x : {0.010, 0.0115, 0.0115, 0.013, 0.050})  // disks 1 and 2 coincide
+        add_disk(w, Vec2{x, 0.05}, 1e-3);
+    for (const auto& [i, j] : {std::pair{0, 1}, {0, 4}, {1, 2}, {1, 4}, {2, 3}, {3, 4}}) {
+        w.pairs.i.push_back(i);
+        w.pairs.j.push_back(j);
+    }
+    w.pairs.shear_force.assign(w.pairs.size(), 0.0);
+    ServoPlant plant;
+    const PlantStiffness c = plant.measure(w, true, 1e-2, nullptr, nullptr);
+    EXPECT_TRUE(std::isfinite(c.K) && c.K > 0.0) << c.K;  // the pairs 0-1 and 2-3 touch
+    EXPECT_TRUE(std::isnan(c.c_xxxx) && std::isnan(c.c_yyyy) && std::isnan(c.c_xxyy)) << c.c_xxxx;
+    const PlantStiffness only_k = plant.measure(w, false, 1e-2, nullptr, nullptr);
+    EXPECT_TRUE(same_bits(only_k.K, c.K));
 }
 
 }  // namespace
