@@ -14,7 +14,6 @@
 #include "engine/kernels_avx512.hpp"
 #include "contact/linear_contact.hpp"
 #include "engine/parallel.hpp"
-#include "engine/servo_plant.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {

@@ -64,6 +64,15 @@ struct ContactSetup {
     double* plant_k_l2 = nullptr;
 };
 
+// A linear contact's term of the servo plant's K (engine/servo_plant.hpp): k l^2 = kn d2
+// where the pair touches (d2 < (ri + rj)^2, d2 the squared centre distance), else +0. For any
+// lane type: the plant's own pass and the force pass that hands it the terms
+// (ForcePass::plant_pair_terms) both compute it here.
+template <class L>
+inline L linear_contact_term(L kn, L d2, L rsum) {
+    return lanes::select(d2 < rsum * rsum, kn * d2, L(0.0));
+}
+
 struct PairForce {
     Vec2 fj;            // force on j
     double mi, mj;      // ai * shear, aj * shear (subtracted from the moments of i and j)

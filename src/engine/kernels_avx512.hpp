@@ -20,7 +20,6 @@
 #include "engine/kernels.hpp"
 #include "bond/trent_secant.hpp"
 #include "engine/lanes.hpp"
-#include "engine/servo_plant.hpp"
 
 namespace dembond::kernels {
 

@@ -9,6 +9,7 @@
 #include "bond/damage_memo.hpp"
 #include "bond/trent_secant.hpp"
 #include "contact/hertz_mindlin.hpp"
+#include "engine/kernels.hpp"
 #include "engine/kernels_avx512.hpp"
 #include "engine/parallel.hpp"
 
@@ -19,7 +20,7 @@ namespace {
 constexpr std::size_t B = kReductionBlock;
 
 // The normal stiffness of a touching Hertz contact, dF/d(overlap), at its present overlap
-// (a linear contact's term is linear_contact_term). dist2: the squared centre distance.
+// (a linear contact's term is kernels::linear_contact_term). dist2: the squared centre distance.
 double hertz_contact_stiffness(const DiskMaterial& m, double ri, double rj, double dist2) {
     return hertz_normal_stiffness(hertz_mindlin_law(m), effective_radius(ri, rj), ri + rj - std::sqrt(dist2));
 }
@@ -45,19 +46,22 @@ std::size_t keep_touching_terms(double* __restrict k_l2, double* __restrict spri
         const __mmask8 in = n - q >= 8 ? __mmask8(0xFF) : __mmask8((1u << (n - q)) - 1);
         const __m512d term = _mm512_maskz_loadu_pd(in, k_l2 + q);
         __mmask8 keep = _mm512_mask_cmp_pd_mask(in, term, _mm512_setzero_pd(), _CMP_NEQ_UQ);
+        __m512d sq = _mm512_setzero_pd(), xq = sq, yq = sq;
         if (spring) {
-            const __m512d sq = _mm512_maskz_loadu_pd(in, spring + q), xq = _mm512_maskz_loadu_pd(in, nx + q),
-                          yq = _mm512_maskz_loadu_pd(in, ny + q);
+            sq = _mm512_maskz_loadu_pd(in, spring + q);
+            xq = _mm512_maskz_loadu_pd(in, nx + q);
+            yq = _mm512_maskz_loadu_pd(in, ny + q);
             constexpr int kNotFinite = 0x01 | 0x08 | 0x10 | 0x80;  // quiet NaN, +inf, -inf, signalling NaN
             keep |= _mm512_mask_fpclass_pd_mask(in, xq, kNotFinite) | _mm512_mask_fpclass_pd_mask(in, yq, kNotFinite);
-            const unsigned count = static_cast<unsigned>(__builtin_popcount(keep));
-            const __mmask8 first = static_cast<__mmask8>((1u << count) - 1);
+        }
+        const unsigned count = static_cast<unsigned>(__builtin_popcount(keep));
+        const __mmask8 first = static_cast<__mmask8>((1u << count) - 1);
+        put(k_l2 + kept, keep, first, term);
+        if (spring) {
             put(spring + kept, keep, first, sq);
             put(nx + kept, keep, first, xq);
             put(ny + kept, keep, first, yq);
         }
-        const unsigned count = static_cast<unsigned>(__builtin_popcount(keep));
-        put(k_l2 + kept, keep, static_cast<__mmask8>((1u << count) - 1), term);
         kept += count;
     }
 #endif
@@ -111,7 +115,7 @@ std::size_t linear_pair_terms8(const World& world, std::size_t lo, std::size_t h
         const __m512d rs = _mm512_add_pd(first(radius), gather8(vj, radius));
         const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
         const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
-        const __m512d term = linear_contact_term<lanes::Lanes8>(kn, d2, rs).v;
+        const __m512d term = kernels::linear_contact_term<lanes::Lanes8>(kn, d2, rs).v;
         _mm512_storeu_pd(k_l2 + k, term);
         if (spring_k_l2) {
             const __m512d norm = sqrt8(d2);
@@ -211,7 +215,7 @@ PlantStiffness ServoPlant::measure(const World& world, bool components, double V
             Vec2 n{};
             if (norm2(b) < rs * rs) {
                 k_l2 = disk_material.contact_model == ContactModel::linear
-                           ? linear_contact_term(disk_material.kn, norm2(b), rs)
+                           ? kernels::linear_contact_term(disk_material.kn, norm2(b), rs)
                            : hertz_contact_stiffness(disk_material, ri, rj, norm2(b)) * norm2(b);
                 if (spring_out) n = b / norm(b);
             }

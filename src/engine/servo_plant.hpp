@@ -25,7 +25,6 @@
 
 #include "dembond/vec2.hpp"
 #include "dembond/world.hpp"
-#include "engine/lanes.hpp"
 
 namespace dembond {
 
@@ -38,14 +37,6 @@ struct PlantStiffness {
     double c_xxxx = 0.0, c_yyyy = 0.0, c_xxyy = 0.0, c_xxxy = 0.0, c_yyxy = 0.0;  ///< components of C
 };
 
-/// A linear contact's term of K: k l^2 = kn d2 where the pair touches (d2 < (ri + rj)^2, d2
-/// the squared centre distance), else +0. For any lane type: the plant's own pass and the
-/// force pass that hands it the terms (ForcePass::plant_pair_terms) both compute it here.
-template <class L>
-inline L linear_contact_term(L kn, L d2, L rsum) {
-    return lanes::select(d2 < rsum * rsum, kn * d2, L(0.0));
-}
-
 class ServoPlant {
 public:
     /// The plant of the present configuration. `components`: also the components of C (a
@@ -56,7 +47,7 @@ public:
     PlantStiffness measure(const World& world, bool components, double V, DamageFactorMemo* memo, ThreadPool* pool,
                            bool pair_terms_given = false);
     /// Where a force pass may write the pairs' terms of K for the next measure (pair k at entry
-    /// k, linear_contact_term), sized for the world's pairs and bonds.
+    /// k, kernels::linear_contact_term), sized for the world's pairs and bonds.
     double* pair_terms(const World& world);
 
 private:

@@ -33,7 +33,7 @@ struct ForcePass {
     /// The exact damage law's factors per bond, kept between steps (null: computed each time).
     DamageFactorMemo* damage_memo = nullptr;
     /// Where a path may write each pair's term of the servo plant's K (linear_contact_term in
-    /// engine/servo_plant.hpp, pair k at entry k) as it tests the pairs, so that the plant need
+    /// engine/kernels.hpp, pair k at entry k) as it tests the pairs, so that the plant need
     /// not find the pairs' distances again; it says so in ForceSums::plant_pair_terms. Null:
     /// not asked for.
     double* plant_pair_terms = nullptr;
