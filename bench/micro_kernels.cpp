@@ -10,7 +10,7 @@
 
 #include "bench/bench.hpp"
 #include "engine/fast_path.hpp"
-#include "engine/parallel.hpp"
+#include "core/parallel.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {

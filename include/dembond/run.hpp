@@ -11,6 +11,7 @@
 #include "dembond/generate.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
+#include "dembond/stop.hpp"
 
 namespace dembond {
 
@@ -127,13 +128,6 @@ public:
 private:
     std::unique_ptr<class Run> run_;
 };
-
-/// Ctrl-C: ask every running scenario to stop at the end of its current step.
-void request_stop();
-bool stop_requested();
-/// Withdraws a stop request (a Python session goes on after KeyboardInterrupt).
-void clear_stop_request();
-void install_interrupt_handler();
 
 /// A progress line for a terminal: stage, step, simulated time, rate, time left.
 std::string format_progress(const Progress& p);

@@ -52,7 +52,7 @@ struct DamageFactors {
 };
 /// Eq. 2's factor of a crack 0 < beta < alpha, the same on every mode: the share of the
 /// cemented width still intact. A template so that the engine's vector kernels (lane types,
-/// src/engine/lanes.hpp) evaluate the same expression.
+/// src/core/lanes.hpp) evaluate the same expression.
 template <class L>
 inline L linear_damage_factor(L alpha, L beta) {
     return L(1.0) - beta / alpha;

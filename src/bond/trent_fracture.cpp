@@ -114,7 +114,7 @@ double released_energy(const Stiffness& intact, const DamageFactors& before,
 // bracket it returns the one with h <= 0, so that a crack arrested here is not re-triggered
 // by round-off when the next step brings the same displacements (a clean Growth::none).
 //
-// For any lane type (src/engine/lanes.hpp): each lane runs its own search, its choices made
+// For any lane type (src/core/lanes.hpp): each lane runs its own search, its choices made
 // with selects, and keeps its root from the iteration it ends at while the others go on, so
 // every lane gets the root the scalar search (L = double) finds for it, to the bit.
 //

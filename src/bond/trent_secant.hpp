@@ -1,4 +1,4 @@
-// The Trent bond's per-step laws for any lane type (src/engine/lanes.hpp): the secant law of
+// The Trent bond's per-step laws for any lane type (src/core/lanes.hpp): the secant law of
 // eqs. 3-4 (docs/model.md §9), the linear damage factor of eq. 2, the stresses over the loaded
 // width, the settled test of the criterion of eq. 5 and the intact bond's hold under it
 // (docs/model.md §8). These are the one definition that trent::advance and the scalar
@@ -10,7 +10,7 @@
 #include <limits>
 
 #include "dembond/trent_bond.hpp"
-#include "engine/lanes.hpp"
+#include "core/lanes.hpp"
 
 namespace dembond::trent {
 

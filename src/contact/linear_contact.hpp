@@ -4,7 +4,7 @@
 // src/engine/reference_path.cpp and fast_path.cpp own the iteration and the kinematics.
 #pragma once
 
-#include "engine/lanes.hpp"
+#include "core/lanes.hpp"
 
 namespace dembond {
 
@@ -30,7 +30,7 @@ struct ContactDissipationOf {
     L normal_dashpot = L(0.0), friction = L(0.0), shear_dashpot = L(0.0);
 };
 
-/// One evaluation of the linear contact law for any lane type (src/engine/lanes.hpp): the one
+/// One evaluation of the linear contact law for any lane type (src/core/lanes.hpp): the one
 /// definition that the reference loops, the walls, the fast path's scalar loop (L = double,
 /// through evaluate_linear_contact) and its AVX-512 kernel (L = Lanes8) call.
 ///  overlap   > 0 (m); vn: normal relative velocity (> 0 separating); vt: tangential slip

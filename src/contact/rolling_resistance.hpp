@@ -7,7 +7,7 @@
 #pragma once
 
 #include "dembond/materials.hpp"
-#include "engine/lanes.hpp"
+#include "core/lanes.hpp"
 
 namespace dembond {
 
@@ -52,7 +52,7 @@ inline void held_moment_spring(L kr, L limit, L dtheta, L& moment, L& slip) {
     slip = lanes::select(rolling, held * (lanes::abs(trial) - held) / kr, L(0.0));
 }
 
-/// One step of the rolling spring for any lane type (src/engine/lanes.hpp), the one definition
+/// One step of the rolling spring for any lane type (src/core/lanes.hpp), the one definition
 /// the reference loops and the fast path call.
 ///  r_eff: rolling_radius of the two disks (m); normal: the contact's normal force (N/m,
 ///  repulsive positive: the same force the Coulomb limit reads); dtheta: the relative rotation

@@ -14,7 +14,7 @@
 #include "engine/kernels.hpp"
 #include "engine/kernels_avx512.hpp"
 #include "contact/linear_contact.hpp"
-#include "engine/parallel.hpp"
+#include "core/parallel.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {

@@ -1,6 +1,6 @@
 // The time integration of one disk's degrees of freedom (docs/model.md §2: central
 // differences, the velocity first and the position with the new velocity) and Cundall's local
-// non-viscous damping (§3), written once for any lane type (src/engine/lanes.hpp): the reference
+// non-viscous damping (§3), written once for any lane type (src/core/lanes.hpp): the reference
 // loop (ReferencePath::integrate) and the fast path's scalar loop call it with double, one
 // component at a time; its AVX-512 kernel (integrate4_avx512) with the x and y components of
 // 4 disks in one Lanes8 and their spins in the low half of another. The operation order is part of the law:
@@ -8,7 +8,7 @@
 #pragma once
 
 #include "dembond/vec2.hpp"
-#include "engine/lanes.hpp"
+#include "core/lanes.hpp"
 
 namespace dembond {
 

@@ -18,7 +18,7 @@
 #include "dembond/controls.hpp"
 #include "dembond/world.hpp"
 #include "engine/integration_law.hpp"
-#include "engine/lanes.hpp"
+#include "core/lanes.hpp"
 
 namespace dembond::kernels {
 

@@ -9,7 +9,7 @@
 // stage are added in pair or bond order by fast_path.cpp.
 #pragma once
 
-#include "engine/avx512.hpp"
+#include "core/avx512.hpp"
 
 #if DEMBOND_AVX512
 #include <bit>
@@ -19,7 +19,7 @@
 
 #include "engine/kernels.hpp"
 #include "bond/trent_secant.hpp"
-#include "engine/lanes.hpp"
+#include "core/lanes.hpp"
 
 namespace dembond::kernels {
 

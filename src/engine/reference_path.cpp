@@ -15,7 +15,7 @@
 #include "contact/rolling_resistance.hpp"
 #include "engine/cement_faces.hpp"
 #include "engine/integration_law.hpp"
-#include "engine/parallel.hpp"
+#include "core/parallel.hpp"
 #include "neighbors/neighbor_list.hpp"
 
 namespace dembond {

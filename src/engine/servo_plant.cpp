@@ -11,7 +11,7 @@
 #include "contact/hertz_mindlin.hpp"
 #include "engine/kernels.hpp"
 #include "engine/kernels_avx512.hpp"
-#include "engine/parallel.hpp"
+#include "core/parallel.hpp"
 
 namespace dembond {
 

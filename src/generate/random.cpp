@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "dembond/generate.hpp"
-#include "dembond/run.hpp"
+#include "dembond/stop.hpp"
 #include "scenario/input_files.hpp"
 
 namespace dembond {

@@ -29,25 +29,9 @@
 namespace dembond {
 
 namespace {
-std::atomic<bool> g_stop{false};
-// the first SIGINT, SIGTERM or SIGHUP asks for a stop at the end of the step; a second SIGINT
-// (Ctrl-C again: the user will not wait) ends the process at once, with the status of Ctrl-C
-extern "C" void on_interrupt(int sig) {
-    if (sig == SIGINT && g_stop.exchange(true)) ::_exit(130);
-    g_stop.store(true);
-}
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
-
-void request_stop() { g_stop.store(true); }
-void clear_stop_request() { g_stop.store(false); }
-bool stop_requested() { return g_stop.load(); }
-void install_interrupt_handler() {
-    std::signal(SIGINT, on_interrupt);
-    std::signal(SIGTERM, on_interrupt);
-    std::signal(SIGHUP, on_interrupt);  // the terminal closed: stop cleanly too
-}
 
 std::string format_progress(const Progress& p) {
     std::string left = p.seconds_left >= 0 ? fmt::format("{:.0f} s left", p.seconds_left) : std::string("? left");

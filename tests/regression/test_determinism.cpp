@@ -33,7 +33,7 @@
 #include "dembond/scenario.hpp"
 #include "dembond/simulation.hpp"
 #include "engine/fast_path.hpp"
-#include "engine/parallel.hpp"
+#include "core/parallel.hpp"
 #include "support/builders.hpp"
 
 namespace dembond {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "engine/fast_path.hpp"
-#include "engine/parallel.hpp"
+#include "core/parallel.hpp"
 
 namespace dembond {
 namespace {

@@ -12,7 +12,7 @@
 #include <memory>
 #include <utility>
 
-#include "engine/parallel.hpp"
+#include "core/parallel.hpp"
 #include "engine/servo_plant.hpp"
 #include "support/builders.hpp"
 

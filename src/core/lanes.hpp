@@ -25,7 +25,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "engine/avx512.hpp"
+#include "core/avx512.hpp"
 
 namespace dembond::lanes {
 

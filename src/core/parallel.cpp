@@ -1,4 +1,4 @@
-#include "engine/parallel.hpp"
+#include "core/parallel.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-// The threads' pool (src/engine/parallel.hpp): every range runs once per call, an exception
+// The threads' pool (src/core/parallel.hpp): every range runs once per call, an exception
 // of a range reaches the caller, and when the workers keep arriving late (here made to wait
 // before their ranges, as a worker does that another process keeps off its core) the calling
 // thread runs the ranges alone for a while, each still once.
@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "engine/parallel.hpp"
+#include "core/parallel.hpp"
 
 namespace dembond {
 namespace {

@@ -1,4 +1,4 @@
-// The lane seam (src/engine/lanes.hpp): each law template gives every AVX-512 lane the bits
+// The lane seam (src/core/lanes.hpp): each law template gives every AVX-512 lane the bits
 // that its scalar instantiation gives one double (a NaN: a NaN, see same()), on random inputs
 // with signed zeros, NaNs, infinities and ties between the compared values mixed in; and the lane building blocks
 // (max, min, select, sign, comparisons) follow the scalar operators on exactly those values.
@@ -17,7 +17,7 @@
 #include "contact/rolling_resistance.hpp"
 #include "engine/integration_law.hpp"
 #include "engine/kernels.hpp"
-#include "engine/lanes.hpp"
+#include "core/lanes.hpp"
 
 namespace dembond {
 namespace {
