@@ -37,7 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from dembond_report import PAPER_ORDER, lookup  # noqa: E402
 from dembond_report import changes  # noqa: E402
 from dembond_report import common as c  # noqa: E402
-from dembond_report import seed_study  # noqa: E402
+from dembond_report import seed_study, shear  # noqa: E402
 
 MAX_TABLE_ROWS = 200
 BASELINE = Path("experiments") / "paper" / "results" / "report-claims.json"  # under --source-dir
@@ -146,27 +146,34 @@ def build_section(run_dir: str, source_dir: str) -> dict:
     return sec
 
 
+# the sections whose claims read the seed and size study (shear.STUDY_FILES among their stored files)
+STUDY_SECTIONS = tuple(exp.name for exp in PAPER_ORDER if set(shear.STUDY_FILES) <= set(exp.stored))
+
+
 def study_table(out_dir: Path):
     """`dembond paper --full`: the table of its seed and size study (DIR/study), which the
-    shear-oc section then shows in place of the stored one."""
+    sections of STUDY_SECTIONS then show in place of the stored one."""
     manifest = out_dir / "study" / "study.json"
     if not manifest.is_file():
-        # no study in this batch: a table an earlier --full left in shear-oc gives way to the stored one
-        shown = out_dir / "shear-oc" / "seeds.json"
-        try:
-            stale = shown.is_file() and not json.loads(shown.read_text()).get("stored")
-        except ValueError:
-            stale = True
-        if stale:
-            for name in ("seeds.csv", "seeds.json"):
-                (out_dir / "shear-oc" / name).unlink(missing_ok=True)
+        # no study in this batch: a table an earlier --full left in a section gives way to the stored one
+        for section in STUDY_SECTIONS:
+            shown = out_dir / section / "seeds.json"
+            try:
+                stale = shown.is_file() and not json.loads(shown.read_text()).get("stored")
+            except ValueError:
+                stale = True
+            if stale:
+                for name in shear.STUDY_FILES:
+                    (out_dir / section / name).unlink(missing_ok=True)
         return
     provenance = json.loads(manifest.read_text())
     # only the samples this --full run made (an earlier one into the same folder may have left others)
     only = [(int(s), int(provenance["disks"])) for s in provenance.get("seeds", [])] if "disks" in provenance else None
-    if seed_study.write(out_dir / "study", out_dir / "study", provenance, only) and (out_dir / "shear-oc").is_dir():
-        for name in ("seeds.csv", "seeds.json"):
-            shutil.copyfile(out_dir / "study" / name, out_dir / "shear-oc" / name)
+    if seed_study.write(out_dir / "study", out_dir / "study", provenance, only):
+        for section in STUDY_SECTIONS:
+            if (out_dir / section).is_dir():
+                for name in shear.STUDY_FILES:
+                    shutil.copyfile(out_dir / "study" / name, out_dir / section / name)
 
 
 def build_sections(out_dir: Path, source_dir: Path, jobs: int) -> dict:

@@ -234,6 +234,11 @@ SENSITIVITY_STUDIES = (
     ("seeds-ligament.csv", 'stress_measure = "ligament", T = 3000 J/m², damage_law = "exact"'),
 )
 
+# the seed and size study (experiments/paper/studies/seed-study) and where it comes from, kept in
+# the run folders of the experiments whose claims read it (make_report.study_table puts a
+# `dembond paper --full` study there in its place)
+STUDY_FILES = ("seeds.csv", "seeds.json")
+
 
 def seed_study_claims(run_dir, table="seeds.csv", choice=None):
     """The stored seed and size study (seeds.csv), if the run folder has it: for each sample
@@ -260,19 +265,61 @@ def sensitivity_claims(run_dir):
     return [cl for table, choice in SENSITIVITY_STUDIES for cl in seed_study_claims(run_dir, table, choice)]
 
 
-def _nc_claims(n, bonded):
-    out = [
-        c.claim("residual τ (mean over the last 30 % of γ) / τ at the start of shear",
-                c.ratio(n["residual"], n["start"]), "> 1: rises to a residual",
-                c.above(c.ratio(n["residual"], n["start"]), 1.0)),
-        c.claim("change of τ over the last 30 % of γ / residual", n["level"],
-                f"levels out (< {LEVEL_TOL:g})", c.below(n["level"], LEVEL_TOL)),
+def _study_table(run_dir):
+    """The seed and size study (seeds.csv) of a run folder as {column: array}, None without it."""
+    path = Path(run_dir) / "seeds.csv"
+    return dict(c.read_csv(path, ("seed", "disks"))) if path.is_file() else None
+
+
+def rest_on_study(run_dir, claim, column, decide) -> list:
+    """This run's `claim` as the verdict takes it, where the seed and size study of the run
+    folder (seeds.csv) measures the same number in `column` (None: it does not), judged by
+    decide(low, high) on its 95 % interval. The study's largest sample decides: at the paper's
+    244 disks the shear curves differ from those at 2000 (seed-study.md), so this run's claim
+    is then shown outside the verdict, saying whether the study agrees with it, and the smaller
+    samples' claims are shown outside it too. Where the study lacks the column this run decides,
+    and its claim says so; without the study, `claim` as it is."""
+    table = _study_table(run_dir)
+    if table is None:
+        return [claim]
+    if column is None or column not in table:
+        return [dict(claim, quantity=f"{claim['quantity']} (this run decides: the seed and size study, "
+                                     "seeds.csv, does not measure it)")]
+    largest = st.largest_size(table)
+    rows = np.full(len(table["disks"]), True) if largest is None else table["disks"] == largest
+    _, _, lo, hi = st.mean_interval(np.asarray(table[column], dtype=float)[rows])
+    theirs, mine = decide(lo, hi), claim["holds"]
+    size = "" if largest is None else f" at {largest:g} disks"
+    against = ("it leaves it undecided at this n" if theirs is None else
+               "it agrees" if mine is None or mine == theirs else "it contradicts this run")
+    disks = c.summary_value(c.read_summary(run_dir), "disks") if (Path(run_dir) / "summary.json").is_file() else None
+    run = "this run" if disks is None else f"this run ({c.fmt(disks)} disks)"
+    said = "" if mine is None else f": {'holds' if mine else 'does not hold'}"
+    source = st.study_source(Path(run_dir) / "seeds.json", "seeds.csv")
+    return [c.claim(f"{claim['quantity']}, {run}{said}; outside the verdict, which rests on the seed and size "
+                    f"study{size} ({against})", claim["ours"], claim["paper"], None)] + \
+        st.study_claims(table, [(column, claim["quantity"], claim["paper"], decide)], source, deciding=largest)
+
+
+def _nc_claims(run_dir, n, bonded):
+    """The claims of a normally consolidated run; those the seed and size study measures too
+    (its columns are named for the bonded run, with "unbonded_" before them without bonds)
+    rest on it (rest_on_study)."""
+    def column(name):
+        return None if name is None else name if bonded else f"unbonded_{name}"
+
+    rise, peak = c.ratio(n["residual"], n["start"]), c.ratio(n["peak"], n["residual"])
+    specs = [
+        (c.claim("residual τ (mean over the last 30 % of γ) / τ at the start of shear", rise,
+                 "> 1: rises to a residual", c.above(rise, 1.0)), None, None),
+        (c.claim("change of τ over the last 30 % of γ / residual", n["level"],
+                 f"levels out (< {LEVEL_TOL:g})", c.below(n["level"], LEVEL_TOL)), None, None),
     ]
     if bonded:
-        r = c.ratio(n["peak"], n["residual"])
-        out.append(c.claim("smoothed peak τ / residual", r, f"gradual rise, no peak (< {NO_PEAK:g})",
-                           c.below(r, NO_PEAK)))
-    return out
+        specs.append((c.claim("smoothed peak τ / residual", peak, f"gradual rise, no peak (< {NO_PEAK:g})",
+                              c.below(peak, NO_PEAK)),
+                      "nc_peak_over_own_residual", lambda lo, hi: st.decide_below(lo, hi, NO_PEAK)))
+    return [cl for claim, name, decide in specs for cl in rest_on_study(run_dir, claim, column(name), decide)]
 
 
 def _oc_claims(run_dir, n, bonded):
@@ -312,7 +359,9 @@ def make_claims(oc: bool, bonded: bool):
         out = [c.claim("change of εv during shear", n["dev"],
                        expected if bonded else "no claim without bonds",
                        c.above(sign * n["dev"], 0.0) if bonded and n["dev"] is not None else None)]
-        out += _oc_claims(run_dir, n, bonded) if oc else _nc_claims(n, bonded)
+        if bonded and not oc:  # the study's nc_dev is this number (over-consolidated: left to this run)
+            out = rest_on_study(run_dir, out[0], "nc_dev", lambda lo, hi: st.decide_above(lo, hi, 0.0))
+        out += _oc_claims(run_dir, n, bonded) if oc else _nc_claims(run_dir, n, bonded)
         out.append(c.claim("servo: std / mean of p during shear", n["servo"],
                            f"constant mean stress (< {SERVO_TOL:g})", c.below(n["servo"], SERVO_TOL)))
         if oc and bonded:
@@ -350,7 +399,9 @@ EXPERIMENTS = [
         "and opposite strain rates on the periodic cell, a servo holding the mean stress constant. "
         "The volume goes on shrinking while it shears (Fig. 10), and the shear stress climbs gradually "
         "and levels off at a residual value (Fig. 11).",
-        oc=False, bonded=True, figs=PAPER_FIGS["nc"]),
+        oc=False, bonded=True, figs=PAPER_FIGS["nc"],
+        # the seed and size study: its nc_dev and nc_peak_over_own_residual are this run's numbers
+        stored=STUDY_FILES),
     _experiment(
         "shear-oc", "Figs. 12–13", "Shear at constant mean stress, over-consolidated",
         "The same test after over-consolidation: compaction to a high pressure, unloading to the same "
@@ -359,15 +410,16 @@ EXPERIMENTS = [
         "residual (Fig. 13). The paper ties the peak to the more compact clusters that the "
         "over-consolidation leaves.",
         oc=True, bonded=True, figs=PAPER_FIGS["oc"],
-        # the seed and size study (experiments/paper/studies/seed-study; its peak_over_residual
-        # column is this experiment's ratio)
-        stored=("seeds.csv", "seeds.json") + tuple(table for table, _ in SENSITIVITY_STUDIES)),
+        # the seed and size study (its peak_over_residual column is this experiment's ratio)
+        stored=STUDY_FILES + tuple(table for table, _ in SENSITIVITY_STUDIES)),
     _experiment(
         "shear-nc-unbonded", "§3.2 (text)", "Normally consolidated shear without bonds",
         "No figure in the paper: the normally consolidated test of Figs. 10–11 without bonds, the "
         "reference for the next run. The paper says only that without bonds over-consolidation did "
         "not change the shear strength; this run gives the residual that claim is measured against.",
-        oc=False, bonded=False, figs=PAPER_FIGS["none"]),
+        oc=False, bonded=False, figs=PAPER_FIGS["none"],
+        # the seed and size study, which measures none of this run's claims: they say so
+        stored=STUDY_FILES),
     _experiment(
         "shear-oc-unbonded", "§3.2 (text)", "Over-consolidated shear without bonds",
         "No figure in the paper: the over-consolidated test of Figs. 12–13 without bonds. The paper "

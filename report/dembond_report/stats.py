@@ -100,14 +100,24 @@ def study_source(path, table: str) -> str:
     return f"this run's study (dembond paper --full), {when}: study/{table}"
 
 
-def study_claims(table: dict, specs, source: str | None, prefix: str = "", counted: bool = True) -> list:
+def largest_size(table: dict):
+    """The largest sample (the `disks` column) of a study's table, None without one."""
+    sizes = np.asarray(table.get("disks", []), dtype=float)
+    sizes = sizes[np.isfinite(sizes)]
+    return float(np.max(sizes)) if len(sizes) else None
+
+
+def study_claims(table: dict, specs, source: str | None, prefix: str = "", counted: bool = True,
+                 deciding: float | None = None) -> list:
     """The claim rows of a study's table ({column: array}, as common.read_csv gives it): for
     each sample size on its own (the `disks` column; sizes are not pooled) and each spec
     (column, quantity, paper, decide) whose column the table has, n, the mean, its 95 %
     interval and the verdict decide(low, high) gives (True, False or None: reproduced, not
     reproduced, undecided at this n). decide = None: the number is shown, with no verdict.
     source (None: left out) names the table in each quantity; prefix goes before it; with
-    counted = False the verdicts are given in words but not counted in the experiment's."""
+    counted = False the verdicts are given in words but not counted in the experiment's; with
+    `deciding` (a number of disks) only that size's are counted, the others' given in words
+    with the size that decides named."""
     first = next(iter(table.values()), np.zeros(0))
     sizes = np.asarray(table["disks"], dtype=float) if "disks" in table else np.full(len(first), np.nan)
     groups = [(None, np.full(len(sizes), True))] if not np.any(np.isfinite(sizes)) else \
@@ -128,7 +138,10 @@ def study_claims(table: dict, specs, source: str | None, prefix: str = "", count
                                    f"mean {c.fmt(mean)}, {interval}", paper, None))
                 continue
             holds = decide(lo, hi)
+            aside = deciding is not None and disks != deciding
+            if aside:
+                where += f", outside the verdict: the study at {deciding:g} disks decides"
             out.append(c.claim(f"{prefix}{quantity}, {n} seed{'s' if n != 1 else ''}{size}{where}",
                                f"mean {c.fmt(mean)}, {interval}: {VERDICT_WORDS[holds]}", paper,
-                               holds if counted else None))
+                               holds if counted and not aside else None))
     return out

@@ -211,6 +211,9 @@ def report_checks(out: Path, source: Path) -> Page | None:
     check("stored seed study copied into shear-oc and shown", (out / "shear-oc" / "seeds.csv").is_file()
           and "5 seeds at 244 disks" in oc and "2 seeds at 2000 disks" in oc
           and "undecided at this n" not in oc and "not reproduced" in oc, oc[-600:])
+    nc = page.sections["shear-nc"]["text"]
+    check("shear-nc: a study without its columns leaves the run to decide, and says so",
+          "does not measure it" in nc and "outside the verdict" not in nc, nc[-800:])
     check("interrupted run marked as such", "incomplete run" in page.sections["wave-soft-short"]["text"]
           and make_fixtures.INTERRUPTED_ERROR in page.sections["wave-soft-short"]["text"])
     check("verdict is computed, not copied: stiff deviation shown",

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Test of the seed and size study's table (report/dembond_report/seed_study.py) and of how the
 report shows it (make_report.study_table, shear.seed_study_claims), on run folders whose shear
-curves are made so that every number of the table is known by hand.
+curves are made so that every number of the table is known by hand; and how the normally
+consolidated claims rest on a hand-made stored study (shear.rest_on_study, NC_STUDY below).
 
     /usr/bin/python3 tests/report/test_seed_study.py
 
@@ -63,7 +64,8 @@ def main() -> int:
             if seed != 4:
                 for name in ("shear-nc-unbonded", "shear-oc-unbonded"):
                     write_run(study / name / sample, lambda g: 8000.0, dev=0.0)
-        (out / "shear-oc").mkdir()
+        for name in make_report.STUDY_SECTIONS:
+            (out / name).mkdir()
         manifest = {"command": "dembond paper --full --study-seeds 1,2,3,4,5 --study-disks 100 --study-gamma 0.8",
                     "version": "dembond test", "started": "2026-12-15T18:00:00Z", "seeds": [1, 2, 3, 4, 5], "disks": 100}
         (study / "study.json").write_text(json.dumps(manifest))
@@ -85,8 +87,12 @@ def main() -> int:
         check("sheared to 0.8", all(abs(float(r["gamma_max"]) - 0.8) < 1e-12 for r in rows))
         check("state before shear: the last compaction row", all(float(r["nc_bonds_before"]) == 96 for r in rows))
         check("seeds.json is the manifest", json.loads((study / "seeds.json").read_text()) == manifest)
-        for name in ("seeds.csv", "seeds.json"):
-            check(f"{name} copied into shear-oc", (out / "shear-oc" / name).read_bytes() == (study / name).read_bytes())
+        check("the study's sections: shear-nc, shear-oc, shear-nc-unbonded",
+              make_report.STUDY_SECTIONS == ("shear-nc", "shear-oc", "shear-nc-unbonded"), make_report.STUDY_SECTIONS)
+        for section in make_report.STUDY_SECTIONS:
+            for name in ("seeds.csv", "seeds.json"):
+                check(f"{name} copied into {section}",
+                      (out / section / name).read_bytes() == (study / name).read_bytes())
 
         claims = shear.seed_study_claims(out / "shear-oc")
         by_text = {cl["quantity"]: cl for cl in claims}
@@ -124,8 +130,9 @@ def main() -> int:
         # a batch without the study: the table of the earlier --full leaves shear-oc
         (study / "study.json").unlink()
         make_report.study_table(out)
-        check("no study: shear-oc's table of the earlier --full removed (the stored one is copied instead)",
-              not (out / "shear-oc" / "seeds.csv").exists() and not (out / "shear-oc" / "seeds.json").exists())
+        check("no study: the sections' tables of the earlier --full removed (the stored one is copied instead)",
+              not any((out / section / name).exists() for section in make_report.STUDY_SECTIONS
+                      for name in ("seeds.csv", "seeds.json")))
         # a study of a bonding choice (seed-study --bonded-only): seed 4, without unbonded runs,
         # is a row; its unbonded columns are empty until taken from a stored table by seed
         bonded = seed_study.rows(study, names=seed_study.BONDED)
@@ -141,7 +148,77 @@ def main() -> int:
               bonded[0]["unbonded_nc_residual"] == 8000.0, bonded[0]["unbonded_nc_residual"])
         summary = (study / "summary.md").read_text()
         check("summary names the command", manifest2["command"] in summary, summary[:300])
+        rest_on_study_checks(Path(tmp) / "verdicts")
     return checks.finish()
+
+
+# A stored study by hand for the normally consolidated claims: at 244 disks the peak over the
+# own residual is 1.40, 1.45, 1.50 (interval 1.45 -+ 4.303 x 0.05 / sqrt(3): above 1.1, no
+# peak not reproduced), at 2000 disks 1.02, 1.03, 1.04 (1.03 -+ 0.0248: below 1.1, reproduced);
+# nc_dev 0.1 (no spread) and 0.05, 0.06, 0.07; no unbonded columns.
+NC_STUDY = ("seed,disks,nc_peak_over_own_residual,nc_dev\n1,244,1.40,0.1\n2,244,1.45,0.1\n3,244,1.50,0.1\n"
+            "1,2000,1.02,0.05\n2,2000,1.03,0.06\n3,2000,1.04,0.07\n")
+STORED = {"command": "seed-study", "version": "dembond test", "started": "2026-12-15T18:00:00Z", "stored": True}
+
+
+def nc_run(folder: Path, tau_of_gamma, study: str):
+    """A normally consolidated run of 244 disks and the stored study beside it."""
+    write_run(folder, tau_of_gamma, dev=0.02)
+    (folder / "summary.json").write_text(json.dumps({"status": "ok", "disks": 244}))
+    (folder / "seeds.csv").write_text(study)
+    (folder / "seeds.json").write_text(json.dumps(STORED))
+
+
+def rest_on_study_checks(root: Path):
+    """shear-nc's claims rest on the study's largest sample where it measures them; the run's
+    own claims are then shown outside the verdict; unmeasured claims are the run's, and say so."""
+    # rises to 15 kPa by gamma = 0.04, holds it to 0.2, then 10 kPa: a peak of 1.5 x the residual
+    peaked = lambda g: 1.5e4 * min(g / 0.04, 1.0) if g < 0.2 else 1.0e4  # noqa: E731
+    run = root / "shear-nc"
+    nc_run(run, peaked, NC_STUDY)
+    claims = shear.claims(run)
+    by = {cl["quantity"]: cl for cl in claims}
+    own = [cl for q, cl in by.items() if q.startswith("smoothed peak τ / residual, this run (244 disks)")]
+    check("no peak: this run's claim outside the verdict, saying it does not hold and that the study contradicts it",
+          len(own) == 1 and own[0]["holds"] is None and ": does not hold;" in own[0]["quantity"]
+          and "rests on the seed and size study at 2000 disks (it contradicts this run)" in own[0]["quantity"]
+          and own[0]["ours"] > 1.4, list(by))
+    half = 4.302652729911275 * 0.01 / math.sqrt(3)
+    large = [cl for q, cl in by.items() if q.startswith("smoothed peak τ / residual, 3 seeds at 2000 disks (stored")]
+    check("no peak: decided by the 2000-disk study with the hand interval",
+          len(large) == 1 and large[0]["holds"] is True and f"{1.03 - half:.3g} to {1.03 + half:.3g}: reproduced"
+          in large[0]["ours"] and large[0]["paper"] == f"gradual rise, no peak (< {shear.NO_PEAK:g})", large)
+    small = [cl for q, cl in by.items() if q.startswith("smoothed peak τ / residual, 3 seeds at 244 disks")]
+    check("no peak: the 244-disk study in words, outside the verdict",
+          len(small) == 1 and small[0]["holds"] is None
+          and small[0]["ours"].endswith(": not reproduced")
+          and small[0]["quantity"].endswith("outside the verdict: the study at 2000 disks decides"), small)
+    dev = [cl for q, cl in by.items() if q.startswith("change of εv during shear, this run")]
+    check("volume change: this run's claim agrees with the study, which decides",
+          len(dev) == 1 and dev[0]["holds"] is None and "(it agrees)" in dev[0]["quantity"]
+          and any(q.startswith("change of εv during shear, 3 seeds at 2000 disks") and cl["holds"] is True
+                  for q, cl in by.items()), [q for q in by if q.startswith("change of εv")])
+    unmeasured = [cl for q, cl in by.items() if "does not measure it" in q]
+    check("rise and levelling: this run decides, saying the study does not measure them",
+          len(unmeasured) == 2 and all(cl["holds"] is True for cl in unmeasured), [cl["quantity"] for cl in unmeasured])
+    check("the verdict rests on the study: reproduced", shear.verdict(run) == "reproduced", claims)
+    # the same run without the study: its own peak decides
+    (run / "seeds.csv").unlink()
+    check("without the study the run's peak decides: partly", shear.verdict(run) == "partly")
+    # a study whose 2000-disk interval lies across 1.1: undecided, not counted, named in the reason
+    nc_run(root / "across" / "shear-nc", peaked, NC_STUDY.replace("1.02,", "1.05,").replace("1.04,", "1.15,"))
+    claims = shear.claims(root / "across" / "shear-nc")
+    own = [cl for cl in claims if cl["quantity"].startswith("smoothed peak τ / residual, this run")]
+    check("across the limit: the 2000-disk claim undecided, this run's claim says so",
+          len(own) == 1 and own[0]["quantity"].endswith("(it leaves it undecided at this n)")
+          and shear.verdict(root / "across" / "shear-nc") == "reproduced", [cl["quantity"] for cl in claims])
+    # without bonds the study's columns are unbonded_*: this study has none, so the run decides
+    # "levels out" (tau still climbing over the last 30 %: 1e4 (1 + gamma), not levelled)
+    unbonded = root / "shear-nc-unbonded"
+    nc_run(unbonded, lambda g: 1.0e4 * (1 + g), NC_STUDY)
+    level = [cl for cl in shear.claims(unbonded) if cl["quantity"].startswith("change of τ over the last 30 %")]
+    check("unbonded: levels out decided by the run (fails), saying the study does not measure it",
+          len(level) == 1 and level[0]["holds"] is False and "does not measure it" in level[0]["quantity"], level)
 
 
 if __name__ == "__main__":
