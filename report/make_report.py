@@ -215,9 +215,21 @@ def dembond_version(source_dir: Path, given: str | None = None) -> str:
     return f"dembond {version} (checkout at commit {commit}; the report was not started by dembond)"
 
 
+def verdict_reason(sec) -> str:
+    """The one-line reason of a section's verdict (common.reason), or why it has none."""
+    if sec is None:
+        return "not run: the output folder has no run of it"
+    if sec["verdict"] == c.FAILED:
+        why = sec["run_error"] if sec["status"] == "failed" else (sec["errors"] or ["no claims"])[0]
+        what = "the run failed" if sec["status"] == "failed" else "the report could not read the run"
+        return f"{what}: {str(why or 'no error given').splitlines()[0]}"
+    return c.reason(sec["claims"])
+
+
 def claims_record(sections: dict, version: str, date: str) -> dict:
-    """DIR/claims.json (report/README.md): per experiment of the page, its verdict and claims,
-    `ours` as the page shows it and `value` the number behind it (null when it is none)."""
+    """DIR/claims.json (report/README.md): per experiment of the page, its verdict, the verdict's
+    reason in one line and its claims, `ours` as the page shows it and `value` the number behind
+    it (null when it is none)."""
     experiments = {}
     for name, _, sec in ordered(sections):
         claims = []
@@ -226,7 +238,8 @@ def claims_record(sections: dict, version: str, date: str) -> dict:
             number = isinstance(raw, numbers.Real) and not isinstance(raw, bool) and math.isfinite(raw)
             claims.append({"quantity": str(cl["quantity"]), "ours": c.fmt(raw), "value": raw if number else None,
                            "paper": c.fmt(cl["paper"]), "holds": cl["holds"]})
-        experiments[name] = {"verdict": sec["verdict"] if sec else c.NOT_RUN, "claims": claims}
+        experiments[name] = {"verdict": sec["verdict"] if sec else c.NOT_RUN, "reason": verdict_reason(sec),
+                             "claims": claims}
     return {"format": changes.FORMAT, "version": version, "date": date, "experiments": experiments}
 
 
@@ -261,6 +274,7 @@ table { border-collapse: collapse; margin: 0.4em 0 0.8em; font-size: 0.92em; }
 th, td { border: 1px solid #ddd; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }
 th { background: #f4f4f4; }
 td.num { font-variant-numeric: tabular-nums; }
+td.reason { font-size: 0.9em; max-width: 42em; }
 .badge { display: inline-block; padding: 0.08em 0.6em; border-radius: 1em; font-size: 0.85em;
          font-weight: bold; color: #fff; white-space: nowrap; }
 .v-reproduced { background: #2e7d32; } .v-partly { background: #e09100; } .v-not { background: #c62828; }
@@ -462,8 +476,8 @@ def page(sections: dict, out_dir: Path, now: str, changes_part: str) -> str:
                    f"{sum(cl['holds'] is not None for cl in sec['claims'])}"
         wall = c.fmt(sec["meta"].get("wall_seconds")) if sec else "–"
         rows.append(f'<tr><td><a href="#{e(name)}">{e(name)}</a></td><td>{e(exp.figure)}</td>'
-                    f"<td>{e(exp.title)}</td><td>{badge(verdict)}</td><td class=\"num\">{held}</td>"
-                    f"<td class=\"num\">{wall}</td></tr>")
+                    f"<td>{e(exp.title)}</td><td>{badge(verdict)}</td><td class=\"reason\">{e(verdict_reason(sec))}</td>"
+                    f"<td class=\"num\">{held}</td><td class=\"num\">{wall}</td></tr>")
         parts.append(section_html(name, exp, sec))
     tally = ", ".join(f"{n} {VERDICT_TEXT.get(v, v)}" for v, n in counts.items())
     return f"""<!DOCTYPE html>
@@ -478,8 +492,9 @@ def page(sections: dict, out_dir: Path, now: str, changes_part: str) -> str:
 <h2 id="overview">Overview</h2>
 <p>{e(tally)}. A verdict is computed from the deciding numbers of each section: <i>reproduced</i> when
 every claim that a number could decide holds, <i>partly</i> when some do, <i>not reproduced</i> when none
-does, <i>undecided</i> when no number could decide.</p>
-<table><tr><th>experiment</th><th>paper</th><th>what</th><th>verdict</th><th>claims holding</th><th>wall s</th></tr>
+does, <i>undecided</i> when no number could decide; <i>why</i> names the claims that fail, with our number
+against the paper's, and those a study leaves undecided at its number of seeds.</p>
+<table><tr><th>experiment</th><th>paper</th><th>what</th><th>verdict</th><th>why</th><th>claims holding</th><th>wall s</th></tr>
 {"".join(rows)}</table>
 {changes_part}
 {"".join(parts)}

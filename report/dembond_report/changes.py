@@ -3,12 +3,13 @@
 A claims record is what make_report.py writes to DIR/claims.json (report/README.md):
 
     {"format": 1, "version": "dembond ...", "date": "2026-12-20T14:30:00Z",
-     "experiments": {NAME: {"verdict": "reproduced", "claims": [
+     "experiments": {NAME: {"verdict": "reproduced", "reason": "all 4 decided claims hold", "claims": [
          {"quantity": ..., "ours": "1.25", "value": 1.2493..., "paper": ..., "holds": true}, ...]}}}
 
 `ours` is the number as the page shows it, `value` the number behind it (null when `ours` is no
-single number). `diff(old, new)` is a pure function of two such records and returns one row per
-change, in the new report's order (experiments the new one lacks last):
+single number); `reason` (absent in older records) follows from the claims and is not compared.
+`diff(old, new)` is a pure function of two such records and returns one row per change, in the
+new report's order (experiments the new one lacks last):
 
     {"kind", "experiment", "quantity", "paper", "before", "after"}
 

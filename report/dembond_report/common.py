@@ -77,10 +77,15 @@ class Experiment:
     stored: tuple = ()
 
 
-def claim(quantity: str, ours, paper, holds) -> dict:
-    """One row of a deciding-numbers table. `holds` is True, False or None (no decision)."""
+def claim(quantity: str, ours, paper, holds, *, short: str | None = None, undecided: bool = False) -> dict:
+    """One row of a deciding-numbers table. `holds` is True, False or None (no decision).
+    short: the quantity without where its numbers come from, for the verdict's reason (default:
+    the quantity); undecided: a claim the verdict counts that its numbers leave undecided (a
+    study's interval across the limit), which the reason names, unlike a number shown for
+    information."""
     return {"quantity": quantity, "ours": ours, "paper": paper,
-            "holds": None if holds is None else bool(holds)}
+            "holds": None if holds is None else bool(holds),
+            "short": quantity if short is None else short, "undecided": holds is None and bool(undecided)}
 
 
 def judge(claims: Iterable[dict]) -> str:
@@ -93,6 +98,27 @@ def judge(claims: Iterable[dict]) -> str:
     if not any(decided):
         return NOT
     return PARTLY
+
+
+def reason(claims: Sequence[dict]) -> str:
+    """The verdict's reason in one line, from the claims judge() reads: how many decided claims
+    hold, each that fails with our number against the paper's, and those left undecided that
+    the verdict counts (named when one or two)."""
+    decided = [cl for cl in claims if cl["holds"] is not None]
+    fails = [cl for cl in decided if not cl["holds"]]
+    pending = [cl for cl in claims if cl.get("undecided")]
+    if not decided:
+        text = "no number decides a claim"
+    elif not fails:
+        text = {1: "the one decided claim holds", 2: "both decided claims hold"}.get(
+            len(decided), f"all {len(decided)} decided claims hold")
+    else:
+        text = f"{len(decided) - len(fails)} of {len(decided)} decided claims hold; fails: " + "; ".join(
+            f"{cl.get('short', cl['quantity'])}: ours {fmt(cl['ours'])}, paper: {fmt(cl['paper'])}" for cl in fails)
+    if pending:
+        text += "; undecided at this n: " + ("; ".join(cl.get("short", cl["quantity"]) for cl in pending)
+                                             if len(pending) <= 2 else f"{len(pending)} claims")
+    return text
 
 
 def find_experiment(experiments: Sequence[Experiment], name: str) -> Experiment | None:

@@ -231,9 +231,10 @@ def rate_claims(run_dir, source="file"):
             n, eff, lo, hi = int(t["seeds"][i]), float(t["effect"][i]), float(t["effect_lo"][i]), float(t["effect_hi"][i])
             higher = "the faster" if (t["sign"][i] > 0) == (a > b) else "the slower"
             where = "" if source is None else f" ({source})"
-            quantity = (f"max over εv of |seed-mean p at {_rate(a)} − at {_rate(b)}| / peak p (bins of "
-                        f"{c.fmt(float(t['bin'][i])) if 'bin' in t else '?'} in εv, paired by seed), {n} seeds at "
-                        f"{disks:g} disks{where}")
+            short = (f"max over εv of |seed-mean p at {_rate(a)} − at {_rate(b)}| / peak p (bins of "
+                     f"{c.fmt(float(t['bin'][i])) if 'bin' in t else '?'} in εv, paired by seed), {n} seeds at "
+                     f"{disks:g} disks")
+            quantity = short + where
             ours = f"{c.fmt(eff)}, 95 % interval {c.fmt(lo)} to {c.fmt(hi)}, at εv = {c.fmt(float(t['ev_at'][i]))}, " \
                    f"{higher} rate higher"
             if "seeds_same_sign" in t:
@@ -246,11 +247,11 @@ def rate_claims(run_dir, source="file"):
                     f"{c.fmt(float(t['effect'][noise[0]]))} ({c.fmt(float(t['effect_lo'][noise[0]]))} to {c.fmt(floor_hi)})"
                 out.append(c.claim(quantity, f"{ours}; {floor}: {st.VERDICT_WORDS[holds]}",
                                    f"quasi-static: halving the rate moves the curve by < {QUASI_STATIC_TOL:.0%} "
-                                   "(and more than the noise floor to fail)", holds))
+                                   "(and more than the noise floor to fail)", holds, short=short, undecided=True))
             else:
                 what = "the noise floor (a 2 % change of the rate)" if i in noise else "halving a lower rate" \
                     if b == 0.5 * a else "information"
-                out.append(c.claim(quantity, ours, f"({what})", None))
+                out.append(c.claim(quantity, ours, f"({what})", None, short=short))
     return out
 
 

@@ -133,15 +133,15 @@ def study_claims(table: dict, specs, source: str | None, prefix: str = "", count
             interval = f"95 % interval {c.fmt(lo)} to {c.fmt(hi)}" if n > 1 else "no interval from one seed"
             size = "" if disks is None else f" at {disks:g} disks"
             where = "" if source is None else f" ({source})"
+            short = f"{prefix}{quantity}, {n} seed{'s' if n != 1 else ''}{size}"
             if decide is None:
-                out.append(c.claim(f"{prefix}{quantity}, {n} seed{'s' if n != 1 else ''}{size}{where}",
-                                   f"mean {c.fmt(mean)}, {interval}", paper, None))
+                out.append(c.claim(short + where, f"mean {c.fmt(mean)}, {interval}", paper, None, short=short))
                 continue
             holds = decide(lo, hi)
             aside = deciding is not None and disks != deciding
             if aside:
                 where += f", outside the verdict: the study at {deciding:g} disks decides"
-            out.append(c.claim(f"{prefix}{quantity}, {n} seed{'s' if n != 1 else ''}{size}{where}",
-                               f"mean {c.fmt(mean)}, {interval}: {VERDICT_WORDS[holds]}", paper,
-                               holds if counted and not aside else None))
+            count = counted and not aside
+            out.append(c.claim(short + where, f"mean {c.fmt(mean)}, {interval}: {VERDICT_WORDS[holds]}", paper,
+                               holds if count else None, short=short, undecided=count))
     return out

@@ -13,7 +13,9 @@ DIR/source (stand-in scenario files).
 from __future__ import annotations
 
 import argparse
+import html
 import html.parser
+import json
 import re
 import shutil
 import subprocess
@@ -84,6 +86,18 @@ def unit_checks(fixtures: Path):
     check("verdict: none holds -> not", common.judge(cl(F, F, N)) == common.NOT)
     check("verdict: nothing decided -> undecided", common.judge(cl(N)) == common.UNDECIDED)
     check("verdict: no claims -> undecided", common.judge([]) == common.UNDECIDED)
+    check("reason: all decided hold, the undecided one (information) not named", common.reason(cl(T, T, N)) ==
+          "both decided claims hold")
+    mixed = [common.claim("peak / residual", 1.44, "< 1.1", False), common.claim("rise", 2.0, "> 1", True),
+             common.claim("peak, 5 seeds at 2000 disks (stored study: seeds.csv)", "mean 1.15", "< 1.1", None,
+                          short="peak, 5 seeds at 2000 disks", undecided=True)]
+    check("reason: the failing claim with ours and the paper's, the counted undecided one by its short name",
+          common.reason(mixed) == "1 of 2 decided claims hold; fails: peak / residual: ours 1.44, paper: < 1.1; "
+          "undecided at this n: peak, 5 seeds at 2000 disks", common.reason(mixed))
+    check("reason: more than two undecided are counted", common.reason(mixed[1:2] + mixed[2:] * 3).endswith(
+          "undecided at this n: 3 claims"), common.reason(mixed[1:2] + mixed[2:] * 3))
+    check("reason: nothing decided", common.reason(cl(N)) == "no number decides a claim")
+    check("undecided is only a claim without a decision", not common.claim("q", 1, "p", True, undecided=True)["undecided"])
 
     check("arrival order: bottom to top", wave.in_order({1: 0.0, 2: 1.0, 3: 2.0}))
     check("arrival order: out of order", not wave.in_order({1: 0.0, 2: 2.0, 3: 1.0}))
@@ -211,6 +225,20 @@ def report_checks(out: Path, source: Path) -> Page | None:
     check("stored seed study copied into shear-oc and shown", (out / "shear-oc" / "seeds.csv").is_file()
           and "5 seeds at 244 disks" in oc and "2 seeds at 2000 disks" in oc
           and "undecided at this n" not in oc and "not reproduced" in oc, oc[-600:])
+    record = json.loads((out / "claims.json").read_text(encoding="utf-8"))["experiments"]
+    check("claims.json: every experiment has its verdict's reason", all(r.get("reason") for r in record.values()),
+          [n for n, r in record.items() if not r.get("reason")])
+    reason = record["shear-oc"]["reason"]
+    check("claims.json: shear-oc's reason names the failing 2000-disk claim with ours and the paper's",
+          reason.startswith("9 of 10 decided claims hold; fails: OC peak / NC residual, 2 seeds at 2000 disks: ours mean 1.62")
+          and "paper: 1.25 ± 0.1" in reason and "stored study" not in reason, reason)
+    check("claims.json: a failed run's reason is its error, a missing one's says not run",
+          record["shear-nc-unbonded"]["reason"] == f"the run failed: {make_fixtures.FAILED_ERROR.splitlines()[0]}"
+          and record["shear-oc-unbonded"]["reason"].startswith("not run"),
+          (record["shear-nc-unbonded"]["reason"], record["shear-oc-unbonded"]["reason"]))
+    overview = text.split('<h2 id="overview">', 1)[-1].split("</table>", 1)[0]
+    check("overview: a why column with each verdict's reason",
+          "<th>why</th>" in overview and all(html.escape(r["reason"]) in overview for r in record.values()))
     nc = page.sections["shear-nc"]["text"]
     check("shear-nc: a study without its columns leaves the run to decide, and says so",
           "does not measure it" in nc and "outside the verdict" not in nc, nc[-800:])

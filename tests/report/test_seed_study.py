@@ -30,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import checks  # noqa: E402
 import make_report  # noqa: E402
 from checks import check  # noqa: E402
-from dembond_report import seed_study, shear  # noqa: E402
+from dembond_report import common, seed_study, shear  # noqa: E402
 
 
 
@@ -190,7 +190,7 @@ def rest_on_study_checks(root: Path):
           in large[0]["ours"] and large[0]["paper"] == f"gradual rise, no peak (< {shear.NO_PEAK:g})", large)
     small = [cl for q, cl in by.items() if q.startswith("smoothed peak τ / residual, 3 seeds at 244 disks")]
     check("no peak: the 244-disk study in words, outside the verdict",
-          len(small) == 1 and small[0]["holds"] is None
+          len(small) == 1 and small[0]["holds"] is None and not small[0]["undecided"]
           and small[0]["ours"].endswith(": not reproduced")
           and small[0]["quantity"].endswith("outside the verdict: the study at 2000 disks decides"), small)
     dev = [cl for q, cl in by.items() if q.startswith("change of εv during shear, this run")]
@@ -201,17 +201,21 @@ def rest_on_study_checks(root: Path):
     unmeasured = [cl for q, cl in by.items() if "does not measure it" in q]
     check("rise and levelling: this run decides, saying the study does not measure them",
           len(unmeasured) == 2 and all(cl["holds"] is True for cl in unmeasured), [cl["quantity"] for cl in unmeasured])
-    check("the verdict rests on the study: reproduced", shear.verdict(run) == "reproduced", claims)
+    check("the verdict rests on the study: reproduced", shear.verdict(run) == "reproduced", common.reason(claims))
     # the same run without the study: its own peak decides
     (run / "seeds.csv").unlink()
     check("without the study the run's peak decides: partly", shear.verdict(run) == "partly")
     # a study whose 2000-disk interval lies across 1.1: undecided, not counted, named in the reason
     nc_run(root / "across" / "shear-nc", peaked, NC_STUDY.replace("1.02,", "1.05,").replace("1.04,", "1.15,"))
     claims = shear.claims(root / "across" / "shear-nc")
+    pending = [cl for cl in claims if cl["undecided"]]
     own = [cl for cl in claims if cl["quantity"].startswith("smoothed peak τ / residual, this run")]
-    check("across the limit: the 2000-disk claim undecided, this run's claim says so",
-          len(own) == 1 and own[0]["quantity"].endswith("(it leaves it undecided at this n)")
-          and shear.verdict(root / "across" / "shear-nc") == "reproduced", [cl["quantity"] for cl in claims])
+    check("across the limit: the 2000-disk claim undecided and counted as such, this run's claim says so",
+          len(pending) == 1 and pending[0]["short"] == "smoothed peak τ / residual, 3 seeds at 2000 disks"
+          and len(own) == 1 and own[0]["quantity"].endswith("(it leaves it undecided at this n)"),
+          [cl["quantity"] for cl in claims])
+    check("across the limit: the reason names it", common.reason(claims).endswith(
+        "undecided at this n: smoothed peak τ / residual, 3 seeds at 2000 disks"), common.reason(claims))
     # without bonds the study's columns are unbonded_*: this study has none, so the run decides
     # "levels out" (tau still climbing over the last 30 %: 1e4 (1 + gamma), not levelled)
     unbonded = root / "shear-nc-unbonded"
