@@ -19,6 +19,10 @@
 //    evaluated in parallel into per-bond force records, then each disk gathers its bonds'
 //    records in bond order;
 //  - integration, the periodic wrap and the neighbour list's displacement test are one pass.
+//
+// The phases of a step (fast::Phase) have a file each in fast/: integration.cpp, ranges.cpp
+// (the partition), contacts.cpp, bonds.cpp, reduction.cpp, and fast_path.cpp runs them; the
+// AVX-512 kernels are in fast/*_avx512.hpp, chosen in engine/simd.hpp.
 #pragma once
 
 #include <cstdint>
@@ -28,11 +32,15 @@
 #include "dembond/controls.hpp"
 #include "dembond/measure.hpp"
 #include "dembond/world.hpp"
+#include "engine/fast/records.hpp"
 #include "engine/step_path.hpp"
 
 namespace dembond {
 
+namespace fast {
+enum class Phase;  // fast/common.hpp
 struct DeclinedBonds;
+}  // namespace fast
 
 class FastPath final : public StepPath {
 public:
@@ -74,23 +82,28 @@ public:
     void cut_ranges(std::vector<std::size_t> first);
 
 private:
-    struct Pass;  // one force evaluation's inputs (fast_path.cpp)
+    struct Pass;  // one force evaluation's inputs (fast/pass.hpp)
+    // Phase::partition (fast/ranges.cpp)
     void prepare_contacts(const World& world, std::int64_t list_version);
     void rebalance(const World& world);
     void use_cuts(const World& world, const std::vector<std::size_t>& cut);
     void prepare_bonds(const World& world);
+    void drop_from_bond_split(const std::vector<std::size_t>& gone, std::size_t bonds_before);
     bool masses_uniform(const World& world) const;
-    // the phases of forces(), in order
+    // the phases of forces(), in order (fast/fast_path.cpp runs them)
     void set_up(Pass& p, World& world, const Controls& controls, const ForcePass& pass,
                 std::vector<std::uint8_t>& broken);
+    template <class Body>
+    void in_ranges(fast::Phase phase, int ranges, Body&& body);
     void incoming(const Pass& p, int t, int shares);
+    void incoming_pairs(const Pass& p, int t, int shares);  // fast/contacts.cpp
+    void incoming_bonds(const Pass& p, int t, int shares);  // fast/bonds.cpp
     void add_incoming_pairs(const Pass& p, int r);
     void own_contacts(const Pass& p, int r);
     void add_incoming_bonds(const Pass& p, int r);
     void own_bonds(const Pass& p, int r, std::size_t k0, std::size_t k1, std::size_t disk_end, bool scatter);
     void gather_bonds(const Pass& p, std::size_t a, std::size_t e);
-    ForceSums reduce(const Pass& p, World& world, const std::vector<std::uint8_t>& broken);
-    void drop_from_bond_split(const std::vector<std::size_t>& gone, std::size_t bonds_before);
+    ForceSums reduce(const Pass& p, World& world, const std::vector<std::uint8_t>& broken);  // fast/reduction.cpp
 
     int threads_;
     bool simd_;
@@ -114,7 +127,7 @@ private:
     // mass uniformity seen by the last integration (-1: not known)
     int uniform_mass_ = -1;
     std::uint64_t partition_ = 0;  // bumped whenever the ranges change
-    // load balance (rebalance): each range's seconds in the force phases since the last look,
+    // load balance (rebalance): each range's seconds in fast::kBalancedPhase since the last look,
     // the evaluations since then, and whether disk_first_ comes from such times (then kept
     // when the neighbour list is rebuilt, while the disks stay the same)
     std::vector<double> range_seconds_;
@@ -122,48 +135,23 @@ private:
     bool balanced_ = false;
     std::vector<std::size_t> requested_cuts_;  // cut_ranges' cuts, for the next evaluation
 
-public:
-    struct BondPartial {
-        Mat2 stress;
-        double dissipated = 0.0;
-    };
-
-private:
     // bonds sorted by first disk: the contact ranges own them, with the bonds reaching into
     // each range from before it; else per disk its bonds (2 k + side) in increasing k and
     // per bond its force record
     bool bonds_sorted_ = false;
     std::vector<std::size_t> bond_first_;
     std::vector<std::vector<std::int32_t>> bond_incoming_;
-    struct BondForce {
-        Vec2 f;         ///< force on j
-        double mi, mj;  ///< moments added to i and to j
-    };
-    struct IncomingBond {
-        Vec2 fj;
-        double mj;
-        std::int32_t j;
-        bool intact;
-    };
-    struct IncomingPair {  // a pair reaching in: its force and moment on j, if it touches
-        Vec2 fj;
-        double mj;
-        bool touching;
-    };
     std::vector<std::int32_t> bond_offset_, bond_entry_;
-    std::vector<BondForce> bond_force_;
+    std::vector<fast::BondForce> bond_force_;
     std::size_t prepared_bonds_ = static_cast<std::size_t>(-1), prepared_bond_disks_ = 0;
     std::uint64_t prepared_bond_partition_ = 0;
-    struct Released {
-        double fracture, surface;
-    };
-    std::vector<std::vector<BondPartial>> range_partials_;
-    std::vector<std::vector<Released>> range_released_;
+    std::vector<std::vector<fast::BondPartial>> range_partials_;
+    std::vector<std::vector<fast::Released>> range_released_;
     std::vector<std::vector<BreakRecord>> range_breaks_;
-    std::vector<std::vector<IncomingBond>> range_incoming_;   // per range, bond_incoming_'s evaluated
-    std::vector<std::vector<IncomingPair>> range_incoming_pairs_;  // per range, incoming_'s evaluated
+    std::vector<std::vector<fast::IncomingBond>> range_incoming_;       // per range, bond_incoming_'s evaluated
+    std::vector<std::vector<fast::IncomingPair>> range_incoming_pairs_;  // per range, incoming_'s evaluated
     std::vector<std::size_t> range_broken_;
-    std::vector<DeclinedBonds> range_declined_;  // per bond range: the bonds of a chunk the kernel declined (own_bonds)
+    std::vector<fast::DeclinedBonds> range_declined_;  // per bond range: the bonds of a chunk the kernel declined (own_bonds)
 };
 
 }  // namespace dembond
