@@ -1,7 +1,7 @@
 // The linear contact law (docs/model.md §4; Cundall & Strack 1979): a normal spring and
 // dashpot, and a shear spring carried incrementally with Coulomb friction. A pure function
 // of the contact's geometry and rates plus its shear history; the loops in
-// src/engine/reference_path.cpp and fast_path.cpp own the iteration and the kinematics.
+// src/engine/reference_path.cpp and src/engine/fast/ own the iteration and the kinematics.
 #pragma once
 
 #include "core/lanes.hpp"

@@ -1,4 +1,4 @@
-// Building blocks of the fast path's AVX-512 kernels (src/engine/fast_path.cpp): lane-wise
+// Building blocks of the fast path's AVX-512 kernels (src/engine/kernels_avx512.hpp): lane-wise
 // operations with exactly the IEEE results of the scalar expressions they replace, and loads
 // of 8 disks' data. DEMBOND_AVX512 is 1 where the build targets a processor with AVX-512F, VL
 // and DQ (-march=native on one that has them), else 0 and the scalar loops run.

@@ -1,5 +1,5 @@
-// The fast path's per-item arithmetic, scalar (src/engine/fast_path.cpp runs it over ranges of
-// disks, pairs and bonds): what the reference loops (reference_path.cpp) compute for one touching pair, one
+// The fast path's per-item arithmetic, scalar (src/engine/fast/ runs it over ranges of disks,
+// pairs and bonds): what the reference loops (reference_path.cpp) compute for one touching pair, one
 // disk's integration inputs and one bond, operation for operation, so that the results are the
 // same bits (the library is built with -ffp-contract=off). kernels_avx512.hpp does the same
 // 8 items at a time.
@@ -174,7 +174,7 @@ template <bool kEnergy>
     if constexpr (kEnergy) friction += slip;
     p.rolling = moment;
     // GCC 12's SLP vectorizer fuses the products ai * shear, aj * shear with the two sums below
-    // into one vfmsubadd despite -ffp-contract=off (seen in fast_path.cpp.o: the moments then
+    // into one vfmsubadd despite -ffp-contract=off (seen in the fast path's object code: the moments then
     // differed from the reference loop's in the last bit); an empty asm makes it take the
     // products as they are, rounded
 #if defined(__x86_64__)
@@ -395,8 +395,7 @@ inline bool evaluate_bond_from(const BondSetup& s, std::size_t k, BondOut& o, co
 template <bool kOwner>
 inline bool evaluate_bond(const BondSetup& s, std::size_t k, BondOut& o, const BondStepInput* given_step = nullptr,
                           const BondUpdate* given = nullptr) {
-    // the given step is read where it lies (a copy of it per bond was a visible part of the
-    // declined bonds' cost)
+    // the given step is read where it lies, not copied (docs/performance.md)
     return given_step ? evaluate_bond_from<kOwner>(s, k, o, *given_step, given)
                       : evaluate_bond_from<kOwner>(s, k, o, bond_step_input(s, k), given);
 }

@@ -6,7 +6,7 @@
 // loading, gathering and staging of 8 items, from the exact building blocks of avx512.hpp.
 // What the kernels cannot do exactly (a short form of Cell that would fall back to its full
 // form, a bond whose crack may grow) they leave to the scalar kernels. The forces and sums they
-// stage are added in pair or bond order by fast_path.cpp.
+// stage are added in pair or bond order by their drivers (src/engine/fast/*_avx512.hpp).
 #pragma once
 
 #include "core/avx512.hpp"
@@ -351,8 +351,8 @@ struct BondMaterialLanes {
 };
 
 // The per-material lanes of the bond materials and their flags, by material index, into ml
-// (its arrays refilled in place: FastPath::set_up calls this every force evaluation, where
-// allocating them anew was a visible part of a small sample's step); bond_material_lanes
+// (its arrays refilled in place: FastPath::set_up calls this every force evaluation, and
+// allocates nothing then: docs/performance.md); bond_material_lanes
 // returns a new one (the kernel's test, test_bond_kernel.cpp).
 inline void fill_bond_material_lanes(BondMaterialLanes& ml, const std::vector<BondMaterial>& materials,
                                      const std::vector<MaterialFlags>& flags) {

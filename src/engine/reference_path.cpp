@@ -1,5 +1,5 @@
 // The plain serial loops of the step's heavy stages: the definition of what the engine computes
-// (docs/design.md, principle 7). The fast path (fast_path.cpp) gives the same bits.
+// (docs/design.md, principle 7). The fast path (fast_path.hpp, fast/) gives the same bits.
 //
 // The sums over many items (stresses, dissipated energies) are taken per block of
 // kReductionBlock disks and then over the blocks (parallel.hpp), the order the fast path

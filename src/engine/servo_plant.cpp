@@ -29,9 +29,8 @@ double hertz_contact_stiffness(const DiskMaterial& m, double ri, double rj, doub
 // a normal that is not finite: 0 times it is NaN, as for touching disks with the same centre)
 // to the block's front, in item order, with their spring and normal, and returns how many
 // there are. The others add +-0 to every sum, which leaves the block's sums as they are
-// (below), so this changes no bit; but the sums are chains of additions, one adder latency
-// per item, and about half the pairs of a neighbour list do not touch: a small sample's plant
-// was a tenth of its step.
+// (plant_of), so this changes no bit; but the sums are chains of additions, one adder latency
+// per item, and about half the pairs of a neighbour list do not touch (docs/performance.md).
 std::size_t keep_touching_terms(double* __restrict k_l2, double* __restrict spring, double* __restrict nx,
                                 double* __restrict ny, std::size_t n) {
     std::size_t kept = 0;
@@ -54,9 +53,8 @@ std::size_t keep_touching_terms(double* __restrict k_l2, double* __restrict spri
 
 // The per-item scratch arrays of a measure (the pairs, then the bonds, or a part of them from
 // some item on): k l^2, and with the components (else null) k l^2 again and the unit normal.
-// Each function below reads them into local restrict pointers: with the scratch written
-// through the members, the compiler reloaded every array's address at every item (a store to
-// a double may alias them), which made this pass slower than the serial loop it replaces.
+// Each function below reads them into local restrict pointers, so that a store to a double
+// cannot be taken to alias the arrays' addresses (docs/performance.md).
 struct Terms {
     double* k_l2;
     double* spring;

@@ -3,7 +3,7 @@
 // 7; tests/regression/test_determinism.cpp):
 //
 //  - ReferencePath (reference_path.cpp): the plain serial loops, the definition;
-//  - FastPath (fast_path.cpp): the threaded, vectorised path.
+//  - FastPath (fast_path.hpp, fast/): the threaded, vectorised path.
 //
 // A Simulation picks one when it is built (SimulationOptions::reference) and never asks again.
 #pragma once

@@ -65,7 +65,7 @@ inline void add_staged_bonds(const std::int32_t* __restrict bi, const std::int32
 
 // The bonds of a chunk of `count` bonds that the kernel declined (all past its `groups`
 // groups), as bits: word w holds groups 8w .. 8w + 7, each group's lanes the complement of its
-// mask (a bit per bond, tested one by one, was 4 % of a cemented step).
+// mask (so that the loops skip 64 bonds at a time: docs/performance.md).
 inline void declined_bits(const kernels::BondStage& st, std::size_t groups, std::size_t count, std::uint64_t* bits) {
     for (std::size_t w = 0; w < fast::kBondChunk / 64; ++w) {
         std::uint64_t done = 0;

@@ -26,7 +26,7 @@ struct FastPath::Pass {
     int bond_ranges;        // ranges of the bond evaluation (the contact ranges when scattered)
 
     // A new pass but for the per-material arrays, whose storage is kept for set_up to refill
-    // (allocating them every evaluation was a visible part of a small sample's step).
+    // (no allocation per evaluation: docs/performance.md).
     void renew() {
         std::vector<kernels::MaterialFlags> kept_flags = std::move(flags);
         simd::BondLanes kept_lanes = std::move(bond_lanes);
