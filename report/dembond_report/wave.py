@@ -13,6 +13,8 @@ Reads, in DIR/NAME/:
   wave-stiff-stress      (a stress step); the boundary speed is then the loaded row's plateau
   wave-soft-poly,        as wave-soft and wave-stiff, on the polydisperse deposit
   wave-stiff-poly
+  wave-stiff, -stress,   also wave-dispersion.csv and .json if present (the stored study of
+  -poly                  experiments/paper/studies/wave-dispersion, which make_report copies in)
 wave-stiff is compared with DIR/wave-soft, wave-stiff-stress with DIR/wave-soft-stress and
 wave-soft-stress with DIR/wave-soft; "stronger" is judged in stress and in velocity.
 wave-soft-poly is compared with DIR/wave-soft (the equal-disk deposit), wave-stiff-poly with
@@ -29,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from . import common as c
+from . import stats as st
 
 ARRIVAL_LEVEL = 0.10  # the front arrives when |vy| first exceeds 10 % of the boundary speed
 RISE_LEVEL = 0.90  # rise time: from arrival until |vy| first reaches 90 % of its peak
@@ -369,6 +372,58 @@ def _speed_claims(n):
     return out
 
 
+# The stored study of the stiff runs' rise-time ratio (experiments/paper/studies/wave-dispersion,
+# docs/waves.md §4), kept in the run folders of the stiff experiments (Experiment.stored). Its
+# claims are shown beside the report's "rise time region 6 / region 2", outside the verdict: they
+# say why that claim fails for the stiff runs, and do not decide it.
+DISPERSION_STUDY = "wave-dispersion.csv"
+DISPERSION_FILES = (DISPERSION_STUDY, "wave-dispersion.json")
+SHORT_WINDOW = "window 100/sqrt(15) us"  # the study's case of the soft run's window in transit times
+DISPERSES = "> 1: the signal disperses as it rises"
+VARIED = ("damping", "disorder", "boundary", "width")  # the study's groups that vary one thing each
+
+
+def dispersion_study_claims(run_dir):
+    """The stored wave-dispersion study's numbers for this experiment (the rows of its case of
+    the same name, over the study's seeds), if the run folder has it: the rise-time ratio of the
+    incident front alone (to 90 % of the boundary speed; regions 6 / 2 and 5 / 2), the report's
+    ratio on a record of 100/sqrt(15) us, and the largest of the report's ratio over the study's
+    stiff cases with the shipped 100 us record (damping, disorder, boundary ramp, width), all
+    outside the verdict."""
+    path = Path(run_dir) / DISPERSION_STUDY
+    if not path.is_file():
+        return []
+    t = c.read_csv(path, ("case", "seed", "report_ratio", "incident_ratio", "window_us"))
+    name = Path(run_dir).name
+    source = st.study_source(Path(run_dir) / DISPERSION_FILES[1], DISPERSION_STUDY)
+    prefix = "wave-dispersion study (outside the verdict): "
+    above = lambda lo, hi: st.decide_above(lo, hi, 1.0)  # noqa: E731
+    specs = ((name, "incident_ratio", "incident front's rise time (10 → 90 % of the boundary speed), "
+                                      "region 6 / region 2"),
+             (name, "incident_5_2", "incident front's rise time, region 5 / region 2 (region 6 touches "
+                                    "the free top)"),
+             (f"{name}, {SHORT_WINDOW}", "report_ratio", "the report's rise time region 6 / region 2 on a "
+                                                         "record of 100/√15 µs (the soft run's 100 µs in the "
+                                                         "front's transit times)"))
+    out = []
+    for case, column, quantity in specs:
+        rows = t["case"] == case
+        if column in t and rows.any():
+            out += st.study_claims({column: np.asarray(t[column], dtype=float)[rows]},
+                                   [(column, quantity, DISPERSES, above)], source, prefix, counted=False)
+    varied = np.isin(t["group"], VARIED) if "group" in t else np.full(len(t["case"]), False)
+    stiff = [cs for cs in dict.fromkeys(t["case"][varied]) if str(cs).startswith("wave-stiff")]
+    means = {cs: float(np.nanmean(np.asarray(t["report_ratio"], dtype=float)[t["case"] == cs])) for cs in stiff
+             if np.all(np.abs(np.asarray(t["window_us"], dtype=float)[t["case"] == cs] - 100.0) < 2.0)}
+    if means:
+        best = max(means, key=means.get)
+        out.append(c.claim(f"{prefix}the report's rise time region 6 / region 2 with the 100 µs record, largest "
+                           f"mean over the study's {len(means)} stiff cases (damping, disorder, boundary ramp, "
+                           f"width; {source})", f"{c.fmt(means[best])} ({best})", DISPERSES, None,
+                           short=f"{prefix}largest report ratio over {len(means)} stiff cases, 100 µs record"))
+    return out
+
+
 def soft_claims(run_dir):
     return _speed_claims(wave_numbers(run_dir))
 
@@ -388,6 +443,7 @@ def _against(run_dir, other):
 def stiff_claims(run_dir, soft="wave-soft"):
     """The run against the soft-bond run `soft` beside it on the same deposit."""
     n, out, soft_dir, s = _against(run_dir, soft)
+    out += dispersion_study_claims(run_dir)
     if s is None:
         return out
     speed = c.ratio(n["speed"], s["speed"])
@@ -426,6 +482,7 @@ def soft_stress_claims(run_dir):
 def stiff_stress_claims(run_dir):
     """The same stress through the stiffer deposit: a faster front, a smaller velocity."""
     n, out, soft_dir, s = _against(run_dir, "wave-soft-stress")
+    out += dispersion_study_claims(run_dir)
     if s is None:
         return out
     speed = c.ratio(n["speed"], s["speed"])
@@ -530,7 +587,7 @@ EXPERIMENTS = [
         {"fig14_deposit": "The deposit of this run with its six regions.",
          "fig16_histories": "Our Fig. 16: mean vertical velocity in regions 1, 2, 3 and 6; dashed, the "
                             "soft-bond run.",
-         "arrivals": ARRIVALS_CAPTION}),
+         "arrivals": ARRIVALS_CAPTION}, stored=DISPERSION_FILES),
     c.Experiment(
         "wave-soft-stress", "not in the paper (Figs. 14–15 by a stress step)", "The wave of wave-soft launched by a stress step",
         "Not in the paper: the boundary row of wave-soft pulled by a constant force (the mean stress "
@@ -549,7 +606,7 @@ EXPERIMENTS = [
         {"fig14_deposit": "The deposit of this run with its six regions.",
          "stress_histories": "Mean vertical velocity in regions 1, 2, 3 and 6 under the stress step; "
                              "dashed, the soft-bond run under the same step.",
-         "arrivals": ARRIVALS_CAPTION}),
+         "arrivals": ARRIVALS_CAPTION}, stored=DISPERSION_FILES),
     c.Experiment(
         "wave-soft-poly", "not in the paper (Figs. 14–15 on a second deposit)",
         "The soft wave through a polydisperse deposit",
@@ -571,7 +628,7 @@ EXPERIMENTS = [
         {"fig14_deposit": "The polydisperse deposit with its six regions.",
          "poly_histories": "Mean vertical velocity in regions 1, 2, 3 and 6; dashed, the soft-bond "
                            "run on the same deposit.",
-         "arrivals": ARRIVALS_CAPTION}),
+         "arrivals": ARRIVALS_CAPTION}, stored=DISPERSION_FILES),
     c.Experiment(
         "wave-breakable", "Fig. 17", "The wave with breakable bonds of three strengths",
         "The same loading with bonds that may break, at three strengths: strong, intermediate and weak. "
