@@ -34,7 +34,7 @@ from . import common as c
 from . import stats as st
 
 ARRIVAL_LEVEL = 0.10  # the front arrives when |vy| first exceeds 10 % of the boundary speed
-RISE_LEVEL = 0.90  # rise time: from arrival until |vy| first reaches 90 % of its peak
+RISE_LEVEL = 0.90  # rise time: from arrival until |vy| first reaches 90 % of its peak (or cap)
 SPEED_TOL = 0.30  # measured speed within 30 % of the expected one
 STIFF_SPEED_MIN = 2.0  # "much" faster with 15 x stiffer bonds (sqrt(15) if the bonds carry all)
 DIFFER_MIN = 0.10  # region-2 histories differ by more than 10 %
@@ -115,6 +115,21 @@ def rise_time(t, y, t_arrival):
     return None if hit is None else max(0.0, hit - t_arrival)
 
 
+def incident_rise_time(t, y, t_arrival, vb):
+    """The incident front's rise time, the one the report judges (docs/waves.md §4): rise_time on
+    |y| capped at the boundary speed vb, i.e. from the front's arrival (10 % of vb) until |y| first
+    reaches 90 % of the velocity step behind the front, whatever the reflections add later. None
+    without an arrival or a boundary speed, or if |y| never reaches 90 % of vb in the record.
+    For a stress step vb is wave_numbers' loaded-row velocity while the front rises. The
+    wave-dispersion study (experiments/paper/studies/wave-dispersion) calls this function."""
+    if t_arrival is None or not vb:
+        return None
+    a = np.abs(np.asarray(y, dtype=float))
+    if not len(a) or float(np.max(a)) < RISE_LEVEL * vb:
+        return None
+    return rise_time(t, np.minimum(a, vb), t_arrival)
+
+
 def _rising_row_velocity(t, arr):
     """Median |vy| of region 1 (the loaded row) over the second half of the front's rise to the
     top region, before any reflection gets back (m/s); None if the front did not get there."""
@@ -128,7 +143,10 @@ def _rising_row_velocity(t, arr):
 
 
 def wave_numbers(run_dir):
-    """Boundary speed, arrivals, fitted wave speed, peaks and rise times of a wave run."""
+    """Boundary speed, arrivals, fitted wave speed, peaks and rise times of a wave run: "rise",
+    the whole-record rise time (to 90 % of the region's largest |vy| in the record, reflections
+    included), and "incident_rise", the incident front's (incident_rise_time), which the
+    report judges."""
     t = _series(run_dir)
     summary = c.read_summary(run_dir)
     vb, vb_source = boundary_speed(summary, t)
@@ -149,6 +167,7 @@ def wave_numbers(run_dir):
         "expected_speed": c.summary_value(summary, "expected_wave_speed"),
         "peak": {k: float(np.max(np.abs(t[col]))) for k, col in cols.items()},
         "rise": {k: rise_time(t, t[col], arr[k]) for k, col in cols.items()},
+        "incident_rise": {k: incident_rise_time(t, t[col], arr[k], vb) for k, col in cols.items()},
         "top": max(cols) if cols else None,
     }
 
@@ -366,28 +385,34 @@ def _speed_claims(n):
                        c.within(r, 1.0, SPEED_TOL)))
     top = n["top"]
     if top is not None and 2 in n["rise"]:
-        r2, rt = n["rise"][2], n["rise"][top]
-        out.append(c.claim(f"rise time region {top} / region 2", c.ratio(rt, r2),
-                           "> 1: the signal disperses as it rises", c.above(c.ratio(rt, r2), 1.0)))
+        ri = c.ratio(n["incident_rise"][top], n["incident_rise"][2])
+        out.append(c.claim(f"rise time region {top} / region 2, {INCIDENT}", ri, DISPERSES, c.above(ri, 1.0)))
+        rr = c.ratio(n["rise"][top], n["rise"][2])
+        out.append(c.claim(f"rise time region {top} / region 2, {WHOLE_RECORD}", rr, DISPERSES, None))
     return out
 
 
 # The stored study of the stiff runs' rise-time ratio (experiments/paper/studies/wave-dispersion,
 # docs/waves.md §4), kept in the run folders of the stiff experiments (Experiment.stored). Its
-# claims are shown beside the report's "rise time region 6 / region 2", outside the verdict: they
-# say why that claim fails for the stiff runs, and do not decide it.
+# claims are shown beside the report's "rise time region 6 / region 2" (both measures), outside
+# the verdict: the incident ratio over the study's seeds, and what the whole-record measure gives
+# with the soft run's window in transit times and over the varied cases; they do not decide it.
 DISPERSION_STUDY = "wave-dispersion.csv"
 DISPERSION_FILES = (DISPERSION_STUDY, "wave-dispersion.json")
 SHORT_WINDOW = "window 100/sqrt(15) us"  # the study's case of the soft run's window in transit times
 DISPERSES = "> 1: the signal disperses as it rises"
+# the two rise times of _speed_claims' ratio (docs/waves.md §4): the incident front's decides
+INCIDENT = "incident front (10 → 90 % of the boundary speed)"
+WHOLE_RECORD = ("whole record (to 90 % of the region's largest |vy|; outside the verdict: it includes "
+                "the reflections, docs/waves.md §4)")
 VARIED = ("damping", "disorder", "boundary", "width")  # the study's groups that vary one thing each
 
 
 def dispersion_study_claims(run_dir):
     """The stored wave-dispersion study's numbers for this experiment (the rows of its case of
     the same name, over the study's seeds), if the run folder has it: the rise-time ratio of the
-    incident front alone (to 90 % of the boundary speed; regions 6 / 2 and 5 / 2), the report's
-    ratio on a record of 100/sqrt(15) us, and the largest of the report's ratio over the study's
+    incident front alone (to 90 % of the boundary speed; regions 6 / 2 and 5 / 2), the whole-record
+    ratio on a record of 100/sqrt(15) us, and the largest of the whole-record ratio over the study's
     stiff cases with the shipped 100 us record (damping, disorder, boundary ramp, width), all
     outside the verdict."""
     path = Path(run_dir) / DISPERSION_STUDY
@@ -402,7 +427,7 @@ def dispersion_study_claims(run_dir):
                                       "region 6 / region 2"),
              (name, "incident_5_2", "incident front's rise time, region 5 / region 2 (region 6 touches "
                                     "the free top)"),
-             (f"{name}, {SHORT_WINDOW}", "report_ratio", "the report's rise time region 6 / region 2 on a "
+             (f"{name}, {SHORT_WINDOW}", "report_ratio", "the whole-record rise time region 6 / region 2 on a "
                                                          "record of 100/√15 µs (the soft run's 100 µs in the "
                                                          "front's transit times)"))
     out = []
@@ -417,10 +442,10 @@ def dispersion_study_claims(run_dir):
              if np.all(np.abs(np.asarray(t["window_us"], dtype=float)[t["case"] == cs] - 100.0) < 2.0)}
     if means:
         best = max(means, key=means.get)
-        out.append(c.claim(f"{prefix}the report's rise time region 6 / region 2 with the 100 µs record, largest "
+        out.append(c.claim(f"{prefix}the whole-record rise time region 6 / region 2 with the 100 µs record, largest "
                            f"mean over the study's {len(means)} stiff cases (damping, disorder, boundary ramp, "
                            f"width; {source})", f"{c.fmt(means[best])} ({best})", DISPERSES, None,
-                           short=f"{prefix}largest report ratio over {len(means)} stiff cases, 100 µs record"))
+                           short=f"{prefix}largest whole-record ratio over {len(means)} stiff cases, 100 µs record"))
     return out
 
 
@@ -454,9 +479,12 @@ def stiff_claims(run_dir, soft="wave-soft"):
     if top is not None and top in s["peak"]:
         out.append(c.claim(f"peak |vy| in region {top}, stiff / soft", c.ratio(n["peak"][top], s["peak"][top]),
                            "> 1: a stronger wave", c.above(c.ratio(n["peak"][top], s["peak"][top]), 1.0)))
+        ri = c.ratio(n["incident_rise"].get(top), s["incident_rise"].get(top))
+        out.append(c.claim(f"rise time in region {top}, stiff / soft, {INCIDENT}", ri, "< 1: a sharper wave",
+                           c.below(ri, 1.0)))
         rr = c.ratio(n["rise"].get(top), s["rise"].get(top))
-        out.append(c.claim(f"rise time in region {top}, stiff / soft", rr, "< 1: a sharper wave",
-                           c.below(rr, 1.0)))
+        out.append(c.claim(f"rise time in region {top}, stiff / soft, {WHOLE_RECORD}", rr, "< 1: a sharper wave",
+                           None))
     stress = c.ratio(boundary_stress(run_dir, n), boundary_stress(soft_dir, s))
     out.append(c.claim("mean boundary stress while the front rises, stiff / soft (velocity step)", stress,
                        f"> 1: a stronger wave in stress (√15 = {math.sqrt(STIFFNESS_RATIO):.2f}: the same "

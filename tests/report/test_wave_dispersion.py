@@ -115,9 +115,12 @@ def in_the_claims(tmp: Path):
     write_study(run, study_rows())
     after = wave.claims(run)
     names = [x["quantity"] for x in after]
-    rise = names.index("rise time region 6 / region 2") if "rise time region 6 / region 2" in names else -1
-    check("wave-stiff: the study's four claims right after the report's rise-time ratio",
-          rise >= 0 and all(n.startswith("wave-dispersion study") for n in names[rise + 1:rise + 5]), names)
+    deciding = f"rise time region 6 / region 2, {wave.INCIDENT}"
+    whole = f"rise time region 6 / region 2, {wave.WHOLE_RECORD}"
+    rise = names.index(deciding) if deciding in names else -1
+    check("wave-stiff: the incident ratio, then the whole-record one, then the study's four claims",
+          rise >= 0 and names[rise + 1] == whole
+          and all(n.startswith("wave-dispersion study") for n in names[rise + 2:rise + 6]), names)
     check("wave-stiff: the verdict and its reason unchanged by the study",
           common.judge(before) == common.judge(after) and common.reason(before) == common.reason(after),
           (common.reason(before), common.reason(after)))
@@ -125,6 +128,57 @@ def in_the_claims(tmp: Path):
     write_study(poly, study_rows())
     check("wave-stiff-poly: the speed on both deposits still the last claim",
           wave.claims(poly)[-1]["quantity"].startswith("wave speed stiff / soft: polydisperse"))
+
+
+def ramp(time, start, end, level):
+    """0 before `start`, `level` after `end`, linear between."""
+    return level * common.np.clip((time - start) / (end - start), 0.0, 1.0)
+
+
+def front_and_reflection(tmp: Path):
+    """A hand-made record (boundary speed 1 m/s, 0-100 us by 0.1 us): region 2's incident front
+    rises linearly from 0 at 5 us to 1 m/s at 10 us, and a larger reflected pulse takes it to
+    2 m/s from 40 to 45 us (back to 1 by 50 us); region 6's front rises from 0 at 20 us to 1 m/s
+    at 30 us, with no reflection; regions 1, 3, 4, 5 step up in between. Incident rise times
+    (10 -> 90 % of 1 m/s): region 2 5.5 -> 9.5 us = 4 us, region 6 21 -> 29 us = 8 us, ratio 2
+    (the signal disperses). The whole-record one of region 2 runs from 5.5 us to 90 % of its
+    2 m/s peak, 1.8 m/s at 44 us: 38.5 us, so its ratio 8 / 38.5 = 0.208 reads the reflection."""
+    np = common.np
+    time = np.round(np.arange(0.0, 100.05, 0.1), 6) * 1e-6
+    us = 1e-6
+    cols = {"time": time,
+            "vy_region_1": -ramp(time, 0.0, 1 * us, 1.0),
+            "vy_region_2": -(ramp(time, 5 * us, 10 * us, 1.0) + ramp(time, 40 * us, 45 * us, 1.0)
+                             - ramp(time, 45 * us, 50 * us, 1.0)),
+            "vy_region_3": -ramp(time, 9 * us, 15 * us, 1.0),
+            "vy_region_4": -ramp(time, 12 * us, 20 * us, 1.0),
+            "vy_region_5": -ramp(time, 16 * us, 25 * us, 1.0),
+            "vy_region_6": -ramp(time, 20 * us, 30 * us, 1.0)}
+    t = {k: np.asarray(v, dtype=float) for k, v in cols.items()}
+    near = lambda a, b: a is not None and abs(a - b) < 1e-9  # noqa: E731
+    i2 = wave.incident_rise_time(t, t["vy_region_2"], 5.5 * us, 1.0)
+    i6 = wave.incident_rise_time(t, t["vy_region_6"], 21 * us, 1.0)
+    check("incident rise time, region 2: 4 us (the reflected pulse ignored)", near(i2, 4 * us), i2)
+    check("incident rise time, region 6: 8 us", near(i6, 8 * us), i6)
+    w2 = wave.rise_time(t, t["vy_region_2"], 5.5 * us)
+    check("whole-record rise time, region 2: 38.5 us (to 90 % of the reflected peak)", near(w2, 38.5 * us), w2)
+    check("incident rise time None where |vy| never reaches 90 % of the boundary speed",
+          wave.incident_rise_time(t, 0.85 * t["vy_region_6"], 21 * us, 1.0) is None
+          and wave.incident_rise_time(t, t["vy_region_6"], None, 1.0) is None)
+
+    run = tmp / "front-and-reflection" / "wave-soft"
+    make_fixtures.write_columns(run / "series.csv", cols)
+    bands = [{"name": f"region_{k}", "xmin": 0.0, "xmax": 0.04, "ymin": 0.01 * (k - 1), "ymax": 0.01 * k}
+             for k in range(1, 7)]
+    make_fixtures.write_summary(run, "wave-soft", regions=bands, boundary_velocity=[0.0, -1.0])
+    cl = {x["quantity"]: x for x in wave.claims(run)}
+    deciding = cl.get(f"rise time region 6 / region 2, {wave.INCIDENT}")
+    whole = cl.get(f"rise time region 6 / region 2, {wave.WHOLE_RECORD}")
+    check("the report decides on the incident front: 2, > 1, holds",
+          deciding is not None and abs(deciding["ours"] - 2.0) < 1e-9 and deciding["holds"] is True, deciding)
+    check("the whole-record ratio shown beside it, 0.208, outside the verdict",
+          whole is not None and abs(whole["ours"] - 8 / 38.5) < 1e-9 and whole["holds"] is None, whole)
+    check("the old measure alone would have failed the claim", whole is not None and whole["ours"] < 1.0)
 
 
 def stored_study_and_docs():
@@ -163,6 +217,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         hand_made(Path(tmp))
         in_the_claims(Path(tmp))
+        front_and_reflection(Path(tmp))
     stored_study_and_docs()
     return checks.finish()
 
