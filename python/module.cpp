@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -17,6 +18,7 @@
 
 #include "dembond/experiment.hpp"
 #include "dembond/generate.hpp"
+#include "dembond/laws.hpp"
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/series.hpp"
@@ -114,6 +116,43 @@ std::int64_t drive(ScenarioRun& run, More&& more) {
     }
     if (interrupted) throw py::error_already_set();
     return taken;
+}
+
+// ---- the parameters a run may change (ParameterSpec::settable) --------------------------
+
+/// The field of `owner` that the settable number `key` of `specs` names, or null.
+template <class Owner>
+double* settable_field(std::span<const ParameterSpec<Owner>> specs, std::string_view key, Owner& owner) {
+    const ParameterSpec<Owner>* p = find_parameter(specs, key);
+    return p && p->settable && p->number ? &(owner.*p->number) : nullptr;
+}
+
+template <class Owner>
+void add_settable_keys(std::vector<std::string>& keys, std::span<const ParameterSpec<Owner>> specs) {
+    for (const ParameterSpec<Owner>& p : specs)
+        if (p.settable) keys.push_back(p.key);
+}
+
+/// set_material's keys, in the order of the declaration.
+std::vector<std::string> settable_material_keys() {
+    std::vector<std::string> keys;
+    for (const MaterialParameters& table : material_parameters()) add_settable_keys(keys, table.parameters);
+    return keys;
+}
+
+/// set_bond_material's keys: every law's, then the shared ones.
+std::vector<std::string> settable_bond_keys() {
+    std::vector<std::string> keys;
+    for_each_bond_law([&]<class Law>(std::type_identity<Law>) { add_settable_keys(keys, Law::parameters()); });
+    add_settable_keys(keys, BondMaterial::parameters());
+    return keys;
+}
+
+/// "a, b or c".
+std::string one_of(const std::vector<std::string>& keys) {
+    std::string out;
+    for (std::size_t k = 0; k < keys.size(); ++k) out += (k == 0 ? "" : k + 1 == keys.size() ? " or " : ", ") + keys[k];
+    return out;
 }
 
 void check_disk(const ScenarioRun& run, std::int64_t k, const char* what) {
@@ -422,11 +461,12 @@ PYBIND11_MODULE(_dembond, m) {
         .def("set_material", [](ScenarioRun& r, const std::vector<std::pair<std::string, double>>& values) {
             DiskMaterial m = r.simulation().world().disk_material;
             for (const auto& [key, value] : values) {
-                double* field = key == "kn" ? &m.kn : key == "ks" ? &m.ks : key == "friction" ? &m.friction
-                              : key == "damping_ratio" ? &m.damping_ratio : key == "wall_kn" ? &m.wall_kn : nullptr;
+                double* field = nullptr;
+                for (const MaterialParameters& table : material_parameters())
+                    if (!field) field = settable_field(table.parameters, key, m);
                 if (!field)
-                    throw py::key_error(fmt::format("set_material: \"{}\": expected kn, ks, wall_kn, friction or damping_ratio "
-                                                    "(nothing was changed)", key));
+                    throw py::key_error(fmt::format("set_material: \"{}\": expected {} (nothing was changed)", key,
+                                                    one_of(settable_material_keys())));
                 if (!std::isfinite(value) || value < 0.0 || ((key == "kn") && value <= 0.0))
                     throw py::value_error(fmt::format("set_material: {} = {}: expected a finite number >= 0 (kn > 0) (nothing "
                                                       "was changed; set_material merges: the keys named change, the others "
@@ -442,14 +482,13 @@ PYBIND11_MODULE(_dembond, m) {
                 throw py::index_error(fmt::format("set_bond_material: no bond material {} ({} defined)", material, mats.size()));
             BondMaterial m = mats[material];
             for (const auto& [key, value] : values) {
-                if (key != "T" && key != "crack_speed" && key != "tensile_strength" && key != "damping_ratio")
-                    throw py::key_error(fmt::format("set_bond_material: \"{}\": expected T, crack_speed, tensile_strength or "
-                                                    "damping_ratio (nothing was changed)", key));
-                // T and crack_speed belong to the Trent bond, tensile_strength to the linear one
-                double* field = key == "damping_ratio" ? &m.damping_ratio
-                              : visit_bond_law(m,
-                                    [&](TrentCement& c) { return key == "T" ? &c.T : key == "crack_speed" ? &c.crack_speed : nullptr; },
-                                    [&](LinearBondSprings& l) { return key == "tensile_strength" ? &l.tensile_strength : nullptr; });
+                if (const auto keys = settable_bond_keys(); std::find(keys.begin(), keys.end(), key) == keys.end())
+                    throw py::key_error(fmt::format("set_bond_material: \"{}\": expected {} (nothing was changed)", key,
+                                                    one_of(keys)));
+                // a shared field, or one of the law the material holds (T and crack_speed belong to the
+                // Trent bond, tensile_strength to the linear one)
+                double* field = settable_field(BondMaterial::parameters(), key, m);
+                if (!field) field = std::visit([&]<class Law>(Law& law) { return settable_field(Law::parameters(), key, law); }, m.law);
                 if (!field)
                     throw py::key_error(fmt::format("set_bond_material: \"{}\" is not a parameter of bond material {}, a {} bond "
                                                     "(nothing was changed)", key, material, bond_model_name(m)));

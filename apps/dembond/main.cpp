@@ -399,6 +399,8 @@ int main(int argc, char** argv) {
     bool no_simd = false;
     benchmark->add_flag("--no-simd", no_simd, "fast path without its AVX-512 kernels (the scalar loops)");
 
+    auto* laws = app.add_subcommand("laws", "print the laws' keys of [material] and [bonding] (docs/scenario.md's tables)");
+
     if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
     if (*benchmark) {
         try {
@@ -423,6 +425,10 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
         fmt::print(stderr, "error: {}\n", e.what());
         return 2;
+    }
+    if (*laws) {
+        fmt::print("[material]\n\n{}\n[bonding]\n\n{}", material_parameter_table(), bond_parameter_table());
+        return 0;
     }
     if (*run) return cmd_run(file, out, sets, engine, resume);
     if (*check) return cmd_check(file, sets, engine);

@@ -5,9 +5,13 @@
 #include <concepts>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <variant>
+
+#include "dembond/parameters.hpp"
 
 namespace dembond {
 
@@ -64,6 +68,9 @@ const char* to_string(BreakMode mode);
 /// dembond::trent take these and nothing else.
 struct TrentCement {
     static constexpr const char* name = "trent";  ///< bonding.model in a scenario and summary.json
+    static constexpr std::uint8_t checkpoint_tag = 1;  ///< the model tag of checkpoint.bin's bond material record
+    /// The parameters' declaration (src/bond/trent_parameters.cpp): the [bonding] keys of the law.
+    static std::span<const ParameterSpec<TrentCement>> parameters();
     double E = 1.0e9;                ///< cement (constrained) modulus, Pa, > 0
     double nu = 0.25;                ///< cement Poisson ratio, in [0, 0.5)
     double T = 1.0;                  ///< surface energy, J/m^2, > 0
@@ -81,18 +88,37 @@ struct TrentCement {
 /// plumbing and for the peer benchmarks).
 struct LinearBondSprings {
     static constexpr const char* name = "linear";  ///< bonding.model in a scenario and summary.json
+    static constexpr std::uint8_t checkpoint_tag = 0;  ///< the model tag of checkpoint.bin's bond material record
+    /// The parameters' declaration (src/bond/linear_bond.cpp): the [bonding] keys of the law.
+    static std::span<const ParameterSpec<LinearBondSprings>> parameters();
     double kn = 1.0e9;               ///< N/m^2
     double ks = 0.5e9;               ///< N/m^2
     double kr = 0.0;                 ///< bending stiffness, N m/rad per m = N/rad
     double tensile_strength = std::numeric_limits<double>::infinity();  ///< max tensile force, N/m
 };
 
+/// The bond laws, one alternative each: the registry of bond laws. Its order is the order of
+/// the laws' keys in a scenario's [bonding], in checkpoint.bin's bond material record and in
+/// docs/scenario.md; the first is the default law.
+using BondLaw = std::variant<TrentCement, LinearBondSprings>;
+
+/// Calls f(std::type_identity<Law>{}) for each law of BondLaw, in its order.
+template <class F>
+void for_each_bond_law(F&& f) {
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+        (f(std::type_identity<std::variant_alternative_t<I, BondLaw>>{}), ...);
+    }(std::make_index_sequence<std::variant_size_v<BondLaw>>{});
+}
+
 /// Parameters shared by a family of bonds: the fields every law reads, and exactly one law's
 /// own parameters. Per-bond geometry (alpha, delta, initial crack) lives in the bond arrays of
 /// the World. Code that depends on the law goes through visit_bond_law, the one place the
 /// law is told apart.
 struct BondMaterial {
-    std::variant<TrentCement, LinearBondSprings> law = TrentCement{};
+    /// The declaration of the shared fields below (src/bond/bond_parameters.cpp), read after
+    /// the laws' own keys.
+    static std::span<const ParameterSpec<BondMaterial>> parameters();
+    BondLaw law = TrentCement{};
     bool breakable = true;
     double damping_ratio = 0.0;      ///< viscous damping of the bond's normal and shear springs, fraction of critical
     /// Coulomb friction of the cement face a bond leaves when it breaks closed, >= 0 (0: no
@@ -116,19 +142,14 @@ decltype(auto) visit_bond_law(Material& m, OnTrent&& on_trent, OnLinear&& on_lin
 /// parameters.bonding, checkpoint.bin), so that their layout does not depend on the law, and
 /// for the scenario reader, which reads and checks both laws' keys whichever the model.
 template <class Law>
-    requires std::same_as<Law, TrentCement> || std::same_as<Law, LinearBondSprings>
 Law law_or_defaults(const BondMaterial& m) {
-    auto same_or_defaults = []<class Held>(const Held& held) {
-        if constexpr (std::same_as<Held, Law>) return held;
-        else return Law{};
-    };
-    return visit_bond_law(m, same_or_defaults, same_or_defaults);
+    if (const Law* held = std::get_if<Law>(&m.law)) return *held;
+    return Law{};
 }
 
 /// bonding.model of the material's law: "trent" or "linear".
 inline const char* bond_model_name(const BondMaterial& m) {
-    return visit_bond_law(m, [](const TrentCement&) { return TrentCement::name; },
-                          [](const LinearBondSprings&) { return LinearBondSprings::name; });
+    return std::visit([]<class Law>(const Law&) { return Law::name; }, m.law);
 }
 
 }  // namespace dembond

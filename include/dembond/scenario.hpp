@@ -240,4 +240,10 @@ std::optional<CellControlProblem> cell_control_problem(const CellControl& cell);
 /// on top of the file before validation. Throws ScenarioError.
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
+/// The tables of the laws' keys of [material] and [bonding] as docs/scenario.md has them
+/// (Markdown), made from the laws' declarations (include/dembond/parameters.hpp): `dembond
+/// laws` prints them, and a test fails when docs/scenario.md differs.
+std::string material_parameter_table();
+std::string bond_parameter_table();
+
 }  // namespace dembond

@@ -7,11 +7,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include "contact/linear_contact.hpp"
 #include "dembond/materials.hpp"
 
 namespace dembond {
+
+/// The law's parameters, declared once (src/contact/hertz_mindlin.cpp): E, nu.
+std::span<const ParameterSpec<DiskMaterial>> hertz_mindlin_parameters();
 
 struct HertzMindlinLaw {
     double E_star = 0.0;    ///< 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2, Pa

@@ -4,9 +4,15 @@
 // src/engine/reference_path.cpp and fast_path.cpp own the iteration and the kinematics.
 #pragma once
 
+#include <span>
+
 #include "core/lanes.hpp"
+#include "dembond/materials.hpp"
 
 namespace dembond {
+
+/// The law's parameters, declared once (src/contact/linear_contact.cpp): kn, ks, wall_kn.
+std::span<const ParameterSpec<DiskMaterial>> linear_contact_parameters();
 
 struct LinearContactLaw {
     double kn = 0.0;        ///< N/m^2

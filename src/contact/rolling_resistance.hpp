@@ -6,10 +6,16 @@
 // iteration, the kinematics and where the moment goes (equal and opposite on the two disks).
 #pragma once
 
+#include <span>
+
 #include "dembond/materials.hpp"
 #include "core/lanes.hpp"
 
 namespace dembond {
+
+/// The term's parameters, declared once (src/contact/rolling_resistance.cpp): rolling_friction,
+/// rolling_stiffness_factor.
+std::span<const ParameterSpec<DiskMaterial>> rolling_resistance_parameters();
 
 struct RollingResistanceLaw {
     double friction = 0.0;       ///< mu_r (dimensionless); 0: no rolling resistance

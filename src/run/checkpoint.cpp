@@ -10,6 +10,9 @@
 #include <cerrno>
 #include <fstream>
 #include <sstream>
+#include <tuple>
+#include <type_traits>
+#include <variant>
 
 #include "dembond/output.hpp"
 #include "dembond/scenario.hpp"
@@ -178,55 +181,78 @@ bool read_checkpoint(const fs::path& dir, std::uint64_t fingerprint, Checkpoint&
 // ---- the World ------------------------------------------------------------------------------
 
 namespace {
+// The disk material's record is format 3's, whose layout is older than the laws' declaration
+// (include/dembond/laws.hpp) and is kept so that checkpoints keep their bytes: wall_kn after
+// the shared fields, and Hertz-Mindlin's E and nu not stored (a resumed run takes them, and
+// contact_model, from its scenario, which the checkpoint's fingerprint ties to the run).
 template <class IO, class DM>
 void disk_material(IO& io, DM& m) {
     for (auto* p : {&m.density, &m.kn, &m.ks, &m.friction, &m.damping_ratio, &m.shear_damping_ratio, &m.wall_kn, &m.wall_friction,
                     &m.rolling_friction, &m.rolling_stiffness_factor})
         io(*p);
 }
-// A bond material as checkpoint.bin stores it: a model tag (kLinearBondTag, kTrentBondTag),
-// the Trent cement's fields and the linear springs' fields whichever the law (the law the
-// material does not hold is stored as its defaults), then the shared fields. The layout of the
-// record from before the law was a variant, so that checkpoints keep their bytes.
+/// Writes (IO of const values) or reads the parameters `specs` of `owner`, in their order: a
+/// number as a double, a flag as a bool, a choice as its index in one byte.
+template <class IO, class Owner>
+void parameter_fields(IO& io, std::span<const ParameterSpec<std::remove_const_t<Owner>>> specs, Owner& owner) {
+    for (const auto& p : specs) {
+        if (p.number) io(owner.*p.number);
+        else if (p.flag) io(owner.*p.flag);
+        else if constexpr (std::is_const_v<Owner>) io(static_cast<std::uint8_t>(p.choice.get(owner)));
+        else {
+            std::uint8_t index = 0;
+            io(index);
+            p.choice.set(owner, index);
+        }
+    }
+}
+
+template <class> struct EveryLaw;
+template <class... Laws> struct EveryLaw<std::variant<Laws...>> { using type = std::tuple<Laws...>; };
+
+// A bond material as checkpoint.bin stores it: the law's model tag (Law::checkpoint_tag), every
+// law's parameters in BondLaw's order whichever the law (the laws the material does not hold
+// are stored as their defaults), then the shared fields (BondMaterial::parameters). The layout
+// of the record from before the law was a variant, so that checkpoints keep their bytes; a
+// law added to BondLaw changes it, and kCheckpointFormat is raised with it.
 struct BondMaterialRecord {
     std::uint8_t model = 0;
-    TrentCement trent;
-    LinearBondSprings linear;
-    bool breakable = true;
-    double damping_ratio = 0.0;
-    double face_friction = 0.0;  // format 3
+    EveryLaw<BondLaw>::type laws;
+    BondMaterial shared;  // its law is not stored: `model` and `laws` say it
 };
-constexpr std::uint8_t kLinearBondTag = 0, kTrentBondTag = 1;
 
 BondMaterialRecord record_of(const BondMaterial& m) {
-    return {visit_bond_law(m, [](const TrentCement&) { return kTrentBondTag; },
-                           [](const LinearBondSprings&) { return kLinearBondTag; }),
-            law_or_defaults<TrentCement>(m), law_or_defaults<LinearBondSprings>(m), m.breakable, m.damping_ratio,
-            m.face_friction};
+    BondMaterialRecord r{std::visit([]<class Law>(const Law&) { return Law::checkpoint_tag; }, m.law), {}, m};
+    for_each_bond_law([&]<class Law>(std::type_identity<Law>) { std::get<Law>(r.laws) = law_or_defaults<Law>(m); });
+    return r;
 }
 
 BondMaterial material_of(const BondMaterialRecord& r) {
-    BondMaterial m;
-    if (r.model == kTrentBondTag) m.law = r.trent;
-    else if (r.model == kLinearBondTag) m.law = r.linear;
-    else throw CheckpointError(fmt::format("a bond material has model tag {}: expected {} (linear) or {} (trent)",
-                                           int(r.model), int(kLinearBondTag), int(kTrentBondTag)));
-    m.breakable = r.breakable;
-    m.damping_ratio = r.damping_ratio;
-    m.face_friction = r.face_friction;
+    BondMaterial m = r.shared;
+    bool known = false;
+    std::vector<std::pair<int, std::string>> tags;
+    for_each_bond_law([&]<class Law>(std::type_identity<Law>) {
+        if (Law::checkpoint_tag == r.model) m.law = std::get<Law>(r.laws), known = true;
+        tags.emplace_back(Law::checkpoint_tag, Law::name);
+    });
+    if (!known) {
+        std::sort(tags.begin(), tags.end());
+        std::string expected;
+        for (std::size_t k = 0; k < tags.size(); ++k)
+            expected += fmt::format("{}{} ({})", k == 0 ? "" : k + 1 == tags.size() ? " or " : ", ", tags[k].first,
+                                    tags[k].second);
+        throw CheckpointError(fmt::format("a bond material has model tag {}: expected {}", int(r.model), expected));
+    }
     return m;
 }
 
 template <class IO, class Record>
 void bond_material(IO& io, Record& r) {
     io(r.model);
-    for (auto* p : {&r.trent.E, &r.trent.nu, &r.trent.T, &r.trent.crack_speed}) io(*p);
-    io(r.trent.damage_law);
-    io(r.trent.stress_measure);
-    for (auto* p : {&r.trent.residual_ligament, &r.linear.kn, &r.linear.ks, &r.linear.kr, &r.linear.tensile_strength}) io(*p);
-    io(r.breakable);
-    io(r.damping_ratio);
-    io(r.face_friction);
+    std::apply([&](auto&... laws) {
+        (parameter_fields(io, std::remove_cvref_t<decltype(laws)>::parameters(), laws), ...);
+    }, r.laws);
+    parameter_fields(io, BondMaterial::parameters(), r.shared);
 }
 // one list of the World's fields for both directions
 template <class IO, class W>

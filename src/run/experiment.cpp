@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string_view>
 
 #include "dembond/batch.hpp"
 #include "dembond/lab.hpp"
@@ -183,14 +184,19 @@ RunResult sweep(const Scenario& base, const std::vector<std::string>& overrides,
 std::vector<ExperimentSweepCase> experiment_sweep_cases(const Scenario& base, const std::vector<std::string>& overrides) {
     const ExperimentSpec& e = base.experiment;
     std::vector<ExperimentSweepCase> cases;
-    const TrentCement base_cement = law_or_defaults<TrentCement>(base.bonding.material);  // scales are Trent keys
+    // the scales are the Trent bond's keys (bonding.crack_speed, bonding.E, bonding.T: the reader's
+    // choices), read through its declaration
+    const TrentCement base_cement = law_or_defaults<TrentCement>(base.bonding.material);
+    constexpr std::string_view prefix = "bonding.";
+    const ParameterSpec<TrentCement>* scale =
+        e.sweep_scale.starts_with(prefix)
+            ? find_parameter(TrentCement::parameters(), std::string_view(e.sweep_scale).substr(prefix.size()))
+            : nullptr;
     for (std::size_t k = 0; k < e.sweep_values.size(); ++k) {
         const double v = e.sweep_values[k];
         ExperimentSweepCase c{e.sweep_labels.empty() ? format_number(v) : e.sweep_labels[k], v, overrides};
         double value = v;
-        if (e.sweep_scale == "bonding.crack_speed") value *= base_cement.crack_speed;
-        else if (e.sweep_scale == "bonding.E") value *= base_cement.E;
-        else if (e.sweep_scale == "bonding.T") value *= base_cement.T;
+        if (scale && scale->number) value *= base_cement.*scale->number;
         // "key=TEMPLATE": the value replaces {} in the template (e.g. a vector component)
         std::vector<std::string> keys{e.sweep_key};
         keys.insert(keys.end(), e.sweep_more_keys.begin(), e.sweep_more_keys.end());

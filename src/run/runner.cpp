@@ -15,6 +15,7 @@
 
 #include "dembond/checkpoint.hpp"
 #include "dembond/generate.hpp"
+#include "dembond/laws.hpp"
 #include "dembond/lab.hpp"
 #include "dembond/output.hpp"
 #include "dembond/run.hpp"
@@ -114,24 +115,35 @@ void check_output_dir(const std::filesystem::path& dir) {
 
 namespace {
 
+/// The parameters of `specs` that summary.json lists (ParameterSpec::in_summary), into `out`.
+template <class Owner>
+void summary_parameters(nlohmann::json& out, std::span<const ParameterSpec<Owner>> specs, const Owner& owner) {
+    for (const ParameterSpec<Owner>& p : specs) {
+        if (!p.in_summary) continue;
+        if (p.number) out[p.key] = owner.*p.number;
+        else if (p.flag) out[p.key] = owner.*p.flag;
+        else out[p.key] = p.choice.names[p.choice.get(owner)];
+    }
+}
+
 nlohmann::json scenario_parameters(const Scenario& s) {
     nlohmann::json p;
     p["seed"] = s.seed;
     p["disks_requested"] = s.packing.count;
     p["solid_fraction"] = s.packing.solid_fraction;
-    p["material"] = {{"density", s.material.density}, {"kn", s.material.kn}, {"ks", s.material.ks},
-                     {"friction", s.material.friction}, {"damping_ratio", s.material.damping_ratio}};
+    p["material"] = nlohmann::json::object();
+    for (const MaterialParameters& table : material_parameters()) summary_parameters(p["material"], table.parameters, s.material);
     if (s.bonding.enabled) {
         const BondMaterial& m = s.bonding.material;
-        // the Trent keys whichever the law (a linear bond lists the Trent defaults), as always
-        const TrentCement c = law_or_defaults<TrentCement>(m);
         p["bonding"] = {{"model", bond_model_name(m)},
-                        {"gap_ratio", s.bonding.gap_ratio}, {"E", c.E}, {"nu", c.nu}, {"T", c.T},
-                        {"crack_speed", c.crack_speed}, {"breakable", m.breakable},
-                        {"damage_law", c.damage_law == DamageLaw::exact ? "exact" : "linear"},
-                        {"stress_measure", c.stress_measure == BondStressMeasure::ligament ? "ligament" : "nominal"},
+                        {"gap_ratio", s.bonding.gap_ratio},
                         {"alpha", {s.bonding.alpha.min, s.bonding.alpha.max}},
                         {"initial_crack", {s.bonding.initial_crack.min, s.bonding.initial_crack.max}}};
+        // every law's summary keys whichever the law (a linear bond lists the Trent defaults), as always
+        for_each_bond_law([&]<class Law>(std::type_identity<Law>) {
+            summary_parameters(p["bonding"], Law::parameters(), law_or_defaults<Law>(m));
+        });
+        summary_parameters(p["bonding"], BondMaterial::parameters(), m);
         if (!s.bonding.unbreakable_groups.empty()) p["bonding"]["unbreakable_groups"] = s.bonding.unbreakable_groups;
     }
     {  // how the disks were made; a packing file's leading '#' lines say where it came from

@@ -10,11 +10,16 @@
 #include "dembond/scenario.hpp"
 #include "dembond/columns.hpp"
 #include "scenario/input_files.hpp"
+#include "scenario/law_reader.hpp"
+#include "scenario/packing_reader.hpp"
 #include "scenario/table_reader.hpp"
 
 namespace dembond {
 
 using scenario_detail::Range;
+using scenario_detail::read_bonding;
+using scenario_detail::read_material;
+using scenario_detail::read_packing;
 using scenario_detail::TableReader;
 
 namespace {
@@ -145,178 +150,6 @@ std::vector<int> disk_indices(TableReader& t, const std::string& key) {
         out.push_back(static_cast<int>(v));
     }
     return out;
-}
-
-void read_packing(TableReader& t, Scenario& s, bool bonded) {
-    PackingSpec& p = s.packing;
-    const std::string kind = t.string("generator", "random", {"random", "hex", "file", "deposition"});
-    p.kind = kind == "hex" ? PackingSpec::Kind::hex
-             : kind == "file" ? PackingSpec::Kind::file
-             : kind == "deposition" ? PackingSpec::Kind::deposition
-                                    : PackingSpec::Kind::random;
-    p.count = static_cast<int>(t.integer("count", p.count, 0, 100'000'000));
-    p.radius = t.distribution("radius", {0.0, 0.0}, Range::positive("m"));
-    p.solid_fraction = t.number("solid_fraction", p.solid_fraction, {0.0, 0.54, true, false, ""});
-    p.aspect = t.number("aspect", p.aspect, Range::positive(""));
-    p.nx = static_cast<int>(t.integer("nx", p.nx, 0, 100'000));
-    p.ny = static_cast<int>(t.integer("ny", p.ny, 0, 100'000));
-    p.spacing = t.number("spacing", p.spacing, Range::positive("m"));
-    p.periodic = t.boolean("periodic", kind != "deposition");
-    const std::string file = t.string("file", "");
-    p.width = t.number("width", p.width, Range::positive("m"));
-    p.gravity = t.number("gravity", p.gravity, Range::positive("m/s^2"));
-    p.batch = static_cast<int>(t.integer("batch", p.batch, 0, 1'000'000));
-    p.settle_damping = t.number("settle_damping", p.settle_damping, Range::half_open(0.0, 1.0, ""));
-    const bool needs_count = kind == "random" || kind == "deposition";
-    if (needs_count && p.count < 1) t.fail("count", "missing: expected an integer >= 1 (number of disks)");
-    if ((needs_count || kind == "hex") && p.radius.max <= 0.0)
-        t.fail("radius", "missing: expected a number > 0 m, or {min, max} in m");
-    if (kind == "hex") {
-        if (p.nx < 1) t.fail("nx", "missing: expected an integer >= 1 (disks per row)");
-        if (p.ny < 1) t.fail("ny", "missing: expected an integer >= 1 (rows)");
-        if (p.spacing <= 0.0) t.fail("spacing", "missing: expected a number > 0 m (centre distance)");
-        if (p.spacing < 2.0 * p.radius.max)
-            t.fail("spacing", fmt::format("expected a spacing >= 2 radius = {:g} m so that disks do not overlap, got {:g} m",
-                                          2.0 * p.radius.max, p.spacing));
-        if (p.periodic && p.ny % 2) t.fail("ny", fmt::format("a periodic hexagonal lattice needs an even number of rows, got {}", p.ny));
-    }
-    if (kind == "deposition" && p.width <= 0.0) t.fail("width", "missing: expected a number > 0 m (box width)");
-    // a box narrower than one disk holds none side by side (a width far below one radius was
-    // accepted without a word)
-    if (kind == "deposition" && p.radius.max > 0.0 && p.width < 2.0 * p.radius.max)
-        t.fail("width", fmt::format("expected a box width >= 2 radius = {:g} m (one disk across), got {:g} m",
-                                    2.0 * p.radius.max, p.width));
-    if (t.has("cell") && kind != "file") t.fail("cell", "only with generator = \"file\" (the other generators make their cell)");
-    if (t.has("origin") && kind != "file") t.fail("origin", "only with generator = \"file\"");
-    if (t.has("cell")) {
-        const Vec2 cell = t.vec2("cell", {0.0, 0.0}, "m");
-        if (!(cell.x > 0.0 && cell.y > 0.0) || !std::isfinite(cell.x) || !std::isfinite(cell.y))
-            t.fail("cell", fmt::format("expected [Lx, Ly] with both > 0 m, got [{:g}, {:g}]", cell.x, cell.y));
-        p.cell = cell;
-    }
-    p.origin = t.vec2("origin", {0.0, 0.0}, "m");
-    if (auto c = t.table("crop")) {
-        auto& crop = p.crop;
-        crop.line = c->line();
-        const std::string shape = c->string("shape", "", {"rectangle", "disk"});
-        if (shape == "rectangle") {
-            crop.shape = PackingSpec::Crop::Shape::rectangle;
-            crop.xmin = c->required_number("xmin", Range::any("m"));
-            crop.xmax = c->required_number("xmax", Range::any("m"));
-            crop.ymin = c->required_number("ymin", Range::any("m"));
-            crop.ymax = c->required_number("ymax", Range::any("m"));
-            if (!(crop.xmax > crop.xmin)) c->fail("xmax", "expected xmax > xmin (m)");
-            if (!(crop.ymax > crop.ymin)) c->fail("ymax", "expected ymax > ymin (m)");
-        } else if (shape == "disk") {
-            crop.shape = PackingSpec::Crop::Shape::disk;
-            crop.centre = c->vec2("centre", {0.0, 0.0}, "m");
-            crop.radius = c->required_number("radius", Range::positive("m"));
-            crop.flats = c->number("flats", crop.flats, Range::half_open(0.0, 1.0, "(fraction of the diameter)"));
-        } else {
-            c->fail("shape", "missing: expected \"rectangle\" (xmin, xmax, ymin, ymax) or \"disk\" (centre, radius)");
-        }
-        c->finish();
-        p.periodic = false;  // a cut specimen has free sides
-    }
-    // keys of another generator are refused, not silently ignored
-    {
-        const std::vector<std::pair<const char*, std::vector<std::string>>> owners = {
-            {"count", {"random", "deposition"}}, {"radius", {"random", "deposition", "hex"}},
-            {"solid_fraction", {"random"}},      {"aspect", {"random"}},
-            {"nx", {"hex"}},                     {"ny", {"hex"}},
-            {"spacing", {"hex"}},                {"file", {"file"}},
-            {"width", {"deposition"}},           {"gravity", {"deposition"}},
-            {"batch", {"deposition"}},           {"settle_damping", {"deposition"}},
-            {"crop", {"file"}}};
-        for (const auto& [key, generators] : owners)
-            if (t.has(key) && std::find(generators.begin(), generators.end(), kind) == generators.end()) {
-                std::string list;
-                for (const auto& g : generators) list += (list.empty() ? "" : ", ") + g;
-                t.fail(key, fmt::format("not a key of generator = \"{}\" (it belongs to: {})", kind, list));
-            }
-    }
-    if (kind == "file") {
-        p.scenario_file = t.file_of("file");
-        if (file.empty()) t.fail("file", "missing: expected the path of a CSV file with columns x, y, r (m)");
-        // relative to the file that names it: a variant in another folder that `extends` a
-        // test keeps the test's packing (a --set value: relative to the scenario)
-        const std::string origin = p.scenario_file;
-        const bool from_file = !origin.empty() && !scenario_detail::is_override_origin(origin);
-        p.file = (from_file ? std::filesystem::path(origin).parent_path() : s.path.parent_path()) / file;
-        if (!std::filesystem::exists(p.file))
-            t.fail("file", fmt::format("file not found: {}", p.file.string()));
-        if (const std::string why = input::not_a_regular_file(p.file); !why.empty())
-            t.fail("file", fmt::format("{}: {}", p.file.string(), why));
-    }
-    // too many disks for this machine: refused before the packing is built (it once built for
-    // 40 s, then failed on an allocation)
-    const std::uint64_t disks = kind == "hex" ? std::uint64_t(p.nx) * std::uint64_t(p.ny)
-                                : needs_count ? std::uint64_t(p.count)
-                                              : 0;
-    const std::uint64_t need = input::estimated_set_up_memory(disks, bonded), have = input::machine_memory();
-    if (disks > 0 && need > have)
-        t.fail(kind == "hex" ? "nx" : "count",
-               fmt::format("{} disks need about {:.3g} GB to set up{}, more than the {:.3g} GB of this machine", disks,
-                           double(need) * 1e-9, bonded ? " with their bonds" : "", double(have) * 1e-9));
-    t.finish();
-}
-
-void read_material(TableReader& t, DiskMaterial& m) {
-    m.density = t.number("density", m.density, Range::positive("kg/m^3"));
-    const std::string model = t.string("contact_model", "linear", {"linear", "hertz-mindlin"});
-    m.contact_model = model == "hertz-mindlin" ? ContactModel::hertz_mindlin : ContactModel::linear;
-    m.E = t.number("E", m.E, Range::positive("Pa"));
-    m.nu = t.number("nu", m.nu, Range::half_open(0.0, 0.5, ""));
-    m.kn = t.number("kn", m.kn, Range::positive("N/m^2"));
-    m.ks = t.number("ks", m.kn * 0.5, Range::non_negative("N/m^2"));
-    m.friction = t.number("friction", m.friction, Range::non_negative(""));
-    m.damping_ratio = t.number("damping_ratio", m.damping_ratio, Range::half_open(0.0, 1.0, "(fraction of critical)"));
-    m.shear_damping_ratio = t.number("shear_damping_ratio", m.shear_damping_ratio, Range::half_open(0.0, 1.0, "(fraction of critical)"));
-    m.wall_kn = t.number("wall_kn", m.wall_kn, Range::non_negative("N/m^2"));
-    if (t.has("wall_friction")) m.wall_friction = t.number("wall_friction", 0.0, Range::non_negative("-"));
-    m.rolling_friction = t.number("rolling_friction", m.rolling_friction, Range::non_negative("(mu_r, dimensionless)"));
-    m.rolling_stiffness_factor =
-        t.number("rolling_stiffness_factor", m.rolling_stiffness_factor, Range::positive("(k_r / (ks R_eff^2))"));
-    if (m.rolling_friction > 0.0 && m.contact_model != ContactModel::linear)
-        t.fail("rolling_friction", "rolling resistance is a term of the linear contact law only "
-                                   "(docs/rolling-resistance.md): set contact_model = \"linear\" or rolling_friction = 0");
-    t.finish();
-}
-
-/// `cement_later`: some stage has `bond = true`; the sample is then bonded at that stage
-/// only, unless `enabled = true` asks for bonds at set-up as well.
-void read_bonding(TableReader& t, BondingSpec& b, bool cement_later) {
-    b.enabled = t.boolean("enabled", !cement_later);
-    BondMaterial& m = b.material;
-    const std::string model = t.string("model", TrentCement::name, {TrentCement::name, LinearBondSprings::name});
-    b.gap_ratio = t.number("gap_ratio", b.gap_ratio, Range::non_negative("(fraction of R)"));
-    b.min_delta = t.number("min_delta", b.min_delta, Range::positive("(fraction of R)"));
-    b.alpha = t.distribution("alpha", b.alpha, {0.0, 1.0, true, false, "(fraction of R)"});
-    b.initial_crack = t.distribution("initial_crack", b.initial_crack, Range::half_open(0.0, 1.0, "(fraction of alpha)"));
-    b.unbreakable_groups = t.strings("unbreakable_groups");
-    // Both laws' keys are read (and checked) whichever the model, in the order they always
-    // were; the material keeps the chosen law's.
-    TrentCement cement = law_or_defaults<TrentCement>(m);
-    cement.E = t.number("E", cement.E, Range::positive("Pa"));
-    cement.nu = t.number("nu", cement.nu, Range::half_open(0.0, 0.5, ""));
-    cement.T = t.number("T", cement.T, Range::positive("J/m^2"));
-    cement.crack_speed = t.number("crack_speed", cement.crack_speed, Range::positive("m/s"));
-    const std::string law = t.string("damage_law", "linear", {"linear", "exact"});
-    cement.damage_law = law == "exact" ? DamageLaw::exact : DamageLaw::linear;
-    const std::string measure = t.string("stress_measure", "nominal", {"nominal", "ligament"});
-    cement.stress_measure = measure == "ligament" ? BondStressMeasure::ligament : BondStressMeasure::nominal;
-    cement.residual_ligament = t.number("residual_ligament", cement.residual_ligament, Range::half_open(0.0, 0.5, "(fraction of alpha)"));
-    m.breakable = t.boolean("breakable", m.breakable);
-    m.damping_ratio = t.number("damping_ratio", m.damping_ratio, Range::half_open(0.0, 1.0, "(fraction of critical)"));
-    m.face_friction = t.number("face_friction", m.face_friction, Range::non_negative("(Coulomb coefficient)"));
-    LinearBondSprings springs = law_or_defaults<LinearBondSprings>(m);
-    springs.kn = t.number("kn", springs.kn, Range::positive("N/m^2"));
-    springs.ks = t.number("ks", springs.kn * 0.5, Range::non_negative("N/m^2"));
-    springs.kr = t.number("kr", springs.kr, Range::non_negative("N/rad"));
-    springs.tensile_strength = t.number("tensile_strength", springs.tensile_strength, Range::positive("N/m"));
-    if (model == LinearBondSprings::name) m.law = springs;
-    else m.law = cement;
-    t.finish();
 }
 
 Region read_box(TableReader& t) {
@@ -606,6 +439,190 @@ std::optional<CellControlProblem> cell_control_problem(const CellControl& cc) {
     return std::nullopt;
 }
 
+namespace {
+
+void read_time(TableReader& t, Scenario& s) {
+    s.dt = t.number("dt", s.dt, Range::non_negative("s"));
+    if (t.has("dt")) {  // where it is set, for the run's refusal of a dt above the stable one
+        s.dt_file = t.file_of("dt");
+        s.dt_line = t.line_of("dt");
+    }
+    s.dt_safety = t.number("safety", s.dt_safety, {0.0, 1.0, true, false, ""});
+    s.dt_force = t.boolean("force", s.dt_force);
+    t.finish();
+}
+
+GroupSpec read_group(TableReader& g) {
+    GroupSpec gs;
+    gs.name = g.string("name", "");
+    if (gs.name.empty()) g.fail("name", "missing: every [[group]] needs a name");
+    gs.has_box = g.has("xmin") || g.has("xmax") || g.has("ymin") || g.has("ymax");
+    gs.box = read_box(g);
+    gs.disks = disk_indices(g, "disks");
+    gs.bottom_layer = g.number("bottom_layer", 0.0, Range::non_negative("m"));
+    gs.top_layer = g.number("top_layer", 0.0, Range::non_negative("m"));
+    gs.disks_file = g.file_of("disks");
+    gs.disks_line = g.line_of("disks");
+    g.finish();
+    return gs;
+}
+
+WallSpec read_wall(TableReader& w) {
+    WallSpec ws;
+    ws.name = w.string("name", "");
+    if (ws.name.empty()) w.fail("name", "missing: every [[wall]] needs a name");
+    ws.point = w.vec2("point", {0.0, 0.0}, "m");
+    ws.normal = w.vec2("normal", {0.0, 1.0}, "");
+    const double len = norm(ws.normal);
+    if (len <= 0.0) w.fail("normal", "expected a non-zero vector into the domain");
+    ws.normal = ws.normal / len;
+    ws.snap = w.boolean("snap", ws.snap);
+    ws.line = w.line();
+    w.finish();
+    return ws;
+}
+
+Region read_region(TableReader& r) {
+    std::string name = r.string("name", "");
+    if (name.empty()) r.fail("name", "missing: every [[region]] needs a name");
+    Region reg = read_box(r);
+    reg.name = name;
+    r.finish();
+    return reg;
+}
+
+bool has_group(const Scenario& s, const std::string& name) {
+    return std::any_of(s.groups.begin(), s.groups.end(), [&](const GroupSpec& g) { return g.name == name; });
+}
+
+bool has_stage(const Scenario& s, const std::string& name) {
+    return std::any_of(s.stages.begin(), s.stages.end(), [&](const StageSpec& st) { return st.name == name; });
+}
+
+/// [lab], after the groups and walls that its grips and platens name.
+void read_lab(TableReader& t, Scenario& s) {
+    LabSpec& lab = s.lab;
+    lab.line = t.line();
+    const std::string test = t.string("test", "", {"biaxial", "ucs", "brazilian", "direct_tension"});
+    if (test.empty()) t.fail("test", "missing: expected \"biaxial\", \"ucs\", \"brazilian\" or \"direct_tension\"");
+    lab.test = test == "biaxial"     ? LabSpec::Test::biaxial
+               : test == "ucs"       ? LabSpec::Test::ucs
+               : test == "brazilian" ? LabSpec::Test::brazilian
+                                     : LabSpec::Test::direct_tension;
+    lab.loading_stage = t.string("loading_stage", "");
+    if (lab.loading_stage.empty()) t.fail("loading_stage", "missing: the name of the [[stage]] that loads the specimen");
+    lab.top = t.string("top", lab.test == LabSpec::Test::direct_tension ? "cap_top" : "top");
+    lab.bottom = t.string("bottom", lab.test == LabSpec::Test::direct_tension ? "cap_bottom" : "bottom");
+    // a ucs specimen is loaded by platens (walls) or by its capped ends (groups)
+    lab.grips = lab.test == LabSpec::Test::direct_tension ||
+                (lab.test == LabSpec::Test::ucs && has_group(s, lab.top) && has_group(s, lab.bottom));
+    const bool grips = lab.grips;
+    for (double seed : t.numbers("seeds", Range::closed(0.0, 2147483647.0, "(seed)"))) {
+        if (seed != std::floor(seed)) t.fail("seeds", fmt::format("expected whole seeds, got {:g}", seed));
+        if (std::find(lab.seeds.begin(), lab.seeds.end(), static_cast<int>(seed)) != lab.seeds.end())
+            t.fail("seeds", fmt::format("seed {:g} is given twice: each seed is one independent sample", seed));
+        lab.seeds.push_back(static_cast<int>(seed));
+    }
+    lab.residual_strain = t.number("residual_strain", lab.residual_strain, Range::half_open(0.0, 1.0, "(axial strain)"));
+    if (!(lab.residual_strain > 0.0)) t.fail("residual_strain", "expected an axial strain > 0");
+    if (grips)
+        for (const std::string& grip : {lab.top, lab.bottom})
+            if (!has_group(s, grip))
+                t.fail(grip == lab.top ? "top" : "bottom",
+                       fmt::format("no [[group]] named \"{}\": a {} test moves two grips, the groups "
+                                   "of the specimen's end layers (top_layer, bottom_layer)", grip, test));
+    if (lab.test != LabSpec::Test::biaxial && !grips)
+        for (const std::string& platen : {lab.top, lab.bottom})
+            if (std::none_of(s.walls.begin(), s.walls.end(), [&](const WallSpec& w) { return w.name == platen; }))
+                t.fail(platen == lab.top ? "top" : "bottom",
+                       fmt::format("no [[wall]] named \"{}\": a {} test needs two platens, top and bottom{}", platen, test,
+                                   lab.test == LabSpec::Test::ucs ? " (or two grips: [[group]]s of its end layers)" : ""));
+    if (lab.test == LabSpec::Test::biaxial && !s.packing.periodic)
+        t.fail("test", "a biaxial test runs in a periodic cell (the lateral stress held by the cell's servo)");
+    t.finish();
+}
+
+/// The walls and groups a stage names, as indices; two stages of one name are refused.
+void resolve_stage_references(Scenario& s, std::size_t k, const std::string& fname) {
+    StageSpec& st = s.stages[k];
+    for (std::size_t w = 0; w < st.wall_names.size(); ++w) {
+        const std::vector<std::string> names = scenario_wall_names(s.packing, s.walls);
+        int idx = -1;
+        for (std::size_t q = 0; q < names.size(); ++q)
+            if (names[q] == st.wall_names[w]) idx = static_cast<int>(q);
+        if (idx < 0)
+            throw ScenarioError(fname, st.line, fmt::format("stage[{}].wall.name", k),
+                                fmt::format("no [[wall]] named \"{}\"", st.wall_names[w]));
+        st.controls.walls[w].wall = idx;
+    }
+    const auto group_index = [&](const std::string& name, const char* key) {
+        for (std::size_t q = 0; q < s.groups.size(); ++q)
+            if (s.groups[q].name == name) return static_cast<int>(q);
+        throw ScenarioError(fname, st.line, fmt::format("stage[{}].{}.group", k, key),
+                            fmt::format("no [[group]] named \"{}\"", name));
+    };
+    for (std::size_t p = 0; p < st.prescribed_groups.size(); ++p)
+        st.controls.prescribed[p].group = group_index(st.prescribed_groups[p], "prescribed");
+    for (std::size_t p = 0; p < st.force_groups.size(); ++p)
+        st.controls.forces[p].group = group_index(st.force_groups[p], "force");
+    for (std::size_t q = 0; q < k; ++q)
+        if (s.stages[q].name == st.name)
+            throw ScenarioError(fname, st.line, fmt::format("stage[{}].name", k), fmt::format("two stages are named \"{}\"", st.name));
+}
+
+/// The lab's loading stage: it exists, confines a biaxial test in compression, and is recorded.
+void resolve_lab_references(const Scenario& s, const std::string& fname) {
+    const auto loading = std::find_if(s.stages.begin(), s.stages.end(),
+                                      [&](const StageSpec& st) { return st.name == s.lab.loading_stage; });
+    if (loading == s.stages.end())
+        throw ScenarioError(fname, s.lab.line, "lab.loading_stage", fmt::format("no [[stage]] named \"{}\"", s.lab.loading_stage));
+    const CellControl& cell = loading->controls.cell;
+    if (s.lab.test == LabSpec::Test::biaxial && cell.xx.mode == StrainControl::Mode::stress && !(cell.xx.stress <= 0.0))
+        throw ScenarioError(fname, loading->line, fmt::format("stage.{}.cell.stress_xx", loading->name),
+                            fmt::format("the confining stress of a biaxial test is compressive or zero (the "
+                                        "unconfined periodic cell): expected stress_xx <= 0 Pa (tension positive), got {:g} Pa",
+                                        cell.xx.stress));
+    const auto recorded = std::find_if(s.stages.begin(), s.stages.end(),
+                                       [&](const StageSpec& st) { return st.name == s.output.record_from; });
+    if (!s.output.record_from.empty() && recorded > loading)
+        throw ScenarioError(fname, s.lab.line, "lab.loading_stage",
+                            fmt::format("the loading stage \"{}\" must be recorded: output.record_from = \"{}\" comes after it",
+                                        s.lab.loading_stage, s.output.record_from));
+}
+
+/// The names one table gives another (stages, groups, walls), checked once every table is read.
+void resolve_references(Scenario& s, const TableReader& top) {
+    const std::string fname = top.file();
+    for (std::size_t k = 0; k < s.stages.size(); ++k) resolve_stage_references(s, k, fname);
+    if (!s.output.cluster_report.empty() && !has_stage(s, s.output.cluster_report))
+        throw ScenarioError(fname, top.line_of("output"), "output.cluster_report",
+                            fmt::format("no [[stage]] named \"{}\"", s.output.cluster_report));
+    if (!s.output.record_from.empty() && !has_stage(s, s.output.record_from))
+        throw ScenarioError(fname, top.line_of("output"), "output.record_from",
+                            fmt::format("no [[stage]] named \"{}\"", s.output.record_from));
+    if (s.lab.test != LabSpec::Test::none) resolve_lab_references(s, fname);
+    if (!s.experiment.wave_group.empty() && !has_group(s, s.experiment.wave_group))
+        throw ScenarioError(fname, top.line_of("experiment"), "experiment.wave_group",
+                            fmt::format("no [[group]] named \"{}\"", s.experiment.wave_group));
+    for (const std::string& name : s.bonding.unbreakable_groups)
+        if (!has_group(s, name))
+            throw ScenarioError(fname, top.line_of("bonding"), "bonding.unbreakable_groups",
+                                fmt::format("no [[group]] named \"{}\"", name));
+    if (s.stages.empty() && s.experiment.kind != ExperimentSpec::Kind::bond_stiffness)
+        throw ScenarioError(fname, top.line_of("stage"), "stage", "missing: at least one [[stage]] with a name and an end");
+}
+
+/// Whether some stage has `bond = true` (read before [bonding], whose `enabled` defaults on it).
+bool cements_later(const toml::table& root) {
+    bool later = false;
+    if (const toml::array* stages = root["stage"].as_array())
+        for (const toml::node& st : *stages)
+            if (const toml::table* tt = st.as_table()) later = later || (*tt)["bond"].value_or(false);
+    return later;
+}
+
+}  // namespace
+
 Scenario load_scenario(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
     Scenario s;
     s.path = file;
@@ -623,108 +640,20 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
     s.name = top.string("name", file.stem().string());
     if (top.has("name")) require_plain_name(top, "name", s.name);
     s.seed = static_cast<std::uint64_t>(top.integer("seed", s.seed, 0, INT64_MAX));
-    if (auto t = top.table("time")) {
-        s.dt = t->number("dt", s.dt, Range::non_negative("s"));
-        if (t->has("dt")) {  // where it is set, for the run's refusal of a dt above the stable one
-            s.dt_file = t->file_of("dt");
-            s.dt_line = t->line_of("dt");
-        }
-        s.dt_safety = t->number("safety", s.dt_safety, {0.0, 1.0, true, false, ""});
-        s.dt_force = t->boolean("force", s.dt_force);
-        t->finish();
-    }
+    if (auto t = top.table("time")) read_time(*t, s);
     if (auto t = top.table("experiment")) read_experiment(*t, s.experiment);
     if (auto t = top.table("packing")) read_packing(*t, s, root["bonding"].is_table());
     else if (s.experiment.kind != ExperimentSpec::Kind::bond_stiffness)
         top.fail("packing", "missing: a [packing] table (generator = random, hex, file or deposition)");
     if (auto t = top.table("material")) read_material(*t, s.material);
-    bool cement_later = false;
-    if (const toml::array* stages = root["stage"].as_array())
-        for (const toml::node& st : *stages)
-            if (const toml::table* tt = st.as_table()) cement_later = cement_later || (*tt)["bond"].value_or(false);
+    const bool cement_later = cements_later(root);
     if (auto t = top.table("bonding")) read_bonding(*t, s.bonding, cement_later);
     else if (cement_later)
         top.fail("stage", "a stage with bond = true needs a [bonding] table (the rule and the cement applied then)");
-    for (auto& g : top.array_of_tables("group")) {
-        GroupSpec gs;
-        gs.name = g.string("name", "");
-        if (gs.name.empty()) g.fail("name", "missing: every [[group]] needs a name");
-        gs.has_box = g.has("xmin") || g.has("xmax") || g.has("ymin") || g.has("ymax");
-        gs.box = read_box(g);
-        gs.disks = disk_indices(g, "disks");
-        gs.bottom_layer = g.number("bottom_layer", 0.0, Range::non_negative("m"));
-        gs.top_layer = g.number("top_layer", 0.0, Range::non_negative("m"));
-        gs.disks_file = g.file_of("disks");
-        gs.disks_line = g.line_of("disks");
-        g.finish();
-        s.groups.push_back(gs);
-    }
-    for (auto& w : top.array_of_tables("wall")) {
-        WallSpec ws;
-        ws.name = w.string("name", "");
-        if (ws.name.empty()) w.fail("name", "missing: every [[wall]] needs a name");
-        ws.point = w.vec2("point", {0.0, 0.0}, "m");
-        ws.normal = w.vec2("normal", {0.0, 1.0}, "");
-        const double len = norm(ws.normal);
-        if (len <= 0.0) w.fail("normal", "expected a non-zero vector into the domain");
-        ws.normal = ws.normal / len;
-        ws.snap = w.boolean("snap", ws.snap);
-        ws.line = w.line();
-        w.finish();
-        s.walls.push_back(ws);
-    }
-    for (auto& r : top.array_of_tables("region")) {
-        std::string name = r.string("name", "");
-        if (name.empty()) r.fail("name", "missing: every [[region]] needs a name");
-        Region reg = read_box(r);
-        reg.name = name;
-        r.finish();
-        s.regions.push_back(reg);
-    }
-    if (auto t = top.table("lab")) {
-        LabSpec& lab = s.lab;
-        lab.line = t->line();
-        const std::string test = t->string("test", "", {"biaxial", "ucs", "brazilian", "direct_tension"});
-        if (test.empty()) t->fail("test", "missing: expected \"biaxial\", \"ucs\", \"brazilian\" or \"direct_tension\"");
-        lab.test = test == "biaxial"     ? LabSpec::Test::biaxial
-                   : test == "ucs"       ? LabSpec::Test::ucs
-                   : test == "brazilian" ? LabSpec::Test::brazilian
-                                         : LabSpec::Test::direct_tension;
-        lab.loading_stage = t->string("loading_stage", "");
-        if (lab.loading_stage.empty()) t->fail("loading_stage", "missing: the name of the [[stage]] that loads the specimen");
-        lab.top = t->string("top", lab.test == LabSpec::Test::direct_tension ? "cap_top" : "top");
-        lab.bottom = t->string("bottom", lab.test == LabSpec::Test::direct_tension ? "cap_bottom" : "bottom");
-        auto is_group = [&](const std::string& name) {
-            return std::any_of(s.groups.begin(), s.groups.end(), [&](const GroupSpec& g) { return g.name == name; });
-        };
-        // a ucs specimen is loaded by platens (walls) or by its capped ends (groups)
-        lab.grips = lab.test == LabSpec::Test::direct_tension ||
-                    (lab.test == LabSpec::Test::ucs && is_group(lab.top) && is_group(lab.bottom));
-        const bool grips = lab.grips;
-        for (double seed : t->numbers("seeds", Range::closed(0.0, 2147483647.0, "(seed)"))) {
-            if (seed != std::floor(seed)) t->fail("seeds", fmt::format("expected whole seeds, got {:g}", seed));
-            if (std::find(lab.seeds.begin(), lab.seeds.end(), static_cast<int>(seed)) != lab.seeds.end())
-                t->fail("seeds", fmt::format("seed {:g} is given twice: each seed is one independent sample", seed));
-            lab.seeds.push_back(static_cast<int>(seed));
-        }
-        lab.residual_strain = t->number("residual_strain", lab.residual_strain, Range::half_open(0.0, 1.0, "(axial strain)"));
-        if (!(lab.residual_strain > 0.0)) t->fail("residual_strain", "expected an axial strain > 0");
-        if (grips)
-            for (const std::string& grip : {lab.top, lab.bottom})
-                if (std::none_of(s.groups.begin(), s.groups.end(), [&](const GroupSpec& g) { return g.name == grip; }))
-                    t->fail(grip == lab.top ? "top" : "bottom",
-                            fmt::format("no [[group]] named \"{}\": a {} test moves two grips, the groups "
-                                        "of the specimen's end layers (top_layer, bottom_layer)", grip, test));
-        if (lab.test != LabSpec::Test::biaxial && !grips)
-            for (const std::string& platen : {lab.top, lab.bottom})
-                if (std::none_of(s.walls.begin(), s.walls.end(), [&](const WallSpec& w) { return w.name == platen; }))
-                    t->fail(platen == lab.top ? "top" : "bottom",
-                            fmt::format("no [[wall]] named \"{}\": a {} test needs two platens, top and bottom{}", platen, test,
-                                        lab.test == LabSpec::Test::ucs ? " (or two grips: [[group]]s of its end layers)" : ""));
-        if (lab.test == LabSpec::Test::biaxial && !s.packing.periodic)
-            t->fail("test", "a biaxial test runs in a periodic cell (the lateral stress held by the cell's servo)");
-        t->finish();
-    }
+    for (auto& g : top.array_of_tables("group")) s.groups.push_back(read_group(g));
+    for (auto& w : top.array_of_tables("wall")) s.walls.push_back(read_wall(w));
+    for (auto& r : top.array_of_tables("region")) s.regions.push_back(read_region(r));
+    if (auto t = top.table("lab")) read_lab(*t, s);
     ColumnSet columns{s.regions, false, scenario_wall_names(s.packing, s.walls), s.lab.test};
     if (auto t = top.table("output")) read_output(*t, s.output, columns);
     top.table("sweep");  // a sweep's own table, read by `dembond sweep` (include/dembond/sweep.hpp)
@@ -736,72 +665,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::vector<std:
         s.stages.push_back(spec);
     }
     top.finish();
-
-    // cross-references
-    auto find_line = [&](const std::string& key) { return top.line_of(key); };
-    for (std::size_t k = 0; k < s.stages.size(); ++k) {
-        StageSpec& st = s.stages[k];
-        for (std::size_t w = 0; w < st.wall_names.size(); ++w) {
-            const std::vector<std::string> names = scenario_wall_names(s.packing, s.walls);
-            int idx = -1;
-            for (std::size_t q = 0; q < names.size(); ++q)
-                if (names[q] == st.wall_names[w]) idx = static_cast<int>(q);
-            if (idx < 0)
-                throw ScenarioError(fname, st.line, fmt::format("stage[{}].wall.name", k),
-                                    fmt::format("no [[wall]] named \"{}\"", st.wall_names[w]));
-            st.controls.walls[w].wall = idx;
-        }
-        const auto group_index = [&](const std::string& name, const char* key) {
-            for (std::size_t q = 0; q < s.groups.size(); ++q)
-                if (s.groups[q].name == name) return static_cast<int>(q);
-            throw ScenarioError(fname, st.line, fmt::format("stage[{}].{}.group", k, key),
-                                fmt::format("no [[group]] named \"{}\"", name));
-        };
-        for (std::size_t p = 0; p < st.prescribed_groups.size(); ++p)
-            st.controls.prescribed[p].group = group_index(st.prescribed_groups[p], "prescribed");
-        for (std::size_t p = 0; p < st.force_groups.size(); ++p)
-            st.controls.forces[p].group = group_index(st.force_groups[p], "force");
-        for (std::size_t q = 0; q < k; ++q)
-            if (s.stages[q].name == st.name)
-                throw ScenarioError(fname, st.line, fmt::format("stage[{}].name", k),
-                                    fmt::format("two stages are named \"{}\"", st.name));
-    }
-    if (!s.output.cluster_report.empty() &&
-        std::none_of(s.stages.begin(), s.stages.end(), [&](const StageSpec& st) { return st.name == s.output.cluster_report; }))
-        throw ScenarioError(fname, find_line("output"), "output.cluster_report",
-                            fmt::format("no [[stage]] named \"{}\"", s.output.cluster_report));
-    if (!s.output.record_from.empty() &&
-        std::none_of(s.stages.begin(), s.stages.end(), [&](const StageSpec& st) { return st.name == s.output.record_from; }))
-        throw ScenarioError(fname, find_line("output"), "output.record_from",
-                            fmt::format("no [[stage]] named \"{}\"", s.output.record_from));
-    if (s.lab.test != LabSpec::Test::none) {
-        const auto loading = std::find_if(s.stages.begin(), s.stages.end(),
-                                          [&](const StageSpec& st) { return st.name == s.lab.loading_stage; });
-        if (loading == s.stages.end())
-            throw ScenarioError(fname, s.lab.line, "lab.loading_stage", fmt::format("no [[stage]] named \"{}\"", s.lab.loading_stage));
-        const CellControl& cell = loading->controls.cell;
-        if (s.lab.test == LabSpec::Test::biaxial && cell.xx.mode == StrainControl::Mode::stress && !(cell.xx.stress <= 0.0))
-            throw ScenarioError(fname, loading->line, fmt::format("stage.{}.cell.stress_xx", loading->name),
-                                fmt::format("the confining stress of a biaxial test is compressive or zero (the "
-                                            "unconfined periodic cell): expected stress_xx <= 0 Pa (tension positive), got {:g} Pa",
-                                            cell.xx.stress));
-        const auto recorded = std::find_if(s.stages.begin(), s.stages.end(),
-                                           [&](const StageSpec& st) { return st.name == s.output.record_from; });
-        if (!s.output.record_from.empty() && recorded > loading)
-            throw ScenarioError(fname, s.lab.line, "lab.loading_stage",
-                                fmt::format("the loading stage \"{}\" must be recorded: output.record_from = \"{}\" comes after it",
-                                            s.lab.loading_stage, s.output.record_from));
-    }
-    if (!s.experiment.wave_group.empty() &&
-        std::none_of(s.groups.begin(), s.groups.end(), [&](const GroupSpec& g) { return g.name == s.experiment.wave_group; }))
-        throw ScenarioError(fname, find_line("experiment"), "experiment.wave_group",
-                            fmt::format("no [[group]] named \"{}\"", s.experiment.wave_group));
-    for (const std::string& name : s.bonding.unbreakable_groups)
-        if (std::none_of(s.groups.begin(), s.groups.end(), [&](const GroupSpec& g) { return g.name == name; }))
-            throw ScenarioError(fname, find_line("bonding"), "bonding.unbreakable_groups",
-                                fmt::format("no [[group]] named \"{}\"", name));
-    if (s.stages.empty() && s.experiment.kind != ExperimentSpec::Kind::bond_stiffness)
-        throw ScenarioError(fname, find_line("stage"), "stage", "missing: at least one [[stage]] with a name and an end");
+    resolve_references(s, top);
     return s;
 }
 
