@@ -133,4 +133,30 @@ void clear_previous_outputs(const fs::path& dir, const std::string& cluster_file
     }
 }
 
+std::string out_of_memory_message() {
+    return "out of memory: the set-up or the run needs more memory than this process may have (the machine's, its "
+           "cgroup's limit or ulimit -v); use fewer disks";
+}
+
+void check_output_dir(const std::filesystem::path& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw std::runtime_error(fmt::format("cannot create the output folder {}: {}", dir.string(), ec.message()));
+    // a file of our own (O_EXCL: never one that is there, or a link), written and synced, so
+    // that a disk without room fails here, with the system's reason: a small write may
+    // succeed and the space run out only at the sync
+    const auto probe = dir / ".dembond-write-test";
+    std::filesystem::remove(probe, ec);
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    int err = fd < 0 ? errno : 0;
+    if (fd >= 0) {
+        if (::write(fd, "ok", 2) != 2 || ::fsync(fd) != 0) err = errno ? errno : EIO;
+        if (::close(fd) != 0 && err == 0) err = errno;
+        std::filesystem::remove(probe, ec);
+    }
+    if (err != 0)
+        throw std::runtime_error(
+            fmt::format("cannot write into the output folder {}: {}", dir.string(), std::strerror(err)));
+}
+
 }  // namespace dembond
