@@ -169,73 +169,9 @@ py::dict run_result(const RunResult& r) {
     return d;
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_dembond, m) {
-    m.doc() = "dembond's run layer (see the dembond package and docs/python.md)";
-
-    // ScenarioError: a ValueError with the file, line and key of include/dembond/scenario.hpp
-    static py::handle scenario_error = py::exception<ScenarioError>(m, "ScenarioError", PyExc_ValueError).release();
-    py::register_exception_translator([](std::exception_ptr p) {
-        try {
-            if (p) std::rethrow_exception(p);
-        } catch (const ScenarioError& e) {
-            py::object err = py::reinterpret_borrow<py::object>(scenario_error)(e.what());
-            err.attr("file") = e.file();
-            err.attr("line") = e.line();
-            err.attr("key") = e.key();
-            PyErr_SetObject(scenario_error.ptr(), err.ptr());
-        }
-    });
-
-    py::class_<Scenario>(m, "Scenario")
-        .def_property_readonly("name", [](const Scenario& s) { return s.name; })
-        .def_property_readonly("path", [](const Scenario& s) { return s.path.string(); })
-        .def_property_readonly("seed", [](const Scenario& s) { return s.seed; })
-        .def_property_readonly("overrides", [](const Scenario& s) { return s.overrides; })
-        .def_property_readonly("stages", [](const Scenario& s) {
-            std::vector<std::string> names;
-            for (const StageSpec& st : s.stages) names.push_back(st.name);
-            return names;
-        })
-        .def_property_readonly("is_plain_run", [](const Scenario& s) { return s.experiment.kind == ExperimentSpec::Kind::run; })
-        .def_property_readonly("kind", [](const Scenario& s) {  // [experiment] kind, as the file names it
-            switch (s.experiment.kind) {
-                case ExperimentSpec::Kind::run: return "run";
-                case ExperimentSpec::Kind::bond_stiffness: return "bond-stiffness";
-                case ExperimentSpec::Kind::sweep: return "sweep";
-            }
-            return "run";
-        })
-        .def("__repr__", [](const Scenario& s) { return fmt::format("<dembond.Scenario {} ({})>", s.name, s.path.string()); });
-
-    m.attr("__version__") = DEMBOND_VERSION;  // the project's version (CMakeLists.txt)
-
-    m.def("_load", [](const std::string& path, const std::vector<std::string>& sets) { return load_scenario(path, sets); },
-          py::arg("path"), py::arg("sets"));
-    // the runs of a sweep experiment ([experiment] kind = "sweep"), each a plain run, as
-    // `dembond run` of the file runs them: (label, value, overrides, scenario)
-    m.def("_experiment_sweep_cases", [](const Scenario& base) {
-        std::vector<std::tuple<std::string, double, std::vector<std::string>, Scenario>> out;
-        for (const ExperimentSweepCase& c : experiment_sweep_cases(base, base.overrides)) {
-            Scenario sc = load_scenario(base.path, c.overrides);
-            sc.experiment.kind = ExperimentSpec::Kind::run;  // one run of the sweep (src/run/experiment.cpp)
-            out.emplace_back(c.label, c.value, c.overrides, std::move(sc));
-        }
-        return out;
-    });
-    // a `dembond sweep` file's [sweep] table, read and checked as the CLI reads it:
-    // (scenario file, keys, [(folder, values as TOML text, overrides)])
-    m.def("_sweep_file", [](const std::string& path) {
-        const SweepSpec spec = read_sweep(path);
-        std::vector<std::string> keys;
-        for (const SweepKey& k : spec.keys) keys.push_back(k.key);
-        std::vector<std::tuple<std::string, std::vector<std::string>, std::vector<std::string>>> cases;
-        for (const SweepCase& c : sweep_cases(spec)) cases.emplace_back(c.folder, c.values, c.overrides);
-        return std::make_tuple(spec.scenario.string(), keys, cases);
-    });
-
-    py::class_<ScenarioRun>(m, "_Run")
+/// _Run: the run: made, stepped, interrupted, finished; where it is.
+void bind_run_control(py::class_<ScenarioRun>& run) {
+    run
         .def(py::init([](const Scenario& s, const std::string& out, int threads, bool resume) {
                  if (s.experiment.kind != ExperimentSpec::Kind::run)
                      throw py::value_error(
@@ -284,7 +220,12 @@ PYBIND11_MODULE(_dembond, m) {
         })
         .def_property_readonly("time", [](ScenarioRun& r) { return r.simulation().world().time; })
         .def_property_readonly("step_count", [](ScenarioRun& r) { return r.simulation().world().step; })
-        .def_property_readonly("dt", [](ScenarioRun& r) { return r.simulation().world().dt; })
+        .def_property_readonly("dt", [](ScenarioRun& r) { return r.simulation().world().dt; });
+}
+
+/// _Run: the World as numpy views and copies: disks, groups, bonds, contacts, the cell, the stress, the series columns.
+void bind_run_state(py::class_<ScenarioRun>& run) {
+    run
         // the disks: views into the World's arrays (no copies; writable where a script may edit)
         .def_property("x", [](py::object self) { return vec2_view(self.cast<ScenarioRun&>().simulation().world().disks.position, self); },
                       [](ScenarioRun& r, py::array_t<double, py::array::c_style | py::array::forcecast> a) {
@@ -365,7 +306,12 @@ PYBIND11_MODULE(_dembond, m) {
             py::dict d;
             for (std::size_t k = 0; k < values.size(); ++k) d[py::str(r.sampler().names()[k])] = values[k];
             return d;
-        })
+        });
+}
+
+/// _Run: what a run may change between steps: the cell, the walls, the groups' motion and forces, the damping.
+void bind_run_loading(py::class_<ScenarioRun>& run) {
+    run
         // changes between steps
         // all the changes of one Simulation.set_cell call, applied to a copy of the controls and
         // checked as the reader checks [stage.cell] (cell_control_problem) before any is kept:
@@ -455,7 +401,12 @@ PYBIND11_MODULE(_dembond, m) {
             Controls c = r.simulation().controls();
             c.local_damping = local;
             r.simulation().set_controls(c);
-        })
+        });
+}
+
+/// _Run: the contacts' and bonds' parameters (ParameterSpec::settable), and the bonds themselves.
+void bind_run_materials(py::class_<ScenarioRun>& run) {
+    run
         // all the keys of one call applied to a copy of the material, kept only when every one
         // is good: a bad key raises with nothing changed (it used to leave the keys before it set)
         .def("set_material", [](ScenarioRun& r, const std::vector<std::pair<std::string, double>>& values) {
@@ -529,4 +480,77 @@ PYBIND11_MODULE(_dembond, m) {
             r.simulation().refresh_forces();
             return k;
         }, py::arg("i"), py::arg("j"), py::arg("alpha") = 0.5, py::arg("crack_fraction") = 0.0, py::arg("material") = 0);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_dembond, m) {
+    m.doc() = "dembond's run layer (see the dembond package and docs/python.md)";
+
+    // ScenarioError: a ValueError with the file, line and key of include/dembond/scenario.hpp
+    static py::handle scenario_error = py::exception<ScenarioError>(m, "ScenarioError", PyExc_ValueError).release();
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const ScenarioError& e) {
+            py::object err = py::reinterpret_borrow<py::object>(scenario_error)(e.what());
+            err.attr("file") = e.file();
+            err.attr("line") = e.line();
+            err.attr("key") = e.key();
+            PyErr_SetObject(scenario_error.ptr(), err.ptr());
+        }
+    });
+
+    py::class_<Scenario>(m, "Scenario")
+        .def_property_readonly("name", [](const Scenario& s) { return s.name; })
+        .def_property_readonly("path", [](const Scenario& s) { return s.path.string(); })
+        .def_property_readonly("seed", [](const Scenario& s) { return s.seed; })
+        .def_property_readonly("overrides", [](const Scenario& s) { return s.overrides; })
+        .def_property_readonly("stages", [](const Scenario& s) {
+            std::vector<std::string> names;
+            for (const StageSpec& st : s.stages) names.push_back(st.name);
+            return names;
+        })
+        .def_property_readonly("is_plain_run", [](const Scenario& s) { return s.experiment.kind == ExperimentSpec::Kind::run; })
+        .def_property_readonly("kind", [](const Scenario& s) {  // [experiment] kind, as the file names it
+            switch (s.experiment.kind) {
+                case ExperimentSpec::Kind::run: return "run";
+                case ExperimentSpec::Kind::bond_stiffness: return "bond-stiffness";
+                case ExperimentSpec::Kind::sweep: return "sweep";
+            }
+            return "run";
+        })
+        .def("__repr__", [](const Scenario& s) { return fmt::format("<dembond.Scenario {} ({})>", s.name, s.path.string()); });
+
+    m.attr("__version__") = DEMBOND_VERSION;  // the project's version (CMakeLists.txt)
+
+    m.def("_load", [](const std::string& path, const std::vector<std::string>& sets) { return load_scenario(path, sets); },
+          py::arg("path"), py::arg("sets"));
+    // the runs of a sweep experiment ([experiment] kind = "sweep"), each a plain run, as
+    // `dembond run` of the file runs them: (label, value, overrides, scenario)
+    m.def("_experiment_sweep_cases", [](const Scenario& base) {
+        std::vector<std::tuple<std::string, double, std::vector<std::string>, Scenario>> out;
+        for (const ExperimentSweepCase& c : experiment_sweep_cases(base, base.overrides)) {
+            Scenario sc = load_scenario(base.path, c.overrides);
+            sc.experiment.kind = ExperimentSpec::Kind::run;  // one run of the sweep (src/run/experiment.cpp)
+            out.emplace_back(c.label, c.value, c.overrides, std::move(sc));
+        }
+        return out;
+    });
+    // a `dembond sweep` file's [sweep] table, read and checked as the CLI reads it:
+    // (scenario file, keys, [(folder, values as TOML text, overrides)])
+    m.def("_sweep_file", [](const std::string& path) {
+        const SweepSpec spec = read_sweep(path);
+        std::vector<std::string> keys;
+        for (const SweepKey& k : spec.keys) keys.push_back(k.key);
+        std::vector<std::tuple<std::string, std::vector<std::string>, std::vector<std::string>>> cases;
+        for (const SweepCase& c : sweep_cases(spec)) cases.emplace_back(c.folder, c.values, c.overrides);
+        return std::make_tuple(spec.scenario.string(), keys, cases);
+    });
+
+    py::class_<ScenarioRun> run(m, "_Run");
+    bind_run_control(run);
+    bind_run_state(run);
+    bind_run_loading(run);
+    bind_run_materials(run);
 }

@@ -317,6 +317,42 @@ int cmd_lab(std::vector<std::string> tests, const std::string& material, const s
     return run_and_report(batch, cases, cases.size(), dir, engine, jobs, [&] { suite->write_card(); });
 }
 
+/// `dembond bench`'s options, into `bo` and `no_simd`.
+CLI::App* add_bench_command(CLI::App& app, bench::BenchOptions& bo, bool& no_simd) {
+    CLI::App* benchmark = app.add_subcommand("bench", "throughput benchmark against peer codes (docs/performance.md)");
+    benchmark->add_option("problem", bo.problem, "hex2d (the LAMMPS problem), lattice-bonded (the bonded lattice) or biaxial-bonded (a cemented sample sheared)")
+        ->check(CLI::IsMember({"hex2d", "lattice-bonded", "biaxial-bonded"}));
+    benchmark->add_option("--steps", bo.steps, "timed steps (default 2000)")->check(CLI::Range(0, 100000000));
+    benchmark->add_option("--warmup", bo.warmup, "untimed steps first (default 100 / 200)")->check(CLI::Range(0, 100000000));
+    benchmark->add_option("--threads", bo.threads, "force evaluation threads")->check(CLI::Range(1, 256));
+    benchmark->add_option("--cells", bo.cells, "lattice side (default 316 hex cells / 200 disks)")->check(CLI::Range(3, 100000));
+    benchmark->add_option("--disks", bo.disks, "biaxial-bonded: disks (default 20000)")->check(CLI::Range(50, 10000000));
+    benchmark->add_option("--skin", bo.skin, "Verlet skin as a fraction of the radius");
+    benchmark->add_flag("--generator-order", bo.generator_order, "biaxial-bonded: disks in the random generator's order (by radius), not in rows");
+    benchmark->add_option("--write-sample", bo.write_sample,
+                          "biaxial-bonded: write the timed sample (after the warm-up) to this folder as disks.csv, bonds.csv, cell.csv, for bench/peers/esys-biaxial.py");
+    benchmark->add_flag("--reference", bo.reference, "run the plain serial reference path");
+    benchmark->add_flag("--no-simd", no_simd, "fast path without its AVX-512 kernels (the scalar loops)");
+    return benchmark;
+}
+
+/// `dembond bench`: one benchmark, its line and its JSON on stdout.
+int cmd_bench(bench::BenchOptions bo, bool no_simd) {
+    try {
+        bo.simd = !no_simd;
+        const bench::BenchResult r = bench::run_bench(bo);
+        fmt::print("{}: {} disks, {} bonds, {} steps in {:.3f} s with {} thread(s): {:.4g} particle-steps/s, "
+                   "peak memory {:.0f} bytes/disk\n",
+                   r.problem, r.particles, r.bonds, r.steps, r.seconds, r.threads, r.particle_steps_per_s,
+                   r.particles ? double(r.peak_rss_bytes) / double(r.particles) : 0.0);
+        fmt::print("{}\n", r.json());
+        return 0;
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return 2;
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -383,40 +419,13 @@ int main(int argc, char** argv) {
     calibrate->add_option("--threads", threads, "threads per run")->check(CLI::Range(1, 256));
 
     bench::BenchOptions bo;
-    auto* benchmark = app.add_subcommand("bench", "throughput benchmark against peer codes (docs/performance.md)");
-    benchmark->add_option("problem", bo.problem, "hex2d (the LAMMPS problem), lattice-bonded (the bonded lattice) or biaxial-bonded (a cemented sample sheared)")
-        ->check(CLI::IsMember({"hex2d", "lattice-bonded", "biaxial-bonded"}));
-    benchmark->add_option("--steps", bo.steps, "timed steps (default 2000)")->check(CLI::Range(0, 100000000));
-    benchmark->add_option("--warmup", bo.warmup, "untimed steps first (default 100 / 200)")->check(CLI::Range(0, 100000000));
-    benchmark->add_option("--threads", bo.threads, "force evaluation threads")->check(CLI::Range(1, 256));
-    benchmark->add_option("--cells", bo.cells, "lattice side (default 316 hex cells / 200 disks)")->check(CLI::Range(3, 100000));
-    benchmark->add_option("--disks", bo.disks, "biaxial-bonded: disks (default 20000)")->check(CLI::Range(50, 10000000));
-    benchmark->add_option("--skin", bo.skin, "Verlet skin as a fraction of the radius");
-    benchmark->add_flag("--generator-order", bo.generator_order, "biaxial-bonded: disks in the random generator's order (by radius), not in rows");
-    benchmark->add_option("--write-sample", bo.write_sample,
-                          "biaxial-bonded: write the timed sample (after the warm-up) to this folder as disks.csv, bonds.csv, cell.csv, for bench/peers/esys-biaxial.py");
-    benchmark->add_flag("--reference", bo.reference, "run the plain serial reference path");
     bool no_simd = false;
-    benchmark->add_flag("--no-simd", no_simd, "fast path without its AVX-512 kernels (the scalar loops)");
+    auto* benchmark = add_bench_command(app, bo, no_simd);
 
     auto* laws = app.add_subcommand("laws", "print the laws' keys of [material] and [bonding] (docs/scenario.md's tables)");
 
     if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
-    if (*benchmark) {
-        try {
-            bo.simd = !no_simd;
-            const bench::BenchResult r = bench::run_bench(bo);
-            fmt::print("{}: {} disks, {} bonds, {} steps in {:.3f} s with {} thread(s): {:.4g} particle-steps/s, "
-                       "peak memory {:.0f} bytes/disk\n",
-                       r.problem, r.particles, r.bonds, r.steps, r.seconds, r.threads, r.particle_steps_per_s,
-                       r.particles ? double(r.peak_rss_bytes) / double(r.particles) : 0.0);
-            fmt::print("{}\n", r.json());
-            return 0;
-        } catch (const std::exception& e) {
-            fmt::print(stderr, "error: {}\n", e.what());
-            return 2;
-        }
-    }
+    if (*benchmark) return cmd_bench(bo, no_simd);
     // the engine's options: --threads, then the test hooks of the environment (DEMBOND_THREADS, ...)
     SimulationOptions engine;
     engine.threads = threads;
