@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "dembond/columns.hpp"
+#include "dembond/laws.hpp"
 #include "dembond/scenario.hpp"
 #include "support/builders.hpp"
 
@@ -103,43 +104,51 @@ std::optional<double> literal(const std::string& text) {
 
 using Accessor = std::function<double(const Scenario&)>;
 
-/// The scenario value behind each documented key with a literal default.
+/// The number (or flag) `p` of `owner`, as a double.
+template <class Owner>
+double value_of(const ParameterSpec<Owner>& p, const Owner& owner) {
+    return p.number ? owner.*p.number : double(owner.*p.flag);
+}
+
+/// The declared parameters of `specs` that are numbers or flags with a literal default (not
+/// "kn/2"), under SECTION.KEY.
+template <class Owner, class Get>
+void add_declared(std::map<std::string, Accessor>& a, const char* section, std::span<const ParameterSpec<Owner>> specs,
+                  Get owner_of) {
+    for (const ParameterSpec<Owner>& p : specs)
+        if ((p.number || p.flag) && !p.default_doc)
+            a[std::string(section) + "." + p.key] = [&p, owner_of](const Scenario& s) { return value_of(p, owner_of(s)); };
+}
+
+/// The scenario value behind each documented key with a literal default: the laws' parameters
+/// from their declarations (include/dembond/laws.hpp), the other keys by hand.
 const std::map<std::string, Accessor>& accessors() {
-    static const std::map<std::string, Accessor> a = {
-        {"seed", [](const Scenario& s) { return double(s.seed); }},
-        {"time.dt", [](const Scenario& s) { return s.dt; }},
-        {"time.safety", [](const Scenario& s) { return s.dt_safety; }},
-        {"time.force", [](const Scenario& s) { return double(s.dt_force); }},
-        {"material.density", [](const Scenario& s) { return s.material.density; }},
-        {"material.kn", [](const Scenario& s) { return s.material.kn; }},
-        {"material.E", [](const Scenario& s) { return s.material.E; }},
-        {"material.nu", [](const Scenario& s) { return s.material.nu; }},
-        {"material.friction", [](const Scenario& s) { return s.material.friction; }},
-        {"lab.residual_strain", [](const Scenario& s) { return s.lab.residual_strain; }},
-        {"material.damping_ratio", [](const Scenario& s) { return s.material.damping_ratio; }},
-        {"material.shear_damping_ratio", [](const Scenario& s) { return s.material.shear_damping_ratio; }},
-        {"material.rolling_friction", [](const Scenario& s) { return s.material.rolling_friction; }},
-        {"material.rolling_stiffness_factor", [](const Scenario& s) { return s.material.rolling_stiffness_factor; }},
-        {"bonding.gap_ratio", [](const Scenario& s) { return s.bonding.gap_ratio; }},
-        {"bonding.face_friction", [](const Scenario& s) { return s.bonding.material.face_friction; }},
-        {"bonding.min_delta", [](const Scenario& s) { return s.bonding.min_delta; }},
-        {"bonding.alpha", [](const Scenario& s) { return s.bonding.alpha.min; }},
-        {"bonding.initial_crack", [](const Scenario& s) { return s.bonding.initial_crack.min; }},
-        {"bonding.E", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).E; }},
-        {"bonding.nu", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).nu; }},
-        {"bonding.T", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).T; }},
-        {"bonding.crack_speed", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).crack_speed; }},
-        {"bonding.residual_ligament", [](const Scenario& s) { return law_or_defaults<TrentCement>(s.bonding.material).residual_ligament; }},
-        {"bonding.breakable", [](const Scenario& s) { return double(s.bonding.material.breakable); }},
-        {"bonding.damping_ratio", [](const Scenario& s) { return s.bonding.material.damping_ratio; }},
-        {"bonding.kn", [](const Scenario& s) { return law_or_defaults<LinearBondSprings>(s.bonding.material).kn; }},
-        {"bonding.kr", [](const Scenario& s) { return law_or_defaults<LinearBondSprings>(s.bonding.material).kr; }},
-        {"bonding.tensile_strength", [](const Scenario& s) { return law_or_defaults<LinearBondSprings>(s.bonding.material).tensile_strength; }},
-        {"output.every", [](const Scenario& s) { return double(s.output.series_every); }},
-        {"output.snapshots", [](const Scenario& s) { return double(s.output.snapshots); }},
-        {"output.snapshot_every", [](const Scenario& s) { return double(s.output.snapshot_every); }},
-        {"output.checkpoint_every", [](const Scenario& s) { return double(s.output.checkpoint_every); }},
-    };
+    static const std::map<std::string, Accessor> a = [] {
+        std::map<std::string, Accessor> a = {
+            {"seed", [](const Scenario& s) { return double(s.seed); }},
+            {"time.dt", [](const Scenario& s) { return s.dt; }},
+            {"time.safety", [](const Scenario& s) { return s.dt_safety; }},
+            {"time.force", [](const Scenario& s) { return double(s.dt_force); }},
+            {"lab.residual_strain", [](const Scenario& s) { return s.lab.residual_strain; }},
+            {"bonding.gap_ratio", [](const Scenario& s) { return s.bonding.gap_ratio; }},
+            {"bonding.min_delta", [](const Scenario& s) { return s.bonding.min_delta; }},
+            {"bonding.alpha", [](const Scenario& s) { return s.bonding.alpha.min; }},
+            {"bonding.initial_crack", [](const Scenario& s) { return s.bonding.initial_crack.min; }},
+            {"output.every", [](const Scenario& s) { return double(s.output.series_every); }},
+            {"output.snapshots", [](const Scenario& s) { return double(s.output.snapshots); }},
+            {"output.snapshot_every", [](const Scenario& s) { return double(s.output.snapshot_every); }},
+            {"output.checkpoint_every", [](const Scenario& s) { return double(s.output.checkpoint_every); }},
+        };
+        for (const MaterialParameters& table : material_parameters())
+            add_declared(a, "material", table.parameters, [](const Scenario& s) -> const DiskMaterial& { return s.material; });
+        for_each_bond_law([&]<class Law>(std::type_identity<Law>) {
+            add_declared(a, "bonding", Law::parameters(),
+                         [](const Scenario& s) { return law_or_defaults<Law>(s.bonding.material); });
+        });
+        add_declared(a, "bonding", BondMaterial::parameters(),
+                     [](const Scenario& s) -> const BondMaterial& { return s.bonding.material; });
+        return a;
+    }();
     return a;
 }
 
