@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "dembond/laws.hpp"
 #include "dembond/scenario.hpp"
@@ -27,6 +28,14 @@ std::string doc_range(const ParameterRange& r) {
     return "any";
 }
 
+/// `"a"`, `"b"` or `"c"`.
+std::string one_of(const std::vector<std::string>& names) {
+    std::string out;
+    for (std::size_t k = 0; k < names.size(); ++k)
+        out += fmt::format("{}`\"{}\"`", k == 0 ? "" : k + 1 == names.size() ? " or " : ", ", names[k]);
+    return out;
+}
+
 /// One row a parameter: key, default (of a default-made `Owner`), unit, range, owner, meaning.
 template <class Owner>
 void add_rows(std::string& out, const char* owner_name, std::span<const ParameterSpec<Owner>> specs) {
@@ -36,12 +45,7 @@ void add_rows(std::string& out, const char* owner_name, std::span<const Paramete
         if (p.number) fallback = fmt::format("{:g}", defaults.*p.number), range = doc_range(p.range);
         else if (p.flag) fallback = defaults.*p.flag ? "true" : "false";
         else fallback = fmt::format("`\"{}\"`", p.choice.names[p.choice.get(defaults)]);
-        if (p.choice.names.size() > 0) {
-            range.clear();
-            for (std::size_t k = 0; k < p.choice.names.size(); ++k)
-                range += fmt::format("{}`\"{}\"`", k == 0 ? "" : k + 1 == p.choice.names.size() ? " or " : ", ",
-                                     p.choice.names[k]);
-        }
+        if (p.choice.names.size() > 0) range = one_of({p.choice.names.begin(), p.choice.names.end()});
         out += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", p.key, p.default_doc ? p.default_doc : fallback,
                            p.number ? doc_unit(p.unit) : "-", range, owner_name, p.doc);
     }
@@ -49,16 +53,25 @@ void add_rows(std::string& out, const char* owner_name, std::span<const Paramete
 
 constexpr const char* kHeader = "| key | default | unit | range | of | meaning |\n|---|---|---|---|---|---|\n";
 
+/// The row of the key that picks the law (contact_model, model) from the registry's names.
+std::string law_row(const char* key, const std::vector<std::string>& laws, const char* meaning) {
+    return fmt::format("| `{}` | `\"{}\"` | - | {} | - | {} |\n", key, laws.front(), one_of(laws), meaning);
+}
+
 }  // namespace
 
 std::string material_parameter_table() {
-    std::string out = kHeader;
+    std::vector<std::string> laws;
+    for (const ContactLawSpec& law : contact_laws()) laws.push_back(law.name);
+    std::string out = kHeader + law_row("contact_model", laws, "the contact law (docs/model.md §4, §4b); each law's keys are below");
     for (const MaterialParameters& table : material_parameters()) add_rows(out, table.owner, table.parameters);
     return out;
 }
 
 std::string bond_parameter_table() {
-    std::string out = kHeader;
+    std::vector<std::string> laws;
+    for_each_bond_law([&]<class Law>(std::type_identity<Law>) { laws.push_back(Law::name); });
+    std::string out = kHeader + law_row("model", laws, "the bond law (docs/model.md §5-§9); each law's keys are below");
     for_each_bond_law([&]<class Law>(std::type_identity<Law>) {
         add_rows(out, fmt::format("`{}`", Law::name).c_str(), Law::parameters());
     });
