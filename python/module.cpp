@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -17,6 +18,7 @@
 
 #include "dembond/experiment.hpp"
 #include "dembond/generate.hpp"
+#include "dembond/laws.hpp"
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/series.hpp"
@@ -116,6 +118,43 @@ std::int64_t drive(ScenarioRun& run, More&& more) {
     return taken;
 }
 
+// ---- the parameters a run may change (ParameterSpec::settable) --------------------------
+
+/// The field of `owner` that the settable number `key` of `specs` names, or null.
+template <class Owner>
+double* settable_field(std::span<const ParameterSpec<Owner>> specs, std::string_view key, Owner& owner) {
+    const ParameterSpec<Owner>* p = find_parameter(specs, key);
+    return p && p->settable && p->number ? &(owner.*p->number) : nullptr;
+}
+
+template <class Owner>
+void add_settable_keys(std::vector<std::string>& keys, std::span<const ParameterSpec<Owner>> specs) {
+    for (const ParameterSpec<Owner>& p : specs)
+        if (p.settable) keys.push_back(p.key);
+}
+
+/// set_material's keys, in the order of the declaration.
+std::vector<std::string> settable_material_keys() {
+    std::vector<std::string> keys;
+    for (const MaterialParameters& table : material_parameters()) add_settable_keys(keys, table.parameters);
+    return keys;
+}
+
+/// set_bond_material's keys: every law's, then the shared ones.
+std::vector<std::string> settable_bond_keys() {
+    std::vector<std::string> keys;
+    for_each_bond_law([&]<class Law>(std::type_identity<Law>) { add_settable_keys(keys, Law::parameters()); });
+    add_settable_keys(keys, BondMaterial::parameters());
+    return keys;
+}
+
+/// "a, b or c".
+std::string one_of(const std::vector<std::string>& keys) {
+    std::string out;
+    for (std::size_t k = 0; k < keys.size(); ++k) out += (k == 0 ? "" : k + 1 == keys.size() ? " or " : ", ") + keys[k];
+    return out;
+}
+
 void check_disk(const ScenarioRun& run, std::int64_t k, const char* what) {
     const auto n = static_cast<std::int64_t>(const_cast<ScenarioRun&>(run).simulation().world().disks.size());
     if (k < 0 || k >= n) throw py::index_error(fmt::format("{}: disk {} is not in 0..{}", what, k, n - 1));
@@ -130,73 +169,9 @@ py::dict run_result(const RunResult& r) {
     return d;
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_dembond, m) {
-    m.doc() = "dembond's run layer (see the dembond package and docs/python.md)";
-
-    // ScenarioError: a ValueError with the file, line and key of include/dembond/scenario.hpp
-    static py::handle scenario_error = py::exception<ScenarioError>(m, "ScenarioError", PyExc_ValueError).release();
-    py::register_exception_translator([](std::exception_ptr p) {
-        try {
-            if (p) std::rethrow_exception(p);
-        } catch (const ScenarioError& e) {
-            py::object err = py::reinterpret_borrow<py::object>(scenario_error)(e.what());
-            err.attr("file") = e.file();
-            err.attr("line") = e.line();
-            err.attr("key") = e.key();
-            PyErr_SetObject(scenario_error.ptr(), err.ptr());
-        }
-    });
-
-    py::class_<Scenario>(m, "Scenario")
-        .def_property_readonly("name", [](const Scenario& s) { return s.name; })
-        .def_property_readonly("path", [](const Scenario& s) { return s.path.string(); })
-        .def_property_readonly("seed", [](const Scenario& s) { return s.seed; })
-        .def_property_readonly("overrides", [](const Scenario& s) { return s.overrides; })
-        .def_property_readonly("stages", [](const Scenario& s) {
-            std::vector<std::string> names;
-            for (const StageSpec& st : s.stages) names.push_back(st.name);
-            return names;
-        })
-        .def_property_readonly("is_plain_run", [](const Scenario& s) { return s.experiment.kind == ExperimentSpec::Kind::run; })
-        .def_property_readonly("kind", [](const Scenario& s) {  // [experiment] kind, as the file names it
-            switch (s.experiment.kind) {
-                case ExperimentSpec::Kind::run: return "run";
-                case ExperimentSpec::Kind::bond_stiffness: return "bond-stiffness";
-                case ExperimentSpec::Kind::sweep: return "sweep";
-            }
-            return "run";
-        })
-        .def("__repr__", [](const Scenario& s) { return fmt::format("<dembond.Scenario {} ({})>", s.name, s.path.string()); });
-
-    m.attr("__version__") = DEMBOND_VERSION;  // the project's version (CMakeLists.txt)
-
-    m.def("_load", [](const std::string& path, const std::vector<std::string>& sets) { return load_scenario(path, sets); },
-          py::arg("path"), py::arg("sets"));
-    // the runs of a sweep experiment ([experiment] kind = "sweep"), each a plain run, as
-    // `dembond run` of the file runs them: (label, value, overrides, scenario)
-    m.def("_experiment_sweep_cases", [](const Scenario& base) {
-        std::vector<std::tuple<std::string, double, std::vector<std::string>, Scenario>> out;
-        for (const ExperimentSweepCase& c : experiment_sweep_cases(base, base.overrides)) {
-            Scenario sc = load_scenario(base.path, c.overrides);
-            sc.experiment.kind = ExperimentSpec::Kind::run;  // one run of the sweep (src/run/experiment.cpp)
-            out.emplace_back(c.label, c.value, c.overrides, std::move(sc));
-        }
-        return out;
-    });
-    // a `dembond sweep` file's [sweep] table, read and checked as the CLI reads it:
-    // (scenario file, keys, [(folder, values as TOML text, overrides)])
-    m.def("_sweep_file", [](const std::string& path) {
-        const SweepSpec spec = read_sweep(path);
-        std::vector<std::string> keys;
-        for (const SweepKey& k : spec.keys) keys.push_back(k.key);
-        std::vector<std::tuple<std::string, std::vector<std::string>, std::vector<std::string>>> cases;
-        for (const SweepCase& c : sweep_cases(spec)) cases.emplace_back(c.folder, c.values, c.overrides);
-        return std::make_tuple(spec.scenario.string(), keys, cases);
-    });
-
-    py::class_<ScenarioRun>(m, "_Run")
+/// _Run: the run: made, stepped, interrupted, finished; where it is.
+void bind_run_control(py::class_<ScenarioRun>& run) {
+    run
         .def(py::init([](const Scenario& s, const std::string& out, int threads, bool resume) {
                  if (s.experiment.kind != ExperimentSpec::Kind::run)
                      throw py::value_error(
@@ -245,7 +220,12 @@ PYBIND11_MODULE(_dembond, m) {
         })
         .def_property_readonly("time", [](ScenarioRun& r) { return r.simulation().world().time; })
         .def_property_readonly("step_count", [](ScenarioRun& r) { return r.simulation().world().step; })
-        .def_property_readonly("dt", [](ScenarioRun& r) { return r.simulation().world().dt; })
+        .def_property_readonly("dt", [](ScenarioRun& r) { return r.simulation().world().dt; });
+}
+
+/// _Run: the World as numpy views and copies: disks, groups, bonds, contacts, the cell, the stress, the series columns.
+void bind_run_state(py::class_<ScenarioRun>& run) {
+    run
         // the disks: views into the World's arrays (no copies; writable where a script may edit)
         .def_property("x", [](py::object self) { return vec2_view(self.cast<ScenarioRun&>().simulation().world().disks.position, self); },
                       [](ScenarioRun& r, py::array_t<double, py::array::c_style | py::array::forcecast> a) {
@@ -326,7 +306,12 @@ PYBIND11_MODULE(_dembond, m) {
             py::dict d;
             for (std::size_t k = 0; k < values.size(); ++k) d[py::str(r.sampler().names()[k])] = values[k];
             return d;
-        })
+        });
+}
+
+/// _Run: what a run may change between steps: the cell, the walls, the groups' motion and forces, the damping.
+void bind_run_loading(py::class_<ScenarioRun>& run) {
+    run
         // changes between steps
         // all the changes of one Simulation.set_cell call, applied to a copy of the controls and
         // checked as the reader checks [stage.cell] (cell_control_problem) before any is kept:
@@ -416,17 +401,23 @@ PYBIND11_MODULE(_dembond, m) {
             Controls c = r.simulation().controls();
             c.local_damping = local;
             r.simulation().set_controls(c);
-        })
+        });
+}
+
+/// _Run: the contacts' and bonds' parameters (ParameterSpec::settable), and the bonds themselves.
+void bind_run_materials(py::class_<ScenarioRun>& run) {
+    run
         // all the keys of one call applied to a copy of the material, kept only when every one
         // is good: a bad key raises with nothing changed (it used to leave the keys before it set)
         .def("set_material", [](ScenarioRun& r, const std::vector<std::pair<std::string, double>>& values) {
             DiskMaterial m = r.simulation().world().disk_material;
             for (const auto& [key, value] : values) {
-                double* field = key == "kn" ? &m.kn : key == "ks" ? &m.ks : key == "friction" ? &m.friction
-                              : key == "damping_ratio" ? &m.damping_ratio : key == "wall_kn" ? &m.wall_kn : nullptr;
+                double* field = nullptr;
+                for (const MaterialParameters& table : material_parameters())
+                    if (!field) field = settable_field(table.parameters, key, m);
                 if (!field)
-                    throw py::key_error(fmt::format("set_material: \"{}\": expected kn, ks, wall_kn, friction or damping_ratio "
-                                                    "(nothing was changed)", key));
+                    throw py::key_error(fmt::format("set_material: \"{}\": expected {} (nothing was changed)", key,
+                                                    one_of(settable_material_keys())));
                 if (!std::isfinite(value) || value < 0.0 || ((key == "kn") && value <= 0.0))
                     throw py::value_error(fmt::format("set_material: {} = {}: expected a finite number >= 0 (kn > 0) (nothing "
                                                       "was changed; set_material merges: the keys named change, the others "
@@ -442,14 +433,13 @@ PYBIND11_MODULE(_dembond, m) {
                 throw py::index_error(fmt::format("set_bond_material: no bond material {} ({} defined)", material, mats.size()));
             BondMaterial m = mats[material];
             for (const auto& [key, value] : values) {
-                if (key != "T" && key != "crack_speed" && key != "tensile_strength" && key != "damping_ratio")
-                    throw py::key_error(fmt::format("set_bond_material: \"{}\": expected T, crack_speed, tensile_strength or "
-                                                    "damping_ratio (nothing was changed)", key));
-                // T and crack_speed belong to the Trent bond, tensile_strength to the linear one
-                double* field = key == "damping_ratio" ? &m.damping_ratio
-                              : visit_bond_law(m,
-                                    [&](TrentCement& c) { return key == "T" ? &c.T : key == "crack_speed" ? &c.crack_speed : nullptr; },
-                                    [&](LinearBondSprings& l) { return key == "tensile_strength" ? &l.tensile_strength : nullptr; });
+                if (const auto keys = settable_bond_keys(); std::find(keys.begin(), keys.end(), key) == keys.end())
+                    throw py::key_error(fmt::format("set_bond_material: \"{}\": expected {} (nothing was changed)", key,
+                                                    one_of(keys)));
+                // a shared field, or one of the law the material holds (T and crack_speed belong to the
+                // Trent bond, tensile_strength to the linear one)
+                double* field = settable_field(BondMaterial::parameters(), key, m);
+                if (!field) field = std::visit([&]<class Law>(Law& law) { return settable_field(Law::parameters(), key, law); }, m.law);
                 if (!field)
                     throw py::key_error(fmt::format("set_bond_material: \"{}\" is not a parameter of bond material {}, a {} bond "
                                                     "(nothing was changed)", key, material, bond_model_name(m)));
@@ -490,4 +480,77 @@ PYBIND11_MODULE(_dembond, m) {
             r.simulation().refresh_forces();
             return k;
         }, py::arg("i"), py::arg("j"), py::arg("alpha") = 0.5, py::arg("crack_fraction") = 0.0, py::arg("material") = 0);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_dembond, m) {
+    m.doc() = "dembond's run layer (see the dembond package and docs/python.md)";
+
+    // ScenarioError: a ValueError with the file, line and key of include/dembond/scenario.hpp
+    static py::handle scenario_error = py::exception<ScenarioError>(m, "ScenarioError", PyExc_ValueError).release();
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const ScenarioError& e) {
+            py::object err = py::reinterpret_borrow<py::object>(scenario_error)(e.what());
+            err.attr("file") = e.file();
+            err.attr("line") = e.line();
+            err.attr("key") = e.key();
+            PyErr_SetObject(scenario_error.ptr(), err.ptr());
+        }
+    });
+
+    py::class_<Scenario>(m, "Scenario")
+        .def_property_readonly("name", [](const Scenario& s) { return s.name; })
+        .def_property_readonly("path", [](const Scenario& s) { return s.path.string(); })
+        .def_property_readonly("seed", [](const Scenario& s) { return s.seed; })
+        .def_property_readonly("overrides", [](const Scenario& s) { return s.overrides; })
+        .def_property_readonly("stages", [](const Scenario& s) {
+            std::vector<std::string> names;
+            for (const StageSpec& st : s.stages) names.push_back(st.name);
+            return names;
+        })
+        .def_property_readonly("is_plain_run", [](const Scenario& s) { return s.experiment.kind == ExperimentSpec::Kind::run; })
+        .def_property_readonly("kind", [](const Scenario& s) {  // [experiment] kind, as the file names it
+            switch (s.experiment.kind) {
+                case ExperimentSpec::Kind::run: return "run";
+                case ExperimentSpec::Kind::bond_stiffness: return "bond-stiffness";
+                case ExperimentSpec::Kind::sweep: return "sweep";
+            }
+            return "run";
+        })
+        .def("__repr__", [](const Scenario& s) { return fmt::format("<dembond.Scenario {} ({})>", s.name, s.path.string()); });
+
+    m.attr("__version__") = DEMBOND_VERSION;  // the project's version (CMakeLists.txt)
+
+    m.def("_load", [](const std::string& path, const std::vector<std::string>& sets) { return load_scenario(path, sets); },
+          py::arg("path"), py::arg("sets"));
+    // the runs of a sweep experiment ([experiment] kind = "sweep"), each a plain run, as
+    // `dembond run` of the file runs them: (label, value, overrides, scenario)
+    m.def("_experiment_sweep_cases", [](const Scenario& base) {
+        std::vector<std::tuple<std::string, double, std::vector<std::string>, Scenario>> out;
+        for (const ExperimentSweepCase& c : experiment_sweep_cases(base, base.overrides)) {
+            Scenario sc = load_scenario(base.path, c.overrides);
+            sc.experiment.kind = ExperimentSpec::Kind::run;  // one run of the sweep (src/run/experiment.cpp)
+            out.emplace_back(c.label, c.value, c.overrides, std::move(sc));
+        }
+        return out;
+    });
+    // a `dembond sweep` file's [sweep] table, read and checked as the CLI reads it:
+    // (scenario file, keys, [(folder, values as TOML text, overrides)])
+    m.def("_sweep_file", [](const std::string& path) {
+        const SweepSpec spec = read_sweep(path);
+        std::vector<std::string> keys;
+        for (const SweepKey& k : spec.keys) keys.push_back(k.key);
+        std::vector<std::tuple<std::string, std::vector<std::string>, std::vector<std::string>>> cases;
+        for (const SweepCase& c : sweep_cases(spec)) cases.emplace_back(c.folder, c.values, c.overrides);
+        return std::make_tuple(spec.scenario.string(), keys, cases);
+    });
+
+    py::class_<ScenarioRun> run(m, "_Run");
+    bind_run_control(run);
+    bind_run_state(run);
+    bind_run_loading(run);
+    bind_run_materials(run);
 }
