@@ -57,7 +57,7 @@ target_link_libraries(dembond_lib PUBLIC fmt::fmt Threads::Threads
 target_compile_definitions(dembond_lib PUBLIC DEMBOND_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(dembond_lib PRIVATE DEMBOND_VERSION="${PROJECT_VERSION}")
 
-# Optional: MPI for `mpirun dembond sweep` (src/run/farm.cpp); without it sweeps run in one
+# Optional: MPI for `mpirun dembond sweep` (src/run/farm/farm.cpp); without it sweeps run in one
 # process and say so under mpirun. NLopt: the optimiser of `dembond calibrate`.
 find_package(MPI COMPONENTS CXX)  # the C API, called from C++
 if(MPI_CXX_FOUND)

@@ -532,7 +532,7 @@ PYBIND11_MODULE(_dembond, m) {
         std::vector<std::tuple<std::string, double, std::vector<std::string>, Scenario>> out;
         for (const ExperimentSweepCase& c : experiment_sweep_cases(base, base.overrides)) {
             Scenario sc = load_scenario(base.path, c.overrides);
-            sc.experiment.kind = ExperimentSpec::Kind::run;  // one run of the sweep (src/run/experiment.cpp)
+            sc.experiment.kind = ExperimentSpec::Kind::run;  // one run of the sweep (src/run/study/experiment.cpp)
             out.emplace_back(c.label, c.value, c.overrides, std::move(sc));
         }
         return out;

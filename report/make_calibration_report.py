@@ -35,7 +35,7 @@ def completed(h: dict) -> bool:
 def convergence_plot(cal: dict):
     """The figure: objective and largest relative error of each completed evaluation (log
     scale), the tolerance dashed, the best evaluation marked. An evaluation that failed or was
-    interrupted (or lacks a property) has no objective to plot (src/run/calibrate.cpp gives it
+    interrupted (or lacks a property) has no objective to plot (src/run/study/calibrate.cpp gives it
     a finite stand-in, as if 10 times off, so that the search moves away): it is marked by a
     red cross on the axis at its number."""
     history = cal.get("history", [])

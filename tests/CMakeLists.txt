@@ -94,3 +94,6 @@ endif()
 # the folders' floors: no #include in src/ points up the house (tests/design/test_layers.py)
 add_test(NAME design.layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/design/test_layers.py)
 set_tests_properties(design.layers PROPERTIES TIMEOUT 30 LABELS design)
+# sizes a reader can hold: files of src/ within 700 lines, functions within 120, no SIMD #if in a function
+add_test(NAME design.sizes COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/design/test_sizes.py)
+set_tests_properties(design.sizes PROPERTIES TIMEOUT 30 LABELS design)

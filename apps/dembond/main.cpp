@@ -34,8 +34,8 @@
 #include "dembond/sweep.hpp"
 #include "dembond/calibrate.hpp"
 #include "engine/fast_path.hpp"
-#include "run/output_dir.hpp"
-#include "run/spawn.hpp"
+#include "run/stage/output_dir.hpp"
+#include "run/farm/spawn.hpp"
 
 namespace fs = std::filesystem;
 using namespace dembond;
@@ -217,7 +217,7 @@ int run_and_report(const Batch& batch, const std::vector<BatchCase>& cases, std:
             ++failed;
         }
     }
-    // the report: figures and index.html, started without a shell (src/run/spawn.cpp): any
+    // the report: figures and index.html, started without a shell (src/run/farm/spawn.cpp): any
     // folder name is passed as it is, absolute, so that it never starts with '-' (`--out
     // --help` reached the script as its option: it printed its usage and exited 0), and
     // after "--", which ends the script's options

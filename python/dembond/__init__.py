@@ -255,7 +255,7 @@ class Simulation:
             out = tempfile.mkdtemp(prefix=f"dembond-{scenario.name}-")
         self.scenario = scenario
         self.out = os.fspath(out)
-        # the folder's lock (src/run/output_dir.cpp) is counted within a process: a second open
+        # the folder's lock (src/run/stage/output_dir.cpp) is counted within a process: a second open
         # Simulation of this process into the same folder is refused here
         key = os.path.realpath(self.out)
         other = _open_folders.get(key)

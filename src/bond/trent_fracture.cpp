@@ -518,10 +518,10 @@ AdvanceStart start_advance(const TrentCement& m, const Geometry& g, const Stiffn
     return start(m, criterion_constants(m), g, intact, beta, u, dt, breakable).start;
 }
 
+#if DEMBOND_AVX512
 // The linear law's bonds 8 at a time (advance_lanes): their latencies (a division or a square
 // root at every stage of a trial, a dozen trials in a row in a root search) overlap.
 void advance_many(const AdvanceArgs* args, std::size_t n, StepResult* out) {
-#if DEMBOND_AVX512
     ConstantsOf constants;
     std::size_t group[8];
     int filled = 0;
@@ -538,13 +538,16 @@ void advance_many(const AdvanceArgs* args, std::size_t n, StepResult* out) {
         out[q] = advance(*a.cement, a.g, a.intact, a.beta, a.u, a.dt, a.breakable);  // the exact law's factors are scalar
     }
     if (filled > 0) advance_lanes(args, group, filled, out, constants);
+}
 #else
+// Without the vector unit: one bond at a time.
+void advance_many(const AdvanceArgs* args, std::size_t n, StepResult* out) {
     for (std::size_t q = 0; q < n; ++q) {
         const AdvanceArgs& a = args[q];
         out[q] = advance(*a.cement, a.g, a.intact, a.beta, a.u, a.dt, a.breakable);
     }
-#endif
 }
+#endif
 
 // One step of one bond (docs/model.md §9, paper eqs. 2-4).
 StepResult advance(const TrentCement& m, const Geometry& g, const Stiffness& intact,

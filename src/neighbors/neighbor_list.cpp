@@ -184,59 +184,93 @@ void NeighborList::find_partners(const World& world, std::size_t i, std::vector<
 // copy of the list (the peak memory per disk stays low; docs/performance.md). The disks are
 // split into ranges searched in parallel: the first range works in place, the others into
 // buffers appended afterwards; the list is the same for any number of threads.
+namespace {
+// The entries of a range's new list that wait to be written: appended in order, read from head.
+struct PairQueue {
+    std::vector<std::int32_t> i, j;
+    std::vector<double> shear, rolling;
+    std::size_t head = 0;
+    std::size_t size() const { return i.size() - head; }
+    void push(std::int32_t a, std::int32_t b, double h, double m) {
+        i.push_back(a);
+        j.push_back(b);
+        shear.push_back(h);
+        rolling.push_back(m);
+    }
+    void reserve(std::size_t n) {
+        i.reserve(n);
+        j.reserve(n);
+        shear.reserve(n);
+        rolling.reserve(n);
+    }
+    // drops what was read once it is most of the queue (the queue stays short)
+    void compact() {
+        if (head <= 4096 || head * 2 <= i.size()) return;
+        const auto read = static_cast<std::ptrdiff_t>(head);
+        i.erase(i.begin(), i.begin() + read);
+        j.erase(j.begin(), j.begin() + read);
+        shear.erase(shear.begin(), shear.begin() + read);
+        rolling.erase(rolling.begin(), rolling.begin() + read);
+        head = 0;
+    }
+};
+
+void write_pair(PairArrays& P, std::size_t w, std::int32_t i, std::int32_t j, double shear, double rolling) {
+    P.i[w] = i;
+    P.j[w] = j;
+    P.shear_force[w] = shear;
+    P.rolling_moment[w] = rolling;
+}
+}  // namespace
+
 void NeighborList::build_grid(World& world) {
-    auto& P = world.pairs;
     const std::size_t n = world.disks.size();
     const std::size_t threads = pool_ ? static_cast<std::size_t>(pool_->threads()) : 1;
     const int ranges = static_cast<int>(std::clamp<std::size_t>(n / kMinDisksPerThread, 1, threads));
     std::vector<std::size_t> first(static_cast<std::size_t>(ranges) + 1);
     for (int r = 0; r <= ranges; ++r) first[r] = range_start(n, ranges, r);
+    if (world.pairs.size() == 0) first_build(world, first);
+    else rebuild(world, first);
+}
 
-    struct Buffer {
-        std::vector<std::int32_t> i, j;
-        std::vector<double> shear, rolling;
-        std::size_t head = 0;
-        std::size_t size() const { return i.size() - head; }
-        void push(std::int32_t a, std::int32_t b, double h, double m) {
-            i.push_back(a);
-            j.push_back(b);
-            shear.push_back(h);
-            rolling.push_back(m);
+// First build: count, size the arrays exactly, fill.
+void NeighborList::first_build(World& world, const std::vector<std::size_t>& first) {
+    auto& P = world.pairs;
+    const int ranges = static_cast<int>(first.size()) - 1;
+    std::vector<std::size_t> count(static_cast<std::size_t>(ranges) + 1, 0);
+    parallel_ranges(pool_, ranges, [&](int r) {
+        std::vector<std::int32_t> found;
+        std::size_t c = 0;
+        for (std::size_t i = first[r]; i < first[r + 1]; ++i) {
+            find_partners(world, i, found);
+            c += found.size();
         }
-    };
-
-    if (P.size() == 0) {
-        // First build: count, size the arrays exactly, fill.
-        std::vector<std::size_t> count(static_cast<std::size_t>(ranges) + 1, 0);
-        parallel_ranges(pool_, ranges, [&](int r) {
-            std::vector<std::int32_t> found;
-            std::size_t c = 0;
-            for (std::size_t i = first[r]; i < first[r + 1]; ++i) {
-                find_partners(world, i, found);
-                c += found.size();
+        count[r + 1] = c;
+    });
+    for (int r = 0; r < ranges; ++r) count[r + 1] += count[r];
+    P.i.resize(count[ranges]);
+    P.j.resize(count[ranges]);
+    P.shear_force.assign(count[ranges], 0.0);
+    P.rolling_moment.assign(count[ranges], 0.0);
+    parallel_ranges(pool_, ranges, [&](int r) {
+        std::vector<std::int32_t> found;
+        std::size_t w = count[r];
+        for (std::size_t i = first[r]; i < first[r + 1]; ++i) {
+            find_partners(world, i, found);
+            for (std::int32_t j : found) {
+                P.i[w] = static_cast<std::int32_t>(i);
+                P.j[w] = j;
+                ++w;
             }
-            count[r + 1] = c;
-        });
-        for (int r = 0; r < ranges; ++r) count[r + 1] += count[r];
-        P.i.resize(count[ranges]);
-        P.j.resize(count[ranges]);
-        P.shear_force.assign(count[ranges], 0.0);
-        P.rolling_moment.assign(count[ranges], 0.0);
-        parallel_ranges(pool_, ranges, [&](int r) {
-            std::vector<std::int32_t> found;
-            std::size_t w = count[r];
-            for (std::size_t i = first[r]; i < first[r + 1]; ++i) {
-                find_partners(world, i, found);
-                for (std::int32_t j : found) {
-                    P.i[w] = static_cast<std::int32_t>(i);
-                    P.j[w] = j;
-                    ++w;
-                }
-            }
-        });
-        return;
-    }
+        }
+    });
+}
 
+// A rebuild: each range merges its disks' new partners with the old entries' history; range 0
+// writes in place, behind its reading, the others into queues appended afterwards in range order.
+void NeighborList::rebuild(World& world, const std::vector<std::size_t>& first) {
+    auto& P = world.pairs;
+    const int ranges = static_cast<int>(first.size()) - 1;
     // Where the old entries of each range begin (the old list is sorted by i).
     std::vector<std::size_t> old_first(static_cast<std::size_t>(ranges) + 1);
     for (int r = 0; r <= ranges; ++r)
@@ -244,16 +278,13 @@ void NeighborList::build_grid(World& world) {
                                    : static_cast<std::size_t>(std::lower_bound(P.i.begin(), P.i.end(),
                                                                                static_cast<std::int32_t>(first[r])) -
                                                               P.i.begin());
-    std::vector<Buffer> queue(static_cast<std::size_t>(ranges));
+    std::vector<PairQueue> queue(static_cast<std::size_t>(ranges));
     std::size_t written = 0;  // entries of range 0 already in place
     parallel_ranges(pool_, ranges, [&](int r) {
-        Buffer& out = queue[r];
+        PairQueue& out = queue[r];
         if (r > 0) {
             const std::size_t expected = old_first[r + 1] - old_first[r];
-            out.i.reserve(expected + expected / 16 + 16);
-            out.j.reserve(expected + expected / 16 + 16);
-            out.shear.reserve(expected + expected / 16 + 16);
-            out.rolling.reserve(expected + expected / 16 + 16);
+            out.reserve(expected + expected / 16 + 16);
         }
         std::vector<std::int32_t> found;
         std::vector<double> carried, carried_rolling;
@@ -275,31 +306,15 @@ void NeighborList::build_grid(World& world) {
             }
             o = e;  // the old entries of disk i are read: their slots may be overwritten
             for (std::size_t f = 0; f < found.size(); ++f) {
-                if (r == 0 && out.size() == 0 && w < o) {
-                    P.i[w] = static_cast<std::int32_t>(i);
-                    P.j[w] = found[f];
-                    P.shear_force[w] = carried[f];
-                    P.rolling_moment[w] = carried_rolling[f];
-                    ++w;
-                } else {
+                if (r == 0 && out.size() == 0 && w < o)
+                    write_pair(P, w++, static_cast<std::int32_t>(i), found[f], carried[f], carried_rolling[f]);
+                else
                     out.push(static_cast<std::int32_t>(i), found[f], carried[f], carried_rolling[f]);
-                }
             }
-            if (r == 0)
-                while (out.size() > 0 && w < o) {
-                    P.i[w] = out.i[out.head];
-                    P.j[w] = out.j[out.head];
-                    P.shear_force[w] = out.shear[out.head];
-                    P.rolling_moment[w] = out.rolling[out.head];
-                    ++out.head;
-                    ++w;
-                }
-            if (r == 0 && out.head > 4096 && out.head * 2 > out.i.size()) {  // keep the queue short
-                out.i.erase(out.i.begin(), out.i.begin() + static_cast<std::ptrdiff_t>(out.head));
-                out.j.erase(out.j.begin(), out.j.begin() + static_cast<std::ptrdiff_t>(out.head));
-                out.shear.erase(out.shear.begin(), out.shear.begin() + static_cast<std::ptrdiff_t>(out.head));
-                out.rolling.erase(out.rolling.begin(), out.rolling.begin() + static_cast<std::ptrdiff_t>(out.head));
-                out.head = 0;
+            if (r == 0) {
+                for (; out.size() > 0 && w < o; ++out.head)
+                    write_pair(P, w++, out.i[out.head], out.j[out.head], out.shear[out.head], out.rolling[out.head]);
+                out.compact();
             }
         }
         if (r == 0) written = w;
@@ -307,7 +322,7 @@ void NeighborList::build_grid(World& world) {
 
     // Append what waited, in range order.
     std::size_t total = written;
-    for (const Buffer& b : queue) total += b.size();
+    for (const PairQueue& b : queue) total += b.size();
     if (total > P.i.capacity()) {
         const std::size_t capacity = total + total / 32;
         P.i.reserve(capacity);
@@ -320,13 +335,12 @@ void NeighborList::build_grid(World& world) {
     P.shear_force.resize(total);
     P.rolling_moment.resize(total);
     std::size_t w = written;
-    for (Buffer& b : queue) {
-        std::copy(b.i.begin() + static_cast<std::ptrdiff_t>(b.head), b.i.end(), P.i.begin() + static_cast<std::ptrdiff_t>(w));
-        std::copy(b.j.begin() + static_cast<std::ptrdiff_t>(b.head), b.j.end(), P.j.begin() + static_cast<std::ptrdiff_t>(w));
-        std::copy(b.shear.begin() + static_cast<std::ptrdiff_t>(b.head), b.shear.end(),
-                  P.shear_force.begin() + static_cast<std::ptrdiff_t>(w));
-        std::copy(b.rolling.begin() + static_cast<std::ptrdiff_t>(b.head), b.rolling.end(),
-                  P.rolling_moment.begin() + static_cast<std::ptrdiff_t>(w));
+    for (const PairQueue& b : queue) {
+        const auto h = static_cast<std::ptrdiff_t>(b.head), at = static_cast<std::ptrdiff_t>(w);
+        std::copy(b.i.begin() + h, b.i.end(), P.i.begin() + at);
+        std::copy(b.j.begin() + h, b.j.end(), P.j.begin() + at);
+        std::copy(b.shear.begin() + h, b.shear.end(), P.shear_force.begin() + at);
+        std::copy(b.rolling.begin() + h, b.rolling.end(), P.rolling_moment.begin() + at);
         w += b.size();
     }
 }

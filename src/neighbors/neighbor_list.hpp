@@ -55,7 +55,7 @@ public:
     std::int64_t rebuilds() const { return rebuilds_; }
 
     /// The reference of the rebuild test and the rebuild count, for a checkpoint (the pair
-    /// list itself is in the World): src/run/checkpoint.cpp.
+    /// list itself is in the World): src/run/stage/checkpoint.cpp.
     void save(CheckpointWriter& out) const;
     void load(CheckpointReader& in);
 
@@ -69,6 +69,10 @@ private:
     /// Candidates j > i of disk i within reach, sorted, into `found`.
     void find_partners(const World& world, std::size_t i, std::vector<std::int32_t>& found) const;
     void build_grid(World& world);
+    /// build_grid's two cases over the disk ranges [first[r], first[r + 1]): a list made from
+    /// nothing, and a list made again with the history of the pairs that stay.
+    void first_build(World& world, const std::vector<std::size_t>& first);
+    void rebuild(World& world, const std::vector<std::size_t>& first);
 
     double skin_;
     ThreadPool* pool_ = nullptr;

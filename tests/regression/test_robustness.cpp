@@ -20,7 +20,7 @@
 #include "dembond/output.hpp"
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
-#include "run/health.hpp"
+#include "run/stage/health.hpp"
 #include "support/builders.hpp"
 
 namespace dembond {

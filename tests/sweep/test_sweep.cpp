@@ -12,7 +12,7 @@
 #include "dembond/output.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/sweep.hpp"
-#include "run/farm.hpp"
+#include "run/farm/farm.hpp"
 #include "support/builders.hpp"
 
 namespace {

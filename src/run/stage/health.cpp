@@ -1,4 +1,4 @@
-#include "run/health.hpp"
+#include "run/stage/health.hpp"
 
 #include <fmt/format.h>
 

@@ -14,9 +14,9 @@
 #include "dembond/output.hpp"
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
-#include "run/farm.hpp"
-#include "run/json_file.hpp"
-#include "run/output_dir.hpp"
+#include "run/farm/farm.hpp"
+#include "run/study/json_file.hpp"
+#include "run/stage/output_dir.hpp"
 #include "scenario/input_files.hpp"
 #include "scenario/table_reader.hpp"
 

@@ -1,4 +1,4 @@
-// What the stage loop (src/run/runner.cpp, Run) keeps beside the simulation: a stage's stop
+// What the stage loop (src/run/stage/runner.cpp, Run) keeps beside the simulation: a stage's stop
 // conditions over the sampled columns (StopWatch), and the laboratory test's curves over its
 // loading stage (LabRecorder). Both are saved in and restored from the run's checkpoint.
 #pragma once

@@ -16,10 +16,10 @@
 #include "dembond/trent_bond.hpp"
 #include "dembond/wave_speed.hpp"
 #include "output/json_text.hpp"
-#include "run/health.hpp"
-#include "run/output_dir.hpp"
-#include "run/run_summary.hpp"
-#include "run/stage_records.hpp"
+#include "run/stage/health.hpp"
+#include "run/stage/output_dir.hpp"
+#include "run/stage/run_summary.hpp"
+#include "run/stage/stage_records.hpp"
 
 namespace dembond {
 
@@ -54,7 +54,7 @@ public:
             // inside the try: a folder that fails here after the command's own check (a disk
             // that filled in between) is refused like any other, not an uncaught exception
             check_output_dir(o_.out_dir);
-            lock_.emplace(o_.out_dir);  // held until the run's last write (src/run/output_dir.cpp)
+            lock_.emplace(o_.out_dir);  // held until the run's last write (src/run/stage/output_dir.cpp)
             // --resume: a checkpoint of another scenario or version is refused before anything is
             // touched; without one the run starts over
             Checkpoint checkpoint;

@@ -14,9 +14,9 @@
 #include "dembond/lab.hpp"
 #include "dembond/output.hpp"
 #include "dembond/trent_bond.hpp"
-#include "run/json_file.hpp"
+#include "run/study/json_file.hpp"
 #include "output/json_text.hpp"
-#include "run/output_dir.hpp"
+#include "run/stage/output_dir.hpp"
 
 namespace dembond {
 

@@ -1,4 +1,4 @@
-#include "run/spawn.hpp"
+#include "run/farm/spawn.hpp"
 
 #include <fmt/format.h>
 #include <spawn.h>

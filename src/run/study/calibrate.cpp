@@ -1,7 +1,7 @@
 // `dembond calibrate` (include/dembond/calibrate.hpp, docs/calibration.md).
 //
 // Design: an evaluation is one point of the parameters: every test run with every seed, those
-// runs side by side (--jobs) or over the MPI ranks (src/run/farm.hpp), as one batch. NLopt's
+// runs side by side (--jobs) or over the MPI ranks (src/run/farm/farm.hpp), as one batch. NLopt's
 // BOBYQA asks for one point at a time, so the parallelism is within an evaluation. Every
 // evaluation uses the same seeds (common random numbers): the objective is a deterministic
 // function of the parameters, which a model-based optimiser needs, and the spread of a
@@ -19,9 +19,9 @@
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
 #include "dembond/sweep.hpp"
-#include "run/farm.hpp"
-#include "run/output_dir.hpp"
-#include "run/spawn.hpp"
+#include "run/farm/farm.hpp"
+#include "run/stage/output_dir.hpp"
+#include "run/farm/spawn.hpp"
 #include "scenario/input_files.hpp"
 #include "scenario/table_reader.hpp"
 
@@ -410,7 +410,7 @@ int calibrate_command(const fs::path& file, const fs::path& out, const BatchOpti
         return 1;
     }
     if (status == 2) return 2;
-    // the report: convergence and the achieved-against-target table (no shell: src/run/spawn.cpp)
+    // the report: convergence and the achieved-against-target table (no shell: src/run/farm/spawn.cpp)
     const fs::path script = source_dir / "report" / "make_calibration_report.py";
     try {
         if (const int rc = run_program({python_program(), script.string(), dir.string()}); rc != 0) {

@@ -14,7 +14,7 @@
 #include "dembond/lab_card.hpp"
 #include "dembond/output.hpp"
 #include "output/json_text.hpp"
-#include "run/json_file.hpp"
+#include "run/study/json_file.hpp"
 #include "scenario/input_files.hpp"
 
 namespace dembond {

@@ -1,5 +1,5 @@
-// Farming cases over this process's threads or over the ranks of mpirun (src/run/farm.hpp).
-#include "run/farm.hpp"
+// Farming cases over this process's threads or over the ranks of mpirun (src/run/farm/farm.hpp).
+#include "run/farm/farm.hpp"
 
 #include <fmt/format.h>
 
@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "dembond/run.hpp"
-#include "run/json_file.hpp"
+#include "run/study/json_file.hpp"
 
 #ifdef DEMBOND_HAVE_MPI
 #include <mpi.h>

@@ -1,5 +1,5 @@
 // summary.json's "parameters" (docs/output-format.md).
-#include "run/run_summary.hpp"
+#include "run/stage/run_summary.hpp"
 
 #include <fstream>
 #include <span>
