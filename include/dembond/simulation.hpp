@@ -93,7 +93,7 @@ public:
     void refresh_forces();
     std::int64_t neighbor_rebuilds() const;
 
-    /// A checkpoint's part (src/run/checkpoint.cpp): the World, the servo loops' memory, the
+    /// A checkpoint's part (src/run/stage/checkpoint.cpp): the World, the servo loops' memory, the
     /// neighbour list's reference and the last stresses. load_state restores it after
     /// set_controls with the stage's controls; the next steps give the same bits.
     void save_state(CheckpointWriter& out) const;

@@ -1,7 +1,7 @@
 // Parameter sweeps: `dembond sweep FILE.toml` runs a scenario once per combination of the
 // values of its `[sweep]` table, each case in its own folder, and tabulates the cases'
 // properties in sweep.csv (docs/calibration.md). Cases run side by side in one process
-// (`--jobs`), or one per rank under `mpirun` (src/run/farm.hpp).
+// (`--jobs`), or one per rank under `mpirun` (src/run/farm/farm.hpp).
 #pragma once
 
 #include <filesystem>
