@@ -33,9 +33,8 @@
 #include "dembond/simulation.hpp"
 #include "dembond/sweep.hpp"
 #include "dembond/calibrate.hpp"
-#include "engine/fast_path.hpp"
-#include "run/stage/output_dir.hpp"
-#include "run/farm/spawn.hpp"
+#include "dembond/output_dir.hpp"
+#include "dembond/spawn.hpp"
 
 namespace fs = std::filesystem;
 using namespace dembond;
@@ -65,7 +64,7 @@ constexpr int kExitUsage = 64;
 
 std::string version_text() {
     return fmt::format("dembond {} (commit {}, {} build, SIMD: {})", DEMBOND_VERSION, DEMBOND_COMMIT, DEMBOND_BUILD_TYPE,
-                       FastPath::simd_available() ? "AVX-512 kernels" : "none, scalar loops");
+                       SimulationOptions::simd_kernels_built() ? "AVX-512 kernels" : "none, scalar loops");
 }
 
 /// The command line parsed; returns the exit status if the program should stop here (help,

@@ -45,6 +45,9 @@ struct SimulationOptions {
     /// with them (-march=native): the same bits as the scalar loops, 8 pairs or 4 disks at a
     /// time. Off: the optimised scalar loops (tests run both).
     bool simd = true;
+    /// Whether this build has the AVX-512 kernels at all (built with -march=native on a
+    /// processor that has AVX-512); without them `simd` changes nothing.
+    static bool simd_kernels_built();
 
     /// `base` with the test hooks of the environment applied (tests/CMakeLists.txt runs the
     /// suite three ways with them): DEMBOND_REFERENCE_PATH=1 sets `reference`, DEMBOND_THREADS=N

@@ -11,4 +11,6 @@ std::unique_ptr<StepPath> make_step_path(const SimulationOptions& options) {
     return std::make_unique<FastPath>(options.threads, options.simd);
 }
 
+bool SimulationOptions::simd_kernels_built() { return FastPath::simd_available(); }
+
 }  // namespace dembond

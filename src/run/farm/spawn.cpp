@@ -1,4 +1,4 @@
-#include "run/farm/spawn.hpp"
+#include "dembond/spawn.hpp"
 
 #include <fmt/format.h>
 #include <spawn.h>

@@ -1,4 +1,4 @@
-#include "run/stage/output_dir.hpp"
+#include "dembond/output_dir.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>

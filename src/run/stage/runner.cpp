@@ -17,7 +17,7 @@
 #include "dembond/wave_speed.hpp"
 #include "output/json_text.hpp"
 #include "run/stage/health.hpp"
-#include "run/stage/output_dir.hpp"
+#include "dembond/output_dir.hpp"
 #include "run/stage/run_summary.hpp"
 #include "run/stage/stage_records.hpp"
 

@@ -20,8 +20,8 @@
 #include "dembond/scenario.hpp"
 #include "dembond/sweep.hpp"
 #include "run/farm/farm.hpp"
-#include "run/stage/output_dir.hpp"
-#include "run/farm/spawn.hpp"
+#include "dembond/output_dir.hpp"
+#include "dembond/spawn.hpp"
 #include "scenario/input_files.hpp"
 #include "scenario/table_reader.hpp"
 

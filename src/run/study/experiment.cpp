@@ -16,7 +16,7 @@
 #include "dembond/trent_bond.hpp"
 #include "run/study/json_file.hpp"
 #include "output/json_text.hpp"
-#include "run/stage/output_dir.hpp"
+#include "dembond/output_dir.hpp"
 
 namespace dembond {
 

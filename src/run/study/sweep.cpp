@@ -16,7 +16,7 @@
 #include "dembond/scenario.hpp"
 #include "run/farm/farm.hpp"
 #include "run/study/json_file.hpp"
-#include "run/stage/output_dir.hpp"
+#include "dembond/output_dir.hpp"
 #include "scenario/input_files.hpp"
 #include "scenario/table_reader.hpp"
 
