@@ -176,8 +176,11 @@ dembond::testing::CommandResult disturbed_mpi_sweep(const fs::path& dir, const s
     for (int k = 1; k <= kDisturbedCases; ++k) seeds += (k > 1 ? ", " : "") + std::to_string(k);
     dembond::testing::write_text(dir / "many.toml", "[sweep]\nscenario = \"tiny_ucs.toml\"\nkeys.seed = [" + seeds + "]\n");
     const std::string q_out = shell_quote((dir / "out").string());
+    // --foreground: without it timeout passes a SIGINT it gets on twice, to mpirun and to its
+    // own process group (mpirun's too), and mpirun takes a second SIGINT as "kill the job now"
+    // (SIGKILL to every rank): the test then failed on timing, 20-50 % of the runs
     return dembond::testing::run_command(fmt::format(
-        "MARK={mark}; export MARK; ASAN_OPTIONS=detect_leaks=0 timeout -k 5 120 mpirun --allow-run-as-root --oversubscribe -x ASAN_OPTIONS "
+        "MARK={mark}; export MARK; ASAN_OPTIONS=detect_leaks=0 timeout --foreground -k 5 120 mpirun --allow-run-as-root --oversubscribe -x ASAN_OPTIONS "
         "-x MARK -np 3 {bin} sweep {file} --out {out} & pid=$!; "
         "for i in $(seq 1200); do grep -qs '\"status\": \"ok\"' {out}/*/summary.json && break; sleep 0.1; done; "
         "({disturb}) 2>/dev/null; "
