@@ -69,11 +69,63 @@ def convergence_figure(cal: dict, out: Path) -> None:
     plt.close(fig)
 
 
+def tradeoff_plot(cal: dict):
+    """The worst pair of targets that were not met together (calibration.json -> conflicts ->
+    pairs[0]): every completed evaluation's |relative error| of the one against the other, the
+    Pareto front joined, the tolerance as a box (both inside it: both met). None without such a
+    pair."""
+    pairs = cal.get("conflicts", {}).get("pairs", [])
+    if not pairs:
+        return None
+    a, b = pairs[0]["targets"]
+    done = [h for h in cal.get("history", []) if completed(h)]
+
+    def err(h, name):
+        return abs(h["achieved"][name] - cal["targets"][name]) / abs(cal["targets"][name])
+
+    fig, ax = plt.subplots(figsize=(4.8, 4.0))
+    ax.loglog([err(h, a) for h in done], [err(h, b) for h in done], "o", ms=3, color="0.6", label="evaluations")
+    front = pairs[0]["pareto_front"]
+    ax.loglog([abs(p[a]) for p in front], [abs(p[b]) for p in front], "o-", ms=4, color="tab:red", label="Pareto front")
+    tol = cal["tolerance"]
+    ax.axvline(tol, color="k", ls="--", lw=1)
+    ax.axhline(tol, color="k", ls="--", lw=1, label=f"tolerance {tol:g}")
+    ax.set_xlabel(f"|relative error| of {a}")
+    ax.set_ylabel(f"|relative error| of {b}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def conflicts_section(cal: dict, figure: str | None) -> str:
+    """What could not be met together, in words, and the trade-off of the worst pair."""
+    e = html.escape
+    c = cal.get("conflicts")
+    if not c or cal.get("converged"):
+        return ""
+    rows = "".join(
+        f"<tr><td>{e(p['targets'][0])} and {e(p['targets'][1])}</td><td>{100 * p['best_alone'][0]:.3g} %</td>"
+        f"<td>{100 * p['best_alone'][1]:.3g} %</td><td>{100 * p['best_together']:.3g} % (evaluation {p['at_evaluation']})</td>"
+        f"<td>{len(p['pareto_front'])}</td></tr>"
+        for p in c.get("pairs", [])
+    )
+    table = (
+        "<table><tr><th>targets</th><th>first alone</th><th>second alone</th><th>both at once</th>"
+        f"<th>points on the Pareto front</th></tr>{rows}</table>"
+        if rows
+        else ""
+    )
+    img = f'<img src="{figure}" alt="trade-off of the worst pair">' if figure else ""
+    return f"""<h2>Targets not met together</h2>
+<p>{e(c.get('summary', ''))}.</p>{table}{img}
+<p>Over the evaluations made (a local search: other regions of the parameters are not seen).</p>"""
+
+
 def number(v) -> str:
     return "—" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.5g}"
 
 
-def page(cal: dict, figure: str) -> str:
+def page(cal: dict, figure: str, tradeoff: str | None = None) -> str:
     e = html.escape
     certainty = cal.get("certainty", {})
     per_target = certainty.get("targets", {})
@@ -110,6 +162,7 @@ td,th{{border:1px solid #ccc;padding:.2em .6em;text-align:right}}td:first-child{
 <table><tr><th>property</th><th>target</th><th>achieved</th><th>error</th><th>sample noise</th><th>within {100 * cal['tolerance']:g} %</th></tr>
 {''.join(rows)}</table>
 <p>How sure: {e(certainty.get('summary', ''))}.</p>
+{conflicts_section(cal, tradeoff)}
 <h2>Parameters</h2>
 <table><tr><th>key</th><th>best</th><th>min</th><th>max</th><th>scale</th><th>start</th></tr>{params}</table>
 <h2>Convergence</h2>
@@ -130,7 +183,13 @@ def main() -> int:
         print(f"make_calibration_report: {args.dir / 'calibration.json'}: {err}", file=sys.stderr)
         return 1
     convergence_figure(cal, args.dir / "convergence.png")
-    (args.dir / "index.html").write_text(page(cal, "convergence.png"))
+    tradeoff = None
+    fig = None if cal.get("converged") else tradeoff_plot(cal)
+    if fig is not None:
+        fig.savefig(args.dir / "tradeoff.png")
+        plt.close(fig)
+        tradeoff = "tradeoff.png"
+    (args.dir / "index.html").write_text(page(cal, "convergence.png", tradeoff))
     return 0
 
 

@@ -4,7 +4,7 @@
 //   dembond paper [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
 //   dembond lab [--only NAME,NAME...] [--out DIR] [--threads N] [--jobs N]
 //   dembond sweep FILE.toml [--out DIR] [--jobs N] [--threads N]     (also under mpirun)
-//   dembond calibrate FILE.toml [--out DIR] [--jobs N] [--threads N]
+//   dembond calibrate FILE.toml [--out DIR] [--set calibrate.KEY=VALUE ...] [--resume] [--jobs N] [--threads N]
 //   dembond bench hex2d|lattice-bonded|biaxial-bonded [--steps S] [--threads N] [--cells N] [--disks N] [--reference] [--no-simd]
 //   dembond --version
 // Exit status (README.md): 0 ok, 1 a run failed, 2 bad input, 64 a usage error, 130 interrupted.
@@ -416,6 +416,9 @@ int main(int argc, char** argv) {
     calibrate->add_option("--out", out, "output folder (default out/calibrate-STEM)")->check(folder_name);
     calibrate->add_option("--jobs", jobs, "runs at once (default: the number of cores)")->check(CLI::Range(0, 256));
     calibrate->add_option("--threads", threads, "threads per run")->check(CLI::Range(1, 256));
+    calibrate->add_option("--set", sets, "override a key of the [calibrate] table: calibrate.KEY=VALUE (e.g. calibrate.targets.ucs=2.0e6)");
+    bool resume_calibration = false;
+    calibrate->add_flag("--resume", resume_calibration, "take up the calibration in the output folder: the runs made before are read back");
 
     bench::BenchOptions bo;
     bool no_simd = false;
@@ -441,7 +444,8 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(file, out, sets, engine, resume);
     if (*check) return cmd_check(file, sets, engine);
     if (*sweep) return sweep_command(file, out, {engine, jobs, stderr_is_terminal()});
-    if (*calibrate) return calibrate_command(file, out, {engine, jobs, stderr_is_terminal()}, source_dir());
+    if (*calibrate)
+        return calibrate_command({file, out, sets, resume_calibration}, {engine, jobs, stderr_is_terminal()}, source_dir());
     if (*paper) {
         const fs::path src = source_dir();
         Batch batch{"paper", paper_experiments(src), src / "experiments/paper", "report/make_report.py"};

@@ -39,18 +39,30 @@ struct CalibrationSpec {
     double tolerance = 0.03;                       ///< relative: |achieved - target| <= tolerance |target|
     int budget = 100;                              ///< the most runs (evaluations x tests x seeds)
     std::string method = "bobyqa";                 ///< bobyqa, cobyla, neldermead or sbplx (NLopt's LN_ methods)
+    std::vector<std::string> overrides;            ///< the --set calibrate.KEY=VALUE it was read with
     int runs_per_evaluation() const { return static_cast<int>(tests.size() * seeds.size()); }
 };
 
-/// Reads FILE's [calibrate] table. Throws ScenarioError naming FILE:LINE: calibrate.KEY and
-/// what was expected; each test is checked with the parameters at their start (load_scenario).
-CalibrationSpec read_calibration(const std::filesystem::path& file);
+/// Reads FILE's [calibrate] table, after `overrides` ("calibrate.KEY=VALUE", as --set takes
+/// them; any other key is refused). Throws ScenarioError naming FILE:LINE: calibrate.KEY (or
+/// "--set ...") and what was expected; each test is checked with the parameters at their start
+/// (load_scenario).
+CalibrationSpec read_calibration(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
-/// `dembond calibrate FILE [--out DIR] [--jobs N]`: writes DIR/calibration.json and
-/// DIR/index.html (report/make_calibration_report.py under source_dir), one folder per
-/// evaluation (DIR/eval-NNN/TEST-seed-S). Returns 0 when every target was reached within the
-/// tolerance, 1 when the budget ran out first or a run or the report failed, 2 for bad input.
-int calibrate_command(const std::filesystem::path& file, const std::filesystem::path& out, const BatchOptions& options,
-                      const std::filesystem::path& source_dir);
+/// What `dembond calibrate` is asked to do.
+struct CalibrateRequest {
+    std::filesystem::path file;
+    std::filesystem::path out;            ///< empty: out/calibrate-STEM
+    std::vector<std::string> overrides;   ///< --set calibrate.KEY=VALUE
+    bool resume = false;                  ///< --resume: read back the runs of the evaluations made before
+};
+
+/// `dembond calibrate FILE [--out DIR] [--set ...] [--resume] [--jobs N]`: writes
+/// DIR/calibration.json and DIR/index.html (report/make_calibration_report.py under
+/// source_dir), one folder per evaluation (DIR/eval-NNN/TEST-seed-S). Returns 0 when every
+/// target was reached within the tolerance, 1 when the budget ran out first or a run or the
+/// report failed, 2 for bad input (and for --resume where DIR holds no calibration), 130 when
+/// interrupted.
+int calibrate_command(const CalibrateRequest& request, const BatchOptions& options, const std::filesystem::path& source_dir);
 
 }  // namespace dembond

@@ -13,6 +13,7 @@
 #include "dembond/scenario.hpp"
 #include "dembond/sweep.hpp"
 #include "run/farm/farm.hpp"
+#include "run/study/target_conflicts.hpp"
 #include "support/builders.hpp"
 
 namespace {
@@ -279,6 +280,98 @@ budget = 40
     EXPECT_TRUE(fs::exists(dir_ / "cal" / "convergence.png"));
 }
 
+/// A calibration of the tiny test's E and T to its own E50 and ucs (targets rounded off the
+/// truth, so that 12 runs do not quite meet a 2 % tolerance on both).
+constexpr const char* kTinyCalibration = R"([calibrate]
+tests = ["tiny_ucs.toml"]
+parameters."bonding.E" = { min = 1.0e8, max = 2.5e9, scale = "log" }
+parameters."bonding.T" = { min = 1.0, max = 100.0, scale = "log" }
+targets = { E50 = 1.2e10, ucs = 9.0e6 }
+tolerance = 0.02
+budget = 12
+)";
+
+TEST_F(Sweep, CalibrateResumeAsksForTheSamePointsAndReadsBackTheRunsMadeBefore) {
+    const fs::path file = write("cal.toml", kTinyCalibration);
+    ASSERT_EQ(dembond("calibrate " + q(file) + " --out " + q(dir_ / "whole") + " --jobs 1").exit_code, 1);  // budget spent
+    // stopped after 5 of the 12 runs (as if interrupted), then taken up with the whole budget
+    const auto part = dembond("calibrate " + q(file) + " --out " + q(dir_ / "part") + " --jobs 1 --set calibrate.budget=5");
+    ASSERT_EQ(part.exit_code, 1) << part.output;
+    EXPECT_EQ(json(dir_ / "part" / "calibration.json")["overrides"], nlohmann::json({"calibrate.budget=5"}));
+    EXPECT_EQ(json(dir_ / "part" / "calibration.json")["history"].size(), 5u);
+    const auto resumed = dembond("calibrate " + q(file) + " --out " + q(dir_ / "part") + " --jobs 1 --resume");
+    ASSERT_EQ(resumed.exit_code, 1) << resumed.output;
+    const nlohmann::json whole = json(dir_ / "whole" / "calibration.json"), taken_up = json(dir_ / "part" / "calibration.json");
+    // the same search, to the bit: the records read back are the runs' own numbers
+    EXPECT_EQ(taken_up["history"], whole["history"]);
+    EXPECT_EQ(taken_up["best"], whole["best"]);
+    EXPECT_EQ(taken_up["runs_read_back"], 5);
+    EXPECT_EQ(whole["runs_read_back"], 0);
+    EXPECT_NE(resumed.output.find("evaluation 5 (5 runs, read back)"), std::string::npos) << resumed.output;
+    EXPECT_NE(resumed.output.find("evaluation 6 (6 runs)"), std::string::npos) << resumed.output;
+    // nothing to take up: refused, and nothing written
+    const auto none = dembond("calibrate " + q(file) + " --out " + q(dir_ / "none") + " --resume");
+    EXPECT_EQ(none.exit_code, 2);
+    EXPECT_NE(none.output.find("no calibration.json there to resume"), std::string::npos) << none.output;
+    EXPECT_FALSE(fs::exists(dir_ / "none" / "calibration.json"));
+}
+
+TEST_F(Sweep, CalibrateSetChangesATargetAndARatioTargetIsTheRatioOfItsNumbers) {
+    const fs::path file = write("cal.toml", kTinyCalibration);
+    // one evaluation, at the start, with the targets replaced from the command line: a ratio
+    // no test gives itself, and a number
+    const auto r = dembond("calibrate " + q(file) + " --out " + q(dir_ / "cal") + " --jobs 1 --set calibrate.budget=1" +
+                           " --set 'calibrate.targets={ucs_over_E50 = 1.0e-3, E50_platen = 3.6e10}'");
+    ASSERT_EQ(r.exit_code, 1) << r.output;
+    const nlohmann::json c = json(dir_ / "cal" / "calibration.json");
+    EXPECT_EQ(c["targets"], nlohmann::json({{"E50_platen", 3.6e10}, {"ucs_over_E50", 1.0e-3}}));
+    const nlohmann::json props = json(dir_ / "cal" / "eval-001" / "tiny_ucs-seed-1" / "properties.json");
+    EXPECT_DOUBLE_EQ(c["achieved"]["ucs_over_E50"].get<double>(), props["ucs"].get<double>() / props["E50"].get<double>());
+    EXPECT_DOUBLE_EQ(c["achieved"]["E50_platen"].get<double>(), props["E50_platen"].get<double>());
+    // not met, and said so: the platens' E50 is 100 times off and out of reach of E and T
+    EXPECT_EQ(c["conflicts"]["out_of_reach"], nlohmann::json({"E50_platen", "ucs_over_E50"}));
+    EXPECT_NE(r.output.find("E50_platen was never within the tolerance"), std::string::npos) << r.output;
+    // --set changes only the [calibrate] table
+    auto refused = [&](const std::string& set, const std::string& message) {
+        const auto b = dembond("calibrate " + q(file) + " --out " + q(dir_ / "bad") + " --set " + shell_quote(set));
+        EXPECT_EQ(b.exit_code, 2) << b.output;
+        EXPECT_NE(b.output.find(message), std::string::npos) << b.output;
+    };
+    refused("bonding.E=3", "--set bonding.E=3: expected calibrate.KEY=VALUE");
+    refused("calibrate.targets.ucs=abc", "--set calibrate.targets.ucs=abc: calibrate.targets.ucs: expected a number");
+    refused("calibrate.targets.strength=1.0", "calibrate.targets.strength: no test gives this property, nor both numbers of a ratio");
+}
+
+TEST(TargetConflicts, ThePairThatFightsItsParetoFrontAndTheTargetOutOfReach) {
+    // a and b each met alone (evaluations 1, 2), never together; c never met; d met everywhere
+    const std::vector<EvaluatedErrors> history = {
+        {1, {0.01, 0.60, 0.50, 0.0}}, {2, {-0.50, 0.02, -0.50, 0.01}}, {3, {0.20, -0.25, 0.50, 0.0}},
+        {4, {0.30, 0.30, 0.40, 0.0}}, {5, {NAN, NAN, NAN, NAN}}};
+    const nlohmann::json c = target_conflicts({"a", "b", "c", "d"}, 0.05, history, true);
+    EXPECT_EQ(c["out_of_reach"], nlohmann::json({"c"}));
+    EXPECT_DOUBLE_EQ(c["targets"]["c"]["best_alone"].get<double>(), 0.40);
+    EXPECT_EQ(c["targets"]["c"]["at_evaluation"], 4);
+    // only (a, b) fights: a pair with c is no worse together than c alone; d fits with anything
+    ASSERT_EQ(c["pairs"].size(), 1u);
+    const nlohmann::json& ab = c["pairs"][0];
+    EXPECT_EQ(ab["targets"], nlohmann::json({"a", "b"}));
+    EXPECT_DOUBLE_EQ(ab["best_together"].get<double>(), 0.25);  // max(0.20, 0.25) at evaluation 3
+    EXPECT_EQ(ab["at_evaluation"], 3);
+    // (|a|, |b|): (0.01, 0.6), (0.2, 0.25), (0.5, 0.02) not dominated; (0.3, 0.3) is, by evaluation 3
+    ASSERT_EQ(ab["pareto_front"].size(), 3u);
+    EXPECT_EQ(ab["pareto_front"][0]["evaluation"], 1);
+    EXPECT_EQ(ab["pareto_front"][1]["evaluation"], 3);
+    EXPECT_EQ(ab["pareto_front"][2]["evaluation"], 2);
+    EXPECT_DOUBLE_EQ(ab["pareto_front"][2]["a"].get<double>(), -0.50);  // signed: a 50 % low there
+    EXPECT_NE(c["summary"].get<std::string>().find("a and b conflict"), std::string::npos) << c["summary"];
+    EXPECT_NE(c["summary"].get<std::string>().find("c is out of reach"), std::string::npos) << c["summary"];
+    // a search stopped by its budget does not call it a conflict
+    const nlohmann::json early = target_conflicts({"a", "b", "c", "d"}, 0.05, history, false);
+    EXPECT_NE(early["summary"].get<std::string>().find("a and b were not met together"), std::string::npos) << early["summary"];
+    EXPECT_NE(early["summary"].get<std::string>().find("more evaluations may still meet them"), std::string::npos);
+    EXPECT_EQ(target_conflicts({"a"}, 0.05, {{1, {0.01}}}, true)["pairs"].size(), 0u);
+}
+
 TEST_F(Sweep, BadCalibrateTableNamesFileLineAndKey) {
     const std::string f = (dir_ / "bad.toml").string();
     auto error = [&](const std::string& text) {
@@ -315,7 +408,7 @@ TEST_F(Sweep, BadCalibrateTableNamesFileLineAndKey) {
               std::string::npos);  // a key the test lacks: found with the parameters at their start
     // a target no test gives: found after the first evaluation, at the target's line
     EXPECT_NE(error(tests + param + "targets = { strength = 1.0e7 }\nbudget = 3\n")
-                  .find(f + ":4: calibrate.targets.strength: no test gives this property (they give: "),
+                  .find(f + ":4: calibrate.targets.strength: no test gives this property, nor both numbers of a ratio A_over_B (they give: "),
               std::string::npos);
 }
 

@@ -20,9 +20,13 @@
 #include "dembond/scenario.hpp"
 #include "dembond/sweep.hpp"
 #include "run/farm/farm.hpp"
+#include "run/study/json_file.hpp"
+#include "run/study/resumable_batch.hpp"
+#include "run/study/target_conflicts.hpp"
 #include "dembond/output_dir.hpp"
 #include "dembond/spawn.hpp"
 #include "scenario/input_files.hpp"
+#include "scenario/overrides.hpp"
 #include "scenario/table_reader.hpp"
 
 namespace dembond {
@@ -59,10 +63,17 @@ std::vector<std::string> point_overrides(const CalibrationSpec& spec, const std:
     return o;
 }
 
-/// A target found in the tests' records: which test, and the number's name there.
-struct Resolved {
+/// A number of one test's record: which test, and the number's name there.
+struct TestNumber {
     std::size_t test = 0;
     std::string number;
+};
+
+/// A target found in the tests' records: one number, or for a ratio A_over_B that no test
+/// gives itself, the two numbers of the ratio (each seed's A over the same seed's B).
+struct Resolved {
+    TestNumber number;
+    std::optional<TestNumber> denominator;
 };
 
 /// One evaluation of the objective, as history records it.
@@ -78,8 +89,8 @@ struct Evaluation {
 /// The search: its state between NLopt's calls of the objective.
 class Calibration {
 public:
-    Calibration(const CalibrationSpec& spec, const fs::path& dir, Farm& farm, const BatchOptions& options)
-        : spec_(spec), dir_(dir), farm_(farm), options_(options) {}
+    Calibration(const CalibrationSpec& spec, const fs::path& dir, Farm& farm, const BatchOptions& options, bool resume)
+        : spec_(spec), dir_(dir), farm_(farm), options_(options), resume_(resume) {}
 
     /// The weighted mean of the squared relative errors at u (the parameters on [0, 1]).
     double objective(const std::vector<double>& u) {
@@ -92,8 +103,14 @@ public:
                 const std::string folder = fmt::format("eval-{:03d}/{}-seed-{}", k, test.stem().string(), seed);
                 cases.push_back({test, point_overrides(spec_, e.values, seed), dir_ / folder, folder});
             }
-        const std::vector<nlohmann::json> records = farm_.run(cases, options_);
+        // --resume: the runs of an evaluation made before are read back, not run again. The
+        // search is deterministic (the same seeds, NLopt's steps a function of the values it
+        // is given), so it asks again for the points it asked for before, in the same order.
+        const ResumableBatch batch = run_resumable(farm_, cases, options_, resume_);
+        const std::vector<nlohmann::json>& records = batch.records;
         runs_ += static_cast<int>(cases.size());
+        const std::size_t reused = batch.reused_count();
+        reused_runs_ += static_cast<int>(reused);
         for (const nlohmann::json& r : records)
             if (r.at("status") != "ok" && e.status == "ok") {
                 e.status = r.at("status");
@@ -111,10 +128,8 @@ public:
             const CalibrationTarget& target = spec_.targets[t];
             std::vector<double> v;
             if (!resolved_.empty())
-                for (std::size_t s = 0; s < spec_.seeds.size(); ++s) {
-                    const nlohmann::json& numbers = records[resolved_[t].test * spec_.seeds.size() + s].at("numbers");
-                    if (numbers.contains(resolved_[t].number)) v.push_back(numbers[resolved_[t].number].get<double>());
-                }
+                for (std::size_t s = 0; s < spec_.seeds.size(); ++s)
+                    if (const auto x = seed_value(records, resolved_[t], s)) v.push_back(*x);
             double mean = NAN, sd = NAN;
             if (v.size() == spec_.seeds.size()) {
                 mean = 0.0;
@@ -136,7 +151,8 @@ public:
         e.objective = sum / weights;
         history_.push_back(e);
         if (best_ < 0 || e.objective < history_[best_].objective) best_ = static_cast<int>(history_.size()) - 1;
-        fmt::print(stderr, "calibrate: evaluation {} ({} runs): objective {:.4g}, largest relative error {:.3g}{}\n", k, runs_,
+        fmt::print(stderr, "calibrate: evaluation {} ({} runs{}): objective {:.4g}, largest relative error {:.3g}{}\n", k, runs_,
+                   reused == cases.size() ? ", read back" : reused ? fmt::format(", {} read back", reused) : "",
                    e.objective, e.max_relative_error, e.status == "ok" ? "" : " (" + e.status + ": " + e.error + ")");
         write_json();
         if (e.status == "ok" && e.max_relative_error <= spec_.tolerance) {
@@ -156,16 +172,21 @@ public:
 
     bool converged() const { return best_ >= 0 && history_[best_].status == "ok" && history_[best_].max_relative_error <= spec_.tolerance; }
     const std::string& error() const { return error_; }
+    int reused_runs() const { return reused_runs_; }
     void set_stop_reason(const std::string& why) {
         if (stop_reason_.empty()) stop_reason_ = why;
     }
+    /// The optimiser ended on its own (its steps fell below the threshold): what it did not
+    /// meet together, it could not, near where it searched.
+    void set_settled() { settled_ = true; }
 
     /// calibration.json: best, achieved, targets, runs, history, and how sure the result is.
     void write_json() const {
         nlohmann::json j = {{"file", fs::absolute(spec_.file).string()}, {"method", spec_.method},
                             {"tolerance", spec_.tolerance}, {"budget", spec_.budget}, {"runs", runs_},
                             {"evaluations", history_.size()}, {"seeds", spec_.seeds}, {"stop_reason", stop_reason_},
-                            {"converged", converged()}, {"targets", nlohmann::json::object()},
+                            {"converged", converged()}, {"overrides", spec_.overrides},
+                            {"resumed", resume_}, {"runs_read_back", reused_runs_}, {"targets", nlohmann::json::object()},
                             {"weights", nlohmann::json::object()}, {"bounds", nlohmann::json::object()},
                             {"history", nlohmann::json::array()}};
         for (const fs::path& t : spec_.tests) j["tests"].push_back(fs::absolute(t).string());
@@ -195,6 +216,7 @@ public:
             j["best_evaluation"] = best_ + 1;
             j["certainty"] = certainty(history_[best_]);
         }
+        j["conflicts"] = conflicts();
         if (!error_.empty()) j["error"] = error_;
         write_file_atomically(dir_ / "calibration.json", j.dump(2) + "\n");
     }
@@ -205,7 +227,7 @@ private:
     void resolve(const std::vector<nlohmann::json>& records) {
         std::vector<Resolved> found;
         for (const CalibrationTarget& target : spec_.targets) {
-            std::vector<Resolved> hits;
+            std::vector<TestNumber> hits;
             std::string known;
             for (std::size_t t = 0; t < spec_.tests.size(); ++t) {
                 const std::string stem = spec_.tests[t].stem().string();
@@ -215,13 +237,75 @@ private:
                     if (name == target.name || stem + "." + name == target.name) hits.push_back({t, name});
                 }
             }
-            if (hits.size() != 1)
-                throw ScenarioError(spec_.file.string(), target.line, "calibrate.targets." + target.name,
-                                    hits.empty() ? fmt::format("no test gives this property (they give: {})", known)
-                                                 : fmt::format("given by several tests: name one as TEST.{}", target.name));
-            found.push_back(hits.front());
+            auto fail = [&](const std::string& why) {
+                throw ScenarioError(spec_.file.string(), target.line, "calibrate.targets." + target.name, why);
+            };
+            if (hits.size() > 1) fail(fmt::format("given by several tests: name one as TEST.{}", target.name));
+            if (hits.size() == 1) {
+                found.push_back({hits.front(), std::nullopt});
+                continue;
+            }
+            if (auto ratio = resolve_ratio(records, target.name)) {
+                found.push_back(*ratio);
+                continue;
+            }
+            fail(fmt::format("no test gives this property, nor both numbers of a ratio A_over_B (they give: {})", known));
         }
         resolved_ = found;
+    }
+
+    /// The one test that gives `name` (NAME or TEST.NAME), if exactly one does.
+    std::optional<TestNumber> find_number(const std::vector<nlohmann::json>& records, const std::string& name) const {
+        std::vector<TestNumber> hits;
+        for (std::size_t t = 0; t < spec_.tests.size(); ++t) {
+            const std::string stem = spec_.tests[t].stem().string();
+            for (const auto& [n, value] : records[t * spec_.seeds.size()].at("numbers").items())
+                if (n == name || stem + "." + n == name) hits.push_back({t, n});
+        }
+        return hits.size() == 1 ? std::optional(hits.front()) : std::nullopt;
+    }
+
+    /// A_over_B (ucs_over_tensile_strength, brazilian.tensile_strength_over_ucs.E50 ...): the
+    /// first split at an "_over_" whose two sides each one test gives.
+    std::optional<Resolved> resolve_ratio(const std::vector<nlohmann::json>& records, const std::string& name) const {
+        const std::string over = "_over_";
+        for (std::size_t at = name.find(over); at != std::string::npos; at = name.find(over, at + 1)) {
+            const auto a = find_number(records, name.substr(0, at));
+            const auto b = find_number(records, name.substr(at + over.size()));
+            if (a && b) return Resolved{*a, *b};
+        }
+        return std::nullopt;
+    }
+
+    /// A target's value in seed s's runs: the number, or the ratio of its two; none where a
+    /// number is missing.
+    std::optional<double> seed_value(const std::vector<nlohmann::json>& records, const Resolved& r, std::size_t s) const {
+        auto get = [&](const TestNumber& n) -> std::optional<double> {
+            const nlohmann::json& numbers = records[n.test * spec_.seeds.size() + s].at("numbers");
+            if (!numbers.contains(n.number) || !numbers[n.number].is_number()) return std::nullopt;
+            return numbers[n.number].get<double>();
+        };
+        const auto a = get(r.number);
+        if (!a || !r.denominator) return a;
+        const auto b = get(*r.denominator);
+        if (!b) return std::nullopt;
+        return *a / *b;
+    }
+
+    /// Targets out of reach and pairs that fight, over the evaluations made (target_conflicts).
+    nlohmann::json conflicts() const {
+        std::vector<std::string> names;
+        for (const CalibrationTarget& t : spec_.targets) names.push_back(t.name);
+        std::vector<EvaluatedErrors> errors;
+        for (std::size_t k = 0; k < history_.size(); ++k) {
+            EvaluatedErrors e{static_cast<int>(k) + 1, {}};
+            for (std::size_t t = 0; t < spec_.targets.size(); ++t)
+                e.relative.push_back(history_[k].status == "ok"
+                                         ? (history_[k].achieved[t] - spec_.targets[t].value) / std::abs(spec_.targets[t].value)
+                                         : NAN);
+            errors.push_back(e);
+        }
+        return target_conflicts(names, spec_.tolerance, errors, settled_);
     }
 
     /// How sure the best point is, per target: the relative error, the sample noise (the
@@ -262,6 +346,9 @@ private:
     fs::path dir_;
     Farm& farm_;
     BatchOptions options_;
+    bool resume_ = false;
+    bool settled_ = false;
+    int reused_runs_ = 0;
     std::vector<Evaluation> history_;
     std::vector<Resolved> resolved_;
     int best_ = -1;
@@ -279,11 +366,21 @@ std::vector<std::string> table_keys(const toml::table& root, const std::string& 
 
 }  // namespace
 
-CalibrationSpec read_calibration(const fs::path& file) {
+CalibrationSpec read_calibration(const fs::path& file, const std::vector<std::string>& overrides) {
     CalibrationSpec spec;
     spec.file = file;
+    spec.overrides = overrides;
     const std::string fname = file.string();
-    const toml::table root = scenario_detail::parse_toml_file(file);
+    toml::table root = scenario_detail::parse_toml_file(file);
+    // --set calibrate.KEY=VALUE: a key of this file's table only (a key of a test is set in the
+    // test, or fitted as a parameter); anything else would be read by no one, silently
+    for (const std::string& o : overrides) {
+        if (o.rfind("calibrate.", 0) != 0)
+            throw ScenarioError(fname, 0, "--set " + o,
+                                "expected calibrate.KEY=VALUE (e.g. calibrate.targets.ucs=2.0e6): a calibration's --set "
+                                "changes its [calibrate] table");
+        scenario_detail::apply_override(root, o, fname);
+    }
     const toml::table* table = root["calibrate"].as_table();
     if (!table) throw ScenarioError(fname, 0, "calibrate", "missing: a [calibrate] table with tests, parameters and targets");
     TableReader cal(*table, "calibrate", fname);
@@ -367,16 +464,23 @@ CalibrationSpec read_calibration(const fs::path& file) {
     return spec;
 }
 
-int calibrate_command(const fs::path& file, const fs::path& out, const BatchOptions& options, const fs::path& source_dir) {
+int calibrate_command(const CalibrateRequest& request, const BatchOptions& options, const fs::path& source_dir) {
+    const fs::path& file = request.file;
     std::optional<Farm> farm;
     CalibrationSpec spec;
-    if (const auto done = start_farmed_command(farm, [&] { spec = read_calibration(file); }, options)) return *done;
-    const fs::path dir = out.empty() ? fs::path("out") / ("calibrate-" + file.stem().string()) : out;
+    if (const auto done = start_farmed_command(farm, [&] { spec = read_calibration(file, request.overrides); }, options))
+        return *done;
+    const fs::path dir = request.out.empty() ? fs::path("out") / ("calibrate-" + file.stem().string()) : request.out;
+    if (request.resume && !fs::is_regular_file(dir / "calibration.json")) {
+        fmt::print(stderr, "error: --resume {}: no calibration.json there to resume (run without --resume to start one)\n",
+                   dir.string());
+        return 2;
+    }
     std::optional<OutputDirLock> lock;  // a second calibration into this folder is refused
     if (!claim_output_dir(dir, lock)) return 2;
     install_interrupt_handler();
     const auto t0 = std::chrono::steady_clock::now();
-    Calibration search(spec, dir, *farm, options);
+    Calibration search(spec, dir, *farm, options, request.resume);
     std::vector<double> u;
     for (const CalibrationParameter& p : spec.parameters) u.push_back(p.unit(p.start));
     nlopt::opt opt(algorithm_of(spec.method), static_cast<unsigned>(u.size()));
@@ -393,6 +497,7 @@ int calibrate_command(const fs::path& file, const fs::path& out, const BatchOpti
         double f = 0.0;
         const nlopt::result r = opt.optimize(u, f);
         search.set_stop_reason(r == nlopt::MAXEVAL_REACHED ? "budget spent" : "the optimiser converged (steps below 1e-4 of each range)");
+        if (r != nlopt::MAXEVAL_REACHED) search.set_settled();
     } catch (const nlopt::forced_stop&) {
         if (!search.error().empty()) {  // a target no test gives: bad input
             fmt::print(stderr, "error: {}\n", search.error());
@@ -422,8 +527,14 @@ int calibrate_command(const fs::path& file, const fs::path& out, const BatchOpti
         status = 1;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    fmt::print("calibrate: {}; {:.1f} s; results: {}, report: {}\n", search.converged() ? "every target reached" : "not converged",
-               wall, (dir / "calibration.json").string(), (dir / "index.html").string());
+    if (!search.converged() && status == 0) {
+        // the targets that cannot be met together, said where the user looks first
+        const nlohmann::json conflicts = read_json_or_empty(dir / "calibration.json").value("conflicts", nlohmann::json::object());
+        if (conflicts.contains("summary")) fmt::print(stderr, "calibrate: {}\n", conflicts["summary"].get<std::string>());
+    }
+    fmt::print("calibrate: {}{}; {:.1f} s; results: {}, report: {}\n", search.converged() ? "every target reached" : "not converged",
+               search.reused_runs() ? fmt::format(" ({} runs read back)", search.reused_runs()) : "", wall,
+               (dir / "calibration.json").string(), (dir / "index.html").string());
     if (stop_requested()) return 130;
     return status ? status : search.converged() ? 0 : 1;
 }

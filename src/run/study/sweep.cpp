@@ -16,6 +16,7 @@
 #include "dembond/scenario.hpp"
 #include "run/farm/farm.hpp"
 #include "run/study/json_file.hpp"
+#include "run/study/resumable_batch.hpp"
 #include "dembond/output_dir.hpp"
 #include "scenario/input_files.hpp"
 #include "scenario/table_reader.hpp"
@@ -100,16 +101,6 @@ void write_sweep_csv(const SweepSpec& spec, const std::vector<SweepCase>& cases,
         }
     }
     fs::rename(tmp, path);
-}
-
-/// A case is complete when its folder's case.json says it ran ok with these overrides of
-/// this scenario.
-std::optional<nlohmann::json> completed_record(const fs::path& scenario, const BatchCase& c) {
-    const nlohmann::json j = read_json_or_empty(c.dir / "case.json");
-    if (j.value("status", "") != "ok" || j.value("scenario", "") != fs::absolute(scenario).string() ||
-        !j.contains("overrides") || j["overrides"] != nlohmann::json(c.overrides) || !j.contains("record"))
-        return std::nullopt;
-    return j["record"];
 }
 
 }  // namespace
@@ -225,41 +216,23 @@ int sweep_command(const fs::path& file, const fs::path& out, const BatchOptions&
     install_interrupt_handler();
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<SweepCase> cases = sweep_cases(spec);
-    std::vector<nlohmann::json> records(cases.size());
-    std::vector<BatchCase> todo;
-    std::vector<std::size_t> todo_index;
-    for (std::size_t k = 0; k < cases.size(); ++k) {
-        const BatchCase c{spec.scenario, cases[k].overrides, dir / cases[k].folder, cases[k].folder};
-        if (auto done = completed_record(spec.scenario, c)) {
-            records[k] = *done;
-        } else {
-            std::error_code ec;
-            fs::remove(c.dir / "case.json", ec);  // it is run again: an interrupted run leaves no stale record
-            todo.push_back(c);
-            todo_index.push_back(k);
-        }
-    }
-    const std::size_t skipped = cases.size() - todo.size();
-    if (skipped) fmt::print(stderr, "sweep: {} of {} cases already complete in {}\n", skipped, cases.size(), dir.string());
-    if (farm->size() > 1) fmt::print(stderr, "sweep: {} cases over {} MPI ranks\n", todo.size(), farm->size());
-    const std::vector<nlohmann::json> ran = farm->run(todo, options);
+    std::vector<BatchCase> batch;
+    for (const SweepCase& c : cases) batch.push_back({spec.scenario, c.overrides, dir / c.folder, c.folder});
+    // a case complete already is not run again: a sweep run again takes up where it stopped
+    const ResumableBatch done = run_resumable(*farm, batch, options, true, [&](std::size_t skipped, std::size_t todo) {
+        if (skipped) fmt::print(stderr, "sweep: {} of {} cases already complete in {}\n", skipped, cases.size(), dir.string());
+        if (farm->size() > 1) fmt::print(stderr, "sweep: {} cases over {} MPI ranks\n", todo, farm->size());
+    });
+    const std::vector<nlohmann::json>& records = done.records;
+    const std::size_t skipped = done.reused_count();
     int failed = 0, interrupted = 0;
-    for (std::size_t i = 0; i < todo.size(); ++i) {
-        const nlohmann::json& r = ran[i];
-        records[todo_index[i]] = r;
-        const std::string status = r.at("status");
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+        if (done.reused[k]) continue;
+        const std::string status = records[k].at("status");
         failed += status == "failed";
         interrupted += status == "interrupted";
-        if (r.value("not_started", false)) continue;  // no folder, no case.json: it is run next time
-        if (status != "ok") fmt::print("{}: {}: {}\n", todo[i].label, status, r.value("error", ""));
-        const nlohmann::json done = {{"scenario", fs::absolute(spec.scenario).string()}, {"overrides", todo[i].overrides},
-                                     {"status", status}, {"record", r}};
-        try {
-            fs::create_directories(todo[i].dir);
-            write_file_atomically(todo[i].dir / "case.json", done.dump(2) + "\n");
-        } catch (const std::exception& e) {
-            fmt::print(stderr, "warning: {}: {}\n", todo[i].label, e.what());
-        }
+        if (status != "ok" && !records[k].value("not_started", false))
+            fmt::print("{}: {}: {}\n", batch[k].label, status, records[k].value("error", ""));
     }
     try {
         write_sweep_csv(spec, cases, records, dir / "sweep.csv");
@@ -277,7 +250,7 @@ int sweep_command(const fs::path& file, const fs::path& out, const BatchOptions&
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     fmt::print("sweep: {} cases ({} run, {} already complete), {} failed, {} interrupted, {:.1f} s; table: {}\n",
-               cases.size(), todo.size(), skipped, failed, interrupted, wall, (dir / "sweep.csv").string());
+               cases.size(), cases.size() - skipped, skipped, failed, interrupted, wall, (dir / "sweep.csv").string());
     if (interrupted || stop_requested()) return 130;
     return failed ? 1 : 0;
 }
