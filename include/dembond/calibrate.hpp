@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,9 +31,19 @@ struct CalibrationTarget {
     int line = 0;
 };
 
+/// `lab = {material, tests}`: each evaluation runs the laboratory suite (`dembond lab`,
+/// include/dembond/lab_suite.hpp) and its targets are the numbers of its lab.json.
+struct CalibrationLab {
+    std::filesystem::path material;             ///< a material card; empty: the tests' own cement
+    std::vector<std::filesystem::path> tests;   ///< the suite's tests (default: the shipped four)
+    std::filesystem::path prepare;              ///< the sample preparation (experiments/lab/prepare.toml)
+    int runs = 0;                               ///< runs of one evaluation: the samples, then the tests
+};
+
 struct CalibrationSpec {
     std::filesystem::path file;
-    std::vector<std::filesystem::path> tests;  ///< scenario files, relative to `file`
+    std::vector<std::filesystem::path> tests;  ///< scenario files, relative to `file` (none with `lab`)
+    std::optional<CalibrationLab> lab;          ///< the laboratory suite instead of `tests`
     std::vector<CalibrationParameter> parameters;  ///< in the order of their names
     std::vector<CalibrationTarget> targets;        ///< in the order of their names
     std::vector<std::int64_t> seeds{1};            ///< each evaluation runs every test with each seed
@@ -40,14 +51,16 @@ struct CalibrationSpec {
     int budget = 100;                              ///< the most runs (evaluations x tests x seeds)
     std::string method = "bobyqa";                 ///< bobyqa, cobyla, neldermead or sbplx (NLopt's LN_ methods)
     std::vector<std::string> overrides;            ///< the --set calibrate.KEY=VALUE it was read with
-    int runs_per_evaluation() const { return static_cast<int>(tests.size() * seeds.size()); }
+    int runs_per_evaluation() const { return lab ? lab->runs : static_cast<int>(tests.size() * seeds.size()); }
 };
 
 /// Reads FILE's [calibrate] table, after `overrides` ("calibrate.KEY=VALUE", as --set takes
 /// them; any other key is refused). Throws ScenarioError naming FILE:LINE: calibrate.KEY (or
 /// "--set ...") and what was expected; each test is checked with the parameters at their start
 /// (load_scenario).
-CalibrationSpec read_calibration(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+/// `source_dir` holds experiments/lab/ (the shipped suite and prepare.toml), for `lab`.
+CalibrationSpec read_calibration(const std::filesystem::path& file, const std::vector<std::string>& overrides = {},
+                                 const std::filesystem::path& source_dir = {});
 
 /// What `dembond calibrate` is asked to do.
 struct CalibrateRequest {
@@ -59,7 +72,8 @@ struct CalibrateRequest {
 
 /// `dembond calibrate FILE [--out DIR] [--set ...] [--resume] [--jobs N]`: writes
 /// DIR/calibration.json and DIR/index.html (report/make_calibration_report.py under
-/// source_dir), one folder per evaluation (DIR/eval-NNN/TEST-seed-S). Returns 0 when every
+/// source_dir), one folder per evaluation (DIR/eval-NNN/TEST-seed-S, or with `lab` the suite's
+/// folder DIR/eval-NNN with its lab.json). Returns 0 when every
 /// target was reached within the tolerance, 1 when the budget ran out first or a run or the
 /// report failed, 2 for bad input (and for --resume where DIR holds no calibration), 130 when
 /// interrupted.

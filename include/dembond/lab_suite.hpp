@@ -22,6 +22,9 @@ struct LabSuiteOptions {
     std::filesystem::path material;
     std::vector<int> seeds;                    ///< empty: each test's [lab] seeds, else its seed
     std::filesystem::path prepare;             ///< the sample preparation scenario (prepare.toml)
+    /// `--set` overrides after the card's (a calibration's parameters): of the [packing],
+    /// [material] and [bonding] keys, each goes where the card's keys of its table go.
+    std::vector<std::string> overrides;
 };
 
 class LabSuite {
@@ -41,6 +44,8 @@ public:
     nlohmann::json write_card() const;
 
     const std::vector<int>& seeds() const { return seeds_; }
+    /// How many runs the suite makes: the samples, then every test on each of its seeds.
+    std::size_t run_count() const;
 
     /// The [packing], [material] and [bonding] keys of a card as `--set` overrides (TOML
     /// values written inline), `tables` naming which of the three to take.

@@ -342,6 +342,43 @@ TEST_F(Sweep, CalibrateSetChangesATargetAndARatioTargetIsTheRatioOfItsNumbers) {
     refused("calibrate.targets.strength=1.0", "calibrate.targets.strength: no test gives this property, nor both numbers of a ratio");
 }
 
+TEST_F(Sweep, CalibrateOnTheLaboratorySuiteTargetsTheNumbersOfItsLabJson) {
+    // the suite of one test (the tiny one), two seeds: an evaluation is the suite's folder with
+    // its lab.json, and the achieved numbers are lab.json's (the mean of its per-seed values)
+    const fs::path file = write("lab-cal.toml", R"([calibrate]
+lab = { tests = ["tiny_ucs.toml"] }
+parameters."bonding.E" = { min = 1.0e8, max = 2.5e9, scale = "log" }
+parameters."bonding.T" = { min = 1.0, max = 100.0, scale = "log" }
+targets = { E50 = 1.2e10, ucs = 9.0e6 }
+seeds = [1, 2]
+budget = 2
+)");
+    const auto r = dembond("calibrate " + q(file) + " --out " + q(dir_ / "cal") + " --jobs 2");
+    ASSERT_EQ(r.exit_code, 1) << r.output;  // one evaluation: the budget
+    const nlohmann::json c = json(dir_ / "cal" / "calibration.json");
+    const nlohmann::json lab = json(dir_ / "cal" / "eval-001" / "lab.json");
+    EXPECT_EQ(c["runs"], 2);
+    EXPECT_EQ(c["lab"]["runs_per_evaluation"], 2);
+    ASSERT_EQ(lab["per_seed"].size(), 2u);
+    for (const char* name : {"ucs", "E50"}) {
+        EXPECT_DOUBLE_EQ(c["achieved"][name].get<double>(), lab[name].get<double>()) << name;
+        const double a = lab["per_seed"][0][name], b = lab["per_seed"][1][name];
+        EXPECT_DOUBLE_EQ(c["history"][0]["spread"][name].get<double>(), std::abs(a - b) / std::sqrt(2.0)) << name;
+    }
+    EXPECT_TRUE(fs::exists(dir_ / "cal" / "eval-001" / "seed-2" / "tiny_ucs" / "properties.json"));
+    // refused: both tests and lab; a name the shipped suite lacks
+    auto refused = [&](const std::string& text, const std::string& message) {
+        write("bad.toml", text);
+        const auto b = dembond("calibrate " + q(dir_ / "bad.toml") + " --out " + q(dir_ / "bad"));
+        EXPECT_EQ(b.exit_code, 2) << b.output;
+        EXPECT_NE(b.output.find(message), std::string::npos) << b.output;
+    };
+    const std::string rest = "parameters.\"bonding.T\" = { min = 1.0, max = 100.0 }\ntargets = { ucs = 1.0e7 }\n";
+    refused("[calibrate]\ntests = [\"tiny_ucs.toml\"]\nlab = {}\n" + rest, ":2: calibrate.tests: expected tests or lab, not both");
+    refused("[calibrate]\nlab = { tests = [\"triaxial\"] }\n" + rest,
+            ":2: calibrate.lab.tests: no experiment \"triaxial\" (expected one of: biaxial, ucs, brazilian, tension), or a file NAME.toml");
+}
+
 TEST(TargetConflicts, ThePairThatFightsItsParetoFrontAndTheTargetOutOfReach) {
     // a and b each met alone (evaluations 1, 2), never together; c never met; d met everywhere
     const std::vector<EvaluatedErrors> history = {

@@ -82,9 +82,23 @@ std::vector<std::string> LabSuite::card_overrides(const fs::path& card, const st
     return sets;
 }
 
+namespace {
+
+/// Those of `sets` ("table.key=value") whose table is one of `tables`.
+std::vector<std::string> of_tables(const std::vector<std::string>& sets, const std::vector<std::string>& tables) {
+    std::vector<std::string> picked;
+    for (const std::string& s : sets)
+        for (const std::string& t : tables)
+            if (s.rfind(t + ".", 0) == 0) picked.push_back(s);
+    return picked;
+}
+
+}  // namespace
+
 LabSuite::LabSuite(LabSuiteOptions options, fs::path out) : options_(std::move(options)), out_(std::move(out)) {
     const bool card = !options_.material.empty();
     if (card) prepare_overrides_ = card_overrides(options_.material, {"packing", "material"});
+    for (const std::string& s : of_tables(options_.overrides, {"packing", "material"})) prepare_overrides_.push_back(s);
     for (const fs::path& file : options_.tests) {
         Test t;
         t.file = file;
@@ -92,8 +106,10 @@ LabSuite::LabSuite(LabSuiteOptions options, fs::path out) : options_(std::move(o
         // sample, not the specimen
         const Scenario plain = load_scenario(file);
         t.cut = plain.packing.kind == PackingSpec::Kind::file;
-        if (card) t.overrides = card_overrides(options_.material, t.cut ? std::vector<std::string>{"material", "bonding"}
-                                                                        : std::vector<std::string>{"packing", "material", "bonding"});
+        const std::vector<std::string> tables = t.cut ? std::vector<std::string>{"material", "bonding"}
+                                                      : std::vector<std::string>{"packing", "material", "bonding"};
+        if (card) t.overrides = card_overrides(options_.material, tables);
+        for (const std::string& s : of_tables(options_.overrides, tables)) t.overrides.push_back(s);
         t.scenario = load_scenario(file, t.overrides);
         if (t.scenario.lab.test == LabSpec::Test::none)
             throw ScenarioError(file.string(), 0, "lab", "not a laboratory test: give it a [lab] table (test, loading_stage)");
@@ -119,6 +135,12 @@ std::vector<int> LabSuite::seeds_of(const Test& t) const {
     if (!options_.seeds.empty()) return options_.seeds;
     if (!t.scenario.lab.seeds.empty()) return t.scenario.lab.seeds;
     return {static_cast<int>(t.scenario.seed)};
+}
+
+std::size_t LabSuite::run_count() const {
+    std::size_t n = sample_cases().size();
+    for (const Test& t : tests_) n += seeds_of(t).size();
+    return n;
 }
 
 std::string LabSuite::shape_name(double aspect) const { return fmt::format("aspect-{:g}", aspect); }

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <nlopt.hpp>
 
+#include "dembond/lab_suite.hpp"
 #include "dembond/output.hpp"
 #include "dembond/run.hpp"
 #include "dembond/scenario.hpp"
@@ -69,6 +70,18 @@ struct TestNumber {
     std::string number;
 };
 
+/// The laboratory suite of a point: the card, the tests, the seeds, the parameters' values.
+LabSuiteOptions lab_options(const CalibrationSpec& spec, const std::vector<double>& values) {
+    LabSuiteOptions o;
+    o.tests = spec.lab->tests;
+    o.material = spec.lab->material;
+    for (const std::int64_t s : spec.seeds) o.seeds.push_back(static_cast<int>(s));
+    o.prepare = spec.lab->prepare;
+    o.overrides = point_overrides(spec, values, 0);
+    o.overrides.pop_back();  // the seed: the suite gives each run its own
+    return o;
+}
+
 /// A target found in the tests' records: one number, or for a ratio A_over_B that no test
 /// gives itself, the two numbers of the ratio (each seed's A over the same seed's B).
 struct Resolved {
@@ -97,20 +110,10 @@ public:
         Evaluation e;
         for (std::size_t i = 0; i < u.size(); ++i) e.values.push_back(spec_.parameters[i].value(std::clamp(u[i], 0.0, 1.0)));
         const int k = static_cast<int>(history_.size()) + 1;
-        std::vector<BatchCase> cases;
-        for (const fs::path& test : spec_.tests)
-            for (const std::int64_t seed : spec_.seeds) {
-                const std::string folder = fmt::format("eval-{:03d}/{}-seed-{}", k, test.stem().string(), seed);
-                cases.push_back({test, point_overrides(spec_, e.values, seed), dir_ / folder, folder});
-            }
-        // --resume: the runs of an evaluation made before are read back, not run again. The
-        // search is deterministic (the same seeds, NLopt's steps a function of the values it
-        // is given), so it asks again for the points it asked for before, in the same order.
-        const ResumableBatch batch = run_resumable(farm_, cases, options_, resume_);
-        const std::vector<nlohmann::json>& records = batch.records;
-        runs_ += static_cast<int>(cases.size());
-        const std::size_t reused = batch.reused_count();
-        reused_runs_ += static_cast<int>(reused);
+        const EvaluationRuns made = spec_.lab ? run_lab(k, e.values) : run_tests(k, e.values);
+        const std::vector<nlohmann::json>& records = made.records;
+        runs_ += made.runs;
+        reused_runs_ += made.reused;
         for (const nlohmann::json& r : records)
             if (r.at("status") != "ok" && e.status == "ok") {
                 e.status = r.at("status");
@@ -152,7 +155,7 @@ public:
         history_.push_back(e);
         if (best_ < 0 || e.objective < history_[best_].objective) best_ = static_cast<int>(history_.size()) - 1;
         fmt::print(stderr, "calibrate: evaluation {} ({} runs{}): objective {:.4g}, largest relative error {:.3g}{}\n", k, runs_,
-                   reused == cases.size() ? ", read back" : reused ? fmt::format(", {} read back", reused) : "",
+                   made.reused == made.runs ? ", read back" : made.reused ? fmt::format(", {} read back", made.reused) : "",
                    e.objective, e.max_relative_error, e.status == "ok" ? "" : " (" + e.status + ": " + e.error + ")");
         write_json();
         if (e.status == "ok" && e.max_relative_error <= spec_.tolerance) {
@@ -168,6 +171,64 @@ public:
             throw nlopt::forced_stop();
         }
         return e.objective;
+    }
+
+    /// One evaluation's records: per test, per seed (as `numbers` of a test's properties.json).
+    struct EvaluationRuns {
+        std::vector<nlohmann::json> records;
+        int runs = 0, reused = 0;
+    };
+
+    /// Every test with every seed, into eval-NNN/TEST-seed-S. --resume: the runs of an
+    /// evaluation made before are read back, not run again. The search is deterministic (the
+    /// same seeds, NLopt's steps a function of the values it is given), so it asks again for
+    /// the points it asked for before, in the same order.
+    EvaluationRuns run_tests(int k, const std::vector<double>& values) {
+        std::vector<BatchCase> cases;
+        for (const fs::path& test : spec_.tests)
+            for (const std::int64_t seed : spec_.seeds) {
+                const std::string folder = fmt::format("eval-{:03d}/{}-seed-{}", k, test.stem().string(), seed);
+                cases.push_back({test, point_overrides(spec_, values, seed), dir_ / folder, folder});
+            }
+        const ResumableBatch batch = run_resumable(farm_, cases, options_, resume_);
+        return {batch.records, static_cast<int>(cases.size()), static_cast<int>(batch.reused_count())};
+    }
+
+    /// The laboratory suite into eval-NNN/ (its samples, then its tests, then lab.json), as one
+    /// test "lab" whose record for seed s holds that seed's properties of lab.json (per_seed).
+    EvaluationRuns run_lab(int k, const std::vector<double>& values) {
+        const fs::path out = dir_ / fmt::format("eval-{:03d}", k);
+        LabSuite suite(lab_options(spec_, values), out);
+        EvaluationRuns made;
+        auto run = [&](const std::vector<BatchCase>& cases) {
+            const ResumableBatch batch = run_resumable(farm_, cases, options_, resume_);
+            made.runs += static_cast<int>(cases.size());
+            made.reused += static_cast<int>(batch.reused_count());
+            for (std::size_t i = 0; i < cases.size(); ++i)
+                if (batch.records[i].at("status") != "ok") return nlohmann::json(batch.records[i]);
+            return nlohmann::json();
+        };
+        nlohmann::json failed = run(suite.sample_cases());
+        if (failed.is_null()) failed = run(suite.test_cases());
+        nlohmann::json card;
+        if (failed.is_null() && !stop_requested()) card = suite.write_card();
+        for (const std::int64_t seed : spec_.seeds) {
+            nlohmann::json r = {{"label", fmt::format("eval-{:03d} seed {}", k, seed)}, {"status", "ok"},
+                                {"numbers", nlohmann::json::object()}};
+            if (!failed.is_null()) {
+                r["status"] = failed.at("status");
+                r["error"] = fmt::format("{}: {}", failed.value("label", ""), failed.value("error", ""));
+            } else if (card.is_null()) {
+                r["status"] = "interrupted";
+            } else {
+                for (const nlohmann::json& p : card.value("per_seed", nlohmann::json::array()))
+                    if (p.value("seed", -1) == seed)
+                        for (const auto& [name, v] : p.items())
+                            if (name != "seed" && v.is_number()) r["numbers"][name] = v;
+            }
+            made.records.push_back(r);
+        }
+        return made;
     }
 
     bool converged() const { return best_ >= 0 && history_[best_].status == "ok" && history_[best_].max_relative_error <= spec_.tolerance; }
@@ -190,6 +251,12 @@ public:
                             {"weights", nlohmann::json::object()}, {"bounds", nlohmann::json::object()},
                             {"history", nlohmann::json::array()}};
         for (const fs::path& t : spec_.tests) j["tests"].push_back(fs::absolute(t).string());
+        if (spec_.lab) {
+            j["lab"] = {{"material", spec_.lab->material.empty() ? nlohmann::json(nullptr)
+                                                                  : nlohmann::json(fs::absolute(spec_.lab->material).string())},
+                        {"tests", nlohmann::json::array()}, {"runs_per_evaluation", spec_.lab->runs}};
+            for (const fs::path& t : spec_.lab->tests) j["lab"]["tests"].push_back(fs::absolute(t).string());
+        }
         for (const CalibrationTarget& t : spec_.targets) {
             j["targets"][t.name] = t.value;
             j["weights"][t.name] = t.weight;
@@ -229,8 +296,8 @@ private:
         for (const CalibrationTarget& target : spec_.targets) {
             std::vector<TestNumber> hits;
             std::string known;
-            for (std::size_t t = 0; t < spec_.tests.size(); ++t) {
-                const std::string stem = spec_.tests[t].stem().string();
+            for (std::size_t t = 0; t < test_count(); ++t) {
+                const std::string stem = test_name(t);
                 const nlohmann::json& numbers = records[t * spec_.seeds.size()].at("numbers");
                 for (const auto& [name, value] : numbers.items()) {
                     if (name.find('.') == std::string::npos) known += (known.empty() ? "" : ", ") + stem + "." + name;
@@ -254,11 +321,15 @@ private:
         resolved_ = found;
     }
 
+    /// The tests whose records an evaluation gives: the laboratory suite is one, "lab".
+    std::size_t test_count() const { return spec_.lab ? 1 : spec_.tests.size(); }
+    std::string test_name(std::size_t t) const { return spec_.lab ? "lab" : spec_.tests[t].stem().string(); }
+
     /// The one test that gives `name` (NAME or TEST.NAME), if exactly one does.
     std::optional<TestNumber> find_number(const std::vector<nlohmann::json>& records, const std::string& name) const {
         std::vector<TestNumber> hits;
-        for (std::size_t t = 0; t < spec_.tests.size(); ++t) {
-            const std::string stem = spec_.tests[t].stem().string();
+        for (std::size_t t = 0; t < test_count(); ++t) {
+            const std::string stem = test_name(t);
             for (const auto& [n, value] : records[t * spec_.seeds.size()].at("numbers").items())
                 if (n == name || stem + "." + n == name) hits.push_back({t, n});
         }
@@ -364,9 +435,45 @@ std::vector<std::string> table_keys(const toml::table& root, const std::string& 
     return keys;
 }
 
+/// `lab = {material = "CARD", tests = ["ucs", "brazilian", ...]}`: a test is a name of the
+/// shipped suite (experiments/lab/NAME.toml under source_dir) or a file relative to `file`.
+CalibrationLab read_lab(TableReader& cal, const fs::path& file, const fs::path& source_dir) {
+    auto lab = cal.table("lab");
+    if (!lab) cal.fail("lab", "expected a table: lab = {material = \"materials/CARD.toml\", tests = [\"ucs\", \"brazilian\"]}");
+    if (source_dir.empty()) cal.fail("lab", "the laboratory suite's folder is not known here (experiments/lab/)");
+    CalibrationLab out;
+    const std::vector<fs::path> shipped = lab_experiments(source_dir);
+    out.prepare = source_dir / "experiments" / "lab" / "prepare.toml";
+    if (lab->has("material")) {
+        out.material = file.parent_path() / lab->string("material", "");
+        if (const std::string why = input::not_a_regular_file(out.material); !why.empty())
+            lab->fail("material", fmt::format("expected a material card relative to {}: {}: {}", file.string(), out.material.string(), why));
+    }
+    std::vector<std::string> names;
+    if (lab->has("tests")) names = lab->strings("tests");
+    if (names.empty() && lab->has("tests")) lab->fail("tests", "expected at least one test");
+    if (names.empty()) out.tests = shipped;
+    for (const std::string& name : names) {
+        if (name.size() > 5 && name.substr(name.size() - 5) == ".toml") {
+            const fs::path p = file.parent_path() / name;
+            if (const std::string why = input::not_a_regular_file(p); !why.empty())
+                lab->fail("tests", fmt::format("expected a test file relative to {}: {}: {}", file.string(), p.string(), why));
+            out.tests.push_back(p);
+            continue;
+        }
+        try {
+            out.tests.push_back(pick_experiments(shipped, name).front());
+        } catch (const std::invalid_argument& e) {
+            lab->fail("tests", fmt::format("{}, or a file NAME.toml", std::string(e.what()).substr(std::string("--only: ").size())));
+        }
+    }
+    lab->finish();
+    return out;
+}
+
 }  // namespace
 
-CalibrationSpec read_calibration(const fs::path& file, const std::vector<std::string>& overrides) {
+CalibrationSpec read_calibration(const fs::path& file, const std::vector<std::string>& overrides, const fs::path& source_dir) {
     CalibrationSpec spec;
     spec.file = file;
     spec.overrides = overrides;
@@ -384,13 +491,18 @@ CalibrationSpec read_calibration(const fs::path& file, const std::vector<std::st
     const toml::table* table = root["calibrate"].as_table();
     if (!table) throw ScenarioError(fname, 0, "calibrate", "missing: a [calibrate] table with tests, parameters and targets");
     TableReader cal(*table, "calibrate", fname);
-    for (const std::string& t : cal.strings("tests")) {
+    if (cal.has("lab")) {
+        if (cal.has("tests")) cal.fail("tests", "expected tests or lab, not both: lab runs the laboratory suite's own tests");
+        spec.lab = read_lab(cal, file, source_dir);
+    }
+    for (const std::string& t : cal.has("lab") ? std::vector<std::string>{} : cal.strings("tests")) {
         const fs::path p = file.parent_path() / t;
         if (const std::string why = input::not_a_regular_file(p); !why.empty())
             cal.fail("tests", fmt::format("expected scenario files relative to {}: {}: {}", fname, p.string(), why));
         spec.tests.push_back(p);
     }
-    if (spec.tests.empty()) cal.fail("tests", "missing: expected an array of test scenario files, e.g. [\"ucs.toml\"]");
+    if (spec.tests.empty() && !spec.lab)
+        cal.fail("tests", "missing: expected an array of test scenario files, e.g. [\"ucs.toml\"], or lab = {material = \"CARD\"}");
     for (std::size_t i = 0; i < spec.tests.size(); ++i)
         for (std::size_t j = 0; j < i; ++j)
             if (spec.tests[i].stem() == spec.tests[j].stem())
@@ -450,12 +562,20 @@ CalibrationSpec read_calibration(const fs::path& file, const std::vector<std::st
                 if (spec.seeds[j] == spec.seeds[k])
                     cal.fail("seeds", fmt::format("expected distinct seeds, got {} twice", spec.seeds[k]));
     }
+    if (spec.lab)
+        for (const std::int64_t s : spec.seeds)
+            if (s > 2147483647) cal.fail("seeds", fmt::format("expected seeds up to 2147483647 with lab (a sample's seed), got {}", s));
+    std::vector<double> start;
+    for (const CalibrationParameter& p : spec.parameters) start.push_back(p.start);
+    if (spec.lab) try {  // the suite at the start: a bad card or a key no test has is found now
+            spec.lab->runs = static_cast<int>(LabSuite(lab_options(spec, start), fs::path("unused")).run_count());
+        } catch (const ScenarioError& e) {
+            cal.fail("lab", fmt::format("the laboratory suite with the parameters at their start: {}", e.what()));
+        }
     spec.budget = static_cast<int>(cal.integer("budget", 100, spec.runs_per_evaluation(), 1000000));
     spec.method = cal.string("method", "bobyqa", kMethods);
     cal.finish();
     // the tests with the parameters at their start: a key a test lacks is found now
-    std::vector<double> start;
-    for (const CalibrationParameter& p : spec.parameters) start.push_back(p.start);
     for (const fs::path& test : spec.tests) try {
             load_scenario(test, point_overrides(spec, start, spec.seeds.front()));
         } catch (const ScenarioError& e) {
@@ -468,7 +588,7 @@ int calibrate_command(const CalibrateRequest& request, const BatchOptions& optio
     const fs::path& file = request.file;
     std::optional<Farm> farm;
     CalibrationSpec spec;
-    if (const auto done = start_farmed_command(farm, [&] { spec = read_calibration(file, request.overrides); }, options))
+    if (const auto done = start_farmed_command(farm, [&] { spec = read_calibration(file, request.overrides, source_dir); }, options))
         return *done;
     const fs::path dir = request.out.empty() ? fs::path("out") / ("calibrate-" + file.stem().string()) : request.out;
     if (request.resume && !fs::is_regular_file(dir / "calibration.json")) {
