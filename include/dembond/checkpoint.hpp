@@ -35,7 +35,8 @@ struct CheckpointError : std::runtime_error {
 
 /// 2: the pairs' rolling moments and the disk material's rolling resistance (docs/rolling-resistance.md)
 /// 3: the broken cement faces (World::faces) and the bond materials' face_friction (docs/cement-face.md)
-inline constexpr std::uint32_t kCheckpointFormat = 3;
+/// 4: the Trent cement's crack_friction (docs/bond-model.md §3)
+inline constexpr std::uint32_t kCheckpointFormat = 4;
 inline constexpr char kCheckpointMagic[8] = {'D', 'E', 'M', 'B', 'C', 'K', 'P', 'T'};
 inline constexpr const char* kCheckpointFile = "checkpoint.bin";
 

@@ -82,6 +82,10 @@ struct TrentCement {
     /// breaking exactly at alpha would make the breaking opening depend on the time step
     /// (docs/bond-model.md); a small fixed residual makes it a property of the bond. In [0, 0.5).
     double residual_ligament = 0.01;
+    /// mu_c: friction of a crack's closed faces. Under compression sigma_c = max(-sigma_n, 0) the
+    /// shear that drives the crack is |sigma_s| - mu_c sigma_c, not below 0 (McClintock and
+    /// Walsh's modified Griffith criterion; docs/bond-model.md §3). 0: eq. 5 as printed. >= 0.
+    double crack_friction = 0.0;
 };
 
 /// A bond of constant springs kn, ks, kr with an optional tensile force cap (for testing the

@@ -38,7 +38,7 @@ struct Trial {
 // step computes once for all its trials (the public effective_stress and griffith_strength
 // below compute them per call: the same doubles).
 double effective_of(const CriterionConstants& k, const BondStress& s) {
-    return effective_at<double>(k.shear_divisor, StressOf<double>{s.normal, s.shear});
+    return effective_at<double>(k.shear_divisor, k.crack_friction, StressOf<double>{s.normal, s.shear});
 }
 
 double strength_of(const CriterionConstants& k, double c) {
@@ -48,7 +48,7 @@ double strength_of(const CriterionConstants& k, double c) {
 // below_strength (below) with the constants given.
 bool below_strength_of(const CriterionConstants& k, const BondStress& s, double strength) {
     const SettledCriterionOf<double> c =
-        settle_criterion(k.shear_divisor, StressOf<double>{s.normal, s.shear}, strength);
+        settle_criterion(k.shear_divisor, k.crack_friction, StressOf<double>{s.normal, s.shear}, strength);
     if (c.below) return true;
     if (c.above) return false;
     return lanes::hypot(c.tension, c.shear) < strength;
@@ -208,7 +208,7 @@ BondStress bond_stress(const TrentCement& m, double R, double alpha, double beta
 }
 
 CriterionConstants criterion_constants(const TrentCement& m) {
-    return {std::sqrt(2.0 * (1.0 + m.nu)), std::numbers::pi * m.T * m.E, 2.0 * (1.0 - m.nu * m.nu)};
+    return {std::sqrt(2.0 * (1.0 + m.nu)), std::numbers::pi * m.T * m.E, 2.0 * (1.0 - m.nu * m.nu), m.crack_friction};
 }
 
 // Left side of eq. 5, square-rooted. Only tension drives the crack (sigma_n+ = max(sigma_n, 0)):
@@ -234,7 +234,8 @@ double griffith_strength(const TrentCement& m, double c) { return strength_of(cr
 BreakMode dominant_mode(const TrentCement& m, const BondStress& s) {
     const double tension = std::max(s.normal, 0.0);
     const double tension_term = tension * tension;
-    const double shear_term = s.shear * s.shear / (2.0 * (1.0 + m.nu));
+    const double shear = driving_shear<double>(m.crack_friction, StressOf<double>{s.normal, s.shear});
+    const double shear_term = shear * shear / (2.0 * (1.0 + m.nu));
     const double total = tension_term + shear_term;
     if (!(total > 0.0)) return BreakMode::tension;
     if (std::isinf(tension_term) && !std::isinf(shear_term)) return BreakMode::tension;
@@ -387,7 +388,7 @@ struct TrialLanes {
 };
 
 struct BondLanes {
-    L8 R, alpha, kn, ks, kr, un, us, theta_r, shear_divisor, griffith_numerator, griffith_denominator;
+    L8 R, alpha, kn, ks, kr, un, us, theta_r, shear_divisor, griffith_numerator, griffith_denominator, crack_friction;
     lanes::Mask8 ligament;
 
     // kEffective: as evaluate's (sigma_e left at 0 without it)
@@ -403,7 +404,7 @@ struct BondLanes {
         t.normal = s.normal;
         t.shear = s.shear;
         t.strength = strength_at<L8>(griffith_numerator, griffith_denominator, beta * R);
-        t.effective = kEffective ? effective_at<L8>(shear_divisor, s) : L8(0.0);
+        t.effective = kEffective ? effective_at<L8>(shear_divisor, crack_friction, s) : L8(0.0);
         return t;
     }
     L8 excess(L8 beta) const {
@@ -422,19 +423,19 @@ L8 lane_values(const std::size_t* group, int count, const F& value) {
 
 // The lanes of bonds[group[0 .. count)], 1 <= count <= 8 (the spare lanes repeat the first).
 BondLanes bond_lanes(const AdvanceArgs* bonds, const std::size_t* group, int count, ConstantsOf& constants) {
-    alignas(64) double v[11][8];
+    alignas(64) double v[12][8];
     std::uint8_t ligament = 0;
     for (int l = 0; l < 8; ++l) {
         const AdvanceArgs& q = bonds[group[l < count ? l : 0]];
         const CriterionConstants& k = constants(q.cement);
         const double column[] = {q.g.R,       q.g.alpha, q.intact.kn,     q.intact.ks,         q.intact.kr,
                                  q.u.un,      q.u.us,    q.u.theta_r,     k.shear_divisor,     k.griffith_numerator,
-                                 k.griffith_denominator};
-        for (int c = 0; c < 11; ++c) v[c][l] = column[c];
+                                 k.griffith_denominator, k.crack_friction};
+        for (int c = 0; c < 12; ++c) v[c][l] = column[c];
         if (q.cement->stress_measure == BondStressMeasure::ligament) ligament |= static_cast<std::uint8_t>(1u << l);
     }
     const auto at = [&](int c) { return L8(_mm512_load_pd(v[c])); };
-    return BondLanes{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8), at(9), at(10),
+    return BondLanes{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7), at(8), at(9), at(10), at(11),
                      lanes::Mask8{ligament}};
 }
 

@@ -30,6 +30,11 @@ constexpr ParameterSpec<TrentCement> kTrentParameters[] = {
     {.key = "residual_ligament", .unit = "(fraction of alpha)", .range = ParameterRange::half_open(0.0, 0.5),
      .doc = "the bond breaks when its crack tip reaches alpha (1 - this) (docs/bond-model.md)",
      .number = &TrentCement::residual_ligament},
+    {.key = "crack_friction", .unit = "(Coulomb coefficient)", .range = ParameterRange::non_negative(),
+     .doc = "μ_c: friction of the crack's closed faces; under a compression σc the shear stress that drives the "
+            "crack is the shear stress's size less μ_c σc, not below 0 (McClintock–Walsh; 0: eq. 5 as printed; "
+            "[bond-model.md](bond-model.md) §3)",
+     .number = &TrentCement::crack_friction},
 };
 }  // namespace
 

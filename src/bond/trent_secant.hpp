@@ -53,6 +53,7 @@ struct CriterionConstants {
     double shear_divisor;          // sqrt(2 (1 + nu)): sigma_s over it is the shear term's root
     double griffith_numerator;     // pi T E
     double griffith_denominator;   // 2 (1 - nu^2): S(c)^2 = numerator / (denominator c)
+    double crack_friction;         // mu_c (driving_shear)
 };
 CriterionConstants criterion_constants(const TrentCement& m);
 
@@ -106,10 +107,23 @@ inline L strength_at(L numerator, L denominator, L c) {
                          L(std::numeric_limits<double>::infinity()));
 }
 
-/// sigma_e of eq. 5 for lanes: only tension drives the crack (sigma_n+ = max(sigma_n, 0)).
+/// The shear stress that drives the crack: with friction mu_c > 0 on the closed faces,
+/// |sigma_s| less mu_c times the compression max(-sigma_n, 0), and not below 0 (McClintock and
+/// Walsh 1962: a closed crack slides only once the shear overcomes its faces' friction); where
+/// mu_c = 0, sigma_s itself, so that eq. 5 as printed keeps its bits (and an infinite
+/// compression, of the ligament measure with no ligament, never meets 0 times infinity). An
+/// infinite shear against an infinite compression drives nothing.
 template <class L>
-inline L effective_at(L shear_divisor, StressOf<L> s) {
-    return lanes::hypot(lanes::max(s.normal, L(0.0)), s.shear / shear_divisor);
+inline L driving_shear(L friction, StressOf<L> s) {
+    const L relieved = lanes::abs(s.shear) - friction * lanes::max(-s.normal, L(0.0));
+    return lanes::select(friction > L(0.0), lanes::select(relieved > L(0.0), relieved, L(0.0)), s.shear);
+}
+
+/// sigma_e of eq. 5 for lanes: only tension drives the crack (sigma_n+ = max(sigma_n, 0)), and
+/// the shear that the faces' friction leaves (driving_shear).
+template <class L>
+inline L effective_at(L shear_divisor, L friction, StressOf<L> s) {
+    return lanes::hypot(lanes::max(s.normal, L(0.0)), driving_shear(friction, s) / shear_divisor);
 }
 
 /// The criterion's comparison sigma_e < S settled without hypot, where it can be (see
@@ -124,10 +138,10 @@ struct SettledCriterionOf {
 };
 
 template <class L>
-inline SettledCriterionOf<L> settle_criterion(L shear_divisor, StressOf<L> s, L strength) {
+inline SettledCriterionOf<L> settle_criterion(L shear_divisor, L friction, StressOf<L> s, L strength) {
     using Mask = typename SettledCriterionOf<L>::Mask;
     const L tension = lanes::max(s.normal, L(0.0));
-    const L shear = s.shear / shear_divisor;
+    const L shear = driving_shear(friction, s) / shear_divisor;
     const L q = tension * tension + shear * shear;
     const L s2 = strength * strength;
     const Mask squares_exact = static_cast<Mask>((q < L(1e300)) & (s2 < L(1e300)) & (s2 > L(1e-250)));

@@ -347,7 +347,7 @@ struct BondMaterialLanes {
     std::vector<std::int32_t> trent, breakable;
     std::vector<std::int32_t> linear_damage, ligament, nu_valid;  // damage_law, stress_measure, 1 + nu > 0
     std::vector<double> zeta;
-    std::vector<double> shear_divisor, griffith_numerator, griffith_denominator;  // trent::CriterionConstants
+    std::vector<double> shear_divisor, griffith_numerator, griffith_denominator, crack_friction;  // trent::CriterionConstants
 };
 
 // The per-material lanes of the bond materials and their flags, by material index, into ml
@@ -357,7 +357,8 @@ struct BondMaterialLanes {
 inline void fill_bond_material_lanes(BondMaterialLanes& ml, const std::vector<BondMaterial>& materials,
                                      const std::vector<MaterialFlags>& flags) {
     for (auto* v : {&ml.trent, &ml.breakable, &ml.linear_damage, &ml.ligament, &ml.nu_valid}) v->clear();
-    for (auto* v : {&ml.zeta, &ml.shear_divisor, &ml.griffith_numerator, &ml.griffith_denominator}) v->clear();
+    for (auto* v : {&ml.zeta, &ml.shear_divisor, &ml.griffith_numerator, &ml.griffith_denominator, &ml.crack_friction})
+        v->clear();
     for (std::size_t q = 0; q < materials.size(); ++q) {
         const MaterialFlags& f = flags[q];
         ml.trent.push_back(f.trent ? 1 : 0);
@@ -373,6 +374,7 @@ inline void fill_bond_material_lanes(BondMaterialLanes& ml, const std::vector<Bo
         ml.shear_divisor.push_back(k.shear_divisor);
         ml.griffith_numerator.push_back(k.griffith_numerator);
         ml.griffith_denominator.push_back(k.griffith_denominator);
+        ml.crack_friction.push_back(k.crack_friction);
     }
 }
 
@@ -442,7 +444,8 @@ __mmask8 bonds8_avx512(const BondSetup& s, const BondMaterialLanes& ml, std::siz
         const trent::StressOf<Lanes8> stress = trent::stress_over_width<Lanes8>(h, sf.fn, sf.fs, sf.moment);
         const Lanes8 strength =
             trent::griffith_strength_of<Lanes8>(value(ml.griffith_numerator), value(ml.griffith_denominator), beta * R);
-        const Mask8 below = trent::settle_criterion<Lanes8>(value(ml.shear_divisor), stress, strength).below;
+        const Mask8 below =
+            trent::settle_criterion<Lanes8>(value(ml.shear_divisor), value(ml.crack_friction), stress, strength).below;
         const Mask8 intact_stays = trent::intact_holds<Lanes8>(stress, Mask8{flag(ml.nu_valid)});
         const Mask8 holds = (h > Lanes8(zero)) & ((intact & intact_stays) | (!intact & below));
         done &= static_cast<__mmask8>(~(breakable & ~holds.bits));

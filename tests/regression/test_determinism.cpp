@@ -467,6 +467,18 @@ TEST(Determinism, LigamentMeasureAndTwoCements) {
     });
 }
 
+TEST(Determinism, CrackFrictionOfTwoCements) {
+    // bonding.crack_friction (docs/bond-model.md §3) in the scalar criterion, the vector
+    // kernel's per-material lanes and the batched arrest roots: two cements, one with friction
+    // on its closed cracks, every other bond of it, compressed and sheared while they crack
+    expect_sheared_sample_same_on_every_path("crack-friction", 3000, 13, 40.0, DamageLaw::linear, [](World& w) {
+        BondMaterial frictional = w.bond_materials[0];
+        std::get<TrentCement>(frictional.law).crack_friction = 0.6;
+        w.bond_materials.push_back(frictional);
+        for (std::size_t k = 0; k < w.bonds.size(); k += 2) w.bonds.material[k] = 1;
+    });
+}
+
 TEST(Determinism, CementFacesOfBrokenBonds) {
     // broken cement faces (docs/cement-face.md) with rolling resistance on the contacts: the
     // sheared cemented sample, faster, so that bonds break closed and leave faces whose shear and

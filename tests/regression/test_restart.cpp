@@ -293,27 +293,30 @@ TEST(Checkpoint, BondMaterialRecordKeepsItsLayoutAndRefusesAnUnknownLaw) {
     // One bond material and no breaks: the material's record (a model tag; E, nu, T,
     // crack_speed; damage_law, stress_measure; residual_ligament, kn, ks, kr,
     // tensile_strength; breakable; damping_ratio: 1 + 32 + 2 + 40 + 1 + 8 = 84 bytes, the
-    // layout from before the law was a variant; then format 3's face_friction, 8 bytes) ends
-    // just before the count of breaks (8 bytes).
+    // layout from before the law was a variant; format 3's face_friction, 8 bytes, at its end;
+    // format 4's crack_friction, 8 bytes, after residual_ligament) ends just before the count
+    // of breaks (8 bytes).
     for (const bool trent : {true, false}) {
         World w;
         BondMaterial m;
-        if (trent) m.law = TrentCement{.T = 3.0};
+        if (trent) m.law = TrentCement{.T = 3.0, .crack_friction = 0.75};
         else m.law = LinearBondSprings{.kn = 2e8};
         m.face_friction = 0.25;
         w.bond_materials.push_back(m);
         CheckpointWriter out;
         save_world(out, w);
         std::string bytes = out.data();
-        const std::size_t tag = bytes.size() - 8 - 92;
-        double T = 0.0, kn = 0.0, face_friction = 0.0;
-        std::memcpy(&face_friction, bytes.data() + tag + 84, sizeof face_friction);
+        const std::size_t tag = bytes.size() - 8 - 100;
+        double T = 0.0, kn = 0.0, face_friction = 0.0, crack_friction = -1.0;
+        std::memcpy(&face_friction, bytes.data() + tag + 92, sizeof face_friction);
         EXPECT_EQ(face_friction, 0.25) << "face_friction after the old fields";
         std::memcpy(&T, bytes.data() + tag + 1 + 16, sizeof T);
-        std::memcpy(&kn, bytes.data() + tag + 1 + 32 + 2 + 8, sizeof kn);
+        std::memcpy(&crack_friction, bytes.data() + tag + 1 + 32 + 2 + 8, sizeof crack_friction);
+        std::memcpy(&kn, bytes.data() + tag + 1 + 32 + 2 + 16, sizeof kn);
         EXPECT_EQ(bytes[tag], trent ? 1 : 0) << "the tags: 0 linear, 1 trent";
         EXPECT_EQ(T, trent ? 3.0 : TrentCement{}.T) << "the law not held is stored as its defaults";
         EXPECT_EQ(kn, trent ? LinearBondSprings{}.kn : 2e8);
+        EXPECT_EQ(crack_friction, trent ? 0.75 : 0.0) << "the Trent table's last key, before the linear law's";
         bytes[tag] = 7;
         CheckpointReader in(bytes, "world");
         World r;

@@ -154,6 +154,54 @@ TEST(TrentFracture, EffectiveStressAndMode) {
     EXPECT_EQ(dominant_mode(m, {0.0, 0.0}), BreakMode::tension);
 }
 
+TEST(TrentFracture, CrackFrictionRelievesTheShearOfAClosedCrackOnly) {
+    TrentCement m;
+    m.nu = 0.25;
+    m.crack_friction = 0.5;
+    // compression 3 MPa: the driving shear is 4 - 0.5 x 3 = 2.5 MPa, sigma_e = 2.5e6 / sqrt(2.5)
+    EXPECT_NEAR(effective_stress(m, {-3.0e6, 4.0e6}), 1.5811388300841898e6, 1e-6);
+    EXPECT_NEAR(effective_stress(m, {-3.0e6, -4.0e6}), 1.5811388300841898e6, 1e-6);  // either sense of shear
+    // in tension the faces are open: eq. 5 as printed
+    EXPECT_NEAR(effective_stress(m, {3.0e6, 4.0e6}), 3.924283374069717e6, 1e-6);
+    // friction holds the whole shear: nothing drives the crack, and the mode is no shear
+    EXPECT_EQ(effective_stress(m, {-10.0e6, 4.0e6}), 0.0);
+    EXPECT_EQ(dominant_mode(m, {-10.0e6, 4.0e6}), BreakMode::tension);
+    EXPECT_EQ(dominant_mode(m, {-3.0e6, 4.0e6}), BreakMode::shear);
+    // an infinite compression (the ligament measure with no ligament) is no NaN
+    const double inf = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(effective_stress(m, {-inf, 4.0e6}), 0.0);
+    EXPECT_EQ(effective_stress(m, {-inf, inf}), 0.0);
+    EXPECT_EQ(below_strength(m, {-10.0e6, 4.0e6}, 1.0), true);
+    EXPECT_EQ(below_strength(m, {-3.0e6, 4.0e6}, 1.5e6), false);
+    EXPECT_EQ(below_strength(m, {-3.0e6, 4.0e6}, 1.6e6), true);
+}
+
+TEST(TrentFracture, CrackFrictionHoldsACrackThatShearUnderCompressionWouldGrow) {
+    // a crack beta = 0.05 closed by a compression |sigma_n| equal to its shear stress sigma_s,
+    // with sigma_s / sqrt(2 (1 + nu)) = 1.2 S: without friction it grows; with mu_c = 1/3 the
+    // driving shear is 2/3 sigma_s, 0.8 S, and it holds, forces as without growth
+    Bond b;
+    const double beta = 0.05;
+    const double h = b.half_width(beta), S = griffith_strength(b.m, beta * b.g.R);
+    const DamageFactors f = damage_factors(b.m.damage_law, b.g.alpha, beta, b.g.delta);
+    const double sigma_s = 1.2 * S * std::sqrt(2.0 * (1.0 + b.m.nu));
+    const double us = sigma_s * 2.0 * h / (f.shear * b.k.ks);
+    const double un = -sigma_s * 2.0 * h / b.k.kn;  // intact kn in compression
+    const StepResult plain = b.step(beta, un, fast_dt, us);
+    EXPECT_GT(plain.beta, beta) << "shear under compression grows the crack of eq. 5 as printed";
+    b.m.crack_friction = 1.0 / 3.0;
+    const StepResult held = b.step(beta, un, fast_dt, us);
+    EXPECT_EQ(held.growth, Growth::none);
+    EXPECT_EQ(held.beta, beta);
+    EXPECT_EQ(held.fs, f.shear * b.k.ks * us);
+    // and in tension the same shear with the same friction grows it as before
+    const StepResult open = b.step(beta, -un, fast_dt, us);
+    b.m.crack_friction = 0.0;
+    const StepResult open_plain = b.step(beta, -un, fast_dt, us);
+    EXPECT_EQ(open.beta, open_plain.beta);
+    EXPECT_GT(open.beta, beta);
+}
+
 // ---- one step -------------------------------------------------------------------------------
 
 TEST(TrentFracture, NoGrowthBelowStrength) {

@@ -233,7 +233,7 @@ TEST(LaneTemplates, TrentCriterionGivesTheScalarBits) {
         for (int out = 0; out < 4; ++out)
             both("settle_criterion", [out, &as_value](auto div, auto sn, auto ss, auto, auto strength, auto) {
                 using L = decltype(div);
-                const auto c = trent::settle_criterion<L>(div, trent::StressOf<L>{sn, ss}, strength);
+                const auto c = trent::settle_criterion<L>(div, L(0.0), trent::StressOf<L>{sn, ss}, strength);
                 return out == 0 ? c.tension : out == 1 ? c.shear : out == 2 ? as_value(c.below) : as_value(c.above);
             });
     }
