@@ -70,7 +70,9 @@ CARD_KEYS = ("ucs", "tensile_strength", "brazilian_tensile_strength", "ucs_over_
              "hoek_brown_mi", "E50", "nu")
 # card -> what it switches on (the shipped cement's row is the stored card itself)
 MECHANISM_CARDS = {"rolling-0.3": "rolling resistance, μr = 0.3", "face-0.5": "cement face, μf = 0.5",
-                   "rolling-0.3-face-0.5": "both: μr = 0.3, μf = 0.5"}
+                   "rolling-0.3-face-0.5": "both: μr = 0.3, μf = 0.5",
+                   "crack-0.5": "closed-crack friction, μc = 0.5", "crack-1.0": "closed-crack friction, μc = 1.0",
+                   "rolling-0.3-face-0.5-crack-1.0": "all three: μr = 0.3, μf = 0.5, μc = 1.0"}
 
 
 def mechanisms(out: Path) -> int:
