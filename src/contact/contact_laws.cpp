@@ -1,10 +1,11 @@
-// The registry of contact laws (include/dembond/laws.hpp): one line per law. A law's
-// parameters are its own file's (linear_contact.cpp, hertz_mindlin.cpp); the disks' and the
-// shared contact parameters are declared here.
+// The registry of contact laws (include/dembond/laws.hpp), made from the list of law types
+// (ContactLaws, contact/contact_laws.hpp). A law's parameters are its own file's
+// (linear_contact.cpp, hertz_mindlin.cpp); the disks' and the shared contact parameters are
+// declared here.
+#include <array>
 #include <stdexcept>
 
-#include "contact/hertz_mindlin.hpp"
-#include "contact/linear_contact.hpp"
+#include "contact/contact_laws.hpp"
 #include "contact/rolling_resistance.hpp"
 #include "dembond/laws.hpp"
 
@@ -30,23 +31,31 @@ constexpr ParameterSpec<DiskMaterial> kSharedContactParameters[] = {
      .number = &DiskMaterial::wall_friction, .default_doc = "friction"},
 };
 
-const ContactLawSpec kContactLaws[] = {
-    {"linear", ContactModel::linear, linear_contact_parameters()},
-    {"hertz-mindlin", ContactModel::hertz_mindlin, hertz_mindlin_parameters()},
-};
+// one entry per law type, in the list's order
+std::array<ContactLawSpec, ContactLaws::size> make_contact_laws() {
+    std::array<ContactLawSpec, ContactLaws::size> laws{};
+    std::size_t k = 0;
+    ContactLaws::for_each([&]<class Law>() { laws[k++] = {Law::name, Law::model, Law::parameters()}; });
+    return laws;
+}
+
+const std::array<ContactLawSpec, ContactLaws::size>& registry() {
+    static const std::array<ContactLawSpec, ContactLaws::size> laws = make_contact_laws();
+    return laws;
+}
 }  // namespace
 
-std::span<const ContactLawSpec> contact_laws() { return kContactLaws; }
+std::span<const ContactLawSpec> contact_laws() { return registry(); }
 
 const ContactLawSpec& contact_law(ContactModel model) {
-    for (const ContactLawSpec& law : kContactLaws)
+    for (const ContactLawSpec& law : registry())
         if (law.model == model) return law;
     throw std::logic_error("a contact model without a registered law");
 }
 
 std::vector<MaterialParameters> material_parameters() {
     std::vector<MaterialParameters> tables{{"the disks", kDiskParameters}};
-    for (const ContactLawSpec& law : kContactLaws) tables.push_back({law.name, law.parameters});
+    for (const ContactLawSpec& law : registry()) tables.push_back({law.name, law.parameters});
     tables.push_back({"every contact law", kSharedContactParameters});
     tables.push_back({"rolling resistance", rolling_resistance_parameters()});
     return tables;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <span>
 
 #include "contact/linear_contact.hpp"
@@ -28,9 +29,6 @@ inline HertzMindlinLaw hertz_mindlin_law(const DiskMaterial& m) {
     const double G = m.E / (2.0 * (1.0 + m.nu));
     return HertzMindlinLaw{m.E / (2.0 * (1.0 - m.nu * m.nu)), G / (2.0 * (2.0 - m.nu)), m.friction};
 }
-
-/// R* = R1 R2 / (R1 + R2) of two disks (against a wall: the disk's radius).
-inline double effective_radius(double r1, double r2) { return r1 * r2 / (r1 + r2); }
 
 /// The stiffness dF/d(overlap) of the Hertz normal force, 2 E* sqrt(R* overlap), N/m^2.
 inline double hertz_normal_stiffness(const HertzMindlinLaw& law, double R, double overlap) {
@@ -81,5 +79,60 @@ inline ContactForce evaluate_hertz_mindlin(const HertzMindlinLaw& law, double ov
     }
     return f;
 }
+
+/// The Hertz-Mindlin law as the engine asks for it (contact/contact_law.hpp lists the members).
+struct HertzMindlinContact {
+    static constexpr const char* name = "hertz-mindlin";
+    static constexpr ContactModel model = ContactModel::hertz_mindlin;
+    /// no vector form yet: a square root and a power per pair (docs/adding-a-law.md)
+    static constexpr bool kAvx512Kernel = false;
+    static constexpr bool kConstantStiffness = false;
+    static std::span<const ParameterSpec<DiskMaterial>> parameters() { return hertz_mindlin_parameters(); }
+
+    /// The dashpots follow the present stiffness, so they are made per pair whatever the masses.
+    struct Pass {
+        HertzMindlinLaw law;
+        double zeta_n = 0.0, zeta_s = 0.0;
+    };
+    static Pass pass(const DiskMaterial& m, std::optional<double> viscous_damping, std::optional<double> = {}) {
+        return {hertz_mindlin_law(m), damping_ratio_of(viscous_damping, m.damping_ratio),
+                damping_ratio_of(viscous_damping, m.shear_damping_ratio)};
+    }
+    /// Against a wall: a half-plane of the disks' material, with the walls' friction.
+    static Pass wall_pass(const DiskMaterial& m, std::optional<double> viscous_damping) {
+        Pass p = pass(m, viscous_damping);
+        p.law.friction = m.wall_mu();
+        return p;
+    }
+
+    static bool reads_masses(const Pass& p) { return p.zeta_n > 0.0 || p.zeta_s > 0.0; }
+
+    template <bool kEnergy>
+    static ContactForce evaluate(const Pass& p, const ContactPoint& c, double& shear_history, double& dissipated,
+                                 double& friction) {
+        return evaluate_hertz_mindlin<kEnergy>(p.law, c.overlap, c.R, c.im_sum, c.vn, c.vt, p.zeta_n, p.zeta_s, c.dt,
+                                               shear_history, dissipated, friction);
+    }
+
+    static double normal_stiffness(const Pass& p, double R, double overlap) {
+        return hertz_normal_stiffness(p.law, R, overlap);
+    }
+
+    /// The stiffnesses grow as sqrt(R* overlap): bounded at the overlap kHertzOverlapBound R*,
+    /// with R* at most the disk's radius (its contact with a wall).
+    static ContactSprings bounding_springs(const DiskMaterial& m, double radius) {
+        const HertzMindlinLaw law = hertz_mindlin_law(m);
+        const double root = radius * std::sqrt(kHertzOverlapBound);
+        return {std::max(2.0 * law.E_star, 8.0 * law.G_star) * root, 8.0 * law.G_star * root * radius * radius};
+    }
+
+    /// The integral of (4/3) E* sqrt(R*) overlap^(3/2), and the shear spring at the present
+    /// tangential stiffness 8 G* sqrt(R* overlap).
+    static ContactEnergy elastic_energy(const Pass& p, double R, double overlap, double shear_force) {
+        const double root = std::sqrt(R * overlap);
+        return {(8.0 / 15.0) * p.law.E_star * root * overlap * overlap,
+                0.5 * shear_force * shear_force / (8.0 * p.law.G_star * root)};
+    }
+};
 
 }  // namespace dembond

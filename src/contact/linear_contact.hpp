@@ -4,8 +4,11 @@
 // src/engine/reference_path.cpp and src/engine/fast/ own the iteration and the kinematics.
 #pragma once
 
+#include <algorithm>
+#include <optional>
 #include <span>
 
+#include "contact/contact_law.hpp"
 #include "core/lanes.hpp"
 #include "dembond/materials.hpp"
 
@@ -18,22 +21,6 @@ struct LinearContactLaw {
     double kn = 0.0;        ///< N/m^2
     double ks = 0.0;        ///< N/m^2
     double friction = 0.0;  ///< Coulomb mu
-};
-
-/// The forces of a contact law, per lane (L = double for one contact: ContactForce).
-template <class L>
-struct ContactForceOf {
-    L normal = L(0.0);  ///< repulsive normal force on the second body along n, N/m
-    L shear = L(0.0);   ///< shear force on the second body along t = perp(n), N/m
-};
-using ContactForce = ContactForceOf<double>;
-
-/// The energy a contact dissipates in one step, in the order the sums take its terms: the
-/// normal dashpot's, then the Coulomb slip's (friction) or the shear dashpot's; each term is
-/// +0 where it does not act, which leaves a sum as it is (the sums are never -0).
-template <class L>
-struct ContactDissipationOf {
-    L normal_dashpot = L(0.0), friction = L(0.0), shear_dashpot = L(0.0);
 };
 
 /// One evaluation of the linear contact law for any lane type (src/core/lanes.hpp): the one
@@ -111,5 +98,83 @@ template <class L>
 inline L effective_mass(L inv_mass1, L inv_mass2) {
     return L(1.0) / (inv_mass1 + inv_mass2);
 }
+
+/// The linear law as the engine asks for it (contact/contact_law.hpp lists the members).
+struct LinearContact {
+    static constexpr const char* name = "linear";
+    static constexpr ContactModel model = ContactModel::linear;
+    /// touching_law_avx512 (engine/kernels_avx512.hpp) is this law's, 8 pairs at a time
+    static constexpr bool kAvx512Kernel = true;
+    static constexpr bool kConstantStiffness = true;
+    static std::span<const ParameterSpec<DiskMaterial>> parameters() { return linear_contact_parameters(); }
+
+    /// The law and its dashpots for one pass. The dashpots c = 2 zeta sqrt(m* k) depend on the
+    /// pair's masses only, so where every disk has the same mass they are made once (fixed).
+    struct Pass {
+        LinearContactLaw law;
+        double zeta_n = 0.0, zeta_s = 0.0;
+        bool damped = false;        ///< a ratio > 0
+        bool fixed = false;         ///< damped, and cn, cs are every pair's dashpots
+        double cn = 0.0, cs = 0.0;  ///< kg/(m s), where fixed
+    };
+
+    /// The dashpots of a pair whose inverse masses add up to im_sum, per lane.
+    template <class L>
+    static void dashpots(const Pass& p, L im_sum, L& cn, L& cs) {
+        const L meff = L(1.0) / im_sum;
+        cn = viscous_coefficient(p.zeta_n, meff, L(p.law.kn));
+        cs = viscous_coefficient(p.zeta_s, meff, L(p.law.ks));
+    }
+
+    /// A pass of the law `law` with the damping ratios zeta_n, zeta_s; uniform_im_sum: the
+    /// 1/m1 + 1/m2 of every pair, where the masses are all equal.
+    static Pass pass_of(const LinearContactLaw& law, double zeta_n, double zeta_s,
+                        std::optional<double> uniform_im_sum) {
+        Pass p{law, zeta_n, zeta_s, zeta_n > 0.0 || zeta_s > 0.0};
+        if (p.damped && uniform_im_sum) {
+            p.fixed = true;
+            dashpots(p, *uniform_im_sum, p.cn, p.cs);
+        }
+        return p;
+    }
+    /// The springs and friction of two disks, and of a disk against a wall (wall_kn, else kn;
+    /// the walls' friction).
+    static LinearContactLaw disk_law(const DiskMaterial& m) { return {m.kn, m.ks, m.friction}; }
+    static LinearContactLaw wall_law(const DiskMaterial& m) {
+        return {m.wall_kn > 0.0 ? m.wall_kn : m.kn, m.ks, m.wall_mu()};
+    }
+    static Pass pass(const DiskMaterial& m, std::optional<double> viscous_damping,
+                     std::optional<double> uniform_im_sum = {}) {
+        return pass_of(disk_law(m), damping_ratio_of(viscous_damping, m.damping_ratio),
+                       damping_ratio_of(viscous_damping, m.shear_damping_ratio), uniform_im_sum);
+    }
+    static Pass wall_pass(const DiskMaterial& m, std::optional<double> viscous_damping) {
+        return pass_of(wall_law(m), damping_ratio_of(viscous_damping, m.damping_ratio),
+                       damping_ratio_of(viscous_damping, m.shear_damping_ratio), {});
+    }
+
+    static bool reads_masses(const Pass& p) { return p.damped && !p.fixed; }
+
+    template <bool kEnergy>
+    static ContactForce evaluate(const Pass& p, const ContactPoint& c, double& shear_history, double& dissipated,
+                                 double& friction) {
+        double cn = p.cn, cs = p.cs;
+        if (p.damped && !p.fixed) dashpots(p, c.im_sum, cn, cs);
+        return evaluate_linear_contact<kEnergy>(p.law, c.overlap, c.vn, c.vt, cn, cs, c.dt, shear_history,
+                                                dissipated, friction);
+    }
+
+    static double normal_stiffness(const Pass& p, double, double) { return p.law.kn; }
+
+    /// kn or wall_kn, and the shear spring ks r^2 about the centre
+    static ContactSprings bounding_springs(const DiskMaterial& m, double radius) {
+        return {std::max(m.kn, m.wall_kn), m.ks * radius * radius};
+    }
+
+    static ContactEnergy elastic_energy(const Pass& p, double, double overlap, double shear_force) {
+        return {0.5 * p.law.kn * overlap * overlap,
+                p.law.ks > 0.0 ? 0.5 * shear_force * shear_force / p.law.ks : 0.0};
+    }
+};
 
 }  // namespace dembond

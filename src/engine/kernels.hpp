@@ -9,10 +9,10 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <tuple>
 
 #include "bond/bond_fast.hpp"
-#include "contact/hertz_mindlin.hpp"
-#include "contact/linear_contact.hpp"
+#include "contact/contact_laws.hpp"
 #include "contact/rolling_resistance.hpp"
 #include "dembond/cell.hpp"
 #include "dembond/controls.hpp"
@@ -41,18 +41,14 @@ inline bool is_zero(const Mat2& L) { return L.xx == 0.0 && L.xy == 0.0 && L.yx =
 
 struct ContactSetup {
     ContactModel model = ContactModel::linear;
-    LinearContactLaw law;      // model linear
-    HertzMindlinLaw hertz;     // model hertz_mindlin
+    ContactLaws::Passes passes;  // the pass of the law of `model` (the others' are left as made)
     RollingResistanceLaw rolling;  // on: the pairs' rolling moments (linear law only; rolling_resistance_law)
     double* rolling_moment = nullptr;  // PairArrays::rolling_moment, by pair (read and written where rolling is on)
-    double zeta_n = 0.0, zeta_s = 0.0, dt = 0.0;
+    double dt = 0.0;
     Mat2 L;
     bool zero_L = false;
     Cell cell;
-    bool damped = false;
-    bool uniform = false;  // all masses equal: the same dashpots for every pair
     bool simd = false;     // the AVX-512 kernels where the build and the cell allow them
-    double cn = 0.0, cs = 0.0;
     // disks
     const Vec2* x = nullptr;
     const Vec2* v = nullptr;
@@ -62,13 +58,24 @@ struct ContactSetup {
     const std::int32_t* pi = nullptr;
     const std::int32_t* pj = nullptr;
     std::size_t n = 0;  // disks
-    // where not null (linear contacts only), the pass that tests the pairs writes each pair's
-    // term of the servo plant's K here (ForcePass::plant_pair_terms)
+    // where not null (a law of constant stiffness plant_kn only), the pass that tests the pairs
+    // writes each pair's term of the servo plant's K here (ForcePass::plant_pair_terms)
     double* plant_k_l2 = nullptr;
+    double plant_kn = 0.0;
+
+    template <class Law>
+    const typename Law::Pass& pass() const {
+        return std::get<ContactLaws::index<Law>()>(passes);
+    }
+    template <class Law>
+    typename Law::Pass& pass() {
+        return std::get<ContactLaws::index<Law>()>(passes);
+    }
 };
 
-// A linear contact's term of the servo plant's K (engine/servo_plant.hpp): k l^2 = kn d2
-// where the pair touches (d2 < (ri + rj)^2, d2 the squared centre distance), else +0. For any
+// The term of the servo plant's K (engine/servo_plant.hpp) of a contact whose law's normal
+// stiffness kn does not depend on the overlap (Law::kConstantStiffness): k l^2 = kn d2 where
+// the pair touches (d2 < (ri + rj)^2, d2 the squared centre distance), else +0. For any
 // lane type: the plant's own pass and the force pass that hands it the terms
 // (ForcePass::plant_pair_terms) both compute it here.
 template <class L>
@@ -153,15 +160,6 @@ template <class L>
     return PairForce{vec2(r.fj), r.mi, r.mj, history};
 }
 
-// The dashpots of a linear contact between disks of inverse masses imi, imj, per lane, where
-// the masses differ from pair to pair (!s.uniform; else they are s.cn, s.cs).
-template <class L>
-[[gnu::always_inline]] inline void linear_dashpots(const ContactSetup& s, L imi, L imj, L& cn, L& cs) {
-    const L meff = effective_mass(imi, imj);
-    cn = viscous_coefficient(s.zeta_n, meff, L(s.law.kn));
-    cs = viscous_coefficient(s.zeta_s, meff, L(s.law.ks));
-}
-
 // The rolling resistance of a touching pair whose contact law gave the normal force `normal`
 // (s.rolling on), as ReferencePath::contact_forces adds it: the rolling moment after the step
 // from the one before (`moment`), its terms in the pair's moments (M on j, -M on i) and, with
@@ -186,50 +184,30 @@ template <bool kEnergy>
     p.mj -= moment;
 }
 
-// One touching pair of the linear law, as ReferencePath::contact_forces evaluates it, with
+// One touching pair of the law Law, as ReferencePath::contact_forces evaluates it, with
 // `rolling` the pair's rolling moment before the step (read where s.rolling is on). With
 // kEnergy it also adds the pair's dissipation and friction work to the running sums, in the
 // serial loop's order.
-template <bool kEnergy>
+template <class Law, bool kEnergy>
 inline PairForce touching_pair(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
                                double rsum, double history, double rolling, double& dissipated, double& friction) {
     const PairKinematics q = pair_kinematics(s, i, j, b, dist2, rsum);
-    double cn = 0.0, cs = 0.0;
-    if (s.damped) {
-        if (s.uniform) {
-            cn = s.cn;
-            cs = s.cs;
-        } else {
-            linear_dashpots(s, s.im[i], s.im[j], cn, cs);
-        }
-    }
-    const ContactForce cf =
-        evaluate_linear_contact<kEnergy>(s.law, q.overlap, q.vn, q.vt, cn, cs, s.dt, history, dissipated, friction);
+    const typename Law::Pass& law = s.pass<Law>();
+    const double im_sum = Law::reads_masses(law) ? s.im[i] + s.im[j] : 0.0;
+    const ContactPoint c{q.overlap, effective_radius(s.r[i], s.r[j]), im_sum, q.vn, q.vt, s.dt};
+    const ContactForce cf = Law::template evaluate<kEnergy>(law, c, history, dissipated, friction);
     PairForce p = pair_force(q, cf, history);
     if (s.rolling.on()) rolling_pair<kEnergy>(s, i, j, cf.normal, rolling, p, friction);
     return p;
 }
 
-// One touching pair of the Hertz-Mindlin law: evaluate_hertz_mindlin, the one definition the
-// reference loops use too (src/contact/hertz_mindlin.hpp).
-template <bool kEnergy>
-inline PairForce touching_pair_hertz(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
-                                     double rsum, double history, double& dissipated, double& friction) {
-    const PairKinematics q = pair_kinematics(s, i, j, b, dist2, rsum);
-    const ContactForce cf =
-        evaluate_hertz_mindlin<kEnergy>(s.hertz, q.overlap, effective_radius(s.r[i], s.r[j]), s.im[i] + s.im[j], q.vn,
-                                        q.vt, s.zeta_n, s.zeta_s, s.dt, history, dissipated, friction);
-    return pair_force(q, cf, history);
-}
-
-// The pair of either law (s.model), for the few pairs a range evaluates outside its loop
-// (`rolling`: as touching_pair's; the Hertz-Mindlin law has no rolling resistance).
+// The pair of the law s.model, for the few pairs a range evaluates outside its loop.
 template <bool kEnergy>
 inline PairForce touching_pair_of(const ContactSetup& s, std::int32_t i, std::int32_t j, Vec2 b, double dist2,
                                   double rsum, double history, double rolling, double& dissipated, double& friction) {
-    if (s.model == ContactModel::hertz_mindlin)
-        return touching_pair_hertz<kEnergy>(s, i, j, b, dist2, rsum, history, dissipated, friction);
-    return touching_pair<kEnergy>(s, i, j, b, dist2, rsum, history, rolling, dissipated, friction);
+    return visit_contact_law(s.model, [&]<class Law>() {
+        return touching_pair<Law, kEnergy>(s, i, j, b, dist2, rsum, history, rolling, dissipated, friction);
+    });
 }
 
 struct IntegrateArgs {

@@ -105,7 +105,7 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
             const Vec2 bv = s.cell.minimum_image_as<K>(s.x[j] - s.x[i]);
             const double dist2 = norm2(bv);
             const bool touch = !(dist2 >= (s.r[i] + s.r[j]) * (s.r[i] + s.r[j]));
-            if (s.plant_k_l2) s.plant_k_l2[q] = linear_contact_term(s.law.kn, dist2, s.r[i] + s.r[j]);
+            if (s.plant_k_l2) s.plant_k_l2[q] = linear_contact_term(s.plant_kn, dist2, s.r[i] + s.r[j]);
             st.k[m] = static_cast<std::int32_t>(q);
             st.i[m] = i;
             st.j[m] = j;
@@ -138,7 +138,7 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
         const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rsum, rsum), _CMP_NGE_UQ);
         _mm512_storeu_pd(history + k, _mm512_maskz_mov_pd(touch, _mm512_loadu_pd(history + k)));
         if (s.plant_k_l2)
-            _mm512_storeu_pd(s.plant_k_l2 + k, linear_contact_term<Lanes8>(s.law.kn, d2, rsum).v);
+            _mm512_storeu_pd(s.plant_k_l2 + k, linear_contact_term<Lanes8>(s.plant_kn, d2, rsum).v);
         const __m256i kk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.k + m), _mm256_maskz_compress_epi32(touch, kk));
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.i + m), _mm256_maskz_compress_epi32(touch, vi));
@@ -154,16 +154,18 @@ std::size_t touching_pass_avx512(const ContactSetup& s, std::size_t c0, std::siz
     return m;
 }
 
-// Pass 2 for the m staged touching pairs: touching_pair's lane templates with Lanes8 give the
-// forces, moments, new histories and energy terms; they and the stress products go to st.
+// Pass 2 for the m staged touching pairs of the linear law (LinearContact::kAvx512Kernel):
+// touching_pair's lane templates with Lanes8 give the forces, moments, new histories and
+// energy terms; they and the stress products go to st.
 template <bool kEnergy>
-void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __restrict history, ContactStage& st) {
+void touching_law_avx512(const ContactSetup& s, const LinearContact::Pass& law, std::size_t m,
+                         const double* __restrict history, ContactStage& st) {
     const double* vs = &s.v[0].x;
     const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
     const Lanes8 dt = s.dt;
-    const Lanes8 cn_u = s.damped && s.uniform ? s.cn : 0.0;
-    const Lanes8 cs_u = s.damped && s.uniform ? s.cs : 0.0;
-    const bool per_pair_damping = s.damped && !s.uniform;
+    const Lanes8 cn_u = law.fixed ? law.cn : 0.0;
+    const Lanes8 cs_u = law.fixed ? law.cs : 0.0;
+    const bool per_pair_damping = law.damped && !law.fixed;
     for (std::size_t q0 = 0; q0 < m; q0 += 8) {
         const __mmask8 live = m - q0 >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (m - q0)) - 1u);
         const __m256i vi = _mm256_maskz_loadu_epi32(live, st.i + q0), vj = _mm256_maskz_loadu_epi32(live, st.j + q0);
@@ -193,12 +195,14 @@ void touching_law_avx512(const ContactSetup& s, std::size_t m, const double* __r
         contact_rates<Lanes8>(q, plus_gradient8(s.zero_L, s.L, {Lanes8(vjx) - vix, Lanes8(vjy) - viy}, {bx, by}), wi, wj);
         Lanes8 cn = cn_u, cs = cs_u;
         if (per_pair_damping)
-            linear_dashpots<Lanes8>(s, _mm512_mask_i32gather_pd(one, live, vi, s.im, 8),
-                                    _mm512_mask_i32gather_pd(one, live, vj, s.im, 8), cn, cs);
+            LinearContact::dashpots<Lanes8>(law,
+                                            Lanes8(_mm512_mask_i32gather_pd(one, live, vi, s.im, 8)) +
+                                                Lanes8(_mm512_mask_i32gather_pd(one, live, vj, s.im, 8)),
+                                            cn, cs);
         Lanes8 new_hist = hist;
         ContactDissipationOf<Lanes8> energy;
         const ContactForceOf<Lanes8> cf =
-            linear_contact_law<kEnergy, Lanes8>(s.law, q.overlap, q.vn, q.vt, cn, cs, dt, new_hist, energy);
+            linear_contact_law<kEnergy, Lanes8>(law.law, q.overlap, q.vn, q.vt, cn, cs, dt, new_hist, energy);
         if constexpr (kEnergy) {
             _mm512_mask_storeu_pd(st.dis1 + q0, live, energy.normal_dashpot);
             _mm512_mask_storeu_pd(st.fric + q0, live, energy.friction);

@@ -27,7 +27,7 @@ public:
 };
 
 // fast/contacts_avx512.hpp
-template <bool kEnergy, CellKind K, ContactModel M>
+template <bool kEnergy, CellKind K, class Law>
 bool contact_range(const kernels::ContactSetup&, std::size_t, std::size_t, std::size_t, double*, Vec2*, double*,
                    fast::PairAccumulator&, std::size_t&) {
     return false;

@@ -10,8 +10,7 @@
 #include <cmath>
 
 #include "bond/bond_law.hpp"
-#include "contact/hertz_mindlin.hpp"
-#include "contact/linear_contact.hpp"
+#include "contact/contact_laws.hpp"
 #include "contact/rolling_resistance.hpp"
 #include "engine/cement_faces.hpp"
 #include "engine/integration_law.hpp"
@@ -103,16 +102,16 @@ ForceSums ReferencePath::forces(World& world, const Controls& controls, const Fo
     return out;
 }
 
-void ReferencePath::contact_forces(World& world, const Controls& controls, const ForcePass& pass, ForceSums& out) {
+namespace {
+
+// The contacts of the law Law (the loop is compiled per law: ReferencePath::contact_forces).
+template <class Law>
+void contact_loop(World& world, const Controls& controls, const ForcePass& pass, ForceSums& out) {
     auto& d = world.disks;
     auto& pr = world.pairs;
     const auto& mat = world.disk_material;
-    const LinearContactLaw law{mat.kn, mat.ks, mat.friction};
-    const bool hertz = mat.contact_model == ContactModel::hertz_mindlin;
-    const HertzMindlinLaw hertz_law = hertz_mindlin_law(mat);
+    const typename Law::Pass law = Law::pass(mat, controls.viscous_damping);
     const RollingResistanceLaw rolling = rolling_resistance_law(mat);
-    const double zeta_n = controls.viscous_damping.value_or(mat.damping_ratio);
-    const double zeta_s = controls.viscous_damping.value_or(mat.shear_damping_ratio);
     const double dt = pass.dt;
     const Mat2& L = world.velocity_gradient;
     const Cell& cell = world.cell;
@@ -147,26 +146,11 @@ void ReferencePath::contact_forces(World& world, const Controls& controls, const
         const Vec2 vrel = d.velocity[j] - d.velocity[i] + L * b;
         const double vn = dot(vrel, n);
         const double vt = dot(vrel, t) - (d.omega[i] * ai + d.omega[j] * aj);
-        ContactForce cf;
-        if (hertz) {
-            const double R = effective_radius(d.radius[i], d.radius[j]);
-            const double im_sum = d.inv_mass[i] + d.inv_mass[j];
-            cf = pass.energy ? evaluate_hertz_mindlin<true>(hertz_law, overlap, R, im_sum, vn, vt, zeta_n, zeta_s, dt,
-                                                             pr.shear_force[k], block_dissipated, block_friction)
-                             : evaluate_hertz_mindlin<false>(hertz_law, overlap, R, im_sum, vn, vt, zeta_n, zeta_s, dt,
-                                                              pr.shear_force[k], block_dissipated, block_friction);
-        } else {
-            double cn = 0.0, cs = 0.0;
-            if (zeta_n > 0.0 || zeta_s > 0.0) {
-                const double meff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
-                cn = viscous_coefficient(zeta_n, meff, law.kn);
-                cs = viscous_coefficient(zeta_s, meff, law.ks);
-            }
-            cf = pass.energy ? evaluate_linear_contact<true>(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k],
-                                                             block_dissipated, block_friction)
-                             : evaluate_linear_contact<false>(law, overlap, vn, vt, cn, cs, dt, pr.shear_force[k],
-                                                              block_dissipated, block_friction);
-        }
+        const ContactPoint c{overlap, effective_radius(d.radius[i], d.radius[j]), d.inv_mass[i] + d.inv_mass[j], vn,
+                             vt, dt};
+        const ContactForce cf =
+            pass.energy ? Law::template evaluate<true>(law, c, pr.shear_force[k], block_dissipated, block_friction)
+                        : Law::template evaluate<false>(law, c, pr.shear_force[k], block_dissipated, block_friction);
         const Vec2 fj = n * cf.normal + t * cf.shear;  // force on j
         double mi = ai * cf.shear, mj = aj * cf.shear;
         if (rolling.on()) {
@@ -191,6 +175,13 @@ void ReferencePath::contact_forces(World& world, const Controls& controls, const
     out.touching = touching;
     world.damping_work += dissipated;
     world.friction_work += friction;
+}
+
+}  // namespace
+
+void ReferencePath::contact_forces(World& world, const Controls& controls, const ForcePass& pass, ForceSums& out) {
+    visit_contact_law(world.disk_material.contact_model,
+                      [&]<class Law>() { contact_loop<Law>(world, controls, pass, out); });
 }
 
 void ReferencePath::bond_forces(World& world, const Controls& controls, const ForcePass& pass,

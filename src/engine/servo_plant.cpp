@@ -8,7 +8,7 @@
 #include "bond/bond_law.hpp"
 #include "bond/damage_memo.hpp"
 #include "bond/trent_secant.hpp"
-#include "contact/hertz_mindlin.hpp"
+#include "contact/contact_laws.hpp"
 #include "core/parallel.hpp"
 #include "engine/kernels.hpp"
 #include "engine/simd.hpp"
@@ -18,12 +18,6 @@ namespace dembond {
 namespace {
 
 constexpr std::size_t B = kReductionBlock;
-
-// The normal stiffness of a touching Hertz contact, dF/d(overlap), at its present overlap
-// (a linear contact's term is kernels::linear_contact_term). dist2: the squared centre distance.
-double hertz_contact_stiffness(const DiskMaterial& m, double ri, double rj, double dist2) {
-    return hertz_normal_stiffness(hertz_mindlin_law(m), effective_radius(ri, rj), ri + rj - std::sqrt(dist2));
-}
 
 // Moves the pair terms of one block that add something (k l^2 not +-0, or with the components
 // a normal that is not finite: 0 times it is NaN, as for touching disks with the same centre)
@@ -66,10 +60,12 @@ struct Terms {
     }
 };
 
-// The terms of the pairs [lo, hi), one at a time.
+// The terms of the pairs [lo, hi) of the law Law, one at a time: k l^2 with k the contact's
+// normal stiffness dF/d(overlap) at its present overlap.
+template <class Law>
 void scalar_pair_terms(const World& world, Terms t, std::size_t lo, std::size_t hi) {
     const Cell cell = world.cell;
-    const DiskMaterial& disk_material = world.disk_material;
+    const typename Law::Pass law = Law::pass(world.disk_material, {});
     const Vec2* __restrict x = world.disks.position.data();
     const double* __restrict radius = world.disks.radius.data();
     double* __restrict k_l2_out = t.k_l2;
@@ -85,9 +81,7 @@ void scalar_pair_terms(const World& world, Terms t, std::size_t lo, std::size_t 
         double k_l2 = 0.0;
         Vec2 n{};
         if (norm2(b) < rs * rs) {
-            k_l2 = disk_material.contact_model == ContactModel::linear
-                       ? kernels::linear_contact_term(disk_material.kn, norm2(b), rs)
-                       : hertz_contact_stiffness(disk_material, ri, rj, norm2(b)) * norm2(b);
+            k_l2 = Law::normal_stiffness(law, effective_radius(ri, rj), rs - std::sqrt(norm2(b))) * norm2(b);
             if (spring_out) n = b / norm(b);
         }
         k_l2_out[k] = k_l2;
@@ -100,9 +94,11 @@ void scalar_pair_terms(const World& world, Terms t, std::size_t lo, std::size_t 
 
 // The terms of the pairs [lo, hi): the AVX-512 kernel's where it can, the rest one at a time.
 void terms_of_pairs(const World& world, Terms t, std::size_t lo, std::size_t hi) {
-    const auto scalar = [&](std::size_t a, std::size_t e) { scalar_pair_terms(world, t, a, e); };
-    lo = simd::plant_pair_terms(world, lo, hi, t.k_l2, t.spring, t.nx, t.ny, scalar);
-    scalar_pair_terms(world, t, lo, hi);
+    visit_contact_law(world.disk_material.contact_model, [&]<class Law>() {
+        const auto scalar = [&](std::size_t a, std::size_t e) { scalar_pair_terms<Law>(world, t, a, e); };
+        lo = simd::plant_pair_terms(world, lo, hi, t.k_l2, t.spring, t.nx, t.ny, scalar);
+        scalar_pair_terms<Law>(world, t, lo, hi);
+    });
 }
 
 // The terms of the bonds [lo, hi) (t: the arrays from the first bond's item), one at a time.

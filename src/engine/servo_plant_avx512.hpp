@@ -6,9 +6,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "bond/trent_secant.hpp"
+#include "contact/contact_laws.hpp"
 #include "dembond/world.hpp"
 #include "engine/kernels_avx512.hpp"
 
@@ -49,12 +51,13 @@ inline std::size_t keep_touching_terms(double* __restrict k_l2, double* __restri
     return q;
 }
 
-// The terms of pairs [lo, hi) of a linear contact law in an open or periodic-box cell, 8 at a
-// time: the scalar loop's image, test and products lane by lane (k l^2 = kn d^2, the normal
+// The terms of pairs [lo, hi) of a contact law of constant normal stiffness kn (the linear law's)
+// in an open or periodic-box cell, 8 at a time: the scalar loop's image, test and products lane
+// by lane (k l^2 = kn d^2, the normal
 // b / |b|). A group whose image needs Cell's full form goes to `scalar`. Returns the first
 // pair left over (fewer than 8).
 template <CellKind K, class Scalar>
-std::size_t linear_pair_terms8(const World& world, std::size_t lo, std::size_t hi, double* __restrict k_l2,
+std::size_t linear_pair_terms8(const World& world, double stiffness, std::size_t lo, std::size_t hi, double* __restrict k_l2,
                                double* __restrict spring_k_l2, double* __restrict nx, double* __restrict ny,
                                Scalar&& scalar) {
     using namespace avx512;
@@ -63,7 +66,7 @@ std::size_t linear_pair_terms8(const World& world, std::size_t lo, std::size_t h
     const double* radius = world.disks.radius.data();
     const std::int32_t* pi = world.pairs.i.data();
     const std::int32_t* pj = world.pairs.j.data();
-    const __m512d kn = _mm512_set1_pd(world.disk_material.kn);
+    const __m512d kn = _mm512_set1_pd(stiffness);
     std::size_t k = lo;
     for (; k + 8 <= hi; k += 8) {
         const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pi + k));
@@ -140,16 +143,18 @@ std::size_t linear_bond_terms8(const World& world, const std::vector<std::uint8_
     return k;
 }
 
-/// The pairs [lo, hi) through linear_pair_terms8 where the law is linear and the cell open or a
-/// periodic box: returns the first pair left to the scalar loop `scalar`.
+/// The pairs [lo, hi) through linear_pair_terms8 where the law's normal stiffness is a constant
+/// (constant_normal_stiffness) and the cell open or a periodic box: returns the first pair left
+/// to the scalar loop `scalar`.
 template <class Scalar>
 std::size_t plant_pair_terms(const World& world, std::size_t lo, std::size_t hi, double* k_l2, double* spring_k_l2,
                              double* nx, double* ny, Scalar&& scalar) {
-    if (world.disk_material.contact_model != ContactModel::linear) return lo;
+    const std::optional<double> k = constant_normal_stiffness(world.disk_material);
+    if (!k) return lo;
     if (world.cell.kind() == CellKind::periodic_box)
-        return linear_pair_terms8<CellKind::periodic_box>(world, lo, hi, k_l2, spring_k_l2, nx, ny, scalar);
+        return linear_pair_terms8<CellKind::periodic_box>(world, *k, lo, hi, k_l2, spring_k_l2, nx, ny, scalar);
     if (world.cell.kind() == CellKind::open)
-        return linear_pair_terms8<CellKind::open>(world, lo, hi, k_l2, spring_k_l2, nx, ny, scalar);
+        return linear_pair_terms8<CellKind::open>(world, *k, lo, hi, k_l2, spring_k_l2, nx, ny, scalar);
     return lo;
 }
 

@@ -15,14 +15,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
 #include "bond/bond_law.hpp"
 #include "bond/damage_memo.hpp"
 #include "contact/cement_face.hpp"
-#include "contact/hertz_mindlin.hpp"
-#include "contact/linear_contact.hpp"
+#include "contact/contact_laws.hpp"
 #include "contact/rolling_resistance.hpp"
 #include "engine/cement_faces.hpp"
 #include "engine/servo_plant.hpp"
@@ -34,8 +34,55 @@ namespace dembond {
 namespace {
 
 double wall_contact_stiffness(const DiskMaterial& m, double r, double overlap) {
-    if (m.contact_model == ContactModel::linear) return m.wall_kn > 0.0 ? m.wall_kn : m.kn;
-    return hertz_normal_stiffness(hertz_mindlin_law(m), r, overlap);
+    return visit_contact_law(m.contact_model, [&]<class Law>() {
+        return Law::normal_stiffness(Law::wall_pass(m, {}), r, overlap);
+    });
+}
+
+// The disk-wall contacts of the law Law, with the wall as the second body (Simulation::
+// wall_forces: the loop is compiled per law).
+template <class Law>
+void wall_contacts(World& world, std::optional<double> viscous_damping, double dt) {
+    auto& d = world.disks;
+    const typename Law::Pass law = Law::wall_pass(world.disk_material, viscous_damping);
+    const std::size_t n_disks = d.size();
+    // a disk moves with v + L x (the fluctuation plus the cell's mean field); the walls do not
+    // deform with the cell. Without a velocity gradient the sum is left out (it would only
+    // change the sign of a zero).
+    const Mat2& L = world.velocity_gradient;
+    const bool mean_field = L.xx != 0.0 || L.xy != 0.0 || L.yx != 0.0 || L.yy != 0.0;
+    for (std::size_t w = 0; w < world.walls.size(); ++w) {
+        Wall& wall = world.walls[w];
+        wall.force = Vec2{};
+        double* hist = world.wall_shear.data() + w * n_disks;
+        if (!wall.active) {
+            std::fill(hist, hist + n_disks, 0.0);
+            continue;
+        }
+        for (std::size_t k = 0; k < n_disks; ++k) {
+            const double dist = dot(d.position[k] - wall.point, wall.normal);
+            const double overlap = d.radius[k] - dist;
+            if (overlap <= 0.0) {
+                hist[k] = 0.0;
+                continue;
+            }
+            // the wall is the second body; n points from the disk to the wall
+            const Vec2 n = -wall.normal, t = perp(n);
+            const double a = d.radius[k] - overlap;
+            const Vec2 v_disk = mean_field ? d.velocity[k] + L * d.position[k] : d.velocity[k];
+            const Vec2 vrel = wall.velocity - v_disk;
+            const double vn = dot(vrel, n);
+            const double vt = dot(vrel, t) - d.omega[k] * a;
+            double unused_dissipated = 0.0, unused_friction = 0.0;
+            const ContactForce cf = Law::template evaluate<false>(
+                law, ContactPoint{overlap, d.radius[k], d.inv_mass[k], vn, vt, dt}, hist[k], unused_dissipated,
+                unused_friction);
+            const Vec2 f_wall = n * cf.normal + t * cf.shear;
+            d.force[k] -= f_wall;
+            d.moment[k] -= a * cf.shear;
+            wall.force += f_wall;
+        }
+    }
 }
 
 }  // namespace
@@ -112,25 +159,19 @@ double Simulation::stable_time_step(double safety) const {
     const auto& d = world_.disks;
     const auto& mat = world_.disk_material;
     // Largest spring on each disk: the contact springs, and each bond's intact springs.
-    std::vector<double> kt(d.size(), std::max(mat.kn, mat.wall_kn));
-    std::vector<double> kr(d.size(), 0.0);
-    if (mat.contact_model == ContactModel::hertz_mindlin) {
-        // Hertz-Mindlin: the stiffnesses grow as sqrt(R* overlap); bounded at the overlap
-        // kHertzOverlapBound R*, with R* at most the disk's radius (its contact with a wall)
-        const HertzMindlinLaw law = hertz_mindlin_law(mat);
+    std::vector<double> kt(d.size()), kr(d.size());
+    visit_contact_law(mat.contact_model, [&]<class Law>() {
         for (std::size_t k = 0; k < d.size(); ++k) {
-            const double root = d.radius[k] * std::sqrt(kHertzOverlapBound);
-            kt[k] = std::max(2.0 * law.E_star, 8.0 * law.G_star) * root;
-            kr[k] = 8.0 * law.G_star * root * d.radius[k] * d.radius[k];
+            const ContactSprings springs = Law::bounding_springs(mat, d.radius[k]);
+            kt[k] = springs.translation;
+            kr[k] = springs.rotation;
         }
-    } else {
-        for (std::size_t k = 0; k < d.size(); ++k) kr[k] = mat.ks * d.radius[k] * d.radius[k];
-        // the rolling spring in parallel with the shear spring's ks r^2, bounded with R_eff at
-        // most the disk's radius (against a much larger disk)
-        const RollingResistanceLaw rolling = rolling_resistance_law(mat);
-        if (rolling.on())
-            for (std::size_t k = 0; k < d.size(); ++k) kr[k] += rolling_stiffness(rolling, d.radius[k]);
-    }
+    });
+    // the rolling spring in parallel with the law's rotational one, bounded with R_eff at most
+    // the disk's radius (against a much larger disk)
+    const RollingResistanceLaw rolling = rolling_resistance_law(mat);
+    if (rolling.on())
+        for (std::size_t k = 0; k < d.size(); ++k) kr[k] += rolling_stiffness(rolling, d.radius[k]);
     const auto& b = world_.bonds;
     for (std::size_t k = 0; k < b.size(); ++k)
         for (std::int32_t p : {b.i[k], b.j[k]}) {
@@ -203,60 +244,11 @@ void Simulation::applied_force_work() {
 }
 
 void Simulation::wall_forces(double dt) {
-    auto& d = world_.disks;
-    const auto& mat = world_.disk_material;
-    const LinearContactLaw law{mat.wall_kn > 0.0 ? mat.wall_kn : mat.kn, mat.ks, mat.wall_mu()};
-    const bool hertz = mat.contact_model == ContactModel::hertz_mindlin;
-    HertzMindlinLaw hertz_law = hertz_mindlin_law(mat);
-    hertz_law.friction = mat.wall_mu();
-    const double zeta_n = controls_.viscous_damping.value_or(mat.damping_ratio);
-    const double zeta_s = controls_.viscous_damping.value_or(mat.shear_damping_ratio);
-    const std::size_t n_disks = d.size();
+    const std::size_t n_disks = world_.disks.size();
     if (world_.wall_shear.size() != world_.walls.size() * n_disks)
         world_.wall_shear.assign(world_.walls.size() * n_disks, 0.0);
-    // a disk moves with v + L x (the fluctuation plus the cell's mean field); the walls do not
-    // deform with the cell. Without a velocity gradient the sum is left out (it would only
-    // change the sign of a zero).
-    const Mat2& L = world_.velocity_gradient;
-    const bool mean_field = L.xx != 0.0 || L.xy != 0.0 || L.yx != 0.0 || L.yy != 0.0;
-    for (std::size_t w = 0; w < world_.walls.size(); ++w) {
-        Wall& wall = world_.walls[w];
-        wall.force = Vec2{};
-        double* hist = world_.wall_shear.data() + w * n_disks;
-        if (!wall.active) {
-            std::fill(hist, hist + n_disks, 0.0);
-            continue;
-        }
-        for (std::size_t k = 0; k < n_disks; ++k) {
-            const double dist = dot(d.position[k] - wall.point, wall.normal);
-            const double overlap = d.radius[k] - dist;
-            if (overlap <= 0.0) {
-                hist[k] = 0.0;
-                continue;
-            }
-            // the wall is the second body; n points from the disk to the wall
-            const Vec2 n = -wall.normal, t = perp(n);
-            const double a = d.radius[k] - overlap;
-            const Vec2 v_disk = mean_field ? d.velocity[k] + L * d.position[k] : d.velocity[k];
-            const Vec2 vrel = wall.velocity - v_disk;
-            const double vn = dot(vrel, n);
-            const double vt = dot(vrel, t) - d.omega[k] * a;
-            ContactForce cf;
-            if (hertz) {  // the wall: a half-plane of the disks' material
-                double unused_dissipated = 0.0, unused_friction = 0.0;
-                cf = evaluate_hertz_mindlin<false>(hertz_law, overlap, d.radius[k], d.inv_mass[k], vn, vt, zeta_n, zeta_s,
-                                                   dt, hist[k], unused_dissipated, unused_friction);
-            } else {
-                const double m = 1.0 / d.inv_mass[k];
-                cf = evaluate_linear_contact(law, overlap, vn, vt, viscous_coefficient(zeta_n, m, law.kn),
-                                             viscous_coefficient(zeta_s, m, law.ks), dt, hist[k]);
-            }
-            const Vec2 f_wall = n * cf.normal + t * cf.shear;
-            d.force[k] -= f_wall;
-            d.moment[k] -= a * cf.shear;
-            wall.force += f_wall;
-        }
-    }
+    visit_contact_law(world_.disk_material.contact_model,
+                      [&]<class Law>() { wall_contacts<Law>(world_, controls_.viscous_damping, dt); });
 }
 
 DamageFactorMemo* Simulation::exact_damage_memo() {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "contact/hertz_mindlin.hpp"
+#include "contact/contact_laws.hpp"
 #include "contact/rolling_resistance.hpp"
 #include "engine/cement_faces.hpp"
 
@@ -158,30 +158,24 @@ double bond_energy(const World& world) {
 double contact_energy(const World& world) {
     const auto& d = world.disks;
     const DiskMaterial& m = world.disk_material;
-    const bool hertz = m.contact_model == ContactModel::hertz_mindlin;
-    const HertzMindlinLaw law = hertz_mindlin_law(m);
     const RollingResistanceLaw rolling = rolling_resistance_law(m);
     double e = 0.0;
-    for (std::size_t k = 0; k < world.pairs.size(); ++k) {
-        const int i = world.pairs.i[k], j = world.pairs.j[k];
-        const double overlap = d.radius[i] + d.radius[j] - norm(world.cell.minimum_image(d.position[j] - d.position[i]));
-        if (overlap <= 0.0) continue;
-        const double fs = world.pairs.shear_force[k];
-        if (hertz) {
-            // the integral of (4/3) E* sqrt(R*) overlap^(3/2), and the shear spring at the
-            // present tangential stiffness 8 G* sqrt(R* overlap)
-            const double R = effective_radius(d.radius[i], d.radius[j]);
-            const double root = std::sqrt(R * overlap);
-            e += (8.0 / 15.0) * law.E_star * root * overlap * overlap;
-            e += 0.5 * fs * fs / (8.0 * law.G_star * root);
-        } else {
-            e += 0.5 * m.kn * overlap * overlap;
-            if (m.ks > 0.0) e += 0.5 * fs * fs / m.ks;
+    visit_contact_law(m.contact_model, [&]<class Law>() {
+        const typename Law::Pass law = Law::pass(m, {});
+        for (std::size_t k = 0; k < world.pairs.size(); ++k) {
+            const int i = world.pairs.i[k], j = world.pairs.j[k];
+            const double overlap =
+                d.radius[i] + d.radius[j] - norm(world.cell.minimum_image(d.position[j] - d.position[i]));
+            if (overlap <= 0.0) continue;
+            const ContactEnergy springs = Law::elastic_energy(law, effective_radius(d.radius[i], d.radius[j]), overlap,
+                                                              world.pairs.shear_force[k]);
+            e += springs.normal;
+            e += springs.shear;
             // the rolling spring's M^2 / (2 k_r), counted like the shear spring's
             if (rolling.on())
                 e += rolling_spring_energy(rolling, rolling_radius(d.radius[i], d.radius[j]), world.pairs.rolling_moment[k]);
         }
-    }
+    });
     // the broken cement faces' springs, counted like the contacts' (docs/cement-face.md)
     if (!world.faces.i.empty()) e += cement_face_energy(world);
     return e;

@@ -17,8 +17,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "contact/hertz_mindlin.hpp"
-#include "contact/linear_contact.hpp"
+#include "contact/contact_laws.hpp"
 #include "dembond/output.hpp"
 
 namespace dembond {
@@ -215,11 +214,11 @@ private:
 /// rates and time step, on a copy of its shear history.
 ContactForce contact_spring_force(const DiskMaterial& m, double overlap, double ri, double rj, double shear_history) {
     double unused_dissipated = 0.0, unused_friction = 0.0;
-    if (m.contact_model == ContactModel::hertz_mindlin)
-        return evaluate_hertz_mindlin<false>(hertz_mindlin_law(m), overlap, effective_radius(ri, rj), 0.0, 0.0, 0.0,
-                                             0.0, 0.0, 0.0, shear_history, unused_dissipated, unused_friction);
-    return evaluate_linear_contact(LinearContactLaw{m.kn, m.ks, m.friction}, overlap, 0.0, 0.0, 0.0, 0.0, 0.0,
-                                   shear_history);
+    return visit_contact_law(m.contact_model, [&]<class Law>() {
+        // no damping: the springs alone
+        return Law::template evaluate<false>(Law::pass(m, 0.0), ContactPoint{overlap, effective_radius(ri, rj)},
+                                             shear_history, unused_dissipated, unused_friction);
+    });
 }
 
 std::string field_data(const World& w) {

@@ -6,7 +6,7 @@
 #include <bit>
 #include <cstdint>
 
-#include "contact/linear_contact.hpp"
+#include "contact/contact_laws.hpp"
 #include "engine/fast/common.hpp"
 #include "engine/fast/contacts.hpp"
 #include "engine/fast/pass.hpp"
@@ -21,17 +21,17 @@ namespace {
 using namespace kernels;
 
 // The pairs [k0, k1) owned by a range whose disks end at disk_end: forces on both disks (on
-// the second only if the range owns it), histories, and the block sums. The AVX-512 kernels
-// are the linear law's; a Hertz-Mindlin contact takes the scalar loop (its law has a square
-// root and a power per pair, and no vector form yet: docs/adding-a-law.md).
-template <bool kEnergy, CellKind K, ContactModel M>
+// the second only if the range owns it), histories, and the block sums, for the law Law. The
+// AVX-512 kernel takes the range where the law has one (Law::kAvx512Kernel); the other laws
+// take the scalar loop (docs/adding-a-law.md).
+template <bool kEnergy, CellKind K, class Law>
 std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t k1, std::size_t disk_end,
                           double* __restrict history, Vec2* __restrict force, double* __restrict moment,
                           Mat2* block_stress, double* block_dissipated, double* block_friction) {
     const ContactSetup s = setup;  // a local copy: nothing the loop stores can alias it
     fast::PairAccumulator acc(force, moment, block_stress, block_dissipated, block_friction);
     std::size_t touching = 0;
-    if (simd::contact_range<kEnergy, K, M>(s, k0, k1, disk_end, history, force, moment, acc, touching))
+    if (simd::contact_range<kEnergy, K, Law>(s, k0, k1, disk_end, history, force, moment, acc, touching))
         return touching;
     constexpr std::size_t kChunk = 256;
     std::int32_t idx[kChunk];
@@ -47,8 +47,7 @@ std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t
             const double rsum = s.r[i] + s.r[j];
             const double dist2 = norm2(b);
             const bool touch = !(dist2 >= rsum * rsum);  // the serial loop's test, NaN included
-            if constexpr (M == ContactModel::linear)
-                if (s.plant_k_l2) s.plant_k_l2[k] = linear_contact_term(s.law.kn, dist2, rsum);
+            if (s.plant_k_l2) s.plant_k_l2[k] = linear_contact_term(s.plant_kn, dist2, rsum);
             idx[m] = static_cast<std::int32_t>(k);
             bs[m] = b;
             d2s[m] = dist2;
@@ -67,13 +66,9 @@ std::size_t contact_range(const ContactSetup& setup, std::size_t k0, std::size_t
             const std::size_t k = static_cast<std::size_t>(idx[q]);
             const std::int32_t i = s.pi[k], j = s.pj[k];
             acc.first_disk(i);
-            const PairForce p =
-                M == ContactModel::linear
-                    ? touching_pair<kEnergy>(s, i, j, bs[q], d2s[q], rss[q], history[k],
-                                             s.rolling.on() ? s.rolling_moment[k] : 0.0, acc.sums.dissipated,
-                                             acc.sums.friction)
-                    : touching_pair_hertz<kEnergy>(s, i, j, bs[q], d2s[q], rss[q], history[k], acc.sums.dissipated,
-                                                   acc.sums.friction);
+            const PairForce p = touching_pair<Law, kEnergy>(s, i, j, bs[q], d2s[q], rss[q], history[k],
+                                                            s.rolling.on() ? s.rolling_moment[k] : 0.0,
+                                                            acc.sums.dissipated, acc.sums.friction);
             history[k] = p.history;
             if (s.rolling.on()) s.rolling_moment[k] = p.rolling;
             if (static_cast<std::size_t>(j) < disk_end) {
@@ -141,12 +136,10 @@ void FastPath::own_contacts(const Pass& p, int r) {
     const ContactSetup& s = p.contacts;
     const std::size_t k0 = pair_first_[r], k1 = pair_first_[r + 1], e = disk_first_[r + 1];
     auto law = [&]<bool kEnergy, CellKind K>() {
-        auto run = [&]<ContactModel M>() {
-            return contact_range<kEnergy, K, M>(s, k0, k1, e, p.history, p.force, p.moment, block_stress_.data(),
-                                                block_dissipated_.data(), block_friction_.data());
-        };
-        return s.model == ContactModel::linear ? run.template operator()<ContactModel::linear>()
-                                               : run.template operator()<ContactModel::hertz_mindlin>();
+        return visit_contact_law(s.model, [&]<class Law>() {
+            return contact_range<kEnergy, K, Law>(s, k0, k1, e, p.history, p.force, p.moment, block_stress_.data(),
+                                                  block_dissipated_.data(), block_friction_.data());
+        });
     };
     std::size_t count;
     switch (s.cell.kind()) {

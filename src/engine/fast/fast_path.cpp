@@ -54,34 +54,32 @@ void FastPath::set_up(Pass& p, World& world, const Controls& controls, const For
     const auto& mat = world.disk_material;
     ContactSetup& s = p.contacts;
     s.model = mat.contact_model;
-    s.law = LinearContactLaw{mat.kn, mat.ks, mat.friction};
-    s.hertz = hertz_mindlin_law(mat);
     s.rolling = rolling_resistance_law(mat);
     s.rolling_moment = P.rolling_moment.data();
-    s.zeta_n = controls.viscous_damping.value_or(mat.damping_ratio);
-    s.zeta_s = controls.viscous_damping.value_or(mat.shear_damping_ratio);
     s.dt = pass.dt;
     s.L = world.velocity_gradient;
     s.zero_L = is_zero(s.L);
     s.cell = world.cell;
-    s.damped = s.zeta_n > 0.0 || s.zeta_s > 0.0;
     s.simd = simd_;
     s.n = n;
-    if (s.damped && n > 0) {
+    // where all masses are equal, a law may make the pairs' dashpots once (LinearContact::Pass)
+    std::optional<double> uniform_im_sum;
+    if (n > 0) {
         if (uniform_mass_ < 0) uniform_mass_ = masses_uniform(world) ? 1 : 0;
-        s.uniform = uniform_mass_ == 1;
-        if (s.uniform && s.model == ContactModel::linear) {
-            const double meff = 1.0 / (d.inv_mass[0] + d.inv_mass[0]);
-            s.cn = viscous_coefficient(s.zeta_n, meff, s.law.kn);
-            s.cs = viscous_coefficient(s.zeta_s, meff, s.law.ks);
-        }
+        if (uniform_mass_ == 1) uniform_im_sum = d.inv_mass[0] + d.inv_mass[0];
     }
     uniform_mass_ = -1;  // the next step's integration checks again
+    visit_contact_law(s.model, [&]<class Law>() {
+        s.pass<Law>() = Law::pass(mat, controls.viscous_damping, uniform_im_sum);
+    });
     fast::point_at_disks(s, d);
     s.r = d.radius.data();
     s.pi = P.i.data();
     s.pj = P.j.data();
-    s.plant_k_l2 = s.model == ContactModel::linear ? pass.plant_pair_terms : nullptr;
+    // the force pass hands the servo plant its pair terms where they are k d^2 (a constant k)
+    const std::optional<double> plant_kn = constant_normal_stiffness(mat);
+    s.plant_k_l2 = plant_kn ? pass.plant_pair_terms : nullptr;
+    s.plant_kn = plant_kn.value_or(0.0);
 
     const auto& materials = world.bond_materials;
     p.flags.resize(materials.size());
