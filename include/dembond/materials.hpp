@@ -19,6 +19,7 @@ namespace dembond {
 enum class ContactModel : std::uint8_t {
     linear,         ///< constant springs kn, ks (Cundall & Strack 1979)
     hertz_mindlin,  ///< Hertz normal force, Mindlin's tangential stiffness, from E and nu (docs/model.md §4b)
+    linear_restitution,  ///< the linear springs, the normal dashpot from a restitution e (docs/model.md §4d)
 };
 
 /// Disks and the contact law between them (docs/model.md §2-§4). Plane strain, per unit
@@ -33,6 +34,8 @@ struct DiskMaterial {
     // Hertz-Mindlin contact
     double E = 70.0e9;              ///< Young's modulus of the disks (and walls), Pa, > 0
     double nu = 0.25;               ///< Poisson ratio of the disks (and walls), in [0, 0.5)
+    // restitution contact
+    double restitution = 0.5;       ///< coefficient of restitution e of a head-on collision, in (0, 1]
     // both
     double friction = 0.5;          ///< Coulomb coefficient mu, >= 0
     /// mu of disk-wall contacts, >= 0 (negative: the same as `friction`); 0 gives the

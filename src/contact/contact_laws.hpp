@@ -9,11 +9,12 @@
 #include "contact/contact_law.hpp"
 #include "contact/hertz_mindlin.hpp"
 #include "contact/linear_contact.hpp"
+#include "contact/restitution_contact.hpp"
 
 namespace dembond {
 
 /// Every contact law, the default first.
-using ContactLaws = ContactLawList<LinearContact, HertzMindlinContact>;
+using ContactLaws = ContactLawList<LinearContact, HertzMindlinContact, RestitutionContact>;
 
 /// f.template operator()<Law>() for the law of `model` (the law types: contact/contact_law.hpp).
 /// Called outside a loop, so that the loop inside f is compiled for the one law.

@@ -238,6 +238,22 @@ TEST(Determinism, HertzMindlinContacts) {
     }
 }
 
+TEST(Determinism, RestitutionContacts) {
+    // the restitution law (docs/model.md §4d), damped from e, frictional, polydisperse (per-pair
+    // dashpots) in a compressed periodic rectangle: its scalar loops and the linear law's
+    // AVX-512 kernel, which it shares
+    World w = damped_polydisperse(0.55, 41, 6);
+    w.disk_material.contact_model = ContactModel::linear_restitution;
+    w.disk_material.restitution = 0.4;
+    Case c{"restitution", std::move(w), {}, 0.0, 150};
+    c.controls.cell.xx = {StrainControl::Mode::rate, -500.0, 0.0};
+    c.controls.cell.yy = {StrainControl::Mode::rate, -400.0, 0.0};
+    c.dt = stable_dt(c.world);
+    const auto ref = expect_same_on_every_path(c);
+    EXPECT_GT(ref->touching_pairs(), 2000u);
+    EXPECT_GT(ref->world().damping_work, 0.0);
+}
+
 TEST(Determinism, RollingResistanceContacts) {
     // rolling resistance on the linear contacts (docs/rolling-resistance.md): damped, frictional,
     // polydisperse, in a sheared periodic cell and in a compressed periodic rectangle (where the
