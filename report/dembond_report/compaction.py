@@ -241,6 +241,10 @@ def rate_claims(run_dir, source="file"):
                 ours += f" in {int(t['seeds_same_sign'][i])} of {n} seeds"
             if "rel_median" in t and c.finite(float(t["rel_median"][i])):
                 ours += f"; where p ≥ {RATE_REL_MIN / 1e3:g} kPa the mean curves differ by a median {c.fmt(float(t['rel_median'][i]))} of p"
+            if "bins_bound" in t and c.finite(float(t["bins_bound"][i])):
+                ours += (f"; every bin's own 95 % interval within ± {c.fmt(float(t['bins_bound'][i]))} of the peak"
+                         + (f" (the widest at εv = {c.fmt(float(t['bins_bound_ev'][i]))})"
+                            if "bins_bound_ev" in t and c.finite(float(t["bins_bound_ev"][i])) else ""))
             if a == 1.0 and b == 0.5:
                 holds = decide_rate_effect(lo, hi, floor_hi)
                 floor = "no noise pair" if floor_hi is None else f"noise floor (1/s against {NOISE_FACTOR:g}/s) " \

@@ -29,6 +29,15 @@ the seeds of the largest p at rate a), with the 95 % interval (Student's t, stat
 seeds' d_s / peak in that bin. The same measure for a pair whose rates differ by 2 % (1 and
 1.02) is the noise floor: what the measure gives where the rate cannot matter (the max over bins
 picks the largest of the noisy bin means, so it is not zero).
+
+Beside it, for information (the claim's verdict stays with the measure above): bins_bound, the
+largest end, over all the bins, of each bin's own 95 % interval of d_s / peak, and the bin
+(bins_bound_ev) where it is. The claim says that halving the rate moves p by < 5 % at every
+equal ev; the measure above takes the interval of one bin, the one whose mean is largest, and
+that choice makes its mean biased upward where there is no effect (the largest of many noisy
+means) while its interval says nothing of the other bins, where the seeds may spread more. If
+every bin's interval lies within +- 5 % (bins_bound < 0.05), each bin on its own is shown below
+5 % (a per-bin 95 % bound, not a simultaneous one over the bins).
 """
 
 from __future__ import annotations
@@ -199,6 +208,10 @@ def rate_pair(runs_dir, disks: int, a: float, b: float, seeds=None, width: float
     k = int(np.nanargmax(np.abs(mean_d)))
     sign = 1.0 if mean_d[k] >= 0 else -1.0
     n, mean, m_lo, m_hi = st.mean_interval(sign * d[:, k] / peak)
+    # beside the claim's measure: the largest end, over all the bins, of the bins' own 95 %
+    # intervals of d_s / peak (module docstring: every bin's interval lies within +- this)
+    ends = [max(abs(lo_k), abs(hi_k)) for _, _, lo_k, hi_k in (st.mean_interval(d[:, j] / peak) for j in range(count))
+            if math.isfinite(lo_k) and math.isfinite(hi_k)]
     pointwise = [comp.compaction_numbers(series[(s, a)], series[(s, b)])["halfrate_diff"] for s in found]
     row.update({
         "ev_range": float(edges[-1] - edges[0]),
@@ -213,6 +226,9 @@ def rate_pair(runs_dir, disks: int, a: float, b: float, seeds=None, width: float
         if np.any(mean_a >= RATE_REL_MIN) else math.nan,
         "pointwise_mean": float(np.mean([x for x in pointwise if x is not None])) if any(x is not None for x in pointwise)
         else math.nan,
+        "bins_bound": max(ends) if ends else math.nan,
+        "bins_bound_ev": float(0.5 * (edges[int(np.argmax(ends))] + edges[int(np.argmax(ends)) + 1])) if ends and
+        len(ends) == count else math.nan,
     })
     return row
 

@@ -174,6 +174,11 @@ def main() -> int:
                     "rel_median": rel}
             check(f"rate table row {i}: the hand-computed effect, interval, bin and sign",
                   all(close(got[k], v, 1e-5) for k, v in want.items()), (got, want))
+            # every other bin has no spread over the seeds (a zero-width interval at a smaller
+            # value), so the widest end of the bins' intervals is the last bin's upper end
+            check(f"rate table row {i}: bins_bound is the last bin's upper end",
+                  close(float(rates["bins_bound"][i]), hi, 1e-5) and close(float(rates["bins_bound_ev"][i]), 0.395, 1e-9),
+                  (float(rates["bins_bound"][i]), hi, float(rates["bins_bound_ev"][i])))
         halving = [float(rates[k][0]) for k in ("effect", "effect_lo", "effect_hi")]
         check("hand halving effect: about 0.019, interval below 5 %", close(halving[0], 0.019246, 1e-3) and halving[2] < 0.05,
               halving)
