@@ -103,7 +103,8 @@ def judge(claims: Iterable[dict]) -> str:
 def reason(claims: Sequence[dict]) -> str:
     """The verdict's reason in one line, from the claims judge() reads: how many decided claims
     hold, each that fails with our number against the paper's, and those left undecided that
-    the verdict counts (named when one or two)."""
+    the verdict counts (named when one or two); and, where some of this run's claims were set
+    aside for a study's (their `rests_on`, shear.rest_on_study), on what the verdict rests."""
     decided = [cl for cl in claims if cl["holds"] is not None]
     fails = [cl for cl in decided if not cl["holds"]]
     pending = [cl for cl in claims if cl.get("undecided")]
@@ -115,6 +116,10 @@ def reason(claims: Sequence[dict]) -> str:
     else:
         text = f"{len(decided) - len(fails)} of {len(decided)} decided claims hold; fails: " + "; ".join(
             f"{cl.get('short', cl['quantity'])}: ours {fmt(cl['ours'])}, paper: {fmt(cl['paper'])}" for cl in fails)
+    rests = [cl["rests_on"] for cl in claims if cl.get("rests_on")]
+    for where in dict.fromkeys(rests):
+        k = rests.count(where)
+        text += f"; {k} of this run's claims rest on {where}" if k > 1 else f"; one of this run's claims rests on {where}"
     if pending:
         text += "; undecided at this n: " + ("; ".join(cl.get("short", cl["quantity"]) for cl in pending)
                                              if len(pending) <= 2 else f"{len(pending)} claims")

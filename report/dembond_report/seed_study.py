@@ -86,7 +86,7 @@ def rows(runs_dir, only=None, names=EXPERIMENTS) -> list[dict]:
         n = {name: sample_numbers(Path(runs_dir) / name / f"seed{seed}-n{disks}") for name in EXPERIMENTS}
         if any(n[e] is None for e in names):
             continue
-        none = {k: None for k in ("peak", "residual", "dev")}
+        none = {k: None for k in ("peak", "residual", "dev", "level")}
         nc, oc, unc, uoc = (n[e] or none for e in EXPERIMENTS)
         out.append({
             "seed": seed, "disks": disks,
@@ -107,8 +107,24 @@ def rows(runs_dir, only=None, names=EXPERIMENTS) -> list[dict]:
             "unbonded_oc_residual_over_nc": _ratio(uoc["residual"], unc["residual"]),
             "unbonded_nc_dev": _value(unc["dev"]), "unbonded_oc_dev": _value(uoc["dev"]),
             "servo_worst": max(v["servo"] for v in n.values() if v is not None),
+            # "levels out": the change of tau over the last 30 % of gamma / the residual
+            "nc_level": _value(nc["level"]), "unbonded_nc_level": _value(unc["level"]),
         })
     return out
+
+
+# The columns of seeds.csv that one normally consolidated run makes alone (the prefix of its
+# columns): they can be added to a stored table from new runs of that experiment only (add_runs)
+OWN_COLUMNS = {"shear-nc": "", "shear-nc-unbonded": "unbonded_"}
+
+
+def own_columns(name: str, n: dict) -> dict:
+    """The columns of seeds.csv that the run of `name` (an OWN_COLUMNS experiment) makes alone,
+    from its sample_numbers n."""
+    pre = OWN_COLUMNS[name]
+    return {f"{pre}nc_residual": _value(n["residual"]),
+            f"{pre}nc_peak_over_own_residual": _ratio(n["peak"], n["residual"]),
+            f"{pre}nc_dev": _value(n["dev"]), f"{pre}nc_level": _value(n["level"])}
 
 
 # quantity of seeds.csv, what the paper says (for summary.md)
@@ -119,6 +135,7 @@ SUMMARY = (("peak_over_residual", "1.25"), ("oc_residual_over_nc", "1"),
            ("unbonded_peak_over_residual", "1 (no effect of OC)"),
            ("unbonded_nc_peak_over_own_residual", "(noise level of the peak measure)"),
            ("unbonded_oc_residual_over_nc", "1"), ("oc_gamma_peak", "(where the OC peak lies)"),
+           ("nc_level", "< 0.1 (levels out)"), ("unbonded_nc_level", "< 0.1 (levels out)"),
            ("servo_worst", "small"))
 
 
@@ -132,6 +149,11 @@ def _stat(values) -> str:
     return f"{mean:.3g} (95 % interval {lo:.3g} to {hi:.3g}; range {v.min():.3g} to {v.max():.3g}, n = {n})"
 
 
+def _gamma(rs) -> str:
+    g = [v for r in rs if (v := r.get("gamma_max")) is not None and math.isfinite(v)]
+    return f"{min(g):.3g}" if g else "?"
+
+
 def summary_text(table: list[dict], provenance: dict) -> str:
     lines = ["# Seed and size study of the shear experiments", "",
              f"Made by `{provenance.get('command', '?')}` ({provenance.get('version', '?')}, "
@@ -140,11 +162,12 @@ def summary_text(table: list[dict], provenance: dict) -> str:
     for disks in sorted({r["disks"] for r in table}):
         rs = [r for r in table if r["disks"] == disks]
         lines += [f"## {disks} disks ({len(rs)} seed{'s' if len(rs) > 1 else ''}: "
-                  f"{', '.join(str(r['seed']) for r in rs)}; sheared to gamma = {min(r['gamma_max'] for r in rs):.3g})",
+                  f"{', '.join(str(r['seed']) for r in rs)}; sheared to gamma = {_gamma(rs)})",
                   "", "| quantity | paper | mean (interval, range) |", "|---|---|---|"]
-        lines += [f"| {key} | {paper} | {_stat([r[key] for r in rs])} |" for key, paper in SUMMARY]
-        lines.append(f"| NC contracts / OC dilates | all | {sum(r['nc_contracts'] for r in rs)} / "
-                     f"{sum(r['oc_dilates'] for r in rs)} of {len(rs)} |")
+        lines += [f"| {key} | {paper} | {_stat([r.get(key) for r in rs])} |" for key, paper in SUMMARY]
+        count = lambda key: sum(int(v) for r in rs if (v := r.get(key)) is not None and math.isfinite(v))  # noqa: E731
+        lines.append(f"| NC contracts / OC dilates | all | {count('nc_contracts')} / "
+                     f"{count('oc_dilates')} of {len(rs)} |")
         lines.append("")
     return "\n".join(lines)
 
@@ -184,3 +207,68 @@ def write(runs_dir, out_dir, provenance: dict, only=None, names=EXPERIMENTS, unb
     (out_dir / "seeds.json").write_text(json.dumps(provenance, indent=1) + "\n")
     (out_dir / "summary.md").write_text(summary_text(table, provenance))
     return table
+
+
+def _cell(v) -> str:
+    return "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.6g}" if isinstance(v, float) else str(v)
+
+
+def add_runs(stored_csv, runs_dir, out_dir, provenance: dict, names) -> dict:
+    """A stored seeds.csv with the columns that the runs of `names` (OWN_COLUMNS experiments,
+    under runs_dir/NAME/seedS-nN) make alone filled in, row by row for the same (seed, disks),
+    written with seeds.json and summary.md into out_dir. Columns the stored table lacks are
+    added (empty where a row has no finished run); columns it has are not changed, but
+    compared with the new runs' numbers (to the table's 6 significant digits): equal in every
+    row, the new runs are the stored ones made again. seeds.json is the stored provenance
+    (stored_csv's seeds.json) with an entry in "added": the columns, `provenance` (command,
+    version, date) and that comparison. Returns that entry."""
+    stored_csv = Path(stored_csv)
+    with open(stored_csv, newline="") as f:
+        reader = csv.DictReader(f)
+        fields, table = list(reader.fieldnames), list(reader)
+    added, same, differ, rows_filled = [], 0, [], 0
+    for name in names:
+        if name not in OWN_COLUMNS:
+            raise ValueError(f"{name}: only {', '.join(OWN_COLUMNS)} make columns of their own")
+        for row in table:
+            n = sample_numbers(Path(runs_dir) / name / f"seed{row['seed']}-n{row['disks']}")
+            cols = own_columns(name, n or dict.fromkeys(("residual", "peak", "dev", "level")))
+            rows_filled += n is not None
+            for col, v in cols.items():
+                if col not in fields:
+                    fields.append(col)
+                    added.append(col)
+                if col in added:
+                    row[col] = _cell(v)
+                elif n is not None and row.get(col, "") != "":
+                    if row[col] == _cell(v):
+                        same += 1
+                    else:
+                        differ.append(f"seed {row['seed']} n {row['disks']} {col}: stored {row[col]}, new {_cell(v)}")
+        for row in table:
+            for col in added:
+                row.setdefault(col, "")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with open(out_dir / "seeds.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fields, lineterminator="\n")
+        w.writeheader()
+        w.writerows(table)
+    meta_path = stored_csv.parent / "seeds.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+    entry = dict(provenance, experiments=list(names), columns=added, rows=rows_filled,
+                 check=(f"all {same} cells of the stored columns that these runs also make are equal to theirs: "
+                        "the stored runs made again" if not differ else
+                        f"{len(differ)} of {len(differ) + same} cells of the stored columns that these runs also make "
+                        "differ from theirs (these are other runs of the same seeds and scenario): " + "; ".join(differ)))
+    meta.setdefault("added", []).append(entry)
+    (out_dir / "seeds.json").write_text(json.dumps(meta, indent=1, ensure_ascii=False) + "\n")
+    floats = [{k: (float(v) if v not in ("", None) else math.nan) for k, v in r.items()} for r in table]
+    for r in floats:
+        r["seed"], r["disks"] = int(r["seed"]), int(r["disks"])
+    note = [f"Columns {', '.join(added) or '(none)'} added from new runs of {', '.join(names)} by "
+            f"`{entry.get('command', '?')}` ({entry.get('version', '?')}, {entry.get('started', '?')}); "
+            f"{entry['check']}.", ""]
+    text = summary_text(floats, meta).split("\n")
+    (out_dir / "summary.md").write_text("\n".join(text[:4] + note + text[4:]))
+    return entry

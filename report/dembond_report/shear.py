@@ -212,9 +212,13 @@ def cluster_figure(run_dir):
 
 # The claims of the stored seed and size study (seeds.csv), decided per sample size by the
 # 95 % interval of the mean over the seeds (stats.py): column, what the paper says, and how.
+PEAK_CLAIM = ("peak_over_residual", "OC peak / NC residual",
+              f"{PAPER_PEAK:g} ± {PEAK_TOL:g}",
+              lambda lo, hi: st.decide_within(lo, hi, PAPER_PEAK - PEAK_TOL, PAPER_PEAK + PEAK_TOL))
+DILATION_CLAIM = ("oc_dilation", "OC: −(change of εv) during shear", "> 0: dilates",
+                  lambda lo, hi: st.decide_above(lo, hi, 0.0))
 STUDY_CLAIMS = (
-    ("peak_over_residual", "OC peak / NC residual",
-     f"{PAPER_PEAK:g} ± {PEAK_TOL:g}", lambda lo, hi: st.decide_within(lo, hi, PAPER_PEAK - PEAK_TOL, PAPER_PEAK + PEAK_TOL)),
+    PEAK_CLAIM,
     ("peak_over_residual", "OC peak / NC residual",
      "> 1: a peak above the residual", lambda lo, hi: st.decide_above(lo, hi, 1.0)),
     ("unbonded_peak_over_residual", "without bonds: OC peak / NC residual",
@@ -222,8 +226,11 @@ STUDY_CLAIMS = (
     ("bonded_minus_unbonded", "OC peak / NC residual, bonded minus unbonded (paired by seed)",
      "> 0: the bonds make the peak", lambda lo, hi: st.decide_above(lo, hi, 0.0)),
     ("nc_dev", "NC: change of εv during shear", "> 0: volume decreases", lambda lo, hi: st.decide_above(lo, hi, 0.0)),
-    ("oc_dilation", "OC: −(change of εv) during shear", "> 0: dilates", lambda lo, hi: st.decide_above(lo, hi, 0.0)),
+    DILATION_CLAIM,
 )
+# the study claims that shear-oc's own claims rest on (rest_on_study, by the same number): shown
+# there, with the run's claim, and not again among the study's other claims
+RESTED_CLAIMS = (PEAK_CLAIM, DILATION_CLAIM)
 
 
 # The stored sensitivity studies of one bond choice each (experiments/paper/results/; the
@@ -243,7 +250,10 @@ STUDY_FILES = ("seeds.csv", "seeds.json")
 def seed_study_claims(run_dir, table="seeds.csv", choice=None):
     """The stored seed and size study (seeds.csv), if the run folder has it: for each sample
     size on its own (sizes are not pooled) and each claim, n, the mean, its 95 % interval and
-    the verdict: reproduced, not reproduced, or undecided at this n. With `choice`, the same
+    the verdict: reproduced, not reproduced, or undecided at this n. Only the largest sample's
+    verdicts count (as in rest_on_study: at 244 disks the shear curves differ from those at
+    2000, seed-study.md); the smaller samples' are given in words. The claims that shear-oc's
+    own claims rest on (RESTED_CLAIMS) are left to rest_on_study. With `choice`, every claim
     for the sensitivity study in `table`: its verdicts are given in words but not counted in
     the experiment's (the paper's experiments are run with the default choices)."""
     path = Path(run_dir) / table
@@ -256,8 +266,11 @@ def seed_study_claims(run_dir, table="seeds.csv", choice=None):
         t["bonded_minus_unbonded"] = t["peak_over_residual"] - t["unbonded_peak_over_residual"]
     if "oc_dev" in t:
         t["oc_dilation"] = -t["oc_dev"]
-    prefix = "" if choice is None else f"sensitivity study (outside the verdict), with {choice}: "
-    return st.study_claims(t, STUDY_CLAIMS, source, prefix, counted=choice is None)
+    if choice is not None:
+        return st.study_claims(t, STUDY_CLAIMS, source, f"sensitivity study (outside the verdict), with {choice}: ",
+                               counted=False)
+    specs = [spec for spec in STUDY_CLAIMS if not any(spec is r for r in RESTED_CLAIMS)]
+    return st.study_claims(t, specs, source, deciding=st.largest_size(t))
 
 
 def sensitivity_claims(run_dir):
@@ -282,12 +295,13 @@ def rest_on_study(run_dir, claim, column, decide) -> list:
     table = _study_table(run_dir)
     if table is None:
         return [claim]
-    if column is None or column not in table:
-        return [dict(claim, quantity=f"{claim['quantity']} (this run decides: the seed and size study, "
-                                     "seeds.csv, does not measure it)")]
     largest = st.largest_size(table)
     rows = np.full(len(table["disks"]), True) if largest is None else table["disks"] == largest
-    _, _, lo, hi = st.mean_interval(np.asarray(table[column], dtype=float)[rows])
+    values = None if column is None or column not in table else np.asarray(table[column], dtype=float)
+    if values is None or not np.any(np.isfinite(values[rows])):
+        return [dict(claim, quantity=f"{claim['quantity']} (this run decides: the seed and size study, "
+                                     "seeds.csv, does not measure it)")]
+    _, _, lo, hi = st.mean_interval(values[rows])
     theirs, mine = decide(lo, hi), claim["holds"]
     size = "" if largest is None else f" at {largest:g} disks"
     against = ("it leaves it undecided at this n" if theirs is None else
@@ -295,9 +309,11 @@ def rest_on_study(run_dir, claim, column, decide) -> list:
     disks = c.summary_value(c.read_summary(run_dir), "disks") if (Path(run_dir) / "summary.json").is_file() else None
     run = "this run" if disks is None else f"this run ({c.fmt(disks)} disks)"
     said = "" if mine is None else f": {'holds' if mine else 'does not hold'}"
-    source = st.study_source(Path(run_dir) / "seeds.json", "seeds.csv")
-    return [c.claim(f"{claim['quantity']}, {run}{said}; outside the verdict, which rests on the seed and size "
-                    f"study{size} ({against})", claim["ours"], claim["paper"], None)] + \
+    source = st.study_source(Path(run_dir) / "seeds.json", "seeds.csv", column)
+    aside = dict(c.claim(f"{claim['quantity']}, {run}{said}; outside the verdict, which rests on the seed and size "
+                         f"study{size} ({against})", claim["ours"], claim["paper"], None),
+                 rests_on=f"the seed and size study{size}")
+    return [aside] + \
         st.study_claims(table, [(column, claim["quantity"], claim["paper"], decide)], source, deciding=largest)
 
 
@@ -313,7 +329,8 @@ def _nc_claims(run_dir, n, bonded):
         (c.claim("residual τ (mean over the last 30 % of γ) / τ at the start of shear", rise,
                  "> 1: rises to a residual", c.above(rise, 1.0)), None, None),
         (c.claim("change of τ over the last 30 % of γ / residual", n["level"],
-                 f"levels out (< {LEVEL_TOL:g})", c.below(n["level"], LEVEL_TOL)), None, None),
+                 f"levels out (< {LEVEL_TOL:g})", c.below(n["level"], LEVEL_TOL)),
+         "nc_level", lambda lo, hi: st.decide_below(lo, hi, LEVEL_TOL)),
     ]
     if bonded:
         specs.append((c.claim("smoothed peak τ / residual", peak, f"gradual rise, no peak (< {NO_PEAK:g})",
@@ -334,22 +351,26 @@ def _oc_claims(run_dir, n, bonded):
                         c.within(peak_nc, 1.0, PEAK_TOL))]
     res_nc = c.ratio(n["residual"], nc_res)
     peak_own = c.ratio(n["peak"], n["residual"])
-    out = [
-        c.claim(f"smoothed peak τ / residual of {nc_dir.name}", peak_nc,
-                f"{PAPER_PEAK:g}: peak 25 % above (± {PEAK_TOL:g}){missing}",
-                c.within(peak_nc, PAPER_PEAK, PEAK_TOL)),
-        c.claim(f"residual τ / residual of {nc_dir.name}", res_nc,
-                f"1: softens to the same residual (± {RESIDUAL_TOL:g}){missing}",
-                c.within(res_nc, 1.0, RESIDUAL_TOL)),
-        c.claim("smoothed peak τ / own residual", peak_own, f"> {SOFTENING_MIN:g}: peak, then softening",
-                c.above(peak_own, SOFTENING_MIN)),
+    # each with the study's column of the same number and its decision (rest_on_study)
+    specs = [
+        (c.claim(f"smoothed peak τ / residual of {nc_dir.name}", peak_nc,
+                 f"{PAPER_PEAK:g}: peak 25 % above (± {PEAK_TOL:g}){missing}",
+                 c.within(peak_nc, PAPER_PEAK, PEAK_TOL)), PEAK_CLAIM[0], PEAK_CLAIM[3]),
+        (c.claim(f"residual τ / residual of {nc_dir.name}", res_nc,
+                 f"1: softens to the same residual (± {RESIDUAL_TOL:g}){missing}",
+                 c.within(res_nc, 1.0, RESIDUAL_TOL)),
+         "oc_residual_over_nc", lambda lo, hi: st.decide_within(lo, hi, 1 - RESIDUAL_TOL, 1 + RESIDUAL_TOL)),
+        (c.claim("smoothed peak τ / own residual", peak_own, f"> {SOFTENING_MIN:g}: peak, then softening",
+                 c.above(peak_own, SOFTENING_MIN)),
+         "oc_peak_over_own_residual", lambda lo, hi: st.decide_above(lo, hi, SOFTENING_MIN)),
     ]
     mine, theirs = compactness(_clusters(run_dir)), compactness(_clusters(nc_dir))
     if mine is not None and theirs is not None:
-        out.append(c.claim("cluster gyration radius / √size before shear, OC over NC",
-                           c.ratio(mine, theirs), "< 1: more compact clusters after over-consolidation",
-                           c.below(c.ratio(mine, theirs), 1.0)))
-    return out
+        specs.append((c.claim("cluster gyration radius / √size before shear, OC over NC",
+                              c.ratio(mine, theirs), "< 1: more compact clusters after over-consolidation",
+                              c.below(c.ratio(mine, theirs), 1.0)),
+                      "compactness_oc_over_nc", lambda lo, hi: st.decide_below(lo, hi, 1.0)))
+    return [cl for claim, column, decide in specs for cl in rest_on_study(run_dir, claim, column, decide)]
 
 
 def make_claims(oc: bool, bonded: bool):
@@ -359,8 +380,10 @@ def make_claims(oc: bool, bonded: bool):
         out = [c.claim("change of εv during shear", n["dev"],
                        expected if bonded else "no claim without bonds",
                        c.above(sign * n["dev"], 0.0) if bonded and n["dev"] is not None else None)]
-        if bonded and not oc:  # the study's nc_dev is this number (over-consolidated: left to this run)
-            out = rest_on_study(run_dir, out[0], "nc_dev", lambda lo, hi: st.decide_above(lo, hi, 0.0))
+        if bonded:  # the study's nc_dev / oc_dev is this number
+            out = rest_on_study(run_dir, out[0], "oc_dev" if oc else "nc_dev",
+                                (lambda lo, hi: st.decide_below(lo, hi, 0.0)) if oc else
+                                (lambda lo, hi: st.decide_above(lo, hi, 0.0)))
         out += _oc_claims(run_dir, n, bonded) if oc else _nc_claims(run_dir, n, bonded)
         out.append(c.claim("servo: std / mean of p during shear", n["servo"],
                            f"constant mean stress (< {SERVO_TOL:g})", c.below(n["servo"], SERVO_TOL)))

@@ -86,18 +86,23 @@ def decide_within(low: float, high: float, lo: float, hi: float):
 VERDICT_WORDS = {True: "reproduced", False: "not reproduced", None: "undecided at this n"}
 
 
-def study_source(path, table: str) -> str:
+def study_source(path, table: str, column: str | None = None) -> str:
     """Where a study's table comes from, from the JSON beside it (seed_study.write,
     compaction_study.write): stored in the repository (experiments/paper/results/TABLE), or
-    made by this run's `dembond paper --full` (study/TABLE)."""
+    made by this run's `dembond paper --full` (study/TABLE). With `column`: if that column was
+    added to the table later from other runs (seed_study.add_runs, the JSON's "added"), those
+    runs' date and version too."""
     try:
         p = json.loads(Path(path).read_text())
     except (OSError, ValueError):
         return table
     when = str(p.get("started", "?"))[:10]
+    # columns added later from other runs (seed_study.add_runs): named with their own date and version
+    added = "".join(f"; {column} from later runs, {str(a.get('started', '?'))[:10]}, {a.get('version', '?')}"
+                    for a in p.get("added", ()) if column is not None and column in a.get("columns", ()))
     if p.get("stored"):
-        return f"stored study, {when}, {p.get('version', '?')}: experiments/paper/results/{table}"
-    return f"this run's study (dembond paper --full), {when}: study/{table}"
+        return f"stored study, {when}, {p.get('version', '?')}: experiments/paper/results/{table}{added}"
+    return f"this run's study (dembond paper --full), {when}: study/{table}{added}"
 
 
 def largest_size(table: dict):

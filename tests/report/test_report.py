@@ -230,8 +230,11 @@ def report_checks(out: Path, source: Path) -> Page | None:
           [n for n, r in record.items() if not r.get("reason")])
     reason = record["shear-oc"]["reason"]
     check("claims.json: shear-oc's reason names the failing 2000-disk claim with ours and the paper's",
-          reason.startswith("9 of 10 decided claims hold; fails: OC peak / NC residual, 2 seeds at 2000 disks: ours mean 1.62")
-          and "paper: 1.25 ± 0.1" in reason and "stored study" not in reason, reason)
+          reason.startswith("6 of 7 decided claims hold; fails: smoothed peak τ / residual of shear-nc, 2 seeds at 2000 "
+                            "disks: ours mean 1.62")
+          and "paper: 1.25: peak 25 % above (± 0.1)" in reason and "stored study" not in reason
+          # the fixture's study measures one of the run's own claims (the peak): the verdict rests on it there
+          and reason.endswith("; one of this run's claims rests on the seed and size study at 2000 disks"), reason)
     check("claims.json: a failed run's reason is its error, a missing one's says not run",
           record["shear-nc-unbonded"]["reason"] == f"the run failed: {make_fixtures.FAILED_ERROR.splitlines()[0]}"
           and record["shear-oc-unbonded"]["reason"].startswith("not run"),

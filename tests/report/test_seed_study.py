@@ -96,8 +96,13 @@ def main() -> int:
 
         claims = shear.seed_study_claims(out / "shear-oc")
         by_text = {cl["quantity"]: cl for cl in claims}
-        peak = [cl for cl in claims if cl["quantity"].startswith("OC peak / NC residual, 3 seeds at 100 disks")
-                and cl["paper"].startswith("1.25")]
+        check("the study claims that shear-oc's own claims rest on are left to rest_on_study",
+              not any(cl["paper"].startswith("1.25") or cl["quantity"].startswith("OC: −(change of εv)") for cl in claims),
+              list(by_text))
+        # the 1.25 claim: shear-oc's own claim, resting on the study (a run claim by hand)
+        own = common.claim("smoothed peak τ / residual of shear-nc", 1.5, "1.25", False)
+        peak = [cl for cl in shear.rest_on_study(out / "shear-oc", own, *shear.PEAK_CLAIM[::3])
+                if cl["quantity"].startswith("smoothed peak τ / residual of shear-nc, 3 seeds at 100 disks")]
         half = 4.302652729911275 * 0.0125 / math.sqrt(3)
         check("claims labelled as this run's study", all("this run's study (dembond paper --full), 2026-12-15" in q
                                                          for q in by_text), list(by_text))
@@ -111,7 +116,7 @@ def main() -> int:
         (out / "shear-oc" / "seeds-exact.csv").write_bytes((out / "shear-oc" / "seeds.csv").read_bytes())
         sens = shear.sensitivity_claims(out / "shear-oc")
         check("sensitivity claims: as many as the study's, each labelled with its choice and file",
-              len(sens) == len(claims) and all(cl["quantity"].startswith('sensitivity study (outside the verdict), '
+              len(sens) == len(claims) + len(shear.RESTED_CLAIMS) and all(cl["quantity"].startswith('sensitivity study (outside the verdict), '
                                                                          'with damage_law = "exact"')
                                                 and "seeds-exact.csv" in cl["quantity"] for cl in sens),
               [cl["quantity"] for cl in sens])
@@ -149,6 +154,8 @@ def main() -> int:
         summary = (study / "summary.md").read_text()
         check("summary names the command", manifest2["command"] in summary, summary[:300])
         rest_on_study_checks(Path(tmp) / "verdicts")
+        add_runs_checks(Path(tmp) / "added")
+        oc_rest_checks(Path(tmp) / "oc")
     return checks.finish()
 
 
@@ -223,6 +230,106 @@ def rest_on_study_checks(root: Path):
     level = [cl for cl in shear.claims(unbonded) if cl["quantity"].startswith("change of τ over the last 30 %")]
     check("unbonded: levels out decided by the run (fails), saying the study does not measure it",
           len(level) == 1 and level[0]["holds"] is False and "does not measure it" in level[0]["quantity"], level)
+
+
+# tau = 1e4 (1 + gamma) to gamma = 0.8: over the last 30 % (gamma >= 0.56) the residual is
+# 1e4 x 1.68 and tau rises by 1e4 x 0.24, a change of 0.24 / 1.68 = 0.142857 of the residual
+CLIMB = 0.24 / 1.68
+
+
+def add_runs_checks(root: Path):
+    """seed-study --only shear-nc-unbonded --add-to: the unbonded NC run's own columns added to
+    a stored table by (seed, disks); the stored columns compared with the new runs, not changed."""
+    stored = root / "stored"
+    stored.mkdir(parents=True)
+    # seed 1: unbonded_nc_dev equal to the new run's (0.02), seed 2: not (0.5); seed 3 has no run
+    (stored / "seeds.csv").write_text("seed,disks,peak_over_residual,unbonded_nc_dev\n1,100,1.2,0.02\n"
+                                      "2,100,1.3,0.5\n3,100,1.4,0.1\n")
+    (stored / "seeds.json").write_text(json.dumps(STORED))
+    for seed in (1, 2):
+        write_run(root / "runs" / "shear-nc-unbonded" / f"seed{seed}-n100", lambda g: 1.0e4 * (1 + g), dev=0.02)
+    entry = seed_study.add_runs(stored / "seeds.csv", root / "runs", root / "out", {"command": "seed-study --only",
+                                "version": "dembond new", "started": "2026-12-25T13:00:00Z"}, ["shear-nc-unbonded"])
+    with open(root / "out" / "seeds.csv") as f:
+        rows = list(csv.DictReader(f))
+    check("add_runs: the columns the table lacked are added, in order",
+          entry["columns"] == ["unbonded_nc_residual", "unbonded_nc_peak_over_own_residual", "unbonded_nc_level"],
+          entry["columns"])
+    check("add_runs: levelling by hand (0.142857), empty where no run",
+          [r["unbonded_nc_level"] for r in rows] == [f"{CLIMB:.6g}", f"{CLIMB:.6g}", ""], [r["unbonded_nc_level"] for r in rows])
+    check("add_runs: stored columns kept", [r["unbonded_nc_dev"] for r in rows] == ["0.02", "0.5", "0.1"]
+          and [r["peak_over_residual"] for r in rows] == ["1.2", "1.3", "1.4"])
+    check("add_runs: the comparison names the cell that differs and counts the equal one",
+          entry["check"].startswith("1 of 2 cells of the stored columns") and "seed 2 n 100 unbonded_nc_dev: stored 0.5, new 0.02" in entry["check"],
+          entry["check"])
+    meta = json.loads((root / "out" / "seeds.json").read_text())
+    check("add_runs: seeds.json keeps the stored provenance and adds the entry",
+          meta["started"] == STORED["started"] and meta["added"][-1]["version"] == "dembond new", meta)
+    label = common_stats().study_source(root / "out" / "seeds.json", "seeds.csv", "unbonded_nc_level")
+    check("the label of an added column names its runs' date and version",
+          label.endswith("seeds.csv; unbonded_nc_level from later runs, 2026-12-25, dembond new"), label)
+    check("the label of a stored column does not",
+          common_stats().study_source(root / "out" / "seeds.json", "seeds.csv", "peak_over_residual").endswith("seeds.csv"))
+    # shear-nc-unbonded's "levels out" now rests on the study's column: 0.142857 at both seeds (no
+    # spread): not reproduced at 100 disks, this run (tau flat: levels out) outside the verdict
+    run = root / "shear-nc-unbonded"
+    nc_run(run, lambda g: 8000.0, (root / "out" / "seeds.csv").read_text())
+    (run / "seeds.json").write_bytes((root / "out" / "seeds.json").read_bytes())
+    claims = shear.claims(run)
+    level = [cl for cl in claims if cl["quantity"].startswith("change of τ over the last 30 % of γ / residual")]
+    check("unbonded levelling: this run outside the verdict, the study's column decides (fails)",
+          len(level) == 2 and level[0]["holds"] is None and ": holds;" in level[0]["quantity"]
+          and "(it contradicts this run)" in level[0]["quantity"] and level[1]["holds"] is False
+          and "unbonded_nc_level from later runs" in level[1]["quantity"], [cl["quantity"] for cl in level])
+    # an empty column is not a measurement: the run decides and says so
+    (run / "seeds.csv").write_text("seed,disks,unbonded_nc_level\n1,100,\n2,100,\n")
+    level = [cl for cl in shear.claims(run) if cl["quantity"].startswith("change of τ over the last 30 % of γ")]
+    check("an empty study column: this run decides, saying the study does not measure it",
+          len(level) == 1 and level[0]["holds"] is True and "does not measure it" in level[0]["quantity"], level)
+
+
+def common_stats():
+    from dembond_report import stats
+    return stats
+
+
+def oc_rest_checks(root: Path):
+    """shear-oc's own claims rest on the study's largest sample where it measures the same
+    number: e.g. its residual over the NC residual (0.95 +- 0.025 at 2000 disks: within 1 +- 0.1,
+    reproduced) against this run's 1.2 (fails), outside the verdict; with every 2000-disk
+    interval on the paper's side (the run's clusters are as compact as NC's: it fails that
+    claim too, outside the verdict), the verdict is reproduced."""
+    study = ("seed,disks,peak_over_residual,oc_residual_over_nc,oc_peak_over_own_residual,oc_dev,compactness_oc_over_nc\n"
+             "1,244,1.5,1.2,1.3,0.01,0.9\n2,244,1.6,1.25,1.3,0.01,0.9\n3,244,1.7,1.3,1.3,0.01,0.9\n"
+             "1,2000,1.24,0.94,1.2,-0.02,0.97\n2,2000,1.25,0.95,1.2,-0.021,0.97\n3,2000,1.26,0.96,1.2,-0.022,0.97\n")
+    nc = root / "shear-nc"
+    write_run(nc, lambda g: 1.0e4, dev=0.02)
+    oc = root / "shear-oc"
+    write_run(oc, lambda g: 1.5e4 if g < 0.4 else 1.2e4, dev=-0.01)
+    (oc / "summary.json").write_text(json.dumps({"status": "ok", "disks": 244}))
+    (oc / "seeds.csv").write_text(study)
+    (oc / "seeds.json").write_text(json.dumps(STORED))
+    claims = shear.claims(oc)
+    by = {cl["quantity"]: cl for cl in claims}
+    own = [cl for q, cl in by.items() if q.startswith("residual τ / residual of shear-nc, this run (244 disks)")]
+    check("OC residual: this run (1.2, fails) outside the verdict, the 2000-disk study contradicts it",
+          len(own) == 1 and own[0]["holds"] is None and ": does not hold;" in own[0]["quantity"]
+          and "(it contradicts this run)" in own[0]["quantity"], list(by))
+    large = [cl for q, cl in by.items() if q.startswith("residual τ / residual of shear-nc, 3 seeds at 2000 disks")]
+    check("OC residual: decided by the 2000-disk study (reproduced)", len(large) == 1 and large[0]["holds"] is True, large)
+    small = [cl for q, cl in by.items() if q.startswith("residual τ / residual of shear-nc, 3 seeds at 244 disks")]
+    check("OC residual: the 244-disk study outside the verdict", len(small) == 1 and small[0]["holds"] is None, small)
+    dev = [cl for q, cl in by.items() if q.startswith("change of εv during shear, 3 seeds at 2000 disks")]
+    check("OC dilation rests on the study's oc_dev (all < 0 at 2000 disks: reproduced)",
+          len(dev) == 1 and dev[0]["holds"] is True and dev[0]["paper"] == "< 0: dilates", dev)
+    check("the study's other claims at 244 disks are outside the verdict",
+          all(cl["holds"] is None for q, cl in by.items() if "at 244 disks" in q), [q for q in by if "at 244 disks" in q])
+    check("no study claim twice", len(by) == len(claims), len(claims) - len(by))
+    check("verdict: reproduced (every decided claim at 2000 disks holds)", shear.verdict(oc) == "reproduced",
+          common.reason(claims))
+    check("the reason says what the verdict rests on: five of this run's claims on the 2000-disk study",
+          "; 5 of this run's claims rest on the seed and size study at 2000 disks" in common.reason(claims),
+          common.reason(claims))
 
 
 if __name__ == "__main__":
