@@ -15,6 +15,7 @@ Reads, in DIR/compaction/:
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -210,6 +211,20 @@ def _rate(x) -> str:
     return f"{x:g}/s"
 
 
+def _kept_rows(provenance) -> dict:
+    """{(rate, other_rate): label} of the rows of a stored rate table that an extended study kept
+    from an earlier one (its json's "kept_rows": their runs were not kept, so they could not be
+    made again), each labelled with the earlier study's date and version."""
+    try:
+        kept = json.loads(Path(provenance).read_text()).get("kept_rows") or {}
+    except (OSError, ValueError):
+        return {}
+    frm = kept.get("from", {})
+    label = (f"stored study, {str(frm.get('started', '?'))[:10]}, {frm.get('version', '?')}: "
+             f"experiments/paper/results/{RATE_TABLE}, a row kept from an earlier study")
+    return {tuple(float(x) for x in pair.split(":")): label for pair in kept.get("pairs", ())}
+
+
 def rate_claims(run_dir, source="file"):
     """The rate study (compaction-rates.csv), if the run folder has it: per sample size, the
     shipped rate against half of it (the quasi-static claim, decided by decide_rate_effect
@@ -218,6 +233,7 @@ def rate_claims(run_dir, source="file"):
     path = Path(run_dir) / RATE_TABLE
     if not path.is_file():
         return []
+    kept = _kept_rows(Path(run_dir) / RATE_PROVENANCE) if source == "file" else {}
     if source == "file":
         source = st.study_source(Path(run_dir) / RATE_PROVENANCE, RATE_TABLE)
     t = c.read_csv(path, ("disks", "rate", "other_rate", "seeds", "effect", "effect_lo", "effect_hi", "ev_at", "sign"))
@@ -230,7 +246,8 @@ def rate_claims(run_dir, source="file"):
             a, b = float(t["rate"][i]), float(t["other_rate"][i])
             n, eff, lo, hi = int(t["seeds"][i]), float(t["effect"][i]), float(t["effect_lo"][i]), float(t["effect_hi"][i])
             higher = "the faster" if (t["sign"][i] > 0) == (a > b) else "the slower"
-            where = "" if source is None else f" ({source})"
+            label = kept.get((a, b), source)
+            where = "" if label is None else f" ({label})"
             short = (f"max over εv of |seed-mean p at {_rate(a)} − at {_rate(b)}| / peak p (bins of "
                      f"{c.fmt(float(t['bin'][i])) if 'bin' in t else '?'} in εv, paired by seed), {n} seeds at "
                      f"{disks:g} disks")

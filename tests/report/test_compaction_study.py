@@ -239,6 +239,15 @@ def main() -> int:
               and rate[0]["ours"].endswith(": reproduced") and "noise floor" in rate[0]["ours"]
               and "faster rate higher in 3 of 3 seeds" in rate[0]["ours"] and "noise floor" in rate[1]["paper"],
               [(cl["quantity"], cl["ours"], cl["holds"]) for cl in rate])
+        # a row kept from an earlier study (its runs gone) is labelled with that study's date and version
+        kept_json = paper / "compaction" / compaction_study.RATE_PROVENANCE
+        kept_json.write_text(json.dumps(dict(prov, stored=True, kept_rows={
+            "pairs": ["1:1.02"], "from": {"started": "2026-12-01T00:00:00Z", "version": "dembond old"}})))
+        relabelled = compaction.rate_claims(paper / "compaction")
+        check("a kept row is labelled with the earlier study, the others with the table's",
+              "(stored study, 2026-12-01, dembond old: experiments/paper/results/compaction-rates.csv, a row kept from "
+              "an earlier study)" in relabelled[1]["quantity"] and rate_label in relabelled[0]["quantity"],
+              [cl["quantity"] for cl in relabelled])
         check("compaction-cemented: no rate-study claim",
               not [cl for cl in secs["compaction-cemented"]["claims"] if "compaction-rates" in cl["quantity"]])
         expect("compaction", "εv after unloading / largest εv", 300, 1, 0.29, None, "undecided at this n", None)
