@@ -63,7 +63,7 @@ std::string law_row(const char* key, const std::vector<std::string>& laws, const
 std::string material_parameter_table() {
     std::vector<std::string> laws;
     for (const ContactLawSpec& law : contact_laws()) laws.push_back(law.name);
-    std::string out = kHeader + law_row("contact_model", laws, "the contact law (docs/model.md §4, §4b); each law's keys are below");
+    std::string out = kHeader + law_row("contact_model", laws, "the contact law (docs/model.md §4 and the sections after it, one a law); each law's keys are below");
     for (const MaterialParameters& table : material_parameters()) add_rows(out, table.owner, table.parameters);
     return out;
 }
