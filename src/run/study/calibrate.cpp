@@ -103,12 +103,22 @@ struct Evaluation {
 class Calibration {
 public:
     Calibration(const CalibrationSpec& spec, const fs::path& dir, Farm& farm, const BatchOptions& options, bool resume)
-        : spec_(spec), dir_(dir), farm_(farm), options_(options), resume_(resume) {}
+        : spec_(spec), dir_(dir), farm_(farm), options_(options), resume_(resume) {
+        for (const CalibrationParameter& p : spec_.parameters) start_unit_.push_back(p.unit(p.start));
+    }
+
+    /// Where the search starts, on [0, 1] (NLopt is handed these).
+    const std::vector<double>& start_unit() const { return start_unit_; }
 
     /// The weighted mean of the squared relative errors at u (the parameters on [0, 1]).
     double objective(const std::vector<double>& u) {
         Evaluation e;
-        for (std::size_t i = 0; i < u.size(); ++i) e.values.push_back(spec_.parameters[i].value(std::clamp(u[i], 0.0, 1.0)));
+        for (std::size_t i = 0; i < u.size(); ++i) {
+            // the start is run at the value given, not at its round trip through [0, 1] (10^log10
+            // of 5e8 is 499999999.99999994: the first evaluation would not be the stated start)
+            const double ui = std::clamp(u[i], 0.0, 1.0);
+            e.values.push_back(ui == start_unit_[i] ? spec_.parameters[i].start : spec_.parameters[i].value(ui));
+        }
         const int k = static_cast<int>(history_.size()) + 1;
         const EvaluationRuns made = spec_.lab ? run_lab(k, e.values) : run_tests(k, e.values);
         const std::vector<nlohmann::json>& records = made.records;
@@ -417,6 +427,7 @@ private:
     fs::path dir_;
     Farm& farm_;
     BatchOptions options_;
+    std::vector<double> start_unit_;
     bool resume_ = false;
     bool settled_ = false;
     int reused_runs_ = 0;
@@ -601,8 +612,7 @@ int calibrate_command(const CalibrateRequest& request, const BatchOptions& optio
     install_interrupt_handler();
     const auto t0 = std::chrono::steady_clock::now();
     Calibration search(spec, dir, *farm, options, request.resume);
-    std::vector<double> u;
-    for (const CalibrationParameter& p : spec.parameters) u.push_back(p.unit(p.start));
+    std::vector<double> u = search.start_unit();
     nlopt::opt opt(algorithm_of(spec.method), static_cast<unsigned>(u.size()));
     opt.set_lower_bounds(0.0);
     opt.set_upper_bounds(1.0);
