@@ -55,14 +55,23 @@ nlopt::algorithm algorithm_of(const std::string& method) {
     return nlopt::LN_BOBYQA;
 }
 
-/// The --set overrides of a point: each parameter's value, then the seed.
-std::vector<std::string> point_overrides(const CalibrationSpec& spec, const std::vector<double>& values, std::int64_t seed) {
+/// The --set overrides of a point's parameters: each one's value.
+std::vector<std::string> parameter_overrides(const CalibrationSpec& spec, const std::vector<double>& values) {
     std::vector<std::string> o;
     for (std::size_t i = 0; i < spec.parameters.size(); ++i)
         o.push_back(spec.parameters[i].key + "=" + sweep_value_text(values[i]));
+    return o;
+}
+
+/// The same, then the seed.
+std::vector<std::string> point_overrides(const CalibrationSpec& spec, const std::vector<double>& values, std::int64_t seed) {
+    std::vector<std::string> o = parameter_overrides(spec, values);
     o.push_back(fmt::format("seed={}", seed));
     return o;
 }
+
+/// A target's relative error, (achieved - target) / |target|.
+double relative_error(double achieved, double target) { return (achieved - target) / std::abs(target); }
 
 /// A number of one test's record: which test, and the number's name there.
 struct TestNumber {
@@ -77,8 +86,7 @@ LabSuiteOptions lab_options(const CalibrationSpec& spec, const std::vector<doubl
     o.material = spec.lab->material;
     for (const std::int64_t s : spec.seeds) o.seeds.push_back(static_cast<int>(s));
     o.prepare = spec.lab->prepare;
-    o.overrides = point_overrides(spec, values, 0);
-    o.overrides.pop_back();  // the seed: the suite gives each run its own
+    o.overrides = parameter_overrides(spec, values);  // no seed: the suite gives each run its own
     return o;
 }
 
@@ -153,7 +161,7 @@ public:
             }
             e.achieved.push_back(mean);
             e.spread.push_back(sd);
-            const double rel = (mean - target.value) / std::abs(target.value);
+            const double rel = relative_error(mean, target.value);
             // a run that failed, or a property it did not give: far from any target, but finite
             // (the optimiser's model stays defined): as if 10 times off
             const double r = std::isfinite(rel) ? rel : 10.0;
@@ -304,16 +312,7 @@ private:
     void resolve(const std::vector<nlohmann::json>& records) {
         std::vector<Resolved> found;
         for (const CalibrationTarget& target : spec_.targets) {
-            std::vector<TestNumber> hits;
-            std::string known;
-            for (std::size_t t = 0; t < test_count(); ++t) {
-                const std::string stem = test_name(t);
-                const nlohmann::json& numbers = records[t * spec_.seeds.size()].at("numbers");
-                for (const auto& [name, value] : numbers.items()) {
-                    if (name.find('.') == std::string::npos) known += (known.empty() ? "" : ", ") + stem + "." + name;
-                    if (name == target.name || stem + "." + name == target.name) hits.push_back({t, name});
-                }
-            }
+            const std::vector<TestNumber> hits = numbers_named(records, target.name);
             auto fail = [&](const std::string& why) {
                 throw ScenarioError(spec_.file.string(), target.line, "calibrate.targets." + target.name, why);
             };
@@ -326,6 +325,10 @@ private:
                 found.push_back(*ratio);
                 continue;
             }
+            std::string known;
+            for (std::size_t t = 0; t < test_count(); ++t)
+                for (const auto& [name, value] : records[t * spec_.seeds.size()].at("numbers").items())
+                    if (name.find('.') == std::string::npos) known += (known.empty() ? "" : ", ") + test_name(t) + "." + name;
             fail(fmt::format("no test gives this property, nor both numbers of a ratio A_over_B (they give: {})", known));
         }
         resolved_ = found;
@@ -335,14 +338,20 @@ private:
     std::size_t test_count() const { return spec_.lab ? 1 : spec_.tests.size(); }
     std::string test_name(std::size_t t) const { return spec_.lab ? "lab" : spec_.tests[t].stem().string(); }
 
-    /// The one test that gives `name` (NAME or TEST.NAME), if exactly one does.
-    std::optional<TestNumber> find_number(const std::vector<nlohmann::json>& records, const std::string& name) const {
+    /// The tests' numbers that `name` names (NAME, or TEST.NAME), from the first seed's records.
+    std::vector<TestNumber> numbers_named(const std::vector<nlohmann::json>& records, const std::string& name) const {
         std::vector<TestNumber> hits;
         for (std::size_t t = 0; t < test_count(); ++t) {
             const std::string stem = test_name(t);
             for (const auto& [n, value] : records[t * spec_.seeds.size()].at("numbers").items())
                 if (n == name || stem + "." + n == name) hits.push_back({t, n});
         }
+        return hits;
+    }
+
+    /// The one test that gives `name`, if exactly one does.
+    std::optional<TestNumber> find_number(const std::vector<nlohmann::json>& records, const std::string& name) const {
+        const std::vector<TestNumber> hits = numbers_named(records, name);
         return hits.size() == 1 ? std::optional(hits.front()) : std::nullopt;
     }
 
@@ -381,9 +390,8 @@ private:
         for (std::size_t k = 0; k < history_.size(); ++k) {
             EvaluatedErrors e{static_cast<int>(k) + 1, {}};
             for (std::size_t t = 0; t < spec_.targets.size(); ++t)
-                e.relative.push_back(history_[k].status == "ok"
-                                         ? (history_[k].achieved[t] - spec_.targets[t].value) / std::abs(spec_.targets[t].value)
-                                         : NAN);
+                e.relative.push_back(history_[k].status == "ok" ? relative_error(history_[k].achieved[t], spec_.targets[t].value)
+                                                                : NAN);
             errors.push_back(e);
         }
         return target_conflicts(names, spec_.tolerance, errors, settled_);
@@ -398,7 +406,7 @@ private:
         bool sure = e.status == "ok", noisy = false;
         for (std::size_t t = 0; t < spec_.targets.size(); ++t) {
             const double target = spec_.targets[t].value;
-            const double rel = (e.achieved[t] - target) / std::abs(target);
+            const double rel = relative_error(e.achieved[t], target);
             const double noise = e.spread[t] / std::abs(target);
             const double standard_error = noise / std::sqrt(n);
             const bool within = std::abs(rel) <= spec_.tolerance;
